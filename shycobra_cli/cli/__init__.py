@@ -1,0 +1,27 @@
+"""The ``shycobra`` command line: a thin layer over the library.
+
+Exit codes: 0 solved, 1 no plan / constraints violated, 2 bad input or usage, 3 planner failure.
+"""
+
+from __future__ import annotations
+
+import click
+
+from .check import check_command
+from .common import ShycobraGroup
+from .plan import plan_command
+
+
+@click.group(
+    cls=ShycobraGroup,
+    context_settings={"help_option_names": ["-h", "--help"]},
+    epilog="Exit codes: 0 solved, 1 no plan exists or constraints violated, "
+    "2 bad input or usage, 3 planner failure (time limit, crash).",
+)
+@click.version_option(package_name="shycobra")
+def main() -> None:
+    """SHY-COBRA: plan long-horizon robot tasks under uncertainty."""
+
+
+main.add_command(plan_command)
+main.add_command(check_command)

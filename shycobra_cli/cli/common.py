@@ -1,0 +1,53 @@
+"""What every command shares: error reporting with documented exit codes, JSON output."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+import click
+
+from ..errors import EXIT_PLANNER_FAILURE, ShycobraError
+
+
+def emit_json(obj: dict) -> None:
+    click.echo(json.dumps(obj, indent=2, sort_keys=False))
+
+
+class ShycobraGroup(click.Group):
+    """Turns library errors into one line on stderr and the documented exit code."""
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except ShycobraError as err:
+            self._fail(ctx, str(err), err.exit_code)
+        except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException):
+            raise
+        except KeyboardInterrupt:
+            self._fail(ctx, "interrupted", 130)
+        except Exception as err:  # an internal bug: still one line unless asked for more
+            if os.environ.get("SHYCOBRA_DEBUG"):
+                raise
+            self._fail(
+                ctx,
+                f"internal error: {type(err).__name__}: {err} (set SHYCOBRA_DEBUG=1 for a traceback)",
+                EXIT_PLANNER_FAILURE,
+            )
+
+    @staticmethod
+    def _fail(ctx: click.Context, message: str, code: int) -> None:
+        sub = ctx.invoked_subcommand
+        params = ctx.obj or {}
+        if params.get("json"):
+            emit_json({"status": "error", "error": message, "exit_code": code})
+        click.echo(f"shycobra{' ' + sub if sub else ''}: error: {message}", err=True)
+        sys.stdout.flush()
+        ctx.exit(code)
+
+
+def remember_json(ctx: click.Context, as_json: bool) -> None:
+    """Let the group's error handler know the command's output is JSON."""
+    root = ctx.find_root()
+    root.obj = {**(root.obj or {}), "json": as_json}
