@@ -51,11 +51,19 @@ DRAWERS_PROBLEM = """\
 def test_extension_is_read_into_dataclasses(planar_domain):
     task = load_task(planar_domain, data_root() / "problems" / "planar" / "two-discs.pddl")
     dom = task.domain
-    assert {t.name: t.dimension for t in dom.continuous_types} == {"conf": 2, "pose": 2, "grasp": 2, "traj": 6}
+    assert {t.name: t.dimension for t in dom.continuous_types} == {
+        "conf": 2,
+        "pose": 2,
+        "grasp": 2,
+        "traj": 6,
+    }
     place = dom.action("place")
     assert [p.name for p in dom.continuous_parameters(place)] == ["?p", "?g", "?q0", "?q", "?t"]
     assert [p.name for p in dom.symbolic_parameters(place)] == ["?d", "?r"]
-    names = [c.constraint.name if isinstance(c, ConditionalConstraint) else c.name for c in place.constraints]
+    names = [
+        c.constraint.name if isinstance(c, ConditionalConstraint) else c.name
+        for c in place.constraints
+    ]
     assert names == ["motion", "cfreeh", "kin", "stable", "nooverlap"]
     beliefs = {b.target: b for b in task.problem.belief}
     assert isinstance(beliefs["q-init"], Known) and beliefs["q-init"].value == (1.57, 0.0)
@@ -68,7 +76,12 @@ def test_projection_strips_continuous_arguments(planar_domain):
     proj = project(task.domain, task.problem)
     assert proj.domain.continuous_types == ()
     assert {p.name: p.arity for p in proj.domain.predicates} == {
-        "arm-at": 0, "at": 1, "holding": 1, "handempty": 0, "in": 2}
+        "arm-at": 0,
+        "at": 1,
+        "holding": 1,
+        "handempty": 0,
+        "in": 2,
+    }
     assert [p.name for p in proj.domain.action("place").parameters] == ["?d", "?r"]
     assert {o.name for o in proj.problem.objects} == {"d1", "d2", "shelf"}
     text = write_domain(proj.domain)
@@ -85,8 +98,13 @@ def test_planar_skeleton_maps_back_with_continuous_parameters(planar_domain):
     steps = [str(s) for s in result.skeleton.steps]
     assert sorted(steps) == ["(pick d1)", "(pick d2)", "(place d1 shelf)", "(place d2 shelf)"]
     for s in result.skeleton.steps:
-        assert [p.name for p in s.continuous] == [p.name for p in task.domain.continuous_parameters(s.action)]
-    assert result.skeleton.steps[1].symbolic == {"?d": result.skeleton.steps[0].args[0], "?r": "shelf"}
+        assert [p.name for p in s.continuous] == [
+            p.name for p in task.domain.continuous_parameters(s.action)
+        ]
+    assert result.skeleton.steps[1].symbolic == {
+        "?d": result.skeleton.steps[0].args[0],
+        "?r": "shelf",
+    }
 
 
 def test_categorical_belief_is_determinised_to_the_most_likely_drawer(tmp_path):
@@ -103,7 +121,10 @@ def test_categorical_belief_is_determinised_to_the_most_likely_drawer(tmp_path):
 def test_plan_json_reports_status_cost_steps_timing(tmp_path):
     (tmp_path / "d.pddl").write_text(DRAWERS_DOMAIN)
     (tmp_path / "p.pddl").write_text(DRAWERS_PROBLEM)
-    result = CliRunner().invoke(main, ["plan", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--json", "--skeleton-only"])
+    result = CliRunner().invoke(
+        main,
+        ["plan", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--json", "--skeleton-only"],
+    )
     assert result.exit_code == 0, result.output
     out = json.loads(result.stdout)
     assert out["status"] == "solved" and out["cost"] == 2
@@ -114,9 +135,14 @@ def test_plan_json_reports_status_cost_steps_timing(tmp_path):
 
 def test_unsolvable_goal_exits_1(tmp_path):
     (tmp_path / "d.pddl").write_text(DRAWERS_DOMAIN)
-    unsolvable = DRAWERS_PROBLEM.replace("(:goal (holding pear))", "(:goal (and (holding pear) (in pear d1)))")
+    unsolvable = DRAWERS_PROBLEM.replace(
+        "(:goal (holding pear))", "(:goal (and (holding pear) (in pear d1)))"
+    )
     (tmp_path / "p.pddl").write_text(unsolvable)
-    result = CliRunner().invoke(main, ["plan", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--json", "--skeleton-only"])
+    result = CliRunner().invoke(
+        main,
+        ["plan", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--json", "--skeleton-only"],
+    )
     assert result.exit_code == 1
     assert json.loads(result.stdout)["status"] == "unsolvable"
 

@@ -43,22 +43,122 @@ def _break(text: str, old: str, new: str) -> str:
 # (what is wrong, domain text, problem text or None, expected line, expected message fragment)
 CASES = [
     ("unbalanced", DOMAIN[:-2], None, 10, "unexpected end of file"),
-    ("bad token", _break(DOMAIN, "(:types block - object)", "(:types block - )"), None, 3, "syntax error"),
-    ("bad character", _break(DOMAIN, "(clear ?b - block))", "(clear ?b - block) #)"), None, 5, "unexpected character"),
-    ("undeclared type", _break(DOMAIN, "(clear ?b - block)", "(clear ?b - brick)"), None, 5, "undeclared type 'brick'"),
-    ("predicate arity", _break(DOMAIN, "(clear ?b))", "(clear ?b ?b))"), None, 9, "takes 1 argument(s), given 2"),
-    ("undeclared predicate", _break(DOMAIN, "(clear ?b))", "(free ?b))"), None, 9, "undeclared predicate 'free'"),
-    ("unknown variable", _break(DOMAIN, "(not (at ?b ?p))", "(not (at ?c ?p))"), None, 10, "unknown variable '?c'"),
-    ("unknown constraint parameter", _break(DOMAIN, "(Reach ?p2)", "(Reach ?p3)"), None, 8, "'?p3', which is not a parameter"),
-    ("constraint names no parameter", _break(DOMAIN, "(Reach ?p2)", "(Reach ?b)"), None, 8, "names no continuous parameter"),
-    ("continuous arg in symbolic slot", _break(DOMAIN, "(clear ?b))", "(clear ?p))"), None, 9, "has type pose, expected block"),
-    ("duplicate action part", _break(DOMAIN, ":effect", ":precondition (clear ?b) :effect"), None, 10, ":precondition twice"),
-    ("problem unknown object", DOMAIN, _break(PROBLEM, "(clear a))", "(clear b))"), 4, "unknown object or constant 'b'"),
-    ("problem wrong domain", DOMAIN, _break(PROBLEM, "(:domain d)", "(:domain e)"), 2, "problem is for domain 'e'"),
-    ("belief dimension", DOMAIN, _break(PROBLEM, ":value (0 0)", ":value (0 0 0)"), 6, "3 number(s), the type has dimension 2"),
-    ("belief unknown kind", DOMAIN, _break(PROBLEM, "(known p0", "(wishful p0"), 6, "unknown belief 'wishful'"),
-    ("missing belief", DOMAIN, _break(PROBLEM, "(:belief (known p0 :value (0 0)))", ""), 3, "has no belief"),
-    ("categorical sum", DOMAIN, _break(PROBLEM, "(known p0 :value (0 0))", "(known p0 :value (0 0)) (categorical (clear a) 0.5 (at a p0) 0.2)"), 6, "sum to 1"),
+    (
+        "bad token",
+        _break(DOMAIN, "(:types block - object)", "(:types block - )"),
+        None,
+        3,
+        "syntax error",
+    ),
+    (
+        "bad character",
+        _break(DOMAIN, "(clear ?b - block))", "(clear ?b - block) #)"),
+        None,
+        5,
+        "unexpected character",
+    ),
+    (
+        "undeclared type",
+        _break(DOMAIN, "(clear ?b - block)", "(clear ?b - brick)"),
+        None,
+        5,
+        "undeclared type 'brick'",
+    ),
+    (
+        "predicate arity",
+        _break(DOMAIN, "(clear ?b))", "(clear ?b ?b))"),
+        None,
+        9,
+        "takes 1 argument(s), given 2",
+    ),
+    (
+        "undeclared predicate",
+        _break(DOMAIN, "(clear ?b))", "(free ?b))"),
+        None,
+        9,
+        "undeclared predicate 'free'",
+    ),
+    (
+        "unknown variable",
+        _break(DOMAIN, "(not (at ?b ?p))", "(not (at ?c ?p))"),
+        None,
+        10,
+        "unknown variable '?c'",
+    ),
+    (
+        "unknown constraint parameter",
+        _break(DOMAIN, "(Reach ?p2)", "(Reach ?p3)"),
+        None,
+        8,
+        "'?p3', which is not a parameter",
+    ),
+    (
+        "constraint names no parameter",
+        _break(DOMAIN, "(Reach ?p2)", "(Reach ?b)"),
+        None,
+        8,
+        "names no continuous parameter",
+    ),
+    (
+        "continuous arg in symbolic slot",
+        _break(DOMAIN, "(clear ?b))", "(clear ?p))"),
+        None,
+        9,
+        "has type pose, expected block",
+    ),
+    (
+        "duplicate action part",
+        _break(DOMAIN, ":effect", ":precondition (clear ?b) :effect"),
+        None,
+        10,
+        ":precondition twice",
+    ),
+    (
+        "problem unknown object",
+        DOMAIN,
+        _break(PROBLEM, "(clear a))", "(clear b))"),
+        4,
+        "unknown object or constant 'b'",
+    ),
+    (
+        "problem wrong domain",
+        DOMAIN,
+        _break(PROBLEM, "(:domain d)", "(:domain e)"),
+        2,
+        "problem is for domain 'e'",
+    ),
+    (
+        "belief dimension",
+        DOMAIN,
+        _break(PROBLEM, ":value (0 0)", ":value (0 0 0)"),
+        6,
+        "3 number(s), the type has dimension 2",
+    ),
+    (
+        "belief unknown kind",
+        DOMAIN,
+        _break(PROBLEM, "(known p0", "(wishful p0"),
+        6,
+        "unknown belief 'wishful'",
+    ),
+    (
+        "missing belief",
+        DOMAIN,
+        _break(PROBLEM, "(:belief (known p0 :value (0 0)))", ""),
+        3,
+        "has no belief",
+    ),
+    (
+        "categorical sum",
+        DOMAIN,
+        _break(
+            PROBLEM,
+            "(known p0 :value (0 0))",
+            "(known p0 :value (0 0)) (categorical (clear a) 0.5 (at a p0) 0.2)",
+        ),
+        6,
+        "sum to 1",
+    ),
 ]
 
 
@@ -92,7 +192,9 @@ def test_the_clean_domain_and_problem_pass(tmp_path):
 
 
 def test_missing_file_is_one_line_exit_2(tmp_path):
-    result = CliRunner().invoke(main, ["plan", str(tmp_path / "nope.pddl"), str(tmp_path / "p.pddl")])
+    result = CliRunner().invoke(
+        main, ["plan", str(tmp_path / "nope.pddl"), str(tmp_path / "p.pddl")]
+    )
     assert result.exit_code == 2
     assert result.stderr.strip() == f"shycobra plan: error: no such file: {tmp_path / 'nope.pddl'}"
 
@@ -111,4 +213,6 @@ def test_console_script_reports_syntax_error_without_traceback(tmp_path):
     )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
-    assert re.match(rf"shycobra check: error: {re.escape(str(dom))}:5:\d+: syntax error", proc.stderr)
+    assert re.match(
+        rf"shycobra check: error: {re.escape(str(dom))}:5:\d+: syntax error", proc.stderr
+    )

@@ -7,7 +7,8 @@
 ;   conf  [2]  joint angles of the arm (rad)
 ;   pose  [2]  centre of a disc on the table (m)
 ;   grasp [2]  where the disc centre sits relative to the gripper, in the table frame (m)
-;   traj  [6]  three joint-space via points between a motion's start and end configurations
+;   traj  [6]  three joint-space via points between a motion's start and end configurations,
+;              as offsets (rad) from the straight joint-space line between them
 (define (domain planar)
   (:requirements :strips :typing)
   (:types disc region - object)

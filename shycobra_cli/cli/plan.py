@@ -34,10 +34,16 @@ from .common import emit_json, remember_json
     show_default=True,
     help="Fast Downward alias when not --optimal.",
 )
-@click.option("--skeleton-only", is_flag=True, help="Stop after Fast Downward: do not bind continuous parameters.")
+@click.option(
+    "--skeleton-only",
+    is_flag=True,
+    help="Stop after Fast Downward: do not bind continuous parameters.",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of text.")
 @click.pass_context
-def plan_command(ctx, domain_file, problem_file, optimal, time_limit, alias, skeleton_only, as_json):
+def plan_command(
+    ctx, domain_file, problem_file, optimal, time_limit, alias, skeleton_only, as_json
+):
     """Plan PROBLEM in DOMAIN and print the plan."""
     remember_json(ctx, as_json)
     t0 = time.perf_counter()

@@ -1,0 +1,435 @@
+"""Max-product Pull Message Passing Nonparametric Belief Propagation (paper §IV-D).
+
+Every belief and message is a set of M weighted samples, weights in log space.
+
+One iteration:
+
+1. **variable → constraint.** For each factor f and each of its variables x, the incoming
+   messages of x from every factor but f (and x's prior, where the problem gives a belief) are
+   normalised and combined — as their *union* (the paper), or as their *product* on the shared
+   support (``combine="product"``). Only the highest-weighted sample x̂ of that message is used
+   downstream (max-product), so the resampling the paper mentions does not change it.
+2. **constraint → variable.** M samples are drawn from bel(x) — resampled, perturbed by a
+   Gaussian kernel whose width follows the spread of the belief, the best assignment so far kept
+   as the first sample — and each is weighted by the constraint function evaluated with the x̂ of
+   the factor's other variables. A constraint function is called once per message with the whole
+   (M, d) array. For a variable with execution noise δ, the weight of a sample φ is
+   Σ_j p̂(φ^j) σ_f(φ^j, x̂…) over J sub-samples φ^j = φ + δ ε_j, p̂ the normalised Gaussian
+   density of the sub-samples (paper §IV-F).
+3. **belief.** bel(x) is the normalised union (or product) of all incoming messages, resampled.
+
+After each iteration the per-variable best samples form an assignment whose joint log weight
+Σ_f log σ_f (+ log priors) is tracked; inference stops after K iterations or when that maximum
+joint belief has not improved for ``patience`` iterations. The max-product assignment is then
+decoded by coordinate ascent over the final sample sets (each variable in turn takes the sample
+maximising the product of its factors given the others) starting from the best assignment seen.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError, ShycobraError
+from ..language.syntax import Known
+from ..network.graph import ConstraintNetwork
+from ..plugins import ConstraintSpec, GeneratorContext, Registry
+from .initialization import initial_samples
+from .priors import is_discrete, log_prior
+
+LOG_FLOOR = -1e9  # log weights never go below this (no -inf, no NaN on underflow)
+
+
+@dataclass(frozen=True)
+class PMPNBPConfig:
+    samples: int = 100  # M
+    iterations: int = 10  # K
+    combine: str = "product"  # product (PMPNBP belief on the shared support) | union
+    noise_subsamples: int = 16  # J
+    bandwidth: float = 0.5  # kernel width relative to the belief's spread (× M^(-1/(d+4)))
+    min_bandwidth: float = 1e-4
+    patience: int = 3
+    decode_sweeps: int = 3
+    proposals: float = 0.25  # share of each draw proposed by generators from the neighbours' x̂
+
+
+@dataclass(frozen=True)
+class FactorReport:
+    constraint: str
+    label: str
+    variables: tuple[str, ...]
+    step: int
+    violation: float
+    tolerance: float
+    log_weight: float
+
+    @property
+    def weight(self) -> float:
+        return float(np.exp(self.log_weight))
+
+    @property
+    def satisfied(self) -> bool:
+        return self.violation <= self.tolerance
+
+
+@dataclass
+class InferenceResult:
+    assignment: dict[str, np.ndarray]
+    factors: list[FactorReport]
+    iterations: int
+    history: list[float] = field(default_factory=list)  # best joint log weight per iteration
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def violated(self) -> list[FactorReport]:
+        return [f for f in self.factors if not f.satisfied]
+
+    @property
+    def solved(self) -> bool:
+        return not self.violated
+
+
+def _logsumexp(a: np.ndarray, axis=None, keepdims=False) -> np.ndarray:
+    m = np.max(a, axis=axis, keepdims=True)
+    out = m + np.log(np.sum(np.exp(a - m), axis=axis, keepdims=True))
+    return out if keepdims else np.squeeze(out, axis=axis)
+
+
+def _normalise(logw: np.ndarray) -> np.ndarray:
+    return logw - _logsumexp(logw)
+
+
+def _systematic(rng: np.random.Generator, logw: np.ndarray, n: int) -> np.ndarray:
+    w = np.exp(_normalise(logw))
+    positions = (rng.random() + np.arange(n)) / n
+    return np.minimum(np.searchsorted(np.cumsum(w), positions), len(w) - 1)
+
+
+class _Inference:
+    def __init__(self, net, registry, world, world_name, rng, config, noise):
+        self.net, self.world, self.rng, self.cfg = net, world, rng, config
+        self.registry, self.world_name = registry, world_name
+        self.specs: list[ConstraintSpec] = []
+        for f in net.factors:
+            spec = registry.find_constraint(f.constraint, world_name)
+            if spec is None:
+                raise InputError(
+                    f"unknown constraint '{f.constraint}' in world '{world_name}'; registered: "
+                    + ", ".join(registry.names(world_name)),
+                    f.loc,
+                )
+            if len(spec.arg_types) != len(f.arguments):
+                raise InputError(
+                    f"constraint {spec.signature} takes {len(spec.arg_types)} arguments, "
+                    f"given {len(f.arguments)}",
+                    f.loc,
+                )
+            self.specs.append(spec)
+        n = len(net.variables)
+        self.fixed = [isinstance(v.belief, Known) for v in net.variables]
+        self.free = [i for i in range(n) if not self.fixed[i]]
+        self.factors_of = [net.factors_of(i) for i in range(n)]
+        self.bounds = [
+            world.bounds(v.type) if hasattr(world, "bounds") else None for v in net.variables
+        ]
+        self.noise = [noise.get(v.type) for v in net.variables]
+        j = config.noise_subsamples
+        self.eps = [rng.standard_normal((j, v.dimension)) for v in net.variables]
+        self.eps_logp = [_normalise(-0.5 * np.sum(np.square(e), axis=-1)) for e in self.eps]
+        # generators that propose a variable from a factor's other arguments
+        self.proposers = [
+            [
+                (j, g)
+                for j in self.factors_of[i]
+                if (g := registry.find_generator(v.type, world_name, net.factors[j].constraint))
+            ]
+            for i, v in enumerate(net.variables)
+        ]
+
+    # ------------------------------------------------------------ evaluation
+    def _clip(self, i: int, x: np.ndarray) -> np.ndarray:
+        b = self.bounds[i]
+        return x if b is None else np.clip(x, b[0], b[1])
+
+    def _call(self, j: int, rows: dict[int, np.ndarray], n: int) -> np.ndarray:
+        """Log weights (n,) of factor j with each variable's value(s): (n, d) rows or (d,)."""
+        f, spec = self.net.factors[j], self.specs[j]
+        args = []
+        for a in f.arguments:
+            if isinstance(a, int):
+                x = rows[a]
+                args.append(x if x.ndim == 2 else np.broadcast_to(x, (n, x.shape[0])))
+            else:
+                args.append(a)
+        try:
+            v = np.asarray(spec.function(self.world, *args), dtype=float)
+        except ShycobraError:
+            raise
+        except Exception as err:
+            raise ShycobraError(
+                f"constraint {spec.name} ({spec.world}) raised {type(err).__name__}: {err}"
+            ) from err
+        if v.shape != (n,):
+            raise ShycobraError(f"constraint {spec.name} returned shape {v.shape}, expected ({n},)")
+        v = np.where(np.isnan(v), np.inf, v)
+        return np.maximum(spec.log_weight(v), LOG_FLOOR)
+
+    def _robust(
+        self, j: int, values: dict[int, np.ndarray], target: int | None, n: int
+    ) -> np.ndarray:
+        """Log weights of factor j; noisy variables (the target only, or all when target is
+        None) are replaced by their J sub-samples and the weights mixed by p̂ (paper §IV-F)."""
+        f = self.net.factors[j]
+        noisy = [
+            a
+            for a in f.variables
+            if self.noise[a] is not None and (target is None or a == target) and not self.fixed[a]
+        ]
+        if not noisy:
+            return self._call(j, values, n)
+        jj = self.cfg.noise_subsamples
+        rows = {}
+        for a in f.variables:
+            x = (
+                values[a]
+                if values[a].ndim == 2
+                else np.broadcast_to(values[a], (n, values[a].shape[0]))
+            )
+            if a in noisy:
+                sub = x[:, None, :] + self.noise[a] * self.eps[a][None]
+                rows[a] = self._clip(a, sub.reshape(n * jj, -1))
+            else:
+                rows[a] = np.repeat(x, jj, axis=0)
+        lw = self._call(j, rows, n * jj).reshape(n, jj)
+        logp = (
+            sum(self.eps_logp[a] for a in noisy)
+            if len(noisy) == 1
+            else _normalise(sum(self.eps_logp[a] for a in noisy))
+        )
+        return np.maximum(_logsumexp(lw + logp[None], axis=1), LOG_FLOOR)
+
+    def _prior(self, i: int, x: np.ndarray) -> np.ndarray | None:
+        b = self.net.variables[i].belief
+        if b is None or self.fixed[i]:
+            return None
+        return np.maximum(log_prior(b, x), LOG_FLOOR)
+
+    def joint(self, assign: list[np.ndarray]) -> float:
+        total = 0.0
+        for j, f in enumerate(self.net.factors):
+            total += float(self._robust(j, {a: assign[a] for a in f.variables}, None, 1)[0])
+        for i in self.free:
+            p = self._prior(i, assign[i][None])
+            total += 0.0 if p is None else float(p[0])
+        return total
+
+    # ------------------------------------------------------------ message passing
+    def _combine(self, logws: list[np.ndarray]) -> np.ndarray:
+        """Per-sample log weight of the union (or product) of messages on one support."""
+        if not logws:
+            return None
+        if self.cfg.combine == "product":
+            return np.sum(logws, axis=0)
+        normed = np.stack([_normalise(w) for w in logws])
+        return _logsumexp(normed, axis=0) - np.log(len(logws))
+
+    def _best_of_union(self, logws: list[np.ndarray]) -> int:
+        if self.cfg.combine == "product":
+            return int(np.argmax(np.sum(logws, axis=0)))
+        normed = np.stack([_normalise(w) for w in logws])
+        return int(np.unravel_index(np.argmax(normed), normed.shape)[1])
+
+    def _propose(self, i: int, n: int, neighbours) -> np.ndarray | None:
+        """``n`` generator proposals for variable i, spread over its via-constraints, with
+        ``neighbours(j, a)`` giving the value of variable a used for factor j."""
+        if not self.proposers[i] or n <= 0:
+            return None
+        picks = self.rng.integers(0, len(self.proposers[i]), n)
+        out = []
+        for k, (j, gen) in enumerate(self.proposers[i]):
+            count = int(np.sum(picks == k))
+            if not count:
+                continue
+            f = self.net.factors[j]
+            args = tuple(
+                None
+                if a == i
+                else (np.tile(neighbours(j, a), (count, 1)) if isinstance(a, int) else a)
+                for a in f.arguments
+            )
+            x = np.asarray(
+                gen.function(
+                    self.world, self.rng, count, GeneratorContext(args, f.arguments.index(i))
+                ),
+                float,
+            )
+            out.append(x)
+        return self._clip(i, np.concatenate(out))
+
+    def _draw(self, i: int, belief: np.ndarray, elite: np.ndarray, neighbours) -> np.ndarray:
+        m = self.cfg.samples
+        x = belief[self.rng.integers(0, len(belief), m)]
+        if not is_discrete(self.net.variables[i].belief):
+            d = x.shape[1]
+            spread = np.std(belief, axis=0)
+            b = self.bounds[i]
+            floor = self.cfg.min_bandwidth * (1.0 if b is None else np.maximum(b[1] - b[0], 1e-9))
+            h = np.maximum(self.cfg.bandwidth * spread * m ** (-1.0 / (d + 4)), floor)
+            x = self._clip(i, x + h * self.rng.standard_normal(x.shape))
+        proposed = None
+        if self.net.variables[i].belief is None:
+            proposed = self._propose(i, int(round(self.cfg.proposals * m)), neighbours)
+        if proposed is not None:
+            x[m - len(proposed) :] = proposed
+        x[0] = elite
+        return x
+
+    def run(
+        self, init: list[np.ndarray]
+    ) -> tuple[list[np.ndarray], list[float], int, list[np.ndarray]]:
+        cfg, net = self.cfg, self.net
+        support = [s.copy() for s in init]
+        belief = [s.copy() for s in init]
+        msgs = {(j, i): np.zeros(cfg.samples) for i in self.free for j in self.factors_of[i]}
+        priors = {i: self._prior(i, support[i]) for i in self.free}
+        best = [s[0].copy() for s in init]
+        best_joint, history, stall, it = -np.inf, [], 0, 0
+        for it in range(1, cfg.iterations + 1):
+            # 1. variable -> constraint: the best sample of the combined other messages
+            xhat: dict[tuple[int, int], np.ndarray] = {}
+            for i in self.free:
+                for j in self.factors_of[i]:
+                    others = [msgs[(k, i)] for k in self.factors_of[i] if k != j]
+                    if priors[i] is not None:
+                        others.append(priors[i])
+                    idx = self._best_of_union(others) if others else 0
+                    xhat[(j, i)] = support[i][idx]
+
+            # 2. constraint -> variable, on fresh samples from each belief
+            def neighbour(j, a):
+                return best[a] if self.fixed[a] else xhat[(j, a)]
+
+            support = [
+                self._draw(i, belief[i], best[i], neighbour) if i in self.free else support[i]
+                for i in range(len(net.variables))
+            ]
+            for i in self.free:
+                for j in self.factors_of[i]:
+                    f = net.factors[j]
+                    values = {
+                        a: support[a] if a == i else (best[a] if self.fixed[a] else xhat[(j, a)])
+                        for a in f.variables
+                    }
+                    msgs[(j, i)] = self._robust(j, values, i, cfg.samples)
+                priors[i] = self._prior(i, support[i])
+            # 3. beliefs: combined incoming messages, resampled
+            current = [b.copy() for b in best]
+            for i in self.free:
+                incoming = [msgs[(j, i)] for j in self.factors_of[i]]
+                if priors[i] is not None:
+                    incoming.append(priors[i])
+                if not incoming:
+                    belief[i] = support[i]
+                    continue
+                combined = self._combine(incoming)
+                current[i] = support[i][self._best_of_union(incoming)]
+                belief[i] = support[i][_systematic(self.rng, combined, cfg.samples)]
+            joint = self.joint(current)
+            if joint > best_joint + 1e-9:
+                best_joint, best, stall = joint, current, 0
+            else:
+                stall += 1
+            history.append(best_joint)
+            if stall >= cfg.patience and self.feasible(best):
+                break
+        return best, history, it, [np.concatenate([s, b]) for s, b in zip(support, belief)]
+
+    def feasible(self, assign: list[np.ndarray]) -> bool:
+        return all(r.satisfied for r in self.reports(assign))
+
+    def decode(self, start: list[np.ndarray], candidates: list[np.ndarray]) -> list[np.ndarray]:
+        """Coordinate ascent over the final sample sets (plus generator proposals from the
+        current assignment of each variable's neighbours), from ``start``."""
+        assign = [x.copy() for x in start]
+        for _ in range(self.cfg.decode_sweeps):
+            changed = False
+            for i in self.free:
+                parts = [assign[i][None], candidates[i]]
+                if self.net.variables[i].belief is None:
+                    proposed = self._propose(i, self.cfg.samples, lambda j, a: assign[a])
+                    if proposed is not None:
+                        parts.append(proposed)
+                cand = np.concatenate(parts)
+                n = len(cand)
+                score = np.zeros(n)
+                for j in self.factors_of[i]:
+                    f = self.net.factors[j]
+                    values = {a: cand if a == i else assign[a] for a in f.variables}
+                    score += self._robust(j, values, None, n)
+                p = self._prior(i, cand)
+                if p is not None:
+                    score += p
+                k = int(np.argmax(score))
+                if k != 0 and score[k] > score[0] + 1e-12:
+                    assign[i], changed = cand[k].copy(), True
+            if not changed:
+                break
+        return assign
+
+    def reports(self, assign: list[np.ndarray]) -> list[FactorReport]:
+        out = []
+        for j, f in enumerate(self.net.factors):
+            spec = self.specs[j]
+            values = {a: assign[a] for a in f.variables}
+            args = [values[a][None] if isinstance(a, int) else a for a in f.arguments]
+            v = float(np.asarray(spec.function(self.world, *args), float)[0])
+            v = np.inf if np.isnan(v) else v
+            out.append(
+                FactorReport(
+                    spec.name,
+                    f"{spec.name}("
+                    + ", ".join(
+                        self.net.variables[a].name if isinstance(a, int) else a for a in f.arguments
+                    )
+                    + ")",
+                    tuple(self.net.variables[a].name for a in f.variables),
+                    f.step,
+                    v,
+                    spec.tolerance,
+                    float(max(spec.log_weight(np.array([v]))[0], LOG_FLOOR)),
+                )
+            )
+        return out
+
+
+def infer(
+    net: ConstraintNetwork,
+    registry: Registry,
+    world,
+    world_name: str,
+    rng: np.random.Generator,
+    config: PMPNBPConfig | None = None,
+    noise: dict[str, np.ndarray] | None = None,
+) -> InferenceResult:
+    """Bind every variable of ``net`` by max-product PMPNBP (see the module docstring)."""
+    config = config or PMPNBPConfig()
+    if config.combine not in ("union", "product"):
+        raise InputError(f"combine must be 'union' or 'product', not {config.combine!r}")
+    t0 = time.perf_counter()
+    engine = _Inference(net, registry, world, world_name, rng, config, noise or {})
+    init = initial_samples(net, registry, world, world_name, rng, config.samples)
+    t1 = time.perf_counter()
+    best, history, iterations, candidates = engine.run(init)
+    t2 = time.perf_counter()
+    assign = engine.decode(best, candidates)
+    reports = engine.reports(assign)
+    t3 = time.perf_counter()
+    return InferenceResult(
+        {v.name: assign[i] for i, v in enumerate(net.variables)},
+        reports,
+        iterations,
+        history,
+        {"generators": t1 - t0, "pmpnbp": t2 - t1, "decode": t3 - t2},
+    )

@@ -1,0 +1,23 @@
+"""Constraint functions, generators and worlds, registered by decorator or entry point."""
+
+from .registry import (
+    REGISTRY,
+    ConstraintSpec,
+    GeneratorContext,
+    GeneratorSpec,
+    Registry,
+    constraint,
+    generator,
+    world,
+)
+
+__all__ = [
+    "REGISTRY",
+    "ConstraintSpec",
+    "GeneratorContext",
+    "GeneratorSpec",
+    "Registry",
+    "constraint",
+    "generator",
+    "world",
+]

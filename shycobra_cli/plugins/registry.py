@@ -1,0 +1,173 @@
+"""The plugin registry: constraint functions, generators and worlds.
+
+A constraint function is vectorized: it receives the world, then one argument per position of
+its constraint atom — a ``str`` for a symbolic argument, an ``(M, d)`` float array for a
+continuous one (all with the same M) — and returns an ``(M,)`` array of *violations*: 0 where
+the constraint holds, growing with how badly it is broken, in the units of the world. The
+network turns a violation ``v`` into the log weight ``-0.5 * (v / scale) ** 2`` and calls the
+constraint satisfied when ``v <= tolerance``.
+
+A generator proposes initial samples for a free variable of a continuous type. One registered
+``via`` a constraint proposes from that constraint's other, already initialised, arguments (the
+paper's grasp-per-pose, IK-per-grasp and trajectory-per-configuration generators); one without
+``via`` proposes from the type alone.
+
+Other packages add plugins without editing shycobra, through entry points::
+
+    [project.entry-points."shycobra.constraints"]
+    mylab = "mylab.constraints"          # a module that uses @constraint / @generator
+    [project.entry-points."shycobra.worlds"]
+    mylab = "mylab.world:MyWorld"        # a class with from_spec(spec, problem)
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+
+ENTRY_POINT_GROUPS = ("shycobra.constraints", "shycobra.generators", "shycobra.worlds")
+
+ConstraintFunction = Callable[..., np.ndarray]
+
+
+@dataclass(frozen=True)
+class ConstraintSpec:
+    name: str  # as displayed, e.g. "Kin"; looked up case-insensitively
+    world: str
+    arg_types: tuple[str, ...]
+    function: ConstraintFunction
+    scale: float
+    tolerance: float
+    doc: str
+
+    @property
+    def summary(self) -> str:
+        return self.doc.strip().splitlines()[0] if self.doc.strip() else ""
+
+    @property
+    def signature(self) -> str:
+        return f"({self.name} " + " ".join(self.arg_types) + ")"
+
+    def log_weight(self, violation: np.ndarray) -> np.ndarray:
+        return -0.5 * np.square(violation / self.scale)
+
+
+@dataclass(frozen=True)
+class GeneratorContext:
+    """What a generator sees: the arguments of the ``via`` constraint (``str`` for symbols, an
+    ``(n, d)`` array of initial samples for continuous ones, ``None`` at ``target``)."""
+
+    args: tuple[object, ...] = ()
+    target: int = -1
+
+
+@dataclass(frozen=True)
+class GeneratorSpec:
+    type: str
+    world: str
+    via: str | None
+    function: Callable[..., np.ndarray]  # (world, rng, n, GeneratorContext) -> (n, d)
+    doc: str
+
+
+@dataclass
+class Registry:
+    constraints: dict[tuple[str, str], ConstraintSpec] = field(default_factory=dict)
+    generators: dict[tuple[str, str, str | None], GeneratorSpec] = field(default_factory=dict)
+    worlds: dict[str, Callable] = field(default_factory=dict)
+    loaded: bool = False
+
+    # ------------------------------------------------------------ registration
+    def constraint(
+        self,
+        name: str,
+        *,
+        world: str,
+        args: tuple[str, ...],
+        scale: float,
+        tolerance: float = 0.0,
+    ) -> Callable[[ConstraintFunction], ConstraintFunction]:
+        """Register a vectorized constraint function (see the module docstring)."""
+        if scale <= 0:
+            raise ValueError(f"constraint {name}: scale must be positive")
+
+        def register(fn: ConstraintFunction) -> ConstraintFunction:
+            key = (world, name.lower())
+            if key in self.constraints and self.constraints[key].function is not fn:
+                raise ValueError(f"constraint {name} is registered twice for world {world}")
+            self.constraints[key] = ConstraintSpec(
+                name, world, tuple(args), fn, float(scale), float(tolerance), fn.__doc__ or ""
+            )
+            return fn
+
+        return register
+
+    def generator(self, type_name: str, *, world: str, via: str | None = None):
+        """Register a sample generator for a continuous type (optionally via a constraint)."""
+
+        def register(fn):
+            key = (world, type_name, via.lower() if via else None)
+            self.generators[key] = GeneratorSpec(type_name, world, via, fn, fn.__doc__ or "")
+            return fn
+
+        return register
+
+    def world(self, name: str):
+        """Register a world class (``from_spec(spec, problem)`` builds it)."""
+
+        def register(cls):
+            self.worlds[name] = cls
+            return cls
+
+        return register
+
+    # ------------------------------------------------------------ discovery
+    def load_plugins(self) -> None:
+        """Import every module advertised in the ``shycobra.*`` entry-point groups (once)."""
+        if self.loaded:
+            return
+        self.loaded = True
+        for group in ENTRY_POINT_GROUPS:
+            for ep in importlib.metadata.entry_points(group=group):
+                try:
+                    obj = ep.load()
+                except Exception as err:
+                    raise InputError(
+                        f"plugin '{ep.name}' ({ep.value}) failed to load: {err}"
+                    ) from err
+                if group == "shycobra.worlds":
+                    self.worlds.setdefault(ep.name, obj)
+
+    # ------------------------------------------------------------ lookup
+    def names(self, world: str | None = None) -> list[str]:
+        self.load_plugins()
+        return sorted(
+            {s.name for (w, _), s in self.constraints.items() if world is None or w == world}
+        )
+
+    def find_constraint(self, name: str, world: str) -> ConstraintSpec | None:
+        self.load_plugins()
+        return self.constraints.get((world, name.lower()))
+
+    def find_generator(self, type_name: str, world: str, via: str | None) -> GeneratorSpec | None:
+        self.load_plugins()
+        return self.generators.get((world, type_name, via.lower() if via else None))
+
+    def find_world(self, name: str):
+        self.load_plugins()
+        return self.worlds.get(name)
+
+    def all_constraints(self) -> list[ConstraintSpec]:
+        self.load_plugins()
+        return sorted(self.constraints.values(), key=lambda s: (s.world, s.name.lower()))
+
+
+REGISTRY = Registry()
+constraint = REGISTRY.constraint
+generator = REGISTRY.generator
+world = REGISTRY.world
