@@ -295,8 +295,9 @@ class _Inference:
         msgs = {(j, i): np.zeros(cfg.samples) for i in self.free for j in self.factors_of[i]}
         priors = {i: self._prior(i, support[i]) for i in self.free}
         best = [s[0].copy() for s in init]
-        best_joint, history, stall, it = -np.inf, [], 0, 0
+        best_joint, history, stall, done = -np.inf, [], 0, 0
         for it in range(1, cfg.iterations + 1):
+            done = it
             # 1. variable -> constraint: the best sample of the combined other messages
             xhat: dict[tuple[int, int], np.ndarray] = {}
             for i in self.free:
@@ -308,7 +309,7 @@ class _Inference:
                     xhat[(j, i)] = support[i][idx]
 
             # 2. constraint -> variable, on fresh samples from each belief
-            def neighbour(j, a):
+            def neighbour(j, a, best=best, xhat=xhat):
                 return best[a] if self.fixed[a] else xhat[(j, a)]
 
             support = [
@@ -344,7 +345,7 @@ class _Inference:
             history.append(best_joint)
             if stall >= cfg.patience and self.feasible(best):
                 break
-        return best, history, it, [np.concatenate([s, b]) for s, b in zip(support, belief)]
+        return best, history, done, [np.concatenate([s, b]) for s, b in zip(support, belief)]
 
     def feasible(self, assign: list[np.ndarray]) -> bool:
         return all(r.satisfied for r in self.reports(assign))
