@@ -184,11 +184,12 @@ def test_bad_input_exits_2_with_location(tmp_path, name, domain, problem, line, 
 
 
 def test_the_clean_domain_and_problem_pass(tmp_path):
-    (tmp_path / "d.pddl").write_text(DOMAIN)
+    # with a constraint the planar world registers (GraspH takes two arguments)
+    (tmp_path / "d.pddl").write_text(DOMAIN.replace("(Reach ?p2)", "(GraspH ?b ?p2)"))
     (tmp_path / "p.pddl").write_text(PROBLEM)
     result = CliRunner().invoke(main, ["check", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")])
     assert result.exit_code == 0, result.output
-    assert "move" in result.stdout and "reach" in result.stdout.lower()
+    assert "move" in result.stdout and "grasph" in result.stdout.lower()
 
 
 def test_missing_file_is_one_line_exit_2(tmp_path):

@@ -1,7 +1,7 @@
 ; The straight way from the arm's start to the disc passes through pillar w1, so the arm must
 ; fold its elbow on the way; the carried disc must then miss pillar w2. The disc's position is
-; uncertain (2 cm): the disc's position is uncertain (2 cm) and the initial
-; belief over it is a set of weighted samples from an earlier observation.
+; uncertain (2 cm): the belief over it is a set of weighted samples from an earlier
+; observation.
 (define (problem pillars)
   (:domain planar)
   (:objects d1 - disc

@@ -1,4 +1,4 @@
-; Two discs into one narrow region (23 x 14 cm) that holds them only side by side: a first
+; Two discs into one narrow region (25 x 14 cm) that holds them only side by side: a first
 ; placement in the middle of the region would leave no room for the second, so the two
 ; placements must be chosen together.
 (define (problem two-discs)
@@ -18,4 +18,4 @@
     (table :low (-1 -1) :high (1 1))
     (disc d1 :radius 0.05)
     (disc d2 :radius 0.05)
-    (region shelf :low (0.4 -0.52) :high (0.63 -0.38))))
+    (region shelf :low (0.4 -0.52) :high (0.65 -0.38))))

@@ -9,6 +9,7 @@ import click
 
 from .check import check_command
 from .common import ShycobraGroup
+from .constraints import constraints_command
 from .plan import plan_command
 
 
@@ -25,3 +26,4 @@ def main() -> None:
 
 main.add_command(plan_command)
 main.add_command(check_command)
+main.add_command(constraints_command)

@@ -7,6 +7,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..language.syntax import Categorical, Domain, Problem
+from ..binding import check_constraints
 from ..task import load_domain, load_task
 
 
@@ -79,9 +80,13 @@ def check_command(domain_file: str, problem_file: str | None) -> None:
     console = Console()
     if problem_file:
         task = load_task(domain_file, problem_file)
+        if task.has_continuous:
+            check_constraints(task.domain, task.problem.world.name if task.problem.world else None)
         tables = _domain_tables(task.domain) + _problem_tables(task.problem)
     else:
-        tables = _domain_tables(load_domain(domain_file))
+        domain = load_domain(domain_file)
+        check_constraints(domain, None)
+        tables = _domain_tables(domain)
     for t in tables:
         console.print(t)
     console.print("[green]ok[/green]")

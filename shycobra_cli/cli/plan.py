@@ -3,80 +3,117 @@
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import click
 
-from ..errors import EXIT_UNSOLVABLE
+from ..binding import BoundPlan, plan_task
+from ..errors import EXIT_UNSOLVABLE, InputError
+from ..inference import PMPNBPConfig
 from ..planner import PlannerConfig
-from ..planner.symbolic import plan_skeleton
 from ..task import load_task
 from .common import emit_json, remember_json
+
+
+def _num(x: float) -> float:
+    return float(f"{x:.6g}")
+
+
+def plan_to_dict(plan: BoundPlan, timing: dict[str, float]) -> dict:
+    sk = plan.symbolic.skeleton
+    values = plan.step_values()
+    steps = []
+    for step, row in zip(sk.steps if sk else (), values):
+        entry = {"action": step.name, "args": list(step.args)}
+        if plan.inference is not None:
+            entry["bindings"] = {p[1:]: [_num(v) for v in val] for p, (_, val) in row.items()}
+            entry["variables"] = {p[1:]: name for p, (name, _) in row.items()}
+        steps.append(entry)
+    out = {
+        "status": plan.status,
+        "cost": sk.cost if sk else None,
+        "planner": plan.symbolic.configuration,
+        "assumed": [str(a) for a in plan.symbolic.projection.assumed],
+        "steps": steps,
+    }
+    if plan.inference is not None:
+        inf = plan.inference
+        out["factors"] = [
+            {
+                "name": f.constraint,
+                "variables": list(f.variables),
+                "step": f.step,
+                "weight": _num(f.weight),
+                "violation": _num(f.violation),
+                "tolerance": _num(f.tolerance) if f.tolerance != float("inf") else None,
+                "satisfied": f.satisfied,
+            }
+            for f in inf.factors
+        ]
+        out["violated"] = [{"name": f.label, "variables": list(f.variables)} for f in inf.violated]
+        out["iterations"] = inf.iterations
+    out["timing"] = {k: round(v, 4) for k, v in timing.items()}
+    return out
+
+
+def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
+    sk = plan.symbolic.skeleton
+    if plan.symbolic.status != "solved":
+        click.echo(f"; no plan: the goal is unreachable ({plan.symbolic.configuration})")
+    else:
+        for step, row in zip(sk.steps, plan.step_values()):
+            click.echo(str(step))
+            for param, (name, value) in row.items():
+                nums = " ".join(f"{v:.4f}" for v in value)
+                click.echo(f";   {param:<4} = {name:<8} ({nums})")
+        click.echo(f"; cost = {sk.cost:g}")
+    if plan.inference is not None:
+        inf = plan.inference
+        click.echo(f"; factors after {inf.iterations} PMPNBP iterations (weight, violation):")
+        for f in inf.factors:
+            mark = "ok" if f.satisfied else "VIOLATED"
+            click.echo(f";   {f.label:<36} {f.weight:8.4f}  {f.violation:.2e}  {mark}")
+        if inf.violated:
+            names = ", ".join(f"{f.label}" for f in inf.violated)
+            click.echo(f"; infeasible: {len(inf.violated)} factor(s) beyond tolerance: {names}")
+    click.echo("; time " + " ".join(f"{k}={v:.3f}s" for k, v in timing.items()))
 
 
 @click.command("plan")
 @click.argument("domain_file", metavar="DOMAIN", type=click.Path(dir_okay=False))
 @click.argument("problem_file", metavar="PROBLEM", type=click.Path(dir_okay=False))
-@click.option(
-    "--optimal",
-    is_flag=True,
-    help="Admissible search: astar(lmcut()), or astar(hmax()) where lmcut cannot.",
-)
-@click.option(
-    "--time-limit",
-    type=click.FloatRange(min=1),
-    default=60.0,
-    show_default=True,
-    help="Planner time limit in seconds.",
-)
-@click.option(
-    "--alias",
-    default="lama-first",
-    show_default=True,
-    help="Fast Downward alias when not --optimal.",
-)
-@click.option(
-    "--skeleton-only",
-    is_flag=True,
-    help="Stop after Fast Downward: do not bind continuous parameters.",
-)
+@click.option("--optimal", is_flag=True, help="Admissible search: astar(lmcut()), or astar(hmax()) where lmcut cannot.")
+@click.option("--time-limit", type=click.FloatRange(min=1), default=60.0, show_default=True, help="Planner time limit in seconds.")
+@click.option("--alias", default="lama-first", show_default=True, help="Fast Downward alias when not --optimal.")
+@click.option("--samples", "-M", type=click.IntRange(min=2), default=100, show_default=True, help="Samples per message and belief (M).")
+@click.option("--iterations", "-K", type=click.IntRange(min=1), default=10, show_default=True, help="PMPNBP iterations (K).")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the one numpy Generator.")
+@click.option("--combine", type=click.Choice(["union", "product"]), default=PMPNBPConfig.combine, show_default=True, help="How a variable combines its incoming messages.")
+@click.option("--graph", "graph_file", type=click.Path(dir_okay=False, writable=True), help="Write the constraint network as Graphviz DOT.")
+@click.option("--skeleton-only", is_flag=True, help="Stop after Fast Downward: do not bind continuous parameters.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of text.")
 @click.pass_context
-def plan_command(
-    ctx, domain_file, problem_file, optimal, time_limit, alias, skeleton_only, as_json
-):
-    """Plan PROBLEM in DOMAIN and print the plan."""
+def plan_command(ctx, domain_file, problem_file, optimal, time_limit, alias, samples, iterations, seed, combine, graph_file, skeleton_only, as_json):
+    """Plan PROBLEM in DOMAIN: the skeleton, then every continuous parameter bound by PMPNBP."""
     remember_json(ctx, as_json)
     t0 = time.perf_counter()
     task = load_task(domain_file, problem_file)
     t_parse = time.perf_counter() - t0
-    result = plan_skeleton(task, PlannerConfig(optimal=optimal, time_limit=time_limit, alias=alias))
-    timing = {"parse": t_parse, **result.timing}
-    timing["total"] = time.perf_counter() - t0
+    plan = plan_task(
+        task,
+        PMPNBPConfig(samples=samples, iterations=iterations, combine=combine),
+        seed=seed,
+        planner=PlannerConfig(optimal=optimal, time_limit=time_limit, alias=alias),
+        bind=not skeleton_only,
+    )
+    if graph_file:
+        if plan.network is None:
+            raise InputError("--graph needs a plan with continuous parameters (and no --skeleton-only)")
+        Path(graph_file).write_text(plan.network.to_dot())
+    timing = {"parse": t_parse, **plan.timing, "total": time.perf_counter() - t0}
     if as_json:
-        emit_json(
-            {
-                "status": result.status,
-                "cost": result.skeleton.cost if result.skeleton else None,
-                "planner": result.configuration,
-                "assumed": [str(a) for a in result.projection.assumed],
-                "steps": [
-                    {
-                        "action": s.name,
-                        "args": list(s.args),
-                        "continuous": [p.name for p in s.continuous],
-                    }
-                    for s in (result.skeleton.steps if result.skeleton else ())
-                ],
-                "timing": {k: round(v, 4) for k, v in timing.items()},
-            }
-        )
+        emit_json(plan_to_dict(plan, timing))
     else:
-        if result.status != "solved":
-            click.echo(f"; no plan: the goal is unreachable ({result.configuration})")
-        else:
-            for step in result.skeleton.steps:
-                click.echo(str(step))
-            click.echo(f"; cost = {result.skeleton.cost:g}")
-        click.echo("; time " + " ".join(f"{k}={v:.3f}s" for k, v in timing.items()))
-    if result.status != "solved":
+        _print_text(plan, timing)
+    if plan.status != "solved":
         ctx.exit(EXIT_UNSOLVABLE)

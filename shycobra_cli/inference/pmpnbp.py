@@ -49,9 +49,14 @@ class PMPNBPConfig:
     combine: str = "product"  # product (PMPNBP belief on the shared support) | union
     noise_subsamples: int = 16  # J
     bandwidth: float = 0.5  # kernel width relative to the belief's spread (× M^(-1/(d+4)))
+    # kernel width floor, relative to the variable's range: explore * decay**(iteration - 1),
+    # never below min_bandwidth — coarse to fine, so a collapsed belief can still move
+    explore: float = 0.05
+    decay: float = 0.6
     min_bandwidth: float = 1e-4
     patience: int = 3
-    decode_sweeps: int = 3
+    decode_sweeps: int = 6
+    iteration_sweeps: int = 1  # coordinate-ascent sweeps over the samples for each iteration's max-product assignment
     proposals: float = 0.25  # share of each draw proposed by generators from the neighbours' x̂
 
 
@@ -268,14 +273,15 @@ class _Inference:
             out.append(x)
         return self._clip(i, np.concatenate(out))
 
-    def _draw(self, i: int, belief: np.ndarray, elite: np.ndarray, neighbours) -> np.ndarray:
+    def _draw(self, i: int, belief: np.ndarray, elite: np.ndarray, neighbours, it: int) -> np.ndarray:
         m = self.cfg.samples
         x = belief[self.rng.integers(0, len(belief), m)]
         if not is_discrete(self.net.variables[i].belief):
             d = x.shape[1]
             spread = np.std(belief, axis=0)
             b = self.bounds[i]
-            floor = self.cfg.min_bandwidth * (1.0 if b is None else np.maximum(b[1] - b[0], 1e-9))
+            span = 1.0 if b is None else np.maximum(b[1] - b[0], 1e-9)
+            floor = span * max(self.cfg.explore * self.cfg.decay ** (it - 1), self.cfg.min_bandwidth)
             h = np.maximum(self.cfg.bandwidth * spread * m ** (-1.0 / (d + 4)), floor)
             x = self._clip(i, x + h * self.rng.standard_normal(x.shape))
         proposed = None
@@ -313,7 +319,7 @@ class _Inference:
                 return best[a] if self.fixed[a] else xhat[(j, a)]
 
             support = [
-                self._draw(i, belief[i], best[i], neighbour) if i in self.free else support[i]
+                self._draw(i, belief[i], best[i], neighbour, it) if i in self.free else support[i]
                 for i in range(len(net.variables))
             ]
             for i in self.free:
@@ -337,6 +343,8 @@ class _Inference:
                 combined = self._combine(incoming)
                 current[i] = support[i][self._best_of_union(incoming)]
                 belief[i] = support[i][_systematic(self.rng, combined, cfg.samples)]
+            if cfg.iteration_sweeps:
+                current = self.decode(current, support, sweeps=cfg.iteration_sweeps, refine=False)
             joint = self.joint(current)
             if joint > best_joint + 1e-9:
                 best_joint, best, stall = joint, current, 0
@@ -347,18 +355,32 @@ class _Inference:
                 break
         return best, history, done, [np.concatenate([s, b]) for s, b in zip(support, belief)]
 
+    def _local(self, i: int, x: np.ndarray, pool: np.ndarray) -> np.ndarray:
+        """Perturbations of x at a few scales, from a thousandth of the variable's range (or of
+        its samples' spread) up to a twentieth: the decoder's local refinement."""
+        if is_discrete(self.net.variables[i].belief):
+            return np.empty((0, x.shape[0]))
+        b = self.bounds[i]
+        span = (b[1] - b[0]) if b is not None else np.maximum(np.ptp(pool, axis=0), 1e-3)
+        per = max(1, self.cfg.samples // 8)
+        scales = np.repeat([0.001, 0.005, 0.02, 0.05], per)[:, None] * span
+        return self._clip(i, x + scales * self.rng.standard_normal((len(scales), x.shape[0])))
+
     def feasible(self, assign: list[np.ndarray]) -> bool:
         return all(r.satisfied for r in self.reports(assign))
 
-    def decode(self, start: list[np.ndarray], candidates: list[np.ndarray]) -> list[np.ndarray]:
-        """Coordinate ascent over the final sample sets (plus generator proposals from the
-        current assignment of each variable's neighbours), from ``start``."""
+    def decode(self, start, candidates, sweeps: int | None = None, refine: bool = True):
+        """Coordinate ascent over the sample sets ``candidates`` from ``start``; with ``refine``
+        also over generator proposals from the neighbours' current values and local
+        perturbations."""
         assign = [x.copy() for x in start]
-        for _ in range(self.cfg.decode_sweeps):
+        for _ in range(self.cfg.decode_sweeps if sweeps is None else sweeps):
             changed = False
             for i in self.free:
                 parts = [assign[i][None], candidates[i]]
-                if self.net.variables[i].belief is None:
+                if refine:
+                    parts.append(self._local(i, assign[i], candidates[i]))
+                if refine and self.net.variables[i].belief is None:
                     proposed = self._propose(i, self.cfg.samples, lambda j, a: assign[a])
                     if proposed is not None:
                         parts.append(proposed)

@@ -100,6 +100,7 @@ class _Compiler:
                         f"{name[1:]}{k}", ctype, self.dims[ctype], f"step {k} {step} {name}", step=k
                     )
                 )
+        self.net.step_bindings.append({name: env[name] for name in continuous})
         # 3. factors
         for item in action.constraints:
             if isinstance(item, ConditionalConstraint):
@@ -173,4 +174,5 @@ def compile_network(domain: Domain, problem: Problem, skeleton: Skeleton) -> Con
             )
             for f in net.factors
         ],
+        [{p: remap[v] for p, v in b.items()} for b in net.step_bindings],
     )

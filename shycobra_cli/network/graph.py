@@ -38,6 +38,8 @@ class Factor:
 class ConstraintNetwork:
     variables: list[Variable] = field(default_factory=list)
     factors: list[Factor] = field(default_factory=list)
+    # per skeleton step: continuous parameter name -> variable index
+    step_bindings: list[dict[str, int]] = field(default_factory=list)
 
     def index(self, name: str) -> int:
         return next(i for i, v in enumerate(self.variables) if v.name == name)

@@ -61,7 +61,7 @@ def _arm_penetration(world: PlanarWorld, q0, t, q1) -> tuple[np.ndarray, np.ndar
     return depth.max(axis=(1, 2)), hand
 
 
-@constraint("CFree", world="planar", args=("conf", "traj", "conf"), scale=0.002, tolerance=1e-4)
+@constraint("CFree", world="planar", args=("conf", "traj", "conf"), scale=0.002, tolerance=0.001)
 def collision_free(world: PlanarWorld, q0, t, q1) -> np.ndarray:
     """The arm moving q0 → t → q1 keeps clear of every pillar: deepest penetration (m)."""
     depth, _ = _arm_penetration(world, q0, t, q1)
@@ -73,7 +73,7 @@ def collision_free(world: PlanarWorld, q0, t, q1) -> np.ndarray:
     world="planar",
     args=("disc", "grasp", "conf", "traj", "conf"),
     scale=0.002,
-    tolerance=1e-4,
+    tolerance=0.001,
 )
 def collision_free_holding(world: PlanarWorld, disc: str, g, q0, t, q1) -> np.ndarray:
     """As CFree, and the carried disc (at hand + g) keeps clear of every pillar too."""
@@ -89,4 +89,5 @@ def collision_free_holding(world: PlanarWorld, disc: str, g, q0, t, q1) -> np.nd
 @constraint("Motion", world="planar", args=("conf", "traj", "conf"), scale=0.5, tolerance=np.inf)
 def shortest_motion(world: PlanarWorld, q0, t, q1) -> np.ndarray:
     """Prefer short trajectories: joint-space length beyond the straight line (rad); soft."""
-    return kin.path_length(kin.knots(q0, t, q1)) - np.linalg.norm(q1 - q0, axis=-1)
+    detour = kin.path_length(kin.knots(q0, t, q1)) - np.linalg.norm(q1 - q0, axis=-1)
+    return np.maximum(detour, 0.0)

@@ -1,0 +1,144 @@
+"""Binding a skeleton's continuous parameters: world, plugin checks, network, PMPNBP.
+
+This is the library API the CLI's ``plan`` uses::
+
+    task = load_task("domains/planar/domain.pddl", "problems/planar/two-discs.pddl")
+    plan = plan_task(task, PMPNBPConfig(samples=100, iterations=10), seed=0)
+    plan.inference.solved, plan.step_values()
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InputError
+from .inference import InferenceResult, PMPNBPConfig, infer
+from .language.syntax import ConditionalConstraint
+from .network import ConstraintNetwork, compile_network
+from .planner import PlannerConfig
+from .planner.symbolic import SymbolicPlan, plan_skeleton
+from .plugins import REGISTRY, Registry
+from .task import Task
+
+
+def constraint_atoms(task_or_domain):
+    domain = getattr(task_or_domain, "domain", task_or_domain)
+    for action in domain.actions:
+        for item in action.constraints:
+            yield action, item.constraint if isinstance(item, ConditionalConstraint) else item
+
+
+def check_constraints(domain, world_name: str | None, registry: Registry = REGISTRY) -> None:
+    """Every constraint atom names a registered function of the right arity (for the world)."""
+    for _action, atom in constraint_atoms(domain):
+        if world_name is None:
+            specs = [s for s in registry.all_constraints() if s.name.lower() == atom.name]
+            known = registry.names()
+        else:
+            spec = registry.find_constraint(atom.name, world_name)
+            specs = [spec] if spec else []
+            known = registry.names(world_name)
+        where = f" in world '{world_name}'" if world_name else ""
+        if not specs:
+            raise InputError(
+                f"unknown constraint '{atom.name}'{where}; registered: {', '.join(known) or 'none'}",
+                atom.loc,
+            )
+        if all(len(s.arg_types) != len(atom.args) for s in specs):
+            raise InputError(
+                f"constraint {specs[0].signature} takes {len(specs[0].arg_types)} argument(s), "
+                f"given {len(atom.args)}",
+                atom.loc,
+            )
+
+
+def make_world(task: Task, registry: Registry = REGISTRY):
+    """The world object the problem's ``(:world NAME …)`` names, built by its plugin."""
+    spec = task.problem.world
+    if spec is None:
+        raise InputError(
+            f"{task.problem.file}: the domain has constraints but the problem names no (:world …)"
+        )
+    factory = registry.find_world(spec.name)
+    if factory is None:
+        raise InputError(
+            f"unknown world '{spec.name}'; registered: {', '.join(sorted(registry.worlds)) or 'none'}",
+            spec.loc,
+        )
+    return factory.from_spec(spec, task.problem)
+
+
+@dataclass
+class BoundPlan:
+    symbolic: SymbolicPlan
+    network: ConstraintNetwork | None = None
+    inference: InferenceResult | None = None
+    timing: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def status(self) -> str:
+        if self.symbolic.status != "solved":
+            return self.symbolic.status
+        if self.inference is not None and not self.inference.solved:
+            return "violated"
+        return "solved"
+
+    def step_values(self) -> list[dict[str, tuple[str, np.ndarray]]]:
+        """Per step: continuous parameter -> (variable name, value)."""
+        if self.network is None or self.inference is None:
+            return [{} for _ in (self.symbolic.skeleton.steps if self.symbolic.skeleton else ())]
+        out = []
+        for binding in self.network.step_bindings:
+            row = {}
+            for param, var in binding.items():
+                name = self.network.variables[var].name
+                row[param] = (name, self.inference.assignment[name])
+            out.append(row)
+        return out
+
+
+def execution_noise(task: Task, overrides: dict[str, float] | None = None) -> dict[str, np.ndarray]:
+    dims = {t.name: t.dimension for t in task.domain.continuous_types}
+    noise = {
+        t: np.broadcast_to(np.asarray(n.std, float), (dims[t],)).copy()
+        for t, n in task.problem.execution_noise().items()
+    }
+    for t, std in (overrides or {}).items():
+        if t not in dims:
+            raise InputError(f"noise for unknown continuous type '{t}'")
+        noise[t] = np.full(dims[t], float(std))
+    return {t: v for t, v in noise.items() if np.any(v > 0)}
+
+
+def plan_task(
+    task: Task,
+    config: PMPNBPConfig | None = None,
+    seed: int = 0,
+    planner: PlannerConfig | None = None,
+    noise: dict[str, float] | None = None,
+    registry: Registry = REGISTRY,
+    bind: bool = True,
+) -> BoundPlan:
+    """Skeleton from Fast Downward, then (for a domain with continuous parameters) the network
+    and PMPNBP with ``numpy.random.default_rng(seed)``."""
+    world_name = task.problem.world.name if task.problem.world else None
+    if bind and task.has_continuous:
+        check_constraints(task.domain, world_name, registry)
+    symbolic = plan_skeleton(task, planner)
+    timing = dict(symbolic.timing)
+    plan = BoundPlan(symbolic, timing=timing)
+    if symbolic.status != "solved" or not bind or not task.has_continuous:
+        return plan
+    t0 = time.perf_counter()
+    world = make_world(task, registry)
+    plan.network = compile_network(task.domain, task.problem, symbolic.skeleton)
+    timing["compile"] = time.perf_counter() - t0
+    rng = np.random.default_rng(seed)
+    plan.inference = infer(
+        plan.network, registry, world, world_name, rng, config, execution_noise(task, noise)
+    )
+    timing.update(plan.inference.seconds)
+    return plan

@@ -1,0 +1,161 @@
+"""PMPNBP on networks with known answers, vectorized calls, noise-robust weighting."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shycobra_cli.inference import PMPNBPConfig, infer
+from shycobra_cli.language.syntax import Gaussian
+from shycobra_cli.network import ConstraintNetwork, Factor, Variable
+from shycobra_cli.plugins import Registry
+
+
+class LineWorld:
+    """Offsets for the Diff constraint, named by symbols; values live in [-5, 5]."""
+
+    def __init__(self, offsets: dict[str, float]):
+        self.offsets = offsets
+
+    def bounds(self, type_name):
+        return np.array([-5.0]), np.array([5.0])
+
+
+def line_registry(calls: list | None = None) -> Registry:
+    reg = Registry(loaded=True)
+
+    @reg.constraint("Diff", world="line", args=("x", "x", "offset"), scale=0.2)
+    def diff(world, a, b, c):
+        """b - a equals the offset c."""
+        if calls is not None:
+            calls.append((a.shape, b.shape))
+        return np.abs(b[:, 0] - a[:, 0] - world.offsets[c])
+
+    @reg.generator("x", world="line")
+    def anywhere(world, rng, n, ctx):
+        return rng.uniform(-5, 5, size=(n, 1))
+
+    @reg.generator("x", world="line", via="Diff")
+    def across(world, rng, n, ctx):
+        """The value that satisfies Diff given the other end (as IK does for Kin)."""
+        a, b, c = ctx.args
+        return b - world.offsets[c] if ctx.target == 0 else a + world.offsets[c]
+
+    return reg
+
+
+def _chain(n: int, offsets: list[float], loop: float | None, prior_std: float):
+    """x0 has a Gaussian prior at 0; x_{k+1} - x_k = offsets[k]; optionally x_{n-1} - x_0 = loop."""
+    variables = [Variable("x0", "x", 1, "prior", Gaussian("x0", (0.0,), (prior_std,)))]
+    variables += [Variable(f"x{k}", "x", 1, "free", step=k) for k in range(1, n)]
+    factors = [Factor("Diff", (k, k + 1, f"c{k}"), k) for k in range(n - 1)]
+    offs = {f"c{k}": o for k, o in enumerate(offsets)}
+    if loop is not None:
+        factors.append(Factor("Diff", (0, n - 1, "loop"), n))
+        offs["loop"] = loop
+    return ConstraintNetwork(variables, factors), LineWorld(offs)
+
+
+def _exact_map(n, offsets, loop, prior_std, scale=0.2):
+    """Least squares: rows (x_b - x_a - c)/scale and (x0 - 0)/prior_std."""
+    rows, rhs = [], []
+    for k, o in enumerate(offsets):
+        r = np.zeros(n)
+        r[k], r[k + 1] = -1 / scale, 1 / scale
+        rows.append(r)
+        rhs.append(o / scale)
+    if loop is not None:
+        r = np.zeros(n)
+        r[0], r[n - 1] = -1 / scale, 1 / scale
+        rows.append(r)
+        rhs.append(loop / scale)
+    r = np.zeros(n)
+    r[0] = 1 / prior_std
+    rows.append(r)
+    rhs.append(0.0)
+    return np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0]
+
+
+@pytest.mark.parametrize("loop", [None, 2.6], ids=["chain", "loop"])
+def test_map_of_gaussian_network_matches_linear_solve(loop):
+    n, offsets = 5, [0.5, 1.0, -0.3, 1.2]
+    net, world = _chain(n, offsets, loop, prior_std=0.1)
+    exact = _exact_map(n, offsets, loop, 0.1)
+    errors = []
+    for seed in range(5):
+        res = infer(net, line_registry(), world, "line", np.random.default_rng(seed), PMPNBPConfig(samples=100, iterations=15))
+        got = np.array([res.assignment[f"x{k}"][0] for k in range(n)])
+        errors.append(np.max(np.abs(got - exact)))
+    # tolerance: a tenth of the factors' scale (0.2)
+    assert np.median(errors) < 0.02, errors
+    assert max(errors) < 0.05, errors
+
+
+def test_loop_with_inconsistent_offsets_spreads_the_error():
+    # offsets sum to 2.4 around the chain but the loop factor says 2.6: no assignment satisfies
+    # all, the MAP splits the 0.2 disagreement over the five Diff factors
+    n, offsets = 5, [0.5, 1.0, -0.3, 1.2]
+    net, world = _chain(n, offsets, 2.6, prior_std=0.1)
+    res = infer(net, line_registry(), world, "line", np.random.default_rng(1), PMPNBPConfig(iterations=15))
+    residuals = [f.violation for f in res.factors]
+    assert all(0.01 < r < 0.08 for r in residuals), residuals
+
+
+def test_constraint_function_called_once_per_message_not_per_sample():
+    counts = {}
+    for m in (20, 200):
+        calls: list = []
+        net, world = _chain(4, [1.0, 1.0, 1.0], None, prior_std=0.1)
+        infer(net, line_registry(calls), world, "line", np.random.default_rng(0),
+              PMPNBPConfig(samples=m, iterations=5, patience=99, decode_sweeps=1))
+        counts[m] = len(calls)
+        # calls carry whole sample arrays: a single assignment (1 row) or at least M rows
+        assert all(rows == 1 or rows >= m for (rows, _), _b in calls)
+    # per-sample calls would scale with M
+    assert counts[20] == counts[200]
+
+
+def test_no_nan_when_every_weight_underflows():
+    # offsets far outside [-5, 5]: every sample has a log weight far below float range
+    net, world = _chain(3, [40.0, 40.0], None, prior_std=0.1)
+    res = infer(net, line_registry(), world, "line", np.random.default_rng(0))
+    values = np.concatenate(list(res.assignment.values()))
+    assert np.all(np.isfinite(values))
+    assert all(np.isfinite(f.log_weight) for f in res.factors)
+    assert not res.solved
+
+
+def _band_network():
+    reg = Registry(loaded=True)
+
+    @reg.constraint("Band", world="band", args=("x",), scale=0.01, tolerance=0.0)
+    def band(world, x):
+        """|x| <= 0.1."""
+        return np.maximum(0.0, np.abs(x[:, 0]) - 0.1)
+
+    var = Variable("x", "x", 1, "prior", Gaussian("x", (0.095,), (0.2,)))
+    return ConstraintNetwork([var], [Factor("Band", (0,), 1)]), reg
+
+
+def test_execution_noise_moves_the_map_away_from_the_edge():
+    net, reg = _band_network()
+    world = LineWorld({})
+    plain = [infer(net, reg, world, "band", np.random.default_rng(s)).assignment["x"][0] for s in range(5)]
+    robust = [
+        infer(net, reg, world, "band", np.random.default_rng(s), noise={"x": np.array([0.08])}).assignment["x"][0]
+        for s in range(5)
+    ]
+    # without noise the prior mean 0.095 is inside the band and is the MAP; with noise of
+    # 0.08 a value that close to the edge lands outside half the time, so the MAP moves inwards
+    # (the robust optimum of this prior and band is near 0.03)
+    assert np.median(plain) > 0.09
+    assert np.median(robust) < 0.06
+
+
+def test_same_seed_same_assignment_and_different_seed_differs():
+    net, world = _chain(4, [0.5, 1.0, -0.3], None, prior_std=0.1)
+    a = infer(net, line_registry(), world, "line", np.random.default_rng(7))
+    b = infer(net, line_registry(), world, "line", np.random.default_rng(7))
+    c = infer(net, line_registry(), world, "line", np.random.default_rng(8))
+    assert all(np.array_equal(a.assignment[k], b.assignment[k]) for k in a.assignment)
+    assert any(not np.array_equal(a.assignment[k], c.assignment[k]) for k in a.assignment)

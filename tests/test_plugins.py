@@ -1,0 +1,87 @@
+"""The registry: decorator, entry-point discovery, a third-party plugin, clear errors."""
+
+from __future__ import annotations
+
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from shycobra_cli.cli import main
+from shycobra_cli.plugins import REGISTRY, Registry
+
+
+def test_decorator_registers_with_signature_and_doc():
+    reg = Registry(loaded=True)
+
+    @reg.constraint("Reach", world="toy", args=("conf",), scale=0.1, tolerance=0.01)
+    def reach(world, q):
+        """The arm reaches. More text."""
+        return np.linalg.norm(q, axis=-1)
+
+    spec = reg.find_constraint("reach", "toy")
+    assert spec.name == "Reach" and spec.signature == "(Reach conf)"
+    assert spec.summary == "The arm reaches. More text."
+    assert reg.find_constraint("Reach", "other") is None
+    np.testing.assert_allclose(spec.log_weight(np.array([0.0, 0.1])), [0.0, -0.5])
+    with pytest.raises(ValueError):
+        reg.constraint("Bad", world="toy", args=(), scale=0.0)
+
+
+def test_planar_plugins_come_from_entry_points():
+    import importlib.metadata
+
+    groups = {ep.name for ep in importlib.metadata.entry_points(group="shycobra.constraints")}
+    assert "planar" in groups
+    assert REGISTRY.find_constraint("Kin", "planar").arg_types == ("disc", "conf", "pose", "grasp")
+    assert REGISTRY.find_world("planar").__name__ == "PlanarWorld"
+    assert REGISTRY.find_generator("conf", "planar", "Kin") is not None
+
+
+def test_a_third_party_package_adds_a_constraint_without_editing_shycobra(tmp_path, monkeypatch):
+    (tmp_path / "mylab_plugin.py").write_text(textwrap.dedent('''
+        import numpy as np
+        from shycobra_cli.plugins import constraint
+
+        @constraint("Upright", world="mylab", args=("pose",), scale=0.1)
+        def upright(world, p):
+            """The object stands upright."""
+            return np.abs(p[:, -1])
+    '''))
+    dist = tmp_path / "mylab_plugin-0.1.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: mylab-plugin\nVersion: 0.1\n")
+    (dist / "entry_points.txt").write_text("[shycobra.constraints]\nmylab = mylab_plugin\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(REGISTRY, "loaded", False)
+    try:
+        spec = REGISTRY.find_constraint("upright", "mylab")
+        assert spec is not None and spec.summary == "The object stands upright."
+        result = CliRunner().invoke(main, ["constraints", "--world", "mylab"])
+        assert "(Upright pose)" in result.stdout
+    finally:
+        REGISTRY.constraints.pop(("mylab", "upright"), None)
+        sys.modules.pop("mylab_plugin", None)
+
+
+def test_unknown_constraint_names_file_line_and_registered_names(tmp_path, planar_domain, planar_problems):
+    text = planar_domain.read_text().replace("(GraspH ?d ?g)", "(GraspHold ?d ?g)")
+    dom = tmp_path / "domain.pddl"
+    dom.write_text(text)
+    line = next(i for i, ln in enumerate(text.splitlines(), 1) if "GraspHold" in ln)
+    result = CliRunner().invoke(main, ["plan", str(dom), str(planar_problems / "pick-place.pddl")])
+    assert result.exit_code == 2
+    err = result.stderr.strip()
+    assert err.startswith(f"shycobra plan: error: {dom}:{line}:")
+    assert "unknown constraint 'grasphold' in world 'planar'" in err
+    assert "CFree, CFreeH, GraspH, Kin, Motion, NoOverlap, Stable" in err
+
+
+def test_wrong_constraint_arity_is_reported(tmp_path, planar_domain):
+    dom = tmp_path / "domain.pddl"
+    dom.write_text(planar_domain.read_text().replace("(GraspH ?d ?g)", "(GraspH ?d ?g ?g)"))
+    result = CliRunner().invoke(main, ["check", str(dom)])
+    assert result.exit_code == 2
+    assert "(GraspH disc grasp) takes 2 argument(s), given 3" in result.stderr
