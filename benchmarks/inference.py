@@ -69,7 +69,9 @@ def main() -> None:
     args = parser.parse_args()
     console = Console()
 
-    task = load_task(data_root() / "domains/planar/domain.pddl", data_root() / "problems/planar/two-discs.pddl")
+    task = load_task(
+        data_root() / "domains/planar/domain.pddl", data_root() / "problems/planar/two-discs.pddl"
+    )
     net = compile_network(task.domain, task.problem, plan_skeleton(task).skeleton)
     world = make_world(task)
     table = Table(title=f"two-discs network ({len(net.factors)} factors), K={K}")

@@ -151,7 +151,9 @@ def test_planner_missing_exits_3(tmp_path, monkeypatch):
     (tmp_path / "d.pddl").write_text(DRAWERS_DOMAIN)
     (tmp_path / "p.pddl").write_text(DRAWERS_PROBLEM)
     monkeypatch.setenv("SHYCOBRA_FAST_DOWNWARD", str(tmp_path / "no-such-driver.py"))
-    result = CliRunner().invoke(main, ["plan", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--skeleton-only"])
+    result = CliRunner().invoke(
+        main, ["plan", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--skeleton-only"]
+    )
     assert result.exit_code == 3
     assert "SHYCOBRA_FAST_DOWNWARD" in result.stderr
 
@@ -160,6 +162,8 @@ def test_fond_domain_is_rejected_at_its_oneof(tmp_path):
     dom = tmp_path / "d.pddl"
     dom.write_text(DRAWERS_DOMAIN.replace(":effect (open ?d))", ":effect (oneof (open ?d) (and)))"))
     (tmp_path / "p.pddl").write_text(DRAWERS_PROBLEM)
-    result = CliRunner().invoke(main, ["plan", str(dom), str(tmp_path / "p.pddl"), "--skeleton-only"])
+    result = CliRunner().invoke(
+        main, ["plan", str(dom), str(tmp_path / "p.pddl"), "--skeleton-only"]
+    )
     assert result.exit_code == 2
     assert f"{dom}:11:13: action 'open' has a non-deterministic" in result.stderr

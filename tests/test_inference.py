@@ -83,7 +83,14 @@ def test_map_of_gaussian_network_matches_linear_solve(loop):
     exact = _exact_map(n, offsets, loop, 0.1)
     errors = []
     for seed in range(5):
-        res = infer(net, line_registry(), world, "line", np.random.default_rng(seed), PMPNBPConfig(samples=100, iterations=15))
+        res = infer(
+            net,
+            line_registry(),
+            world,
+            "line",
+            np.random.default_rng(seed),
+            PMPNBPConfig(samples=100, iterations=15),
+        )
         got = np.array([res.assignment[f"x{k}"][0] for k in range(n)])
         errors.append(np.max(np.abs(got - exact)))
     # tolerance: a tenth of the factors' scale (0.2)
@@ -96,7 +103,9 @@ def test_loop_with_inconsistent_offsets_spreads_the_error():
     # all, the MAP splits the 0.2 disagreement over the five Diff factors
     n, offsets = 5, [0.5, 1.0, -0.3, 1.2]
     net, world = _chain(n, offsets, 2.6, prior_std=0.1)
-    res = infer(net, line_registry(), world, "line", np.random.default_rng(1), PMPNBPConfig(iterations=15))
+    res = infer(
+        net, line_registry(), world, "line", np.random.default_rng(1), PMPNBPConfig(iterations=15)
+    )
     residuals = [f.violation for f in res.factors]
     assert all(0.01 < r < 0.08 for r in residuals), residuals
 
@@ -106,8 +115,14 @@ def test_constraint_function_called_once_per_message_not_per_sample():
     for m in (20, 200):
         calls: list = []
         net, world = _chain(4, [1.0, 1.0, 1.0], None, prior_std=0.1)
-        infer(net, line_registry(calls), world, "line", np.random.default_rng(0),
-              PMPNBPConfig(samples=m, iterations=5, patience=99, decode_sweeps=1))
+        infer(
+            net,
+            line_registry(calls),
+            world,
+            "line",
+            np.random.default_rng(0),
+            PMPNBPConfig(samples=m, iterations=5, patience=99, decode_sweeps=1),
+        )
         counts[m] = len(calls)
         # calls carry whole sample arrays: a single assignment (1 row) or at least M rows
         assert all(rows == 1 or rows >= m for (rows, _), _b in calls)
@@ -140,9 +155,14 @@ def _band_network():
 def test_execution_noise_moves_the_map_away_from_the_edge():
     net, reg = _band_network()
     world = LineWorld({})
-    plain = [infer(net, reg, world, "band", np.random.default_rng(s)).assignment["x"][0] for s in range(5)]
+    plain = [
+        infer(net, reg, world, "band", np.random.default_rng(s)).assignment["x"][0]
+        for s in range(5)
+    ]
     robust = [
-        infer(net, reg, world, "band", np.random.default_rng(s), noise={"x": np.array([0.08])}).assignment["x"][0]
+        infer(
+            net, reg, world, "band", np.random.default_rng(s), noise={"x": np.array([0.08])}
+        ).assignment["x"][0]
         for s in range(5)
     ]
     # without noise the prior mean 0.095 is inside the band and is the MAP; with noise of

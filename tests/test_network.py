@@ -9,7 +9,9 @@ from shycobra_cli.task import load_task
 
 
 def _net(problem: str, plan: list[tuple[str, tuple[str, ...]]]):
-    task = load_task(data_root() / "domains/planar/domain.pddl", data_root() / f"problems/planar/{problem}.pddl")
+    task = load_task(
+        data_root() / "domains/planar/domain.pddl", data_root() / f"problems/planar/{problem}.pddl"
+    )
     skeleton = skeleton_from_plan(task.domain, plan, len(plan))
     return task, compile_network(task.domain, task.problem, skeleton)
 
@@ -26,8 +28,14 @@ def test_pick_place_shares_pose_grasp_and_configurations():
     assert place["?p"] not in pick.values()  # the placement is a fresh pose
     labels = [net.label(f) for f in net.factors]
     assert labels == [
-        "motion(q-init, t1, q1)", "cfree(q-init, t1, q1)", "grasph(d1, g1)", "kin(d1, q1, p-d1, g1)",
-        "motion(q1, t2, q2)", "cfreeh(d1, g1, q1, t2, q2)", "kin(d1, q2, p2, g1)", "stable(d1, p2, goal)",
+        "motion(q-init, t1, q1)",
+        "cfree(q-init, t1, q1)",
+        "grasph(d1, g1)",
+        "kin(d1, q1, p-d1, g1)",
+        "motion(q1, t2, q2)",
+        "cfreeh(d1, g1, q1, t2, q2)",
+        "kin(d1, q2, p2, g1)",
+        "stable(d1, p2, goal)",
     ]
     assert net.variables[1].belief is not None and net.variables[2].belief is None
 
@@ -35,7 +43,15 @@ def test_pick_place_shares_pose_grasp_and_configurations():
 def test_conditional_constraint_follows_the_replayed_state():
     # d2 is still on the table when d1 is placed (its initial pose); when d2 is placed, d1 is
     # at the pose its own placement chose
-    _, net = _net("two-discs", [("pick", ("d1",)), ("place", ("d1", "shelf")), ("pick", ("d2",)), ("place", ("d2", "shelf"))])
+    _, net = _net(
+        "two-discs",
+        [
+            ("pick", ("d1",)),
+            ("place", ("d1", "shelf")),
+            ("pick", ("d2",)),
+            ("place", ("d2", "shelf")),
+        ],
+    )
     overlap = [net.label(f) for f in net.factors if f.constraint == "nooverlap"]
     assert overlap == ["nooverlap(d1, p2, d2, p-d2)", "nooverlap(d2, p4, d1, p2)"]
     # the pose d1 was placed at is the one checked; the picked disc is never its own obstacle
@@ -43,7 +59,15 @@ def test_conditional_constraint_follows_the_replayed_state():
 
 
 def test_other_order_unifies_other_variables():
-    _, net = _net("two-discs", [("pick", ("d2",)), ("place", ("d2", "shelf")), ("pick", ("d1",)), ("place", ("d1", "shelf"))])
+    _, net = _net(
+        "two-discs",
+        [
+            ("pick", ("d2",)),
+            ("place", ("d2", "shelf")),
+            ("pick", ("d1",)),
+            ("place", ("d1", "shelf")),
+        ],
+    )
     steps = net.step_bindings
     assert net.variables[steps[0]["?p"]].name == "p-d2"
     assert net.variables[steps[2]["?p"]].name == "p-d1"

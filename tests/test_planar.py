@@ -37,7 +37,17 @@ def test_planar_problem_solved_in_95_percent_of_20_seeds(problem, planar_domain,
 
 
 def test_two_discs_end_up_side_by_side_inside_the_shelf(planar_domain, planar_problems):
-    result = CliRunner().invoke(main, ["plan", str(planar_domain), str(planar_problems / "two-discs.pddl"), "--json", "--seed", "3"])
+    result = CliRunner().invoke(
+        main,
+        [
+            "plan",
+            str(planar_domain),
+            str(planar_problems / "two-discs.pddl"),
+            "--json",
+            "--seed",
+            "3",
+        ],
+    )
     assert result.exit_code == 0, result.output
     out = json.loads(result.stdout)
     places = [s for s in out["steps"] if s["action"] == "place"]
@@ -47,7 +57,15 @@ def test_two_discs_end_up_side_by_side_inside_the_shelf(planar_domain, planar_pr
         assert 0.4 + 0.05 - 0.001 <= p[0] <= 0.65 - 0.05 + 0.001
         assert -0.52 + 0.05 - 0.001 <= p[1] <= -0.38 - 0.05 + 0.001
     assert out["violated"] == [] and out["status"] == "solved"
-    assert {f["name"] for f in out["factors"]} == {"Motion", "CFree", "CFreeH", "GraspH", "Kin", "Stable", "NoOverlap"}
+    assert {f["name"] for f in out["factors"]} == {
+        "Motion",
+        "CFree",
+        "CFreeH",
+        "GraspH",
+        "Kin",
+        "Stable",
+        "NoOverlap",
+    }
     # the grasp chosen at pick is the one used at place
     picks = [s for s in out["steps"] if s["action"] == "pick"]
     assert picks[0]["variables"]["g"] == places[0]["variables"]["g"]
@@ -56,7 +74,17 @@ def test_two_discs_end_up_side_by_side_inside_the_shelf(planar_domain, planar_pr
 
 def test_same_seed_gives_identical_json(planar_domain, planar_problems):
     def run(seed):
-        r = CliRunner().invoke(main, ["plan", str(planar_domain), str(planar_problems / "pillars.pddl"), "--json", "--seed", str(seed)])
+        r = CliRunner().invoke(
+            main,
+            [
+                "plan",
+                str(planar_domain),
+                str(planar_problems / "pillars.pddl"),
+                "--json",
+                "--seed",
+                str(seed),
+            ],
+        )
         out = json.loads(r.stdout)
         out.pop("timing")  # wall-clock seconds are the only field that varies
         return out
@@ -66,10 +94,18 @@ def test_same_seed_gives_identical_json(planar_domain, planar_problems):
     assert run(6) != first
 
 
-def test_infeasible_bindings_exit_1_and_name_the_violated_factors(tmp_path, planar_domain, planar_problems):
+def test_infeasible_bindings_exit_1_and_name_the_violated_factors(
+    tmp_path, planar_domain, planar_problems
+):
     # a goal region smaller than the disc: no placement is stable
-    text = (planar_problems / "pick-place.pddl").read_text().replace(
-        "(region goal :low (0.45 -0.35) :high (0.7 -0.1))", "(region goal :low (0.45 -0.35) :high (0.5 -0.3))")
+    text = (
+        (planar_problems / "pick-place.pddl")
+        .read_text()
+        .replace(
+            "(region goal :low (0.45 -0.35) :high (0.7 -0.1))",
+            "(region goal :low (0.45 -0.35) :high (0.5 -0.3))",
+        )
+    )
     prob = tmp_path / "tiny-goal.pddl"
     prob.write_text(text)
     result = CliRunner().invoke(main, ["plan", str(planar_domain), str(prob), "--json"])
@@ -83,6 +119,9 @@ def test_infeasible_bindings_exit_1_and_name_the_violated_factors(tmp_path, plan
 
 def test_graph_option_writes_dot(tmp_path, planar_domain, planar_problems):
     dot = tmp_path / "net.dot"
-    result = CliRunner().invoke(main, ["plan", str(planar_domain), str(planar_problems / "pick-place.pddl"), "--graph", str(dot)])
+    result = CliRunner().invoke(
+        main,
+        ["plan", str(planar_domain), str(planar_problems / "pick-place.pddl"), "--graph", str(dot)],
+    )
     assert result.exit_code == 0
     assert dot.read_text().count("shape=box") == 8

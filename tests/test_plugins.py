@@ -41,7 +41,8 @@ def test_planar_plugins_come_from_entry_points():
 
 
 def test_a_third_party_package_adds_a_constraint_without_editing_shycobra(tmp_path, monkeypatch):
-    (tmp_path / "mylab_plugin.py").write_text(textwrap.dedent('''
+    (tmp_path / "mylab_plugin.py").write_text(
+        textwrap.dedent('''
         import numpy as np
         from shycobra_cli.plugins import constraint
 
@@ -49,7 +50,8 @@ def test_a_third_party_package_adds_a_constraint_without_editing_shycobra(tmp_pa
         def upright(world, p):
             """The object stands upright."""
             return np.abs(p[:, -1])
-    '''))
+    ''')
+    )
     dist = tmp_path / "mylab_plugin-0.1.dist-info"
     dist.mkdir()
     (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: mylab-plugin\nVersion: 0.1\n")
@@ -66,7 +68,9 @@ def test_a_third_party_package_adds_a_constraint_without_editing_shycobra(tmp_pa
         sys.modules.pop("mylab_plugin", None)
 
 
-def test_unknown_constraint_names_file_line_and_registered_names(tmp_path, planar_domain, planar_problems):
+def test_unknown_constraint_names_file_line_and_registered_names(
+    tmp_path, planar_domain, planar_problems
+):
     text = planar_domain.read_text().replace("(GraspH ?d ?g)", "(GraspHold ?d ?g)")
     dom = tmp_path / "domain.pddl"
     dom.write_text(text)

@@ -6,8 +6,8 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from ..language.syntax import Categorical, Domain, Problem
 from ..binding import check_constraints
+from ..language.syntax import Categorical, Domain, Problem
 from ..task import load_domain, load_task
 
 

@@ -21,4 +21,6 @@ def constraints_command(world: str | None) -> None:
         tol = "soft" if s.tolerance == float("inf") else f"{s.tolerance:g}"
         table.add_row(s.world, s.signature, tol, s.summary)
     Console().print(table)
-    click.echo(f"{len(specs)} constraint(s); worlds: {', '.join(sorted(REGISTRY.worlds)) or 'none'}")
+    click.echo(
+        f"{len(specs)} constraint(s); worlds: {', '.join(sorted(REGISTRY.worlds)) or 'none'}"
+    )

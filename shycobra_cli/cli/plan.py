@@ -82,18 +82,82 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
 @click.command("plan")
 @click.argument("domain_file", metavar="DOMAIN", type=click.Path(dir_okay=False))
 @click.argument("problem_file", metavar="PROBLEM", type=click.Path(dir_okay=False))
-@click.option("--optimal", is_flag=True, help="Admissible search: astar(lmcut()), or astar(hmax()) where lmcut cannot.")
-@click.option("--time-limit", type=click.FloatRange(min=1), default=60.0, show_default=True, help="Planner time limit in seconds.")
-@click.option("--alias", default="lama-first", show_default=True, help="Fast Downward alias when not --optimal.")
-@click.option("--samples", "-M", type=click.IntRange(min=2), default=100, show_default=True, help="Samples per message and belief (M).")
-@click.option("--iterations", "-K", type=click.IntRange(min=1), default=10, show_default=True, help="PMPNBP iterations (K).")
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the one numpy Generator.")
-@click.option("--combine", type=click.Choice(["union", "product"]), default=PMPNBPConfig.combine, show_default=True, help="How a variable combines its incoming messages.")
-@click.option("--graph", "graph_file", type=click.Path(dir_okay=False, writable=True), help="Write the constraint network as Graphviz DOT.")
-@click.option("--skeleton-only", is_flag=True, help="Stop after Fast Downward: do not bind continuous parameters.")
+@click.option(
+    "--optimal",
+    is_flag=True,
+    help="Admissible search: astar(lmcut()), or astar(hmax()) where lmcut cannot.",
+)
+@click.option(
+    "--time-limit",
+    type=click.FloatRange(min=1),
+    default=60.0,
+    show_default=True,
+    help="Planner time limit in seconds.",
+)
+@click.option(
+    "--alias",
+    default="lama-first",
+    show_default=True,
+    help="Fast Downward alias when not --optimal.",
+)
+@click.option(
+    "--samples",
+    "-M",
+    type=click.IntRange(min=2),
+    default=100,
+    show_default=True,
+    help="Samples per message and belief (M).",
+)
+@click.option(
+    "--iterations",
+    "-K",
+    type=click.IntRange(min=1),
+    default=10,
+    show_default=True,
+    help="PMPNBP iterations (K).",
+)
+@click.option(
+    "--seed",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Seed of the one numpy Generator.",
+)
+@click.option(
+    "--combine",
+    type=click.Choice(["union", "product"]),
+    default=PMPNBPConfig.combine,
+    show_default=True,
+    help="How a variable combines its incoming messages.",
+)
+@click.option(
+    "--graph",
+    "graph_file",
+    type=click.Path(dir_okay=False, writable=True),
+    help="Write the constraint network as Graphviz DOT.",
+)
+@click.option(
+    "--skeleton-only",
+    is_flag=True,
+    help="Stop after Fast Downward: do not bind continuous parameters.",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of text.")
 @click.pass_context
-def plan_command(ctx, domain_file, problem_file, optimal, time_limit, alias, samples, iterations, seed, combine, graph_file, skeleton_only, as_json):
+def plan_command(
+    ctx,
+    domain_file,
+    problem_file,
+    optimal,
+    time_limit,
+    alias,
+    samples,
+    iterations,
+    seed,
+    combine,
+    graph_file,
+    skeleton_only,
+    as_json,
+):
     """Plan PROBLEM in DOMAIN: the skeleton, then every continuous parameter bound by PMPNBP."""
     remember_json(ctx, as_json)
     t0 = time.perf_counter()
@@ -108,7 +172,9 @@ def plan_command(ctx, domain_file, problem_file, optimal, time_limit, alias, sam
     )
     if graph_file:
         if plan.network is None:
-            raise InputError("--graph needs a plan with continuous parameters (and no --skeleton-only)")
+            raise InputError(
+                "--graph needs a plan with continuous parameters (and no --skeleton-only)"
+            )
         Path(graph_file).write_text(plan.network.to_dot())
     timing = {"parse": t_parse, **plan.timing, "total": time.perf_counter() - t0}
     if as_json:

@@ -56,7 +56,9 @@ class PMPNBPConfig:
     min_bandwidth: float = 1e-4
     patience: int = 3
     decode_sweeps: int = 6
-    iteration_sweeps: int = 1  # coordinate-ascent sweeps over the samples for each iteration's max-product assignment
+    iteration_sweeps: int = (
+        1  # coordinate-ascent sweeps over the samples for each iteration's max-product assignment
+    )
     proposals: float = 0.25  # share of each draw proposed by generators from the neighbours' x̂
 
 
@@ -273,7 +275,9 @@ class _Inference:
             out.append(x)
         return self._clip(i, np.concatenate(out))
 
-    def _draw(self, i: int, belief: np.ndarray, elite: np.ndarray, neighbours, it: int) -> np.ndarray:
+    def _draw(
+        self, i: int, belief: np.ndarray, elite: np.ndarray, neighbours, it: int
+    ) -> np.ndarray:
         m = self.cfg.samples
         x = belief[self.rng.integers(0, len(belief), m)]
         if not is_discrete(self.net.variables[i].belief):
@@ -281,7 +285,9 @@ class _Inference:
             spread = np.std(belief, axis=0)
             b = self.bounds[i]
             span = 1.0 if b is None else np.maximum(b[1] - b[0], 1e-9)
-            floor = span * max(self.cfg.explore * self.cfg.decay ** (it - 1), self.cfg.min_bandwidth)
+            floor = span * max(
+                self.cfg.explore * self.cfg.decay ** (it - 1), self.cfg.min_bandwidth
+            )
             h = np.maximum(self.cfg.bandwidth * spread * m ** (-1.0 / (d + 4)), floor)
             x = self._clip(i, x + h * self.rng.standard_normal(x.shape))
         proposed = None
