@@ -27,6 +27,10 @@ class ShycobraGroup(click.Group):
             raise
         except KeyboardInterrupt:
             self._fail(ctx, "interrupted", 130)
+        except BrokenPipeError:  # e.g. `shycobra plan … | head`: the reader left, stop quietly
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            ctx.exit(0)
         except Exception as err:  # an internal bug: still one line unless asked for more
             if os.environ.get("SHYCOBRA_DEBUG"):
                 raise
