@@ -167,3 +167,13 @@ def test_fond_domain_is_rejected_at_its_oneof(tmp_path):
     )
     assert result.exit_code == 2
     assert f"{dom}:11:13: action 'open' has a non-deterministic" in result.stderr
+
+
+def test_packaged_domains_and_problems_are_reachable():
+    root = data_root()
+    assert (root / "domains" / "planar" / "domain.pddl").is_file()
+    assert {p.stem for p in (root / "problems" / "planar").glob("*.pddl")} >= {
+        "pick-place",
+        "two-discs",
+        "pillars",
+    }

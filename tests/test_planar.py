@@ -125,3 +125,43 @@ def test_graph_option_writes_dot(tmp_path, planar_domain, planar_problems):
     )
     assert result.exit_code == 0
     assert dot.read_text().count("shape=box") == 8
+
+
+def test_noise_flag_is_validated_and_used(planar_domain, planar_problems):
+    bad = CliRunner().invoke(
+        main,
+        [
+            "plan",
+            str(planar_domain),
+            str(planar_problems / "pick-place.pddl"),
+            "--noise",
+            "conf=-1",
+        ],
+    )
+    assert bad.exit_code == 2 and "--noise" in bad.stderr
+    unknown = CliRunner().invoke(
+        main,
+        [
+            "plan",
+            str(planar_domain),
+            str(planar_problems / "pick-place.pddl"),
+            "--noise",
+            "banana=0.1",
+        ],
+    )
+    assert unknown.exit_code == 2 and "unknown continuous type 'banana'" in unknown.stderr
+
+    def bindings(extra):
+        r = CliRunner().invoke(
+            main,
+            [
+                "plan",
+                str(planar_domain),
+                str(planar_problems / "pick-place.pddl"),
+                "--json",
+                *extra,
+            ],
+        )
+        return json.loads(r.stdout)["steps"]
+
+    assert bindings(["--noise", "conf=0.05"]) != bindings([])

@@ -15,6 +15,23 @@ from ..task import load_task
 from .common import emit_json, remember_json
 
 
+def parse_noise(items: tuple[str, ...]) -> dict[str, float]:
+    """``("conf=0.02", …)`` → ``{"conf": 0.02}``; bad items are usage errors (exit 2)."""
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        try:
+            std = float(value)
+        except ValueError:
+            std = -1.0
+        if not sep or not name or std < 0:
+            raise click.BadParameter(
+                f"expected TYPE=STD with STD >= 0, got {item!r}", param_hint="--noise"
+            )
+        out[name.strip().lower()] = std
+    return out
+
+
 def _num(x: float) -> float:
     return float(f"{x:.6g}")
 
@@ -131,6 +148,20 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     help="How a variable combines its incoming messages.",
 )
 @click.option(
+    "--noise",
+    "noise",
+    multiple=True,
+    metavar="TYPE=STD",
+    help="Execution noise on a continuous type, e.g. conf=0.02 (overrides the problem's (noise …)); repeatable.",
+)
+@click.option(
+    "--subsamples",
+    type=click.IntRange(min=1),
+    default=PMPNBPConfig.noise_subsamples,
+    show_default=True,
+    help="Sub-samples J per sample of a noisy variable.",
+)
+@click.option(
     "--graph",
     "graph_file",
     type=click.Path(dir_okay=False, writable=True),
@@ -154,6 +185,8 @@ def plan_command(
     iterations,
     seed,
     combine,
+    noise,
+    subsamples,
     graph_file,
     skeleton_only,
     as_json,
@@ -165,8 +198,11 @@ def plan_command(
     t_parse = time.perf_counter() - t0
     plan = plan_task(
         task,
-        PMPNBPConfig(samples=samples, iterations=iterations, combine=combine),
+        PMPNBPConfig(
+            samples=samples, iterations=iterations, combine=combine, noise_subsamples=subsamples
+        ),
         seed=seed,
+        noise=parse_noise(noise),
         planner=PlannerConfig(optimal=optimal, time_limit=time_limit, alias=alias),
         bind=not skeleton_only,
     )
