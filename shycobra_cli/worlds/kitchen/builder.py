@@ -1,0 +1,154 @@
+"""Build the kitchen scene in a PyBullet client from the scene description.
+
+Fixtures are static boxes; open containers (basin, saucepan) are compounds of a floor and four
+walls; the grocery cabinet is a generated URDF whose three drawers slide on prismatic joints.
+Generated files go to a temporary directory, never the working directory.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from .bullet import pb
+
+from .scene import COUNTER_HEIGHT, Block, Container, Scene
+
+
+@dataclass
+class Bodies:
+    fixtures: dict[str, int]
+    containers: dict[str, int]
+    cabinet: int
+    drawer_joints: dict[str, int]  # drawer name -> joint index in the cabinet
+    movables: dict[str, int]
+    buttons: dict[str, int]
+
+
+def _box(client: int, block: Block, mass: float = 0.0) -> int:
+    half = [s / 2 for s in block.size]
+    col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=client)
+    vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=block.color, physicsClientId=client)
+    return pb.createMultiBody(mass, col, vis, basePosition=block.center, physicsClientId=client)
+
+
+def container_parts(c: Container) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
+    """(centre, full size) of the floor and the four walls of an open box."""
+    fx, fy, fz = c.floor
+    w, d, h = c.inner
+    t = c.wall
+    return [
+        ((fx, fy, fz - t / 2), (w + 2 * t, d + 2 * t, t)),
+        ((fx - w / 2 - t / 2, fy, fz + h / 2), (t, d + 2 * t, h)),
+        ((fx + w / 2 + t / 2, fy, fz + h / 2), (t, d + 2 * t, h)),
+        ((fx, fy - d / 2 - t / 2, fz + h / 2), (w, t, h)),
+        ((fx, fy + d / 2 + t / 2, fz + h / 2), (w, t, h)),
+    ]
+
+
+def _container(client: int, c: Container) -> int:
+    parts = container_parts(c)
+    center = np.array(c.floor)
+    half = [[s / 2 for s in size] for _, size in parts]
+    offsets = [list(np.array(pos) - center) for pos, _ in parts]
+    col = pb.createCollisionShapeArray(
+        [pb.GEOM_BOX] * len(parts), halfExtents=half, collisionFramePositions=offsets, physicsClientId=client
+    )
+    vis = pb.createVisualShapeArray(
+        [pb.GEOM_BOX] * len(parts), halfExtents=half, visualFramePositions=offsets,
+        rgbaColors=[c.color] * len(parts), physicsClientId=client,
+    )
+    return pb.createMultiBody(0, col, vis, basePosition=list(center), physicsClientId=client)
+
+
+def _cabinet_urdf(scene: Scene) -> str:
+    body = scene.fixtures["cabinet"]
+    links, joints = [], []
+    for name, d in scene.drawers.items():
+        visuals = []
+        for pos, size in container_parts(d):
+            rel = np.array(pos) - np.array(d.floor)
+            origin = " ".join(f"{v:.4f}" for v in rel)
+            dims = " ".join(f"{v:.4f}" for v in size)
+            geom = f'<geometry><box size="{dims}"/></geometry>'
+            visuals.append(
+                f'<visual><origin xyz="{origin}"/>{geom}<material name="wood"><color rgba="{" ".join(map(str, d.color))}"/></material></visual>'
+                f'<collision><origin xyz="{origin}"/>{geom}</collision>'
+            )
+        # handle on the front (-x) face
+        hx = -d.inner[0] / 2 - d.wall - 0.02
+        visuals.append(
+            f'<visual><origin xyz="{hx:.4f} 0 {d.inner[2] / 2:.4f}"/><geometry><box size="0.02 0.10 0.02"/></geometry></visual>'
+            f'<collision><origin xyz="{hx:.4f} 0 {d.inner[2] / 2:.4f}"/><geometry><box size="0.02 0.10 0.02"/></geometry></collision>'
+        )
+        links.append(f'<link name="{name}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>{"".join(visuals)}</link>')
+        rel = np.array(d.floor) - np.array(body.center)
+        joints.append(
+            f'<joint name="{name}-slide" type="prismatic"><parent link="body"/><child link="{name}"/>'
+            f'<origin xyz="{rel[0]:.4f} {rel[1]:.4f} {rel[2]:.4f}"/><axis xyz="-1 0 0"/>'
+            f'<limit lower="0" upper="{scene.drawer_travel}" effort="100" velocity="1"/></joint>'
+        )
+    size = " ".join(f"{v:.4f}" for v in body.size)
+    base = (
+        f'<link name="body"><inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>'
+        f'<visual><geometry><box size="{size}"/></geometry><material name="cab"><color rgba="{" ".join(map(str, body.color))}"/></material></visual>'
+        f'<collision><geometry><box size="{size}"/></geometry></collision></link>'
+    )
+    return f'<?xml version="1.0"?><robot name="grocery-cabinet">{base}{"".join(links)}{"".join(joints)}</robot>'
+
+
+def _counter_ring(scene: Scene) -> list[Block]:
+    """The sink's counter top around the basin opening."""
+    top = scene.surfaces["sink-top"]
+    basin = scene.containers["basin"]
+    (x0, y0), (x1, y1) = top.xy_bounds()
+    bx, by = basin.floor[0], basin.floor[1]
+    hw, hd = basin.inner[0] / 2 + basin.wall, basin.inner[1] / 2 + basin.wall
+    z, t = top.center[2], top.size[2]
+    color = scene.fixtures["sink-counter"].color
+    return [
+        Block(((x0 + bx - hw) / 2, (y0 + y1) / 2, z), (bx - hw - x0, y1 - y0, t), color),
+        Block(((bx + hw + x1) / 2, (y0 + y1) / 2, z), (x1 - bx - hw, y1 - y0, t), color),
+        Block((bx, (y0 + by - hd) / 2, z), (2 * hw, by - hd - y0, t), color),
+        Block((bx, (by + hd + y1) / 2, z), (2 * hw, y1 - by - hd, t), color),
+    ]
+
+
+def build(client: int, scene: Scene, object_poses: dict[str, tuple[float, float, float]], workdir: Path) -> Bodies:
+    """Create every body of ``scene`` in ``client``; movables at ``object_poses`` (bottom centre)."""
+    pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=client)
+    plane = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=client), physicsClientId=client)
+    fixtures = {"floor": plane}
+    for name, block in scene.fixtures.items():
+        if name.startswith("cabinet"):
+            continue
+        fixtures[name] = _box(client, block)
+    for i, block in enumerate(_counter_ring(scene)):
+        fixtures[f"sink-top-{i}"] = _box(client, block)
+    fixtures["stove-top"] = fixtures["stove-counter"]
+    fixtures["cabinet-top"] = _box(client, scene.fixtures["cabinet-top"])
+    containers = {name: _container(client, c) for name, c in scene.containers.items()}
+    urdf = workdir / "cabinet.urdf"
+    urdf.write_text(_cabinet_urdf(scene))
+    cabinet = pb.loadURDF(str(urdf), scene.fixtures["cabinet"].center, useFixedBase=True, physicsClientId=client)
+    drawer_joints = {}
+    for j in range(pb.getNumJoints(cabinet, physicsClientId=client)):
+        name = pb.getJointInfo(cabinet, j, physicsClientId=client)[12].decode()
+        drawer_joints[name] = j
+    buttons = {name: _box(client, b) for name, b in scene.buttons.items()}
+    movables = {}
+    for name, m in scene.movables.items():
+        col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=m.radius, height=m.height, physicsClientId=client)
+        vis = pb.createVisualShape(pb.GEOM_CYLINDER, radius=m.radius, length=m.height, rgbaColor=m.color, physicsClientId=client)
+        x, y, z = object_poses.get(name, (0.0, 0.0, -5.0))
+        movables[name] = pb.createMultiBody(m.mass, col, vis, basePosition=[x, y, z + m.height / 2], physicsClientId=client)
+    return Bodies(fixtures, containers, cabinet, drawer_joints, movables, buttons)
+
+
+def new_workdir() -> tempfile.TemporaryDirectory:
+    return tempfile.TemporaryDirectory(prefix="shycobra-kitchen-")
+
+
+__all__ = ["COUNTER_HEIGHT", "Bodies", "build", "container_parts", "new_workdir"]

@@ -1,0 +1,134 @@
+"""The Franka Panda (from pybullet_data) on a mobile base: kinematics, IK and collision checks.
+
+The base stands at a station's pose (chosen per region, see the scene); a configuration is the
+7 arm joint angles. Collision checks set the joints with ``resetJointStatesMultiDof``, call
+``performCollisionDetection`` and read the contact points: self-collision is on, with adjacent
+links, the finger pair and the hand-finger pairs filtered out.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .bullet import pb
+from .scene import BASE_HEIGHT, Station
+
+ARM = list(range(7))
+FINGERS = [9, 10]
+HAND = 8
+TCP = 11  # panda_grasptarget: between the fingertips
+# Rest posture: arm folded in front of the base, hand pointing down.
+HOME = np.array([0.0, -0.6, 0.0, -2.4, 0.0, 1.9, 0.785])
+# Hand pointing down (z of the gripper towards -z of the world), fingers along world y.
+DOWN = np.array([1.0, 0.0, 0.0, 0.0])  # quaternion (x, y, z, w)
+
+
+@dataclass
+class Panda:
+    client: int
+    body: int
+    base: int
+    lower: np.ndarray
+    upper: np.ndarray
+    station: Station | None = None
+
+    @classmethod
+    def load(cls, client: int) -> Panda:
+        half = [0.25, 0.25, BASE_HEIGHT / 2]
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=client)
+        vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=[0.25, 0.25, 0.3, 1], physicsClientId=client)
+        base = pb.createMultiBody(0, col, vis, basePosition=[0, 0, BASE_HEIGHT / 2], physicsClientId=client)
+        flags = pb.URDF_USE_SELF_COLLISION | pb.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS
+        body = pb.loadURDF(
+            "franka_panda/panda.urdf", [0, 0, BASE_HEIGHT], useFixedBase=True, flags=flags, physicsClientId=client
+        )
+        for a, b in ((9, 10), (8, 9), (8, 10), (7, 9), (7, 10), (6, 8)):
+            pb.setCollisionFilterPair(body, body, a, b, 0, physicsClientId=client)
+        pb.setCollisionFilterPair(body, base, -1, -1, 0, physicsClientId=client)
+        lower = np.array([pb.getJointInfo(body, j, physicsClientId=client)[8] for j in ARM])
+        upper = np.array([pb.getJointInfo(body, j, physicsClientId=client)[9] for j in ARM])
+        robot = cls(client, body, base, lower, upper)
+        robot.set_arm(HOME)
+        robot.set_fingers(0.04)
+        return robot
+
+    # ------------------------------------------------------------ state
+    def set_station(self, station: Station) -> None:
+        orn = pb.getQuaternionFromEuler([0, 0, station.yaw])
+        pb.resetBasePositionAndOrientation(self.base, [station.x, station.y, BASE_HEIGHT / 2], orn, physicsClientId=self.client)
+        pb.resetBasePositionAndOrientation(self.body, [station.x, station.y, BASE_HEIGHT], orn, physicsClientId=self.client)
+        self.station = station
+
+    def set_arm(self, q) -> None:
+        pb.resetJointStatesMultiDof(self.body, ARM, [[float(v)] for v in q], physicsClientId=self.client)
+
+    def set_fingers(self, width: float) -> None:
+        pb.resetJointStatesMultiDof(self.body, FINGERS, [[width], [width]], physicsClientId=self.client)
+
+    def arm(self) -> np.ndarray:
+        return np.array([s[0] for s in pb.getJointStates(self.body, ARM, physicsClientId=self.client)])
+
+    # ------------------------------------------------------------ kinematics
+    def tcp_pose(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """World position and quaternion of the grasp point at configuration q."""
+        self.set_arm(q)
+        state = pb.getLinkState(self.body, TCP, computeForwardKinematics=True, physicsClientId=self.client)
+        return np.array(state[4]), np.array(state[5])
+
+    def tcp_poses(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        pos = np.empty((len(qs), 3))
+        orn = np.empty((len(qs), 4))
+        for i, q in enumerate(qs):
+            pos[i], orn[i] = self.tcp_pose(q)
+        return pos, orn
+
+    def inverse(self, position, orientation, rng: np.random.Generator, restarts: int = 3, tol: float = 0.004):
+        """IK by PyBullet's damped least squares from random rest postures, clipped to the
+        joint limits and verified by forward kinematics. Returns (q, position error)."""
+        best_q, best_err = None, np.inf
+        ranges = (self.upper - self.lower).tolist()
+        for k in range(restarts):
+            rest = HOME if k == 0 else rng.uniform(self.lower, self.upper)
+            self.set_arm(rest)
+            sol = pb.calculateInverseKinematics(
+                self.body, TCP, list(position), list(orientation),
+                lowerLimits=self.lower.tolist(), upperLimits=self.upper.tolist(), jointRanges=ranges,
+                restPoses=list(rest), maxNumIterations=200, residualThreshold=1e-5, physicsClientId=self.client,
+            )
+            q = np.clip(np.array(sol[:7]), self.lower, self.upper)
+            pos, orn = self.tcp_pose(q)
+            err = np.linalg.norm(pos - position) + 0.05 * quaternion_angle(orn, orientation)
+            if err < best_err:
+                best_q, best_err = q, err
+            if err < tol:
+                break
+        return best_q, best_err
+
+    # ------------------------------------------------------------ collisions
+    def penetration(self, ignore: set[int] = frozenset()) -> float:
+        """Deepest penetration (m, ≥ 0) of the robot into anything, itself included, in the
+        current state; bodies in ``ignore`` do not count."""
+        pb.performCollisionDetection(physicsClientId=self.client)
+        deepest = 0.0
+        for c in pb.getContactPoints(bodyA=self.body, physicsClientId=self.client):
+            if c[2] in ignore or c[2] == self.base:
+                continue
+            deepest = max(deepest, -c[8])
+        return deepest
+
+    def body_penetration(self, body: int, ignore: set[int]) -> float:
+        """Deepest penetration of ``body`` into anything but ``ignore`` (and the robot's hand)."""
+        deepest = 0.0
+        for c in pb.getContactPoints(bodyA=body, physicsClientId=self.client):
+            if c[2] in ignore or (c[2] == self.body and c[4] >= HAND - 1):
+                continue
+            deepest = max(deepest, -c[8])
+        return deepest
+
+
+def quaternion_angle(a, b) -> float:
+    """Angle (rad) between two orientations given as (x, y, z, w) quaternions."""
+    d = abs(float(np.dot(a, b)) / (np.linalg.norm(a) * np.linalg.norm(b)))
+    return 2.0 * np.arccos(min(1.0, d))

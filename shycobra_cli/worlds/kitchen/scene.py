@@ -1,0 +1,133 @@
+"""The kitchen scene (paper Fig. 5), described in one place: every dimension is here.
+
+Metres, world frame, z up, floor at z = 0. Four stations, one per area; the mobile base stands
+at a station's base pose and the Panda arm works from there (the base pose is chosen per
+region, not inferred: see docs/kitchen.md).
+
+    dining (A) ◄── -x ── [robot start] ── +x ──► grocery cabinet (B)
+                         +y: sink (D)   -y: stove (C)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+COUNTER_HEIGHT = 0.90
+TABLE_HEIGHT = 0.75
+BASE_HEIGHT = 0.45  # top of the mobile base, where the Panda's link0 sits
+
+
+@dataclass(frozen=True)
+class Block:
+    """An axis-aligned box: centre and full size (m), RGBA colour."""
+
+    center: tuple[float, float, float]
+    size: tuple[float, float, float]
+    color: tuple[float, float, float, float] = (0.7, 0.7, 0.7, 1.0)
+
+    @property
+    def top(self) -> float:
+        return self.center[2] + self.size[2] / 2
+
+    def xy_bounds(self, margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        c, s = np.array(self.center[:2]), np.array(self.size[:2]) / 2 - margin
+        return c - s, c + s
+
+
+@dataclass(frozen=True)
+class Container:
+    """An open box (basin, saucepan, drawer, tray): inner floor centre, inner size, wall."""
+
+    floor: tuple[float, float, float]  # centre of the inner floor surface
+    inner: tuple[float, float, float]  # inner width (x), depth (y), wall height (z)
+    wall: float = 0.01
+    color: tuple[float, float, float, float] = (0.6, 0.6, 0.65, 1.0)
+
+
+@dataclass(frozen=True)
+class Station:
+    """Where the mobile base stands: x, y, yaw (the arm faces +x of this frame)."""
+
+    x: float
+    y: float
+    yaw: float
+
+
+@dataclass(frozen=True)
+class Movable:
+    """An object the robot moves: a cylinder (pear approximated, cup, plate) of radius and
+    height, with the band of heights (from its bottom) where a top grasp may close."""
+
+    radius: float
+    height: float
+    mass: float
+    grasp_band: tuple[float, float]
+    color: tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class Scene:
+    stations: dict[str, Station]
+    fixtures: dict[str, Block]  # cabinet body, counters, stove, table
+    drawers: dict[str, Container]  # closed-position geometry; they slide along -x
+    drawer_travel: float
+    containers: dict[str, Container]  # basin, saucepan
+    surfaces: dict[str, Block]  # where things can stand: counters, table, plates, tray
+    buttons: dict[str, Block]  # tap, cook
+    movables: dict[str, Movable]
+    start_poses: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+
+
+def default_scene() -> Scene:
+    drawer_inner = (0.36, 0.22, 0.10)
+    drawer_floor_z = COUNTER_HEIGHT - 0.13
+    drawers = {
+        f"drawer{i + 1}": Container((1.55, y, drawer_floor_z), drawer_inner, 0.01, (0.55, 0.35, 0.2, 1))
+        for i, y in enumerate((-0.26, 0.0, 0.26))
+    }
+    return Scene(
+        stations={
+            "start": Station(0.0, 0.0, 0.0),
+            "cabinet": Station(0.72, 0.0, 0.0),
+            "sink": Station(0.0, 1.25, np.pi / 2),
+            "stove": Station(0.0, -1.25, -np.pi / 2),
+            "dining": Station(-1.2, 0.0, np.pi),
+        },
+        fixtures={
+            "cabinet": Block((1.75, 0.0, COUNTER_HEIGHT / 2 - 0.08), (0.5, 0.84, COUNTER_HEIGHT - 0.16), (0.45, 0.3, 0.18, 1)),
+            "cabinet-top": Block((1.75, 0.0, COUNTER_HEIGHT - 0.01), (0.5, 0.84, 0.02), (0.45, 0.3, 0.18, 1)),
+            "sink-counter": Block((0.0, 1.95, COUNTER_HEIGHT / 2 - 0.08), (1.2, 0.6, COUNTER_HEIGHT - 0.16), (0.8, 0.8, 0.78, 1)),
+            "stove-counter": Block((0.0, -1.95, COUNTER_HEIGHT / 2), (1.2, 0.6, COUNTER_HEIGHT), (0.3, 0.3, 0.32, 1)),
+            "dining-table": Block((-1.95, 0.0, TABLE_HEIGHT / 2), (0.8, 1.2, TABLE_HEIGHT), (0.6, 0.45, 0.3, 1)),
+        },
+        drawers=drawers,
+        drawer_travel=0.28,
+        containers={
+            "basin": Container((0.0, 1.95, COUNTER_HEIGHT - 0.16), (0.40, 0.30, 0.16), 0.02, (0.75, 0.78, 0.8, 1)),
+            "saucepan": Container((0.15, -1.85, COUNTER_HEIGHT + 0.005), (0.22, 0.22, 0.09), 0.008, (0.2, 0.2, 0.22, 1)),
+        },
+        surfaces={
+            "sink-top": Block((0.0, 1.95, COUNTER_HEIGHT - 0.01), (1.2, 0.6, 0.02)),
+            "stove-top": Block((0.0, -1.95, COUNTER_HEIGHT - 0.01), (1.2, 0.6, 0.02)),
+            "table-top": Block((-1.95, 0.0, TABLE_HEIGHT - 0.01), (0.8, 1.2, 0.02)),
+        },
+        buttons={
+            "tap": Block((0.0, 2.18, COUNTER_HEIGHT + 0.1), (0.04, 0.04, 0.2), (0.8, 0.8, 0.85, 1)),
+            "cook": Block((-0.35, -1.75, COUNTER_HEIGHT + 0.01), (0.05, 0.05, 0.02), (0.9, 0.1, 0.1, 1)),
+        },
+        movables={
+            "pear": Movable(0.035, 0.09, 0.15, (0.04, 0.07), (0.75, 0.8, 0.2, 1)),
+            "cup": Movable(0.035, 0.10, 0.10, (0.05, 0.09), (0.2, 0.4, 0.8, 1)),
+            "tray": Movable(0.12, 0.02, 0.3, (0.005, 0.015), (0.65, 0.5, 0.35, 1)),
+            "plate1": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
+            "plate2": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
+        },
+        start_poses={
+            "cup": (0.35, 1.8, COUNTER_HEIGHT),
+            "tray": (-0.25, -1.8, COUNTER_HEIGHT),
+            "plate1": (-1.85, 0.25, TABLE_HEIGHT),
+            "plate2": (-1.85, -0.25, TABLE_HEIGHT),
+        },
+    )
