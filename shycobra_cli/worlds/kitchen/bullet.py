@@ -1,5 +1,5 @@
-"""The one place shycobra imports PyBullet: quietly (its C library prints a banner on stdout
-when it connects, which would corrupt ``--json`` output), and with a helper for private DIRECT
+"""The one place shycobra imports PyBullet: quietly (its C library prints a banner when it
+loads, which would corrupt ``--json`` output), and with a helper for private DIRECT
 clients."""
 
 from __future__ import annotations
@@ -13,18 +13,20 @@ _LIBC = ctypes.CDLL(None)
 
 @contextmanager
 def quiet_stdout():
-    """Send what C code prints on file descriptor 1 to /dev/null for the duration."""
+    """Send what C code prints on file descriptors 1 and 2 to /dev/null for the duration."""
     _LIBC.fflush(None)
-    saved = os.dup(1)
+    saved = [os.dup(1), os.dup(2)]
     devnull = os.open(os.devnull, os.O_WRONLY)
     try:
         os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
         yield
         _LIBC.fflush(None)
     finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-        os.close(devnull)
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, devnull):
+            os.close(fd)
 
 
 with quiet_stdout():
