@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import sys
 import textwrap
 
@@ -88,4 +89,4 @@ def test_wrong_constraint_arity_is_reported(tmp_path, planar_domain):
     dom.write_text(planar_domain.read_text().replace("(GraspH ?d ?g)", "(GraspH ?d ?g ?g)"))
     result = CliRunner().invoke(main, ["check", str(dom)])
     assert result.exit_code == 2
-    assert "(GraspH disc grasp) takes 2 argument(s), given 3" in result.stderr
+    assert re.search(r"\(GraspH \w+ grasp\) takes 2 argument\(s\), given 3", result.stderr)

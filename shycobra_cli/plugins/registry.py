@@ -80,7 +80,8 @@ class Registry:
     constraints: dict[tuple[str, str], ConstraintSpec] = field(default_factory=dict)
     generators: dict[tuple[str, str, str | None], GeneratorSpec] = field(default_factory=dict)
     worlds: dict[str, Callable] = field(default_factory=dict)
-    loaded: bool = False
+    loaded: bool = False  # every advertised plugin imported
+    loaded_worlds: set[str] = field(default_factory=set)
 
     # ------------------------------------------------------------ registration
     def constraint(
@@ -127,39 +128,44 @@ class Registry:
         return register
 
     # ------------------------------------------------------------ discovery
-    def load_plugins(self) -> None:
-        """Import every module advertised in the ``shycobra.*`` entry-point groups (once)."""
-        if self.loaded:
+    def load_plugins(self, world: str | None = None) -> None:
+        """Import the modules advertised in the ``shycobra.*`` entry-point groups: only those
+        named after ``world`` when given (so planning in the planar world never imports
+        PyBullet), else all of them. Each is imported once."""
+        if self.loaded or (world is not None and world in self.loaded_worlds):
             return
-        self.loaded = True
         for group in ENTRY_POINT_GROUPS:
             for ep in importlib.metadata.entry_points(group=group):
+                if world is not None and ep.name != world:
+                    continue
                 try:
                     obj = ep.load()
                 except Exception as err:
-                    raise InputError(
-                        f"plugin '{ep.name}' ({ep.value}) failed to load: {err}"
-                    ) from err
+                    raise InputError(f"plugin '{ep.name}' ({ep.value}) failed to load: {err}") from err
                 if group == "shycobra.worlds":
                     self.worlds.setdefault(ep.name, obj)
+        if world is None:
+            self.loaded = True
+        else:
+            self.loaded_worlds.add(world)
 
     # ------------------------------------------------------------ lookup
     def names(self, world: str | None = None) -> list[str]:
-        self.load_plugins()
+        self.load_plugins(world)
         return sorted(
             {s.name for (w, _), s in self.constraints.items() if world is None or w == world}
         )
 
     def find_constraint(self, name: str, world: str) -> ConstraintSpec | None:
-        self.load_plugins()
+        self.load_plugins(world)
         return self.constraints.get((world, name.lower()))
 
     def find_generator(self, type_name: str, world: str, via: str | None) -> GeneratorSpec | None:
-        self.load_plugins()
+        self.load_plugins(world)
         return self.generators.get((world, type_name, via.lower() if via else None))
 
     def find_world(self, name: str):
-        self.load_plugins()
+        self.load_plugins(name)
         return self.worlds.get(name)
 
     def all_constraints(self) -> list[ConstraintSpec]:

@@ -84,7 +84,7 @@ class Panda:
             pos[i], orn[i] = self.tcp_pose(q)
         return pos, orn
 
-    def inverse(self, position, orientation, rng: np.random.Generator, restarts: int = 3, tol: float = 0.004):
+    def inverse(self, position, orientation, rng: np.random.Generator, restarts: int = 6, tol: float = 0.004):
         """IK by PyBullet's damped least squares from random rest postures, clipped to the
         joint limits and verified by forward kinematics. Returns (q, position error)."""
         best_q, best_err = None, np.inf

@@ -1,0 +1,125 @@
+; The kitchen (paper Fig. 5, §V-A): a Franka Panda on a mobile base fetches a pear from one of
+; three drawers of a grocery cabinet, washes it in the sink, cooks it in the saucepan and
+; serves it. The base stands at one station per area (start, cabinet, sink, stove, dining);
+; every arm motion has its configurations, trajectory and the constraints that make it
+; executable. Geometry and constraint functions: shycobra_cli/worlds/kitchen.
+;
+; Continuous parameters (dimensions in brackets):
+;   conf  [7]   Panda arm joint angles (rad), relative to the base at its station
+;   pose  [3]   bottom centre of an object (m, world frame)
+;   grasp [2]   top grasp: yaw about the vertical (rad), height of the grasp above the bottom (m)
+;   traj  [14]  two joint-space via points, as offsets from the straight line between a
+;               motion's start and end configurations (rad)
+(define (domain kitchen)
+  (:requirements :strips :typing)
+  (:types station drawer item surface button - object)
+  (:constants cabinet sink stove dining - station
+              tap cook - button)
+  (:continuous-types (conf 7) (pose 3) (grasp 2) (traj 14))
+  (:predicates
+    (robot-at ?s - station)
+    (arm-at ?q - conf)
+    (handempty)
+    (holding ?o - item ?g - grasp)
+    (in-hand ?o - item)
+    (at ?o - item ?p - pose)
+    (in-drawer ?o - item ?d - drawer)
+    (open ?d - drawer)
+    (cabinet-closed)
+    (located ?o - item)
+    (in-basin ?o - item)
+    (clean ?o - item)
+    (in-saucepan ?o - item)
+    (cooked ?o - item)
+    (on ?o - item ?s - surface)
+    (surface-at ?s - surface ?st - station))
+
+  ; --- moving the base: the arm first folds back to a configuration that is collision-free
+  (:action move-base
+    :parameters (?from ?to - station ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFree ?from ?q0 ?t ?q) (CFree ?to ?q ?t ?q))
+    :precondition (and (robot-at ?from) (arm-at ?q0) (handempty))
+    :effect (and (robot-at ?to) (not (robot-at ?from)) (arm-at ?q) (not (arm-at ?q0))))
+
+  (:action carry
+    :parameters (?from ?to - station ?o - item ?g - grasp ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH ?from ?o ?g ?q0 ?t ?q) (CFreeH ?to ?o ?g ?q ?t ?q))
+    :precondition (and (robot-at ?from) (arm-at ?q0) (holding ?o ?g))
+    :effect (and (robot-at ?to) (not (robot-at ?from)) (arm-at ?q) (not (arm-at ?q0))))
+
+  ; --- the grocery cabinet
+  (:action open-drawer
+    :parameters (?d - drawer ?q0 ?q ?q2 - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFree cabinet ?q0 ?t ?q) (Handle ?d ?q ?q2))
+    :precondition (and (robot-at cabinet) (arm-at ?q0) (handempty) (cabinet-closed))
+    :effect (and (open ?d) (not (cabinet-closed)) (arm-at ?q2) (not (arm-at ?q0))))
+
+  (:action close-drawer
+    :parameters (?d - drawer ?q0 ?q ?q2 - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeDrawer ?d ?q0 ?t ?q) (Handle ?d ?q2 ?q))
+    :precondition (and (robot-at cabinet) (arm-at ?q0) (handempty) (open ?d))
+    :effect (and (cabinet-closed) (not (open ?d)) (arm-at ?q2) (not (arm-at ?q0))))
+
+  (:action inspect
+    :parameters (?d - drawer ?o - item)
+    :precondition (and (robot-at cabinet) (open ?d) (in-drawer ?o ?d))
+    :effect (located ?o))
+
+  (:action pick-from-drawer
+    :parameters (?o - item ?d - drawer ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeDrawer ?d ?q0 ?t ?q) (GraspH ?o ?g) (Kin cabinet ?o ?q ?p ?g))
+    :precondition (and (robot-at cabinet) (open ?d) (in-drawer ?o ?d) (located ?o)
+                       (at ?o ?p) (arm-at ?q0) (handempty))
+    :effect (and (holding ?o ?g) (in-hand ?o) (not (in-drawer ?o ?d)) (not (at ?o ?p)) (not (handempty))
+                 (arm-at ?q) (not (arm-at ?q0))))
+
+  ; --- the sink
+  (:action put-in-basin
+    :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH sink ?o ?g ?q0 ?t ?q) (InBasin ?o ?p) (Kin sink ?o ?q ?p ?g))
+    :precondition (and (robot-at sink) (arm-at ?q0) (holding ?o ?g))
+    :effect (and (at ?o ?p) (in-basin ?o) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
+                 (arm-at ?q) (not (arm-at ?q0))))
+
+  (:action wash
+    :parameters (?o - item ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFree sink ?q0 ?t ?q) (Press sink tap ?q))
+    :precondition (and (robot-at sink) (arm-at ?q0) (handempty) (in-basin ?o))
+    :effect (and (clean ?o) (arm-at ?q) (not (arm-at ?q0))))
+
+  (:action pick-from-basin
+    :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFree sink ?q0 ?t ?q) (GraspH ?o ?g) (Kin sink ?o ?q ?p ?g))
+    :precondition (and (robot-at sink) (arm-at ?q0) (handempty) (in-basin ?o) (at ?o ?p))
+    :effect (and (holding ?o ?g) (in-hand ?o) (not (in-basin ?o)) (not (at ?o ?p)) (not (handempty))
+                 (arm-at ?q) (not (arm-at ?q0))))
+
+  ; --- the stove
+  (:action put-in-saucepan
+    :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH stove ?o ?g ?q0 ?t ?q) (InSaucepan ?o ?p) (Kin stove ?o ?q ?p ?g))
+    :precondition (and (robot-at stove) (arm-at ?q0) (holding ?o ?g) (clean ?o))
+    :effect (and (at ?o ?p) (in-saucepan ?o) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
+                 (arm-at ?q) (not (arm-at ?q0))))
+
+  (:action cook
+    :parameters (?o - item ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFree stove ?q0 ?t ?q) (Press stove cook ?q))
+    :precondition (and (robot-at stove) (arm-at ?q0) (handempty) (in-saucepan ?o))
+    :effect (and (cooked ?o) (arm-at ?q) (not (arm-at ?q0))))
+
+  (:action pick-from-saucepan
+    :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFree stove ?q0 ?t ?q) (GraspH ?o ?g) (Kin stove ?o ?q ?p ?g))
+    :precondition (and (robot-at stove) (arm-at ?q0) (handempty) (in-saucepan ?o) (at ?o ?p))
+    :effect (and (holding ?o ?g) (in-hand ?o) (not (in-saucepan ?o)) (not (at ?o ?p)) (not (handempty))
+                 (arm-at ?q) (not (arm-at ?q0))))
+
+  ; --- placing on a surface of the station the robot is at (counters, the dining table)
+  (:action place
+    :parameters (?o - item ?s - surface ?st - station ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH ?st ?o ?g ?q0 ?t ?q) (Stable ?o ?p ?s) (Kin ?st ?o ?q ?p ?g))
+    :precondition (and (robot-at ?st) (surface-at ?s ?st) (arm-at ?q0) (holding ?o ?g))
+    :effect (and (at ?o ?p) (on ?o ?s) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
+                 (arm-at ?q) (not (arm-at ?q0))))
+)

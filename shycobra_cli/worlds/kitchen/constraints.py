@@ -1,0 +1,165 @@
+"""Constraint functions of the kitchen world (paper §IV-C), checked in PyBullet.
+
+Each takes (M, d) sample arrays and returns (M,) violations in metres (Motion: radians); the
+per-sample PyBullet calls happen inside one plugin call per message. Tolerances are those a
+Panda gripper with 8 cm of finger travel and a cylindrical object need.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...plugins import constraint
+from .bullet import pb
+from .geometry import container_floor, inside_violation, joint_path, path_length, surface_top
+from .robot import quaternion_angle
+from .world import KitchenWorld
+
+ORIENTATION_WEIGHT = 0.05  # metres per radian when pose errors are summed
+
+
+def _pose_error(world: KitchenWorld, q: np.ndarray, target_pos: np.ndarray, target_orn: np.ndarray) -> float:
+    pos, orn = world.robot.tcp_pose(q)
+    return float(np.linalg.norm(pos - target_pos) + ORIENTATION_WEIGHT * quaternion_angle(orn, target_orn))
+
+
+@constraint("Kin", world="kitchen", args=("station", "item", "conf", "pose", "grasp"), scale=0.003, tolerance=0.005)
+def kinematic(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarray:
+    """At the station, the hand at q holds the object at pose p with grasp g (pose error, m)."""
+    world.at_station(station)
+    out = np.empty(len(q))
+    for i in range(len(q)):
+        out[i] = _pose_error(world, q[i], *world.tcp_target(obj, p[i], g[i]))
+    return out
+
+
+@constraint("GraspH", world="kitchen", args=("item", "grasp"), scale=0.002, tolerance=0.001)
+def stable_grasp(world: KitchenWorld, obj: str, g) -> np.ndarray:
+    """The fingers close within the object's graspable band of heights."""
+    lo, hi = world.movable(obj).grasp_band
+    return np.maximum(0.0, lo - g[:, 1]) + np.maximum(0.0, g[:, 1] - hi)
+
+
+@constraint("Grasp", world="kitchen", args=("station", "item", "grasp", "pose"), scale=0.003, tolerance=0.005)
+def feasible_later(world: KitchenWorld, station: str, obj: str, g, p) -> np.ndarray:
+    """The grasp chosen now stays feasible for the object at a later pose p from the station:
+    the IK residual (m) of holding it there with g."""
+    world.at_station(station)
+    rng = np.random.default_rng(0)  # deterministic restarts: a function of its arguments only
+    out = np.empty(len(g))
+    for i in range(len(g)):
+        target = world.tcp_target(obj, p[i], g[i])
+        _, out[i] = world.robot.inverse(*target, rng, restarts=2)
+    return out
+
+
+def _stable_on(world: KitchenWorld, obj: str, p, low, high, z) -> np.ndarray:
+    return inside_violation(p, low, high, z, world.movable(obj).radius)
+
+
+@constraint("Stable", world="kitchen", args=("item", "pose", "surface"), scale=0.002, tolerance=0.002)
+def stable(world: KitchenWorld, obj: str, p, surface: str) -> np.ndarray:
+    """The object stands on the surface with its whole footprint on it."""
+    if surface not in world.scene.surfaces:
+        from ...errors import InputError
+
+        raise InputError(f"kitchen world: unknown surface '{surface}' ({', '.join(world.scene.surfaces)})")
+    return _stable_on(world, obj, p, *surface_top(world.scene.surfaces[surface]))
+
+
+@constraint("InBasin", world="kitchen", args=("item", "pose"), scale=0.002, tolerance=0.002)
+def in_basin(world: KitchenWorld, obj: str, p) -> np.ndarray:
+    """The object stands on the floor of the sink's basin, clear of its walls."""
+    return _stable_on(world, obj, p, *container_floor(world.scene.containers["basin"]))
+
+
+@constraint("InSaucepan", world="kitchen", args=("item", "pose"), scale=0.002, tolerance=0.002)
+def in_saucepan(world: KitchenWorld, obj: str, p) -> np.ndarray:
+    """The object stands on the floor of the saucepan, clear of its walls."""
+    return _stable_on(world, obj, p, *container_floor(world.scene.containers["saucepan"]))
+
+
+def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:
+    """Deepest penetration along each path; ``held`` = (body, grasp samples) moves with the hand."""
+    paths = joint_path(q0, t, q1)
+    out = np.zeros(len(paths))
+    ignore = set(world.bodies.movables.values())
+    for i, states in enumerate(paths):
+        deepest = 0.0
+        for q in states:
+            world.robot.set_arm(q)
+            if held is not None:
+                body, g = held
+                pos, _ = world.robot.tcp_pose(q)
+                pb.resetBasePositionAndOrientation(
+                    body, [pos[0], pos[1], pos[2] - g[i, 1] + world.held_height / 2], [0, 0, 0, 1],
+                    physicsClientId=world.client,
+                )
+            deepest = max(deepest, world.robot.penetration(ignore))
+            if held is not None:
+                deepest = max(deepest, world.robot.body_penetration(held[0], ignore | {held[0]}))
+        out[i] = deepest
+    return out
+
+
+@constraint("CFree", world="kitchen", args=("station", "conf", "traj", "conf"), scale=0.003, tolerance=0.002)
+def collision_free(world: KitchenWorld, station: str, q0, t, q1) -> np.ndarray:
+    """At the station (drawers closed), the arm moving q0 → t → q1 hits neither the kitchen
+    nor itself (deepest penetration along the path, m; movable objects are not obstacles)."""
+    world.at_station(station)
+    world.set_open_drawer(None)
+    return _path_penetration(world, q0, t, q1)
+
+
+@constraint("CFreeDrawer", world="kitchen", args=("drawer", "conf", "traj", "conf"), scale=0.003, tolerance=0.002)
+def collision_free_drawer(world: KitchenWorld, drawer: str, q0, t, q1) -> np.ndarray:
+    """As CFree at the cabinet, with this drawer pulled out."""
+    world.at_station("cabinet")
+    world.set_open_drawer(drawer)
+    try:
+        return _path_penetration(world, q0, t, q1)
+    finally:
+        world.set_open_drawer(None)
+
+
+@constraint(
+    "CFreeH", world="kitchen", args=("station", "item", "grasp", "conf", "traj", "conf"),
+    scale=0.003, tolerance=0.004,
+)
+def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t, q1) -> np.ndarray:
+    """As CFree, with the held object (at the hand, by grasp g) checked against the kitchen."""
+    world.at_station(station)
+    world.set_open_drawer(None)
+    body = world.bodies.movables[obj]
+    saved = pb.getBasePositionAndOrientation(body, physicsClientId=world.client)
+    world.held_height = world.movable(obj).height
+    try:
+        return _path_penetration(world, q0, t, q1, held=(body, g))
+    finally:
+        pb.resetBasePositionAndOrientation(body, *saved, physicsClientId=world.client)
+
+
+@constraint("Motion", world="kitchen", args=("conf", "traj", "conf"), scale=0.5, tolerance=np.inf)
+def shortest_motion(world: KitchenWorld, q0, t, q1) -> np.ndarray:
+    """Prefer short trajectories: joint-space length beyond the straight line (rad); soft."""
+    return np.maximum(path_length(joint_path(q0, t, q1, per_segment=1)) - np.linalg.norm(q1 - q0, axis=-1), 0.0)
+
+
+@constraint("Handle", world="kitchen", args=("drawer", "conf", "conf"), scale=0.003, tolerance=0.005)
+def drawer_handle(world: KitchenWorld, drawer: str, q_closed, q_open) -> np.ndarray:
+    """From the cabinet, the hand holds the drawer's handle at q_closed, and the same handle
+    pulled out by the drawer's travel at q_open (sum of the two pose errors, m)."""
+    world.at_station("cabinet")
+    closed, opened = world.handle_targets(drawer)
+    out = np.empty(len(q_closed))
+    for i in range(len(q_closed)):
+        out[i] = _pose_error(world, q_closed[i], *closed) + _pose_error(world, q_open[i], *opened)
+    return out
+
+
+@constraint("Press", world="kitchen", args=("station", "button", "conf"), scale=0.003, tolerance=0.005)
+def press_button(world: KitchenWorld, station: str, button: str, q) -> np.ndarray:
+    """At the station, the fingertips touch the top of the button, hand pointing down."""
+    world.at_station(station)
+    target = world.button_target(button)
+    return np.array([_pose_error(world, qi, *target) for qi in q])

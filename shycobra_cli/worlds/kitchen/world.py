@@ -1,0 +1,148 @@
+"""The kitchen world: a private PyBullet DIRECT client holding the scene and the robot."""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ...errors import InputError
+from ...language.syntax import Gaussian, Known, Problem, Uniform, WeightedSamples, WorldSpec
+from .builder import Bodies, build, new_workdir
+from .bullet import connect, pb
+from .robot import DOWN, Panda
+from .scene import Scene, default_scene
+
+VIA_POINTS = 2
+# gripper axes in the world: x → +y, y (finger travel) → +z, z (approach) → +x
+HANDLE_GRASP = np.array([0.5, 0.5, 0.5, 0.5])  # a kitchen trajectory: 2 via points x 7 joints, offsets from the straight line
+
+
+def belief_mean(b) -> tuple[float, ...]:
+    if isinstance(b, Known):
+        return b.value
+    if isinstance(b, Gaussian):
+        return b.mean
+    if isinstance(b, Uniform):
+        return tuple((np.array(b.low) + np.array(b.high)) / 2)
+    if isinstance(b, WeightedSamples):
+        w = np.array(b.weights) / np.sum(b.weights)
+        return tuple(w @ np.array(b.values))
+    raise TypeError(b)
+
+
+@dataclass
+class KitchenWorld:
+    scene: Scene
+    client: int
+    bodies: Bodies
+    robot: Panda
+    object_poses: dict[str, tuple[float, float, float]]
+    _workdir: object = field(repr=False, default=None)
+    held_height: float = 0.0
+
+    # ------------------------------------------------------------ construction
+    @classmethod
+    def from_spec(cls, spec: WorldSpec, problem: Problem) -> KitchenWorld:
+        scene = default_scene()
+        poses = dict(scene.start_poses)
+        beliefs = problem.continuous_belief()
+        for atom in problem.init:  # (at OBJECT POSE) with a belief: the object starts at its mean
+            if atom.predicate == "at" and len(atom.args) == 2 and atom.args[1] in beliefs:
+                if atom.args[0] in scene.movables:
+                    poses[atom.args[0]] = tuple(belief_mean(beliefs[atom.args[1]]))
+        for entry in spec.entries:
+            if not (isinstance(entry, list) and len(entry) >= 4 and entry[0] == "object" and entry[2] == ":at"):
+                raise InputError(f"kitchen world: cannot read entry {entry!r}; expected (object NAME :at (x y z))", spec.loc)
+            poses[entry[1]] = tuple(float(v) for v in entry[3])
+        return cls.create(scene, poses)
+
+    @classmethod
+    def create(cls, scene: Scene | None = None, poses=None) -> KitchenWorld:
+        scene = scene or default_scene()
+        workdir = new_workdir()
+        client = connect()
+        bodies = build(client, scene, poses or dict(scene.start_poses), Path(workdir.name))
+        robot = Panda.load(client)
+        robot.set_station(scene.stations["start"])
+        world = cls(scene, client, bodies, robot, dict(poses or scene.start_poses), workdir)
+        weakref.finalize(world, _shutdown, client, workdir)
+        return world
+
+    # ------------------------------------------------------------ state
+    def set_open_drawer(self, drawer: str | None) -> None:
+        """Pull out ``drawer`` (None: close all) — the cabinet state a check is made in."""
+        for name, j in self.bodies.drawer_joints.items():
+            travel = self.scene.drawer_travel if name == drawer else 0.0
+            pb.resetJointState(self.bodies.cabinet, j, travel, physicsClientId=self.client)
+
+    def at_station(self, station: str) -> None:
+        if station not in self.scene.stations:
+            raise InputError(f"kitchen world: unknown station '{station}' ({', '.join(self.scene.stations)})")
+        if self.robot.station is not self.scene.stations[station]:
+            self.robot.set_station(self.scene.stations[station])
+
+    def bounds(self, type_name: str):
+        if type_name == "conf":
+            return self.robot.lower, self.robot.upper
+        if type_name == "traj":
+            span = self.robot.upper - self.robot.lower
+            return np.tile(-span / 4, VIA_POINTS), np.tile(span / 4, VIA_POINTS)
+        return None
+
+    def movable(self, name: str):
+        if name not in self.scene.movables:
+            raise InputError(f"kitchen world: unknown object '{name}' ({', '.join(self.scene.movables)})")
+        return self.scene.movables[name]
+
+    # ------------------------------------------------------------ grasps
+    def tcp_target(self, obj: str, p: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Top grasp: the grasp point g[1] above the object's bottom centre p, the hand pointing
+        down and turned by g[0] about the vertical."""
+        yaw = pb.getQuaternionFromEuler([0, 0, float(g[0])])
+        _, orn = pb.multiplyTransforms([0, 0, 0], yaw, [0, 0, 0], list(DOWN))
+        return np.array([p[0], p[1], p[2] + g[1]]), np.array(orn)
+
+    def handle_targets(self, drawer: str):
+        """TCP poses grasping the drawer's handle closed and pulled open: the hand's z axis
+        towards the cabinet (+x), the fingers closing vertically around the bar."""
+        if drawer not in self.scene.drawers:
+            raise InputError(f"kitchen world: unknown drawer '{drawer}' ({', '.join(self.scene.drawers)})")
+        d = self.scene.drawers[drawer]
+        x = d.floor[0] - d.inner[0] / 2 - d.wall - 0.02
+        pos = np.array([x, d.floor[1], d.floor[2] + d.inner[2] / 2])
+        orn = HANDLE_GRASP.copy()
+        return (pos, orn), (pos - np.array([self.scene.drawer_travel, 0, 0]), orn)
+
+    def button_target(self, button: str):
+        if button not in self.scene.buttons:
+            raise InputError(f"kitchen world: unknown button '{button}' ({', '.join(self.scene.buttons)})")
+        b = self.scene.buttons[button]
+        return np.array([b.center[0], b.center[1], b.top + 0.005]), DOWN.copy()
+
+    def snapshot(self, path: str | Path, width: int = 640, height: int = 480) -> None:
+        """A headless picture of the scene (ER_TINY_RENDERER) written as PNG."""
+        import zlib
+
+        view = pb.computeViewMatrix([2.6, 2.4, 3.0], [0.0, 0.0, 0.6], [0, 0, 1], physicsClientId=self.client)
+        proj = pb.computeProjectionMatrixFOV(60, width / height, 0.1, 20, physicsClientId=self.client)
+        _, _, rgba, _, _ = pb.getCameraImage(width, height, view, proj, renderer=pb.ER_TINY_RENDERER, physicsClientId=self.client)
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+        raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(height))
+
+        def chunk(kind: bytes, data: bytes) -> bytes:
+            return len(data).to_bytes(4, "big") + kind + data + zlib.crc32(kind + data).to_bytes(4, "big")
+
+        header = width.to_bytes(4, "big") + height.to_bytes(4, "big") + b"\x08\x02\x00\x00\x00"
+        png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")
+        Path(path).write_bytes(png)
+
+
+def _shutdown(client: int, workdir) -> None:
+    try:
+        pb.disconnect(physicsClientId=client)
+    except Exception:
+        pass
+    workdir.cleanup()
