@@ -60,6 +60,7 @@ class PMPNBPConfig:
         1  # coordinate-ascent sweeps over the samples for each iteration's max-product assignment
     )
     proposals: float = 0.25  # share of each draw proposed by generators from the neighbours' x̂
+    lazy_top: int = 8  # candidates that expensive factors are evaluated on when decoding
 
 
 @dataclass(frozen=True)
@@ -387,25 +388,44 @@ class _Inference:
                 if refine:
                     parts.append(self._local(i, assign[i], candidates[i]))
                 if refine and self.net.variables[i].belief is None:
-                    proposed = self._propose(i, self.cfg.samples, lambda j, a: assign[a])
+                    proposed = self._propose(i, max(4, self.cfg.samples // 4), lambda j, a: assign[a])
                     if proposed is not None:
                         parts.append(proposed)
                 cand = np.concatenate(parts)
-                n = len(cand)
-                score = np.zeros(n)
-                for j in self.factors_of[i]:
-                    f = self.net.factors[j]
-                    values = {a: cand if a == i else assign[a] for a in f.variables}
-                    score += self._robust(j, values, None, n)
-                p = self._prior(i, cand)
-                if p is not None:
-                    score += p
+                score = self._score(i, cand, assign)
                 k = int(np.argmax(score))
                 if k != 0 and score[k] > score[0] + 1e-12:
                     assign[i], changed = cand[k].copy(), True
             if not changed:
                 break
         return assign
+
+    def _score(self, i: int, cand: np.ndarray, assign: list[np.ndarray]) -> np.ndarray:
+        """Joint log weight of each candidate value of variable i, the others fixed. Expensive
+        factors are evaluated only on the current value (row 0) and the ``lazy_top`` best
+        candidates by the cheap factors; the rest score -inf for them."""
+        n = len(cand)
+        cheap, costly = [], []
+        for j in self.factors_of[i]:
+            (costly if self.specs[j].expensive else cheap).append(j)
+        score = np.zeros(n)
+        for j in cheap:
+            f = self.net.factors[j]
+            score += self._robust(j, {a: cand if a == i else assign[a] for a in f.variables}, None, n)
+        p = self._prior(i, cand)
+        if p is not None:
+            score += p
+        if costly:
+            keep = np.unique(np.concatenate([[0], np.argsort(-score)[: self.cfg.lazy_top]]))
+            sub = cand[keep]
+            extra = np.zeros(len(keep))
+            for j in costly:
+                f = self.net.factors[j]
+                extra += self._robust(j, {a: sub if a == i else assign[a] for a in f.variables}, None, len(keep))
+            full = np.full(n, LOG_FLOOR * 4)
+            full[keep] = score[keep] + extra
+            score = full
+        return score
 
     def reports(self, assign: list[np.ndarray]) -> list[FactorReport]:
         out = []

@@ -44,6 +44,7 @@ class ConstraintSpec:
     scale: float
     tolerance: float
     doc: str
+    expensive: bool = False  # e.g. a collision check along a path: evaluated lazily when decoding
 
     @property
     def summary(self) -> str:
@@ -92,6 +93,7 @@ class Registry:
         args: tuple[str, ...],
         scale: float,
         tolerance: float = 0.0,
+        expensive: bool = False,
     ) -> Callable[[ConstraintFunction], ConstraintFunction]:
         """Register a vectorized constraint function (see the module docstring)."""
         if scale <= 0:
@@ -102,7 +104,7 @@ class Registry:
             if key in self.constraints and self.constraints[key].function is not fn:
                 raise ValueError(f"constraint {name} is registered twice for world {world}")
             self.constraints[key] = ConstraintSpec(
-                name, world, tuple(args), fn, float(scale), float(tolerance), fn.__doc__ or ""
+                name, world, tuple(args), fn, float(scale), float(tolerance), fn.__doc__ or "", expensive
             )
             return fn
 

@@ -16,6 +16,9 @@ from .robot import quaternion_angle
 from .world import KitchenWorld
 
 ORIENTATION_WEIGHT = 0.05  # metres per radian when pose errors are summed
+# A path already this deep in collision is not checked further: its weight is ~0 whatever the
+# rest of it does (exp(-0.5 (0.02 / 0.003)^2) < 1e-9).
+PENETRATION_CAP = 0.02
 
 
 def _pose_error(world: KitchenWorld, q: np.ndarray, target_pos: np.ndarray, target_orn: np.ndarray) -> float:
@@ -40,7 +43,7 @@ def stable_grasp(world: KitchenWorld, obj: str, g) -> np.ndarray:
     return np.maximum(0.0, lo - g[:, 1]) + np.maximum(0.0, g[:, 1] - hi)
 
 
-@constraint("Grasp", world="kitchen", args=("station", "item", "grasp", "pose"), scale=0.003, tolerance=0.005)
+@constraint("Grasp", world="kitchen", args=("station", "item", "grasp", "pose"), scale=0.003, tolerance=0.005, expensive=True)
 def feasible_later(world: KitchenWorld, station: str, obj: str, g, p) -> np.ndarray:
     """The grasp chosen now stays feasible for the object at a later pose p from the station:
     the IK residual (m) of holding it there with g."""
@@ -82,6 +85,9 @@ def in_saucepan(world: KitchenWorld, obj: str, p) -> np.ndarray:
 def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:
     """Deepest penetration along each path; ``held`` = (body, grasp samples) moves with the hand."""
     paths = joint_path(q0, t, q1)
+    # knots first (the via points and ends are where collisions are likeliest), then the rest
+    order = np.r_[np.arange(0, paths.shape[1], 2), np.arange(1, paths.shape[1], 2)]
+    paths = paths[:, order]
     out = np.zeros(len(paths))
     ignore = set(world.bodies.movables.values())
     for i, states in enumerate(paths):
@@ -98,11 +104,13 @@ def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:
             deepest = max(deepest, world.robot.penetration(ignore))
             if held is not None:
                 deepest = max(deepest, world.robot.body_penetration(held[0], ignore | {held[0]}))
+            if deepest >= PENETRATION_CAP:
+                break
         out[i] = deepest
     return out
 
 
-@constraint("CFree", world="kitchen", args=("station", "conf", "traj", "conf"), scale=0.003, tolerance=0.002)
+@constraint("CFree", world="kitchen", args=("station", "conf", "traj", "conf"), scale=0.003, tolerance=0.002, expensive=True)
 def collision_free(world: KitchenWorld, station: str, q0, t, q1) -> np.ndarray:
     """At the station (drawers closed), the arm moving q0 → t → q1 hits neither the kitchen
     nor itself (deepest penetration along the path, m; movable objects are not obstacles)."""
@@ -111,7 +119,7 @@ def collision_free(world: KitchenWorld, station: str, q0, t, q1) -> np.ndarray:
     return _path_penetration(world, q0, t, q1)
 
 
-@constraint("CFreeDrawer", world="kitchen", args=("drawer", "conf", "traj", "conf"), scale=0.003, tolerance=0.002)
+@constraint("CFreeDrawer", world="kitchen", args=("drawer", "conf", "traj", "conf"), scale=0.003, tolerance=0.002, expensive=True)
 def collision_free_drawer(world: KitchenWorld, drawer: str, q0, t, q1) -> np.ndarray:
     """As CFree at the cabinet, with this drawer pulled out."""
     world.at_station("cabinet")
@@ -124,7 +132,7 @@ def collision_free_drawer(world: KitchenWorld, drawer: str, q0, t, q1) -> np.nda
 
 @constraint(
     "CFreeH", world="kitchen", args=("station", "item", "grasp", "conf", "traj", "conf"),
-    scale=0.003, tolerance=0.004,
+    scale=0.003, tolerance=0.004, expensive=True,
 )
 def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t, q1) -> np.ndarray:
     """As CFree, with the held object (at the hand, by grasp g) checked against the kitchen."""

@@ -21,6 +21,13 @@ def _ik_rows(world: KitchenWorld, rng, targets) -> np.ndarray:
     return np.array([world.robot.inverse(pos, orn, rng)[0] for pos, orn in targets])
 
 
+def _ik_fixed(world: KitchenWorld, rng, target, n: int, distinct: int = 6) -> np.ndarray:
+    """n configurations reaching one fixed target: a few IK solutions (from different rest
+    postures), drawn with replacement — the target does not change, so neither do they."""
+    solutions = _ik_rows(world, rng, [target] * min(n, distinct))
+    return solutions[rng.integers(0, len(solutions), n)]
+
+
 @generator("conf", world="kitchen", via="Kin")
 def ik_for_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK to hold the object at each (pose, grasp) sample."""
@@ -35,7 +42,7 @@ def ik_for_handle(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np
     drawer = ctx.args[0]
     world.at_station("cabinet")
     target = world.handle_targets(drawer)[0 if ctx.target == 1 else 1]
-    return _ik_rows(world, rng, [target] * n)
+    return _ik_fixed(world, rng, target, n)
 
 
 @generator("conf", world="kitchen", via="Press")
@@ -43,7 +50,7 @@ def ik_for_button(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np
     """IK to the top of the button."""
     station, button, _ = ctx.args
     world.at_station(station)
-    return _ik_rows(world, rng, [world.button_target(button)] * n)
+    return _ik_fixed(world, rng, world.button_target(button), n)
 
 
 @generator("grasp", world="kitchen")
