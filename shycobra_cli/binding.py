@@ -77,6 +77,8 @@ class BoundPlan:
     network: ConstraintNetwork | None = None
     inference: InferenceResult | None = None
     timing: dict[str, float] = field(default_factory=dict)
+    world: object = None
+    validation: object = None  # the world's replay report, where the world can validate
 
     @property
     def status(self) -> str:
@@ -84,6 +86,8 @@ class BoundPlan:
             return self.symbolic.status
         if self.inference is not None and not self.inference.solved:
             return "violated"
+        if self.validation is not None and not self.validation.ok:
+            return "invalid"
         return "solved"
 
     def step_values(self) -> list[dict[str, tuple[str, np.ndarray]]]:
@@ -121,9 +125,11 @@ def plan_task(
     noise: dict[str, float] | None = None,
     registry: Registry = REGISTRY,
     bind: bool = True,
+    validate: bool = True,
 ) -> BoundPlan:
     """Skeleton from Fast Downward, then (for a domain with continuous parameters) the network
-    and PMPNBP with ``numpy.random.default_rng(seed)``."""
+    and PMPNBP with ``numpy.random.default_rng(seed)``; worlds that can replay a plan (the
+    kitchen) then validate it."""
     world_name = task.problem.world.name if task.problem.world else None
     if bind and task.has_continuous:
         check_constraints(task.domain, world_name, registry)
@@ -141,4 +147,8 @@ def plan_task(
         plan.network, registry, world, world_name, rng, config, execution_noise(task, noise)
     )
     timing.update(plan.inference.seconds)
+    plan.world = world
+    if validate and plan.inference.solved and hasattr(world, "validate"):
+        plan.validation = world.validate(task, plan)
+        timing["validation"] = plan.validation.seconds
     return plan

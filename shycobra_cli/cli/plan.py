@@ -69,6 +69,8 @@ def plan_to_dict(plan: BoundPlan, timing: dict[str, float]) -> dict:
         ]
         out["violated"] = [{"name": f.label, "variables": list(f.variables)} for f in inf.violated]
         out["iterations"] = inf.iterations
+    if plan.validation is not None:
+        out["validation"] = plan.validation.to_dict()
     out["timing"] = {k: round(v, 4) for k, v in timing.items()}
     return out
 
@@ -93,6 +95,12 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
         if inf.violated:
             names = ", ".join(f"{f.label}" for f in inf.violated)
             click.echo(f"; infeasible: {len(inf.violated)} factor(s) beyond tolerance: {names}")
+    if plan.validation is not None:
+        v = plan.validation
+        verdict = "ok" if v.ok else f"{len(v.issues)} issue(s)"
+        click.echo(f"; validation in physics: {v.checks} checks, {verdict} ({v.seconds:.2f}s)")
+        for issue in v.issues:
+            click.echo(f";   {issue}")
     click.echo("; time " + " ".join(f"{k}={v:.3f}s" for k, v in timing.items()))
 
 
@@ -168,6 +176,13 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     help="Write the constraint network as Graphviz DOT.",
 )
 @click.option(
+    "--snapshot",
+    "snapshot_file",
+    type=click.Path(dir_okay=False, writable=True),
+    help="Write a headless picture (PNG) of the world at the end of the plan (kitchen).",
+)
+@click.option("--no-validate", is_flag=True, help="Skip the physics replay of the bound plan.")
+@click.option(
     "--skeleton-only",
     is_flag=True,
     help="Stop after Fast Downward: do not bind continuous parameters.",
@@ -188,6 +203,8 @@ def plan_command(
     noise,
     subsamples,
     graph_file,
+    snapshot_file,
+    no_validate,
     skeleton_only,
     as_json,
 ):
@@ -205,6 +222,7 @@ def plan_command(
         noise=parse_noise(noise),
         planner=PlannerConfig(optimal=optimal, time_limit=time_limit, alias=alias),
         bind=not skeleton_only,
+        validate=not no_validate,
     )
     if graph_file:
         if plan.network is None:
@@ -212,6 +230,10 @@ def plan_command(
                 "--graph needs a plan with continuous parameters (and no --skeleton-only)"
             )
         Path(graph_file).write_text(plan.network.to_dot())
+    if snapshot_file:
+        if plan.world is None or not hasattr(plan.world, "snapshot"):
+            raise InputError("--snapshot needs a world that renders (the kitchen) and a bound plan")
+        plan.world.snapshot(snapshot_file)
     timing = {"parse": t_parse, **plan.timing, "total": time.perf_counter() - t0}
     if as_json:
         emit_json(plan_to_dict(plan, timing))

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from .bullet import pb
 
-from .scene import COUNTER_HEIGHT, Block, Container, Scene
+from .scene import COUNTER_HEIGHT, HANDLE_STANDOFF, Block, Container, Scene
 
 
 @dataclass
@@ -77,12 +77,10 @@ def _cabinet_urdf(scene: Scene) -> str:
                 f'<visual><origin xyz="{origin}"/>{geom}<material name="wood"><color rgba="{" ".join(map(str, d.color))}"/></material></visual>'
                 f'<collision><origin xyz="{origin}"/>{geom}</collision>'
             )
-        # handle on the front (-x) face
-        hx = -d.inner[0] / 2 - d.wall - 0.02
-        visuals.append(
-            f'<visual><origin xyz="{hx:.4f} 0 {d.inner[2] / 2:.4f}"/><geometry><box size="0.02 0.10 0.02"/></geometry></visual>'
-            f'<collision><origin xyz="{hx:.4f} 0 {d.inner[2] / 2:.4f}"/><geometry><box size="0.02 0.10 0.02"/></geometry></collision>'
-        )
+        # handle: a bar standing HANDLE_STANDOFF proud of the front (-x) face
+        hx = -d.inner[0] / 2 - d.wall - HANDLE_STANDOFF / 2
+        bar = f'<origin xyz="{hx:.4f} 0 {d.inner[2] / 2:.4f}"/><geometry><box size="{HANDLE_STANDOFF} 0.10 0.02"/></geometry>'
+        visuals.append(f"<visual>{bar}</visual><collision>{bar}</collision>")
         links.append(f'<link name="{name}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>{"".join(visuals)}</link>')
         rel = np.array(d.floor) - np.array(body.center)
         joints.append(

@@ -17,6 +17,7 @@ import numpy as np
 COUNTER_HEIGHT = 0.90
 TABLE_HEIGHT = 0.75
 BASE_HEIGHT = 0.45  # top of the mobile base, where the Panda's link0 sits
+HANDLE_STANDOFF = 0.06  # a drawer's handle bar reaches this far out of its front
 
 
 @dataclass(frozen=True)

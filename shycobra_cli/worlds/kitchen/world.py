@@ -13,7 +13,7 @@ from ...language.syntax import Gaussian, Known, Problem, Uniform, WeightedSample
 from .builder import Bodies, build, new_workdir
 from .bullet import connect, pb
 from .robot import DOWN, Panda
-from .scene import Scene, default_scene
+from .scene import HANDLE_STANDOFF, Scene, default_scene
 
 VIA_POINTS = 2
 # gripper axes in the world: x → +y, y (finger travel) → +z, z (approach) → +x
@@ -111,7 +111,7 @@ class KitchenWorld:
         if drawer not in self.scene.drawers:
             raise InputError(f"kitchen world: unknown drawer '{drawer}' ({', '.join(self.scene.drawers)})")
         d = self.scene.drawers[drawer]
-        x = d.floor[0] - d.inner[0] / 2 - d.wall - 0.02
+        x = d.floor[0] - d.inner[0] / 2 - d.wall - HANDLE_STANDOFF + 0.01  # 1 cm in from the bar's end
         pos = np.array([x, d.floor[1], d.floor[2] + d.inner[2] / 2])
         orn = HANDLE_GRASP.copy()
         return (pos, orn), (pos - np.array([self.scene.drawer_travel, 0, 0]), orn)
@@ -121,6 +121,11 @@ class KitchenWorld:
             raise InputError(f"kitchen world: unknown button '{button}' ({', '.join(self.scene.buttons)})")
         b = self.scene.buttons[button]
         return np.array([b.center[0], b.center[1], b.top + 0.005]), DOWN.copy()
+
+    def validate(self, task, plan):
+        from .validation import validate
+
+        return validate(self, task, plan)
 
     def snapshot(self, path: str | Path, width: int = 640, height: int = 480) -> None:
         """A headless picture of the scene (ER_TINY_RENDERER) written as PNG."""
