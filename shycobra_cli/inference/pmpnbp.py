@@ -61,6 +61,7 @@ class PMPNBPConfig:
     )
     proposals: float = 0.25  # share of each draw proposed by generators from the neighbours' x̂
     lazy_top: int = 8  # candidates that expensive factors are evaluated on when decoding
+    lazy_messages: int = 20  # samples an expensive factor's message is evaluated on (of M)
 
 
 @dataclass(frozen=True)
@@ -224,6 +225,33 @@ class _Inference:
             return None
         return np.maximum(log_prior(b, x), LOG_FLOOR)
 
+    def _message(self, j: int, i: int, support, best, xhat, rows=None) -> np.ndarray:
+        """Constraint j → variable i on i's samples (or the subset ``rows`` of them)."""
+        f = self.net.factors[j]
+        target = support[i] if rows is None else support[i][rows]
+        values = {
+            a: target if a == i else (best[a] if self.fixed[a] else xhat[(j, a)])
+            for a in f.variables
+        }
+        return self._robust(j, values, i, len(target))
+
+    def _lazy_message(self, j: int, i: int, support, best, xhat, cheap: np.ndarray) -> np.ndarray:
+        """An expensive constraint's message, evaluated on the samples the cheap messages rank
+        highest plus as many drawn at random; the others get the lowest weight evaluated
+        (max-product only needs the best samples right)."""
+        m, k = self.cfg.samples, self.cfg.lazy_messages
+        top = np.argsort(-cheap)[: k - k // 3]
+        rest = np.setdiff1d(np.arange(m), top)
+        rows = np.unique(
+            np.concatenate(
+                [[0], top, self.rng.choice(rest, size=min(len(rest), k // 3), replace=False)]
+            )
+        )
+        evaluated = self._message(j, i, support, best, xhat, rows)
+        out = np.full(m, evaluated.min())
+        out[rows] = evaluated
+        return out
+
     def joint(self, assign: list[np.ndarray]) -> float:
         total = 0.0
         for j, f in enumerate(self.net.factors):
@@ -249,14 +277,16 @@ class _Inference:
         normed = np.stack([_normalise(w) for w in logws])
         return int(np.unravel_index(np.argmax(normed), normed.shape)[1])
 
-    def _propose(self, i: int, n: int, neighbours) -> np.ndarray | None:
+    def _propose(self, i: int, n: int, neighbours, cheap_only: bool = True) -> np.ndarray | None:
         """``n`` generator proposals for variable i, spread over its via-constraints, with
-        ``neighbours(j, a)`` giving the value of variable a used for factor j."""
-        if not self.proposers[i] or n <= 0:
+        ``neighbours(j, a)`` giving the value of variable a used for factor j; expensive
+        generators (motion planners) only when ``cheap_only`` is off."""
+        proposers = [(j, g) for j, g in self.proposers[i] if not (cheap_only and g.expensive)]
+        if not proposers or n <= 0:
             return None
-        picks = self.rng.integers(0, len(self.proposers[i]), n)
+        picks = self.rng.integers(0, len(proposers), n)
         out = []
-        for k, (j, gen) in enumerate(self.proposers[i]):
+        for k, (j, gen) in enumerate(proposers):
             count = int(np.sum(picks == k))
             if not count:
                 continue
@@ -330,14 +360,17 @@ class _Inference:
                 for i in range(len(net.variables))
             ]
             for i in self.free:
-                for j in self.factors_of[i]:
-                    f = net.factors[j]
-                    values = {
-                        a: support[a] if a == i else (best[a] if self.fixed[a] else xhat[(j, a)])
-                        for a in f.variables
-                    }
-                    msgs[(j, i)] = self._robust(j, values, i, cfg.samples)
                 priors[i] = self._prior(i, support[i])
+                cheap_total = np.zeros(cfg.samples) if priors[i] is None else priors[i].copy()
+                costly = []
+                for j in self.factors_of[i]:
+                    if self.specs[j].expensive and cfg.lazy_messages < cfg.samples:
+                        costly.append(j)
+                        continue
+                    msgs[(j, i)] = self._message(j, i, support, best, xhat)
+                    cheap_total += msgs[(j, i)]
+                for j in costly:
+                    msgs[(j, i)] = self._lazy_message(j, i, support, best, xhat, cheap_total)
             # 3. beliefs: combined incoming messages, resampled
             current = [b.copy() for b in best]
             for i in self.free:
@@ -351,7 +384,9 @@ class _Inference:
                 current[i] = support[i][self._best_of_union(incoming)]
                 belief[i] = support[i][_systematic(self.rng, combined, cfg.samples)]
             if cfg.iteration_sweeps:
-                current = self.decode(current, support, sweeps=cfg.iteration_sweeps, refine=False)
+                current = self.decode(
+                    current, support, sweeps=cfg.iteration_sweeps, refine=False, lazy=1
+                )
             joint = self.joint(current)
             if joint > best_joint + 1e-9:
                 best_joint, best, stall = joint, current, 0
@@ -376,7 +411,14 @@ class _Inference:
     def feasible(self, assign: list[np.ndarray]) -> bool:
         return all(r.satisfied for r in self.reports(assign))
 
-    def decode(self, start, candidates, sweeps: int | None = None, refine: bool = True):
+    def decode(
+        self,
+        start,
+        candidates,
+        sweeps: int | None = None,
+        refine: bool = True,
+        lazy: int | None = None,
+    ):
         """Coordinate ascent over the sample sets ``candidates`` from ``start``; with ``refine``
         also over generator proposals from the neighbours' current values and local
         perturbations."""
@@ -388,11 +430,13 @@ class _Inference:
                 if refine:
                     parts.append(self._local(i, assign[i], candidates[i]))
                 if refine and self.net.variables[i].belief is None:
-                    proposed = self._propose(i, max(4, self.cfg.samples // 4), lambda j, a: assign[a])
+                    proposed = self._propose(
+                        i, max(4, self.cfg.samples // 4), lambda j, a: assign[a], cheap_only=False
+                    )
                     if proposed is not None:
                         parts.append(proposed)
                 cand = np.concatenate(parts)
-                score = self._score(i, cand, assign)
+                score = self._score(i, cand, assign, self.cfg.lazy_top if lazy is None else lazy)
                 k = int(np.argmax(score))
                 if k != 0 and score[k] > score[0] + 1e-12:
                     assign[i], changed = cand[k].copy(), True
@@ -400,7 +444,7 @@ class _Inference:
                 break
         return assign
 
-    def _score(self, i: int, cand: np.ndarray, assign: list[np.ndarray]) -> np.ndarray:
+    def _score(self, i: int, cand: np.ndarray, assign: list[np.ndarray], lazy: int) -> np.ndarray:
         """Joint log weight of each candidate value of variable i, the others fixed. Expensive
         factors are evaluated only on the current value (row 0) and the ``lazy_top`` best
         candidates by the cheap factors; the rest score -inf for them."""
@@ -411,17 +455,21 @@ class _Inference:
         score = np.zeros(n)
         for j in cheap:
             f = self.net.factors[j]
-            score += self._robust(j, {a: cand if a == i else assign[a] for a in f.variables}, None, n)
+            score += self._robust(
+                j, {a: cand if a == i else assign[a] for a in f.variables}, None, n
+            )
         p = self._prior(i, cand)
         if p is not None:
             score += p
         if costly:
-            keep = np.unique(np.concatenate([[0], np.argsort(-score)[: self.cfg.lazy_top]]))
+            keep = np.unique(np.concatenate([[0], np.argsort(-score)[:lazy]]))
             sub = cand[keep]
             extra = np.zeros(len(keep))
             for j in costly:
                 f = self.net.factors[j]
-                extra += self._robust(j, {a: sub if a == i else assign[a] for a in f.variables}, None, len(keep))
+                extra += self._robust(
+                    j, {a: sub if a == i else assign[a] for a in f.variables}, None, len(keep)
+                )
             full = np.full(n, LOG_FLOOR * 4)
             full[keep] = score[keep] + extra
             score = full

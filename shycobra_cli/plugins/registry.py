@@ -74,6 +74,7 @@ class GeneratorSpec:
     via: str | None
     function: Callable[..., np.ndarray]  # (world, rng, n, GeneratorContext) -> (n, d)
     doc: str
+    expensive: bool = False  # e.g. a motion planner: used to initialise, not for every draw
 
 
 @dataclass
@@ -104,18 +105,29 @@ class Registry:
             if key in self.constraints and self.constraints[key].function is not fn:
                 raise ValueError(f"constraint {name} is registered twice for world {world}")
             self.constraints[key] = ConstraintSpec(
-                name, world, tuple(args), fn, float(scale), float(tolerance), fn.__doc__ or "", expensive
+                name,
+                world,
+                tuple(args),
+                fn,
+                float(scale),
+                float(tolerance),
+                fn.__doc__ or "",
+                expensive,
             )
             return fn
 
         return register
 
-    def generator(self, type_name: str, *, world: str, via: str | None = None):
+    def generator(
+        self, type_name: str, *, world: str, via: str | None = None, expensive: bool = False
+    ):
         """Register a sample generator for a continuous type (optionally via a constraint)."""
 
         def register(fn):
             key = (world, type_name, via.lower() if via else None)
-            self.generators[key] = GeneratorSpec(type_name, world, via, fn, fn.__doc__ or "")
+            self.generators[key] = GeneratorSpec(
+                type_name, world, via, fn, fn.__doc__ or "", expensive
+            )
             return fn
 
         return register
@@ -143,7 +155,9 @@ class Registry:
                 try:
                     obj = ep.load()
                 except Exception as err:
-                    raise InputError(f"plugin '{ep.name}' ({ep.value}) failed to load: {err}") from err
+                    raise InputError(
+                        f"plugin '{ep.name}' ({ep.value}) failed to load: {err}"
+                    ) from err
                 if group == "shycobra.worlds":
                     self.worlds.setdefault(ep.name, obj)
         if world is None:

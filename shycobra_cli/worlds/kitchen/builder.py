@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from .bullet import pb
 
+from .bullet import pb
 from .scene import COUNTER_HEIGHT, HANDLE_STANDOFF, Block, Container, Scene
 
 
@@ -30,11 +30,15 @@ class Bodies:
 def _box(client: int, block: Block, mass: float = 0.0) -> int:
     half = [s / 2 for s in block.size]
     col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=client)
-    vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=block.color, physicsClientId=client)
+    vis = pb.createVisualShape(
+        pb.GEOM_BOX, halfExtents=half, rgbaColor=block.color, physicsClientId=client
+    )
     return pb.createMultiBody(mass, col, vis, basePosition=block.center, physicsClientId=client)
 
 
-def container_parts(c: Container) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
+def container_parts(
+    c: Container,
+) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
     """(centre, full size) of the floor and the four walls of an open box."""
     fx, fy, fz = c.floor
     w, d, h = c.inner
@@ -54,11 +58,17 @@ def _container(client: int, c: Container) -> int:
     half = [[s / 2 for s in size] for _, size in parts]
     offsets = [list(np.array(pos) - center) for pos, _ in parts]
     col = pb.createCollisionShapeArray(
-        [pb.GEOM_BOX] * len(parts), halfExtents=half, collisionFramePositions=offsets, physicsClientId=client
+        [pb.GEOM_BOX] * len(parts),
+        halfExtents=half,
+        collisionFramePositions=offsets,
+        physicsClientId=client,
     )
     vis = pb.createVisualShapeArray(
-        [pb.GEOM_BOX] * len(parts), halfExtents=half, visualFramePositions=offsets,
-        rgbaColors=[c.color] * len(parts), physicsClientId=client,
+        [pb.GEOM_BOX] * len(parts),
+        halfExtents=half,
+        visualFramePositions=offsets,
+        rgbaColors=[c.color] * len(parts),
+        physicsClientId=client,
     )
     return pb.createMultiBody(0, col, vis, basePosition=list(center), physicsClientId=client)
 
@@ -81,7 +91,9 @@ def _cabinet_urdf(scene: Scene) -> str:
         hx = -d.inner[0] / 2 - d.wall - HANDLE_STANDOFF / 2
         bar = f'<origin xyz="{hx:.4f} 0 {d.inner[2] / 2:.4f}"/><geometry><box size="{HANDLE_STANDOFF} 0.10 0.02"/></geometry>'
         visuals.append(f"<visual>{bar}</visual><collision>{bar}</collision>")
-        links.append(f'<link name="{name}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>{"".join(visuals)}</link>')
+        links.append(
+            f'<link name="{name}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>{"".join(visuals)}</link>'
+        )
         rel = np.array(d.floor) - np.array(body.center)
         joints.append(
             f'<joint name="{name}-slide" type="prismatic"><parent link="body"/><child link="{name}"/>'
@@ -114,10 +126,14 @@ def _counter_ring(scene: Scene) -> list[Block]:
     ]
 
 
-def build(client: int, scene: Scene, object_poses: dict[str, tuple[float, float, float]], workdir: Path) -> Bodies:
+def build(
+    client: int, scene: Scene, object_poses: dict[str, tuple[float, float, float]], workdir: Path
+) -> Bodies:
     """Create every body of ``scene`` in ``client``; movables at ``object_poses`` (bottom centre)."""
     pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=client)
-    plane = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=client), physicsClientId=client)
+    plane = pb.createMultiBody(
+        0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=client), physicsClientId=client
+    )
     fixtures = {"floor": plane}
     for name, block in scene.fixtures.items():
         if name.startswith("cabinet"):
@@ -130,7 +146,9 @@ def build(client: int, scene: Scene, object_poses: dict[str, tuple[float, float,
     containers = {name: _container(client, c) for name, c in scene.containers.items()}
     urdf = workdir / "cabinet.urdf"
     urdf.write_text(_cabinet_urdf(scene))
-    cabinet = pb.loadURDF(str(urdf), scene.fixtures["cabinet"].center, useFixedBase=True, physicsClientId=client)
+    cabinet = pb.loadURDF(
+        str(urdf), scene.fixtures["cabinet"].center, useFixedBase=True, physicsClientId=client
+    )
     drawer_joints = {}
     for j in range(pb.getNumJoints(cabinet, physicsClientId=client)):
         name = pb.getJointInfo(cabinet, j, physicsClientId=client)[12].decode()
@@ -138,10 +156,20 @@ def build(client: int, scene: Scene, object_poses: dict[str, tuple[float, float,
     buttons = {name: _box(client, b) for name, b in scene.buttons.items()}
     movables = {}
     for name, m in scene.movables.items():
-        col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=m.radius, height=m.height, physicsClientId=client)
-        vis = pb.createVisualShape(pb.GEOM_CYLINDER, radius=m.radius, length=m.height, rgbaColor=m.color, physicsClientId=client)
+        col = pb.createCollisionShape(
+            pb.GEOM_CYLINDER, radius=m.radius, height=m.height, physicsClientId=client
+        )
+        vis = pb.createVisualShape(
+            pb.GEOM_CYLINDER,
+            radius=m.radius,
+            length=m.height,
+            rgbaColor=m.color,
+            physicsClientId=client,
+        )
         x, y, z = object_poses.get(name, (0.0, 0.0, -5.0))
-        movables[name] = pb.createMultiBody(m.mass, col, vis, basePosition=[x, y, z + m.height / 2], physicsClientId=client)
+        movables[name] = pb.createMultiBody(
+            m.mass, col, vis, basePosition=[x, y, z + m.height / 2], physicsClientId=client
+        )
     return Bodies(fixtures, containers, cabinet, drawer_joints, movables, buttons)
 
 

@@ -22,12 +22,22 @@ PENETRATION_CAP = 0.02
 PATH_STATES = 3  # states per trajectory segment checked during inference (validation: 12)
 
 
-def _pose_error(world: KitchenWorld, q: np.ndarray, target_pos: np.ndarray, target_orn: np.ndarray) -> float:
+def _pose_error(
+    world: KitchenWorld, q: np.ndarray, target_pos: np.ndarray, target_orn: np.ndarray
+) -> float:
     pos, orn = world.robot.tcp_pose(q)
-    return float(np.linalg.norm(pos - target_pos) + ORIENTATION_WEIGHT * quaternion_angle(orn, target_orn))
+    return float(
+        np.linalg.norm(pos - target_pos) + ORIENTATION_WEIGHT * quaternion_angle(orn, target_orn)
+    )
 
 
-@constraint("Kin", world="kitchen", args=("station", "item", "conf", "pose", "grasp"), scale=0.003, tolerance=0.005)
+@constraint(
+    "Kin",
+    world="kitchen",
+    args=("station", "item", "conf", "pose", "grasp"),
+    scale=0.003,
+    tolerance=0.005,
+)
 def kinematic(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarray:
     """At the station, the hand at q holds the object at pose p with grasp g (pose error, m)."""
     world.at_station(station)
@@ -44,7 +54,14 @@ def stable_grasp(world: KitchenWorld, obj: str, g) -> np.ndarray:
     return np.maximum(0.0, lo - g[:, 1]) + np.maximum(0.0, g[:, 1] - hi)
 
 
-@constraint("Grasp", world="kitchen", args=("station", "item", "grasp", "pose"), scale=0.003, tolerance=0.005, expensive=True)
+@constraint(
+    "Grasp",
+    world="kitchen",
+    args=("station", "item", "grasp", "pose"),
+    scale=0.003,
+    tolerance=0.005,
+    expensive=True,
+)
 def feasible_later(world: KitchenWorld, station: str, obj: str, g, p) -> np.ndarray:
     """The grasp chosen now stays feasible for the object at a later pose p from the station:
     the IK residual (m) of holding it there with g."""
@@ -61,13 +78,17 @@ def _stable_on(world: KitchenWorld, obj: str, p, low, high, z) -> np.ndarray:
     return inside_violation(p, low, high, z, world.movable(obj).radius)
 
 
-@constraint("Stable", world="kitchen", args=("item", "pose", "surface"), scale=0.002, tolerance=0.002)
+@constraint(
+    "Stable", world="kitchen", args=("item", "pose", "surface"), scale=0.002, tolerance=0.002
+)
 def stable(world: KitchenWorld, obj: str, p, surface: str) -> np.ndarray:
     """The object stands on the surface with its whole footprint on it."""
     if surface not in world.scene.surfaces:
         from ...errors import InputError
 
-        raise InputError(f"kitchen world: unknown surface '{surface}' ({', '.join(world.scene.surfaces)})")
+        raise InputError(
+            f"kitchen world: unknown surface '{surface}' ({', '.join(world.scene.surfaces)})"
+        )
     return _stable_on(world, obj, p, *surface_top(world.scene.surfaces[surface]))
 
 
@@ -99,7 +120,9 @@ def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:
                 body, g = held
                 pos, _ = world.robot.tcp_pose(q)
                 pb.resetBasePositionAndOrientation(
-                    body, [pos[0], pos[1], pos[2] - g[i, 1] + world.held_height / 2], [0, 0, 0, 1],
+                    body,
+                    [pos[0], pos[1], pos[2] - g[i, 1] + world.held_height / 2],
+                    [0, 0, 0, 1],
                     physicsClientId=world.client,
                 )
             deepest = max(deepest, world.robot.penetration(ignore, world.bodies.cabinet))
@@ -111,7 +134,14 @@ def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:
     return out
 
 
-@constraint("CFree", world="kitchen", args=("station", "conf", "traj", "conf"), scale=0.003, tolerance=0.002, expensive=True)
+@constraint(
+    "CFree",
+    world="kitchen",
+    args=("station", "conf", "traj", "conf"),
+    scale=0.003,
+    tolerance=0.002,
+    expensive=True,
+)
 def collision_free(world: KitchenWorld, station: str, q0, t, q1) -> np.ndarray:
     """At the station (drawers closed), the arm moving q0 → t → q1 hits neither the kitchen
     nor itself (deepest penetration along the path, m; movable objects are not obstacles)."""
@@ -120,7 +150,14 @@ def collision_free(world: KitchenWorld, station: str, q0, t, q1) -> np.ndarray:
     return _path_penetration(world, q0, t, q1)
 
 
-@constraint("CFreeDrawer", world="kitchen", args=("drawer", "conf", "traj", "conf"), scale=0.003, tolerance=0.002, expensive=True)
+@constraint(
+    "CFreeDrawer",
+    world="kitchen",
+    args=("drawer", "conf", "traj", "conf"),
+    scale=0.003,
+    tolerance=0.002,
+    expensive=True,
+)
 def collision_free_drawer(world: KitchenWorld, drawer: str, q0, t, q1) -> np.ndarray:
     """As CFree at the cabinet, with this drawer pulled out."""
     world.at_station("cabinet")
@@ -132,13 +169,18 @@ def collision_free_drawer(world: KitchenWorld, drawer: str, q0, t, q1) -> np.nda
 
 
 @constraint(
-    "CFreeH", world="kitchen", args=("station", "item", "grasp", "conf", "traj", "conf"),
-    scale=0.003, tolerance=0.004, expensive=True,
+    "CFreeH",
+    world="kitchen",
+    args=("station", "item", "grasp", "conf", "traj", "conf"),
+    scale=0.003,
+    tolerance=0.004,
+    expensive=True,
 )
 def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t, q1) -> np.ndarray:
-    """As CFree, with the held object (at the hand, by grasp g) checked against the kitchen."""
+    """As CFree, with the held object (at the hand, by grasp g) checked against the kitchen
+    (at the cabinet with every drawer pulled out: things are carried out of drawers)."""
     world.at_station(station)
-    world.set_open_drawer(None)
+    world.set_open_drawer("*" if station == "cabinet" else None)
     body = world.bodies.movables[obj]
     saved = pb.getBasePositionAndOrientation(body, physicsClientId=world.client)
     world.held_height = world.movable(obj).height
@@ -151,10 +193,14 @@ def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t
 @constraint("Motion", world="kitchen", args=("conf", "traj", "conf"), scale=0.5, tolerance=np.inf)
 def shortest_motion(world: KitchenWorld, q0, t, q1) -> np.ndarray:
     """Prefer short trajectories: joint-space length beyond the straight line (rad); soft."""
-    return np.maximum(path_length(joint_path(q0, t, q1, per_segment=1)) - np.linalg.norm(q1 - q0, axis=-1), 0.0)
+    return np.maximum(
+        path_length(joint_path(q0, t, q1, per_segment=1)) - np.linalg.norm(q1 - q0, axis=-1), 0.0
+    )
 
 
-@constraint("Handle", world="kitchen", args=("drawer", "conf", "conf"), scale=0.003, tolerance=0.005)
+@constraint(
+    "Handle", world="kitchen", args=("drawer", "conf", "conf"), scale=0.003, tolerance=0.005
+)
 def drawer_handle(world: KitchenWorld, drawer: str, q_closed, q_open) -> np.ndarray:
     """From the cabinet, the hand holds the drawer's handle at q_closed, and the same handle
     pulled out by the drawer's travel at q_open (sum of the two pose errors, m)."""
@@ -166,7 +212,9 @@ def drawer_handle(world: KitchenWorld, drawer: str, q_closed, q_open) -> np.ndar
     return out
 
 
-@constraint("Press", world="kitchen", args=("station", "button", "conf"), scale=0.003, tolerance=0.005)
+@constraint(
+    "Press", world="kitchen", args=("station", "button", "conf"), scale=0.003, tolerance=0.005
+)
 def press_button(world: KitchenWorld, station: str, button: str, q) -> np.ndarray:
     """At the station, the fingertips touch the top of the button, hand pointing down."""
     world.at_station(station)

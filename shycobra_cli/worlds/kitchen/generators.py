@@ -6,7 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 from ...plugins import GeneratorContext, generator
+from .bullet import pb
 from .geometry import container_floor, surface_top
+from .motion import offsets_from_path, plan_path
 from .robot import HOME
 from .world import VIA_POINTS, KitchenWorld
 
@@ -21,10 +23,19 @@ def _ik_rows(world: KitchenWorld, rng, targets) -> np.ndarray:
     return np.array([world.robot.inverse(pos, orn, rng)[0] for pos, orn in targets])
 
 
-def _ik_fixed(world: KitchenWorld, rng, target, n: int, distinct: int = 6) -> np.ndarray:
+def _ik_fixed(world: KitchenWorld, rng, key, target, n: int, distinct: int = 6) -> np.ndarray:
     """n configurations reaching one fixed target: a few IK solutions (from different rest
-    postures), drawn with replacement — the target does not change, so neither do they."""
-    solutions = _ik_rows(world, rng, [target] * min(n, distinct))
+    postures), computed once per world and target, drawn with replacement."""
+    if key not in world.ik_cache:
+        found = []
+        for _ in range(5 * distinct):
+            q, err = world.robot.inverse(*target, rng)
+            if err < 0.004:
+                found.append(q)
+            if len(found) == distinct:
+                break
+        world.ik_cache[key] = np.array(found) if found else _ik_rows(world, rng, [target])
+    solutions = world.ik_cache[key]
     return solutions[rng.integers(0, len(solutions), n)]
 
 
@@ -41,8 +52,8 @@ def ik_for_handle(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np
     """IK to the drawer's handle, closed or pulled out."""
     drawer = ctx.args[0]
     world.at_station("cabinet")
-    target = world.handle_targets(drawer)[0 if ctx.target == 1 else 1]
-    return _ik_fixed(world, rng, target, n)
+    which = 0 if ctx.target == 1 else 1
+    return _ik_fixed(world, rng, ("handle", drawer, which), world.handle_targets(drawer)[which], n)
 
 
 @generator("conf", world="kitchen", via="Press")
@@ -50,7 +61,7 @@ def ik_for_button(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np
     """IK to the top of the button."""
     station, button, _ = ctx.args
     world.at_station(station)
-    return _ik_fixed(world, rng, world.button_target(button), n)
+    return _ik_fixed(world, rng, ("button", station, button), world.button_target(button), n)
 
 
 @generator("grasp", world="kitchen")
@@ -76,13 +87,17 @@ def _uniform_on(world, rng, n, obj, low, high, z) -> np.ndarray:
 @generator("pose", world="kitchen", via="InBasin")
 def basin_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Placements on the basin's floor."""
-    return _uniform_on(world, rng, n, ctx.args[0], *container_floor(world.scene.containers["basin"]))
+    return _uniform_on(
+        world, rng, n, ctx.args[0], *container_floor(world.scene.containers["basin"])
+    )
 
 
 @generator("pose", world="kitchen", via="InSaucepan")
 def saucepan_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Placements on the saucepan's floor."""
-    return _uniform_on(world, rng, n, ctx.args[0], *container_floor(world.scene.containers["saucepan"]))
+    return _uniform_on(
+        world, rng, n, ctx.args[0], *container_floor(world.scene.containers["saucepan"])
+    )
 
 
 @generator("pose", world="kitchen", via="Stable")
@@ -100,7 +115,74 @@ def any_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndar
     return size * rng.standard_normal((n, 7 * VIA_POINTS))
 
 
-@generator("traj", world="kitchen", via="Motion")
-def motion_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
-    """As any trajectory: the offsets do not depend on the end configurations."""
-    return any_traj(world, rng, n, ctx)
+PLANNED = 2  # RRT-Connect paths per generator call; the other samples perturb them
+
+
+def _planned(world: KitchenWorld, rng, n: int, q0s, q1s, valid) -> np.ndarray:
+    """Collision-free trajectories: straight where the straight line is free, else from
+    RRT-Connect; planned for a few (q0, q1) rows, the rest perturbed copies (offsets transfer
+    between nearby end configurations)."""
+    dim = 7 * VIA_POINTS
+    plans = []
+    for k in rng.choice(n, size=min(n, PLANNED), replace=False):
+        states = plan_path(q0s[k], q1s[k], world.robot.lower, world.robot.upper, valid, rng)
+        if states is not None:
+            plans.append(offsets_from_path(q0s[k], q1s[k], states, VIA_POINTS))
+    if not plans:
+        return any_traj(world, rng, n, GeneratorContext())
+    base = np.array(plans)[rng.integers(0, len(plans), n)]
+    return base + rng.choice([0.0, 0.05], size=(n, 1)) * rng.standard_normal((n, dim))
+
+
+def _state_checker(world: KitchenWorld, station: str, drawer, held=None):
+    ignore = set(world.bodies.movables.values())
+
+    def valid(q) -> bool:
+        world.at_station(station)
+        world.set_open_drawer(drawer)
+        world.robot.set_arm(q)
+        if held is not None:
+            obj, g = held
+            pos, _ = world.robot.tcp_pose(q)
+            body = world.bodies.movables[obj]
+            h = world.movable(obj).height
+            pb.resetBasePositionAndOrientation(
+                body,
+                [pos[0], pos[1], pos[2] - g[1] + h / 2],
+                [0, 0, 0, 1],
+                physicsClientId=world.client,
+            )
+        depth = world.robot.penetration(ignore, world.bodies.cabinet)
+        if held is not None:
+            body = world.bodies.movables[held[0]]
+            depth = max(depth, world.robot.body_penetration(body, ignore | {body}))
+        return depth < 0.002
+
+    return valid
+
+
+@generator("traj", world="kitchen", via="CFree", expensive=True)
+def free_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+    """Collision-free arm trajectories at the station (drawers closed)."""
+    station, q0, _, q1 = ctx.args
+    return _planned(world, rng, n, q0, q1, _state_checker(world, station, None))
+
+
+@generator("traj", world="kitchen", via="CFreeDrawer", expensive=True)
+def free_drawer_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+    """Collision-free arm trajectories at the cabinet with this drawer pulled out."""
+    drawer, q0, _, q1 = ctx.args
+    return _planned(world, rng, n, q0, q1, _state_checker(world, "cabinet", drawer))
+
+
+@generator("traj", world="kitchen", via="CFreeH", expensive=True)
+def free_holding_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+    """Collision-free trajectories carrying the object with the grasp of the first row."""
+    station, obj, g, q0, _, q1 = ctx.args
+    drawer = "*" if station == "cabinet" else None
+    body = world.bodies.movables[obj]
+    saved = pb.getBasePositionAndOrientation(body, physicsClientId=world.client)
+    try:
+        return _planned(world, rng, n, q0, q1, _state_checker(world, station, drawer, (obj, g[0])))
+    finally:
+        pb.resetBasePositionAndOrientation(body, *saved, physicsClientId=world.client)

@@ -8,7 +8,9 @@ from .builder import container_parts  # noqa: F401  (re-exported for tests)
 from .scene import Block, Container
 
 
-def inside_violation(p: np.ndarray, low: np.ndarray, high: np.ndarray, z: float, radius: float) -> np.ndarray:
+def inside_violation(
+    p: np.ndarray, low: np.ndarray, high: np.ndarray, z: float, radius: float
+) -> np.ndarray:
     """Distance (m) of bottom-centre poses ``p`` (M, 3) from resting at height z with the
     whole footprint inside the box [low, high] shrunk by the radius."""
     lo, hi = low + radius, np.maximum(high - radius, low + radius)
@@ -27,14 +29,18 @@ def surface_top(b: Block) -> tuple[np.ndarray, np.ndarray, float]:
     return low, high, b.top
 
 
-def joint_path(q0: np.ndarray, traj: np.ndarray, q1: np.ndarray, per_segment: int = 2) -> np.ndarray:
+def joint_path(
+    q0: np.ndarray, traj: np.ndarray, q1: np.ndarray, per_segment: int = 2
+) -> np.ndarray:
     """(M, S, 7): q0, the via points (offsets from the straight line), q1, with per_segment
     states on every segment."""
     m = q0.shape[0]
     offsets = traj.reshape(m, -1, q0.shape[1])
     k = offsets.shape[1]
     s = (np.arange(1, k + 1) / (k + 1))[None, :, None]
-    knots = np.concatenate([q0[:, None], q0[:, None] + s * (q1 - q0)[:, None] + offsets, q1[:, None]], axis=1)
+    knots = np.concatenate(
+        [q0[:, None], q0[:, None] + s * (q1 - q0)[:, None] + offsets, q1[:, None]], axis=1
+    )
     f = np.linspace(0.0, 1.0, per_segment, endpoint=False)[None, None, :, None]
     seg = knots[:, :-1, None] + f * (knots[:, 1:, None] - knots[:, :-1, None])
     return np.concatenate([seg.reshape(m, -1, q0.shape[1]), q1[:, None]], axis=1)

@@ -38,11 +38,19 @@ class Panda:
     def load(cls, client: int) -> Panda:
         half = [0.25, 0.25, BASE_HEIGHT / 2]
         col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=client)
-        vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=[0.25, 0.25, 0.3, 1], physicsClientId=client)
-        base = pb.createMultiBody(0, col, vis, basePosition=[0, 0, BASE_HEIGHT / 2], physicsClientId=client)
+        vis = pb.createVisualShape(
+            pb.GEOM_BOX, halfExtents=half, rgbaColor=[0.25, 0.25, 0.3, 1], physicsClientId=client
+        )
+        base = pb.createMultiBody(
+            0, col, vis, basePosition=[0, 0, BASE_HEIGHT / 2], physicsClientId=client
+        )
         flags = pb.URDF_USE_SELF_COLLISION | pb.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS
         body = pb.loadURDF(
-            "franka_panda/panda.urdf", [0, 0, BASE_HEIGHT], useFixedBase=True, flags=flags, physicsClientId=client
+            "franka_panda/panda.urdf",
+            [0, 0, BASE_HEIGHT],
+            useFixedBase=True,
+            flags=flags,
+            physicsClientId=client,
         )
         for a, b in ((9, 10), (8, 9), (8, 10), (7, 9), (7, 10), (6, 8)):
             pb.setCollisionFilterPair(body, body, a, b, 0, physicsClientId=client)
@@ -57,24 +65,36 @@ class Panda:
     # ------------------------------------------------------------ state
     def set_station(self, station: Station) -> None:
         orn = pb.getQuaternionFromEuler([0, 0, station.yaw])
-        pb.resetBasePositionAndOrientation(self.base, [station.x, station.y, BASE_HEIGHT / 2], orn, physicsClientId=self.client)
-        pb.resetBasePositionAndOrientation(self.body, [station.x, station.y, BASE_HEIGHT], orn, physicsClientId=self.client)
+        pb.resetBasePositionAndOrientation(
+            self.base, [station.x, station.y, BASE_HEIGHT / 2], orn, physicsClientId=self.client
+        )
+        pb.resetBasePositionAndOrientation(
+            self.body, [station.x, station.y, BASE_HEIGHT], orn, physicsClientId=self.client
+        )
         self.station = station
 
     def set_arm(self, q) -> None:
-        pb.resetJointStatesMultiDof(self.body, ARM, [[float(v)] for v in q], physicsClientId=self.client)
+        pb.resetJointStatesMultiDof(
+            self.body, ARM, [[float(v)] for v in q], physicsClientId=self.client
+        )
 
     def set_fingers(self, width: float) -> None:
-        pb.resetJointStatesMultiDof(self.body, FINGERS, [[width], [width]], physicsClientId=self.client)
+        pb.resetJointStatesMultiDof(
+            self.body, FINGERS, [[width], [width]], physicsClientId=self.client
+        )
 
     def arm(self) -> np.ndarray:
-        return np.array([s[0] for s in pb.getJointStates(self.body, ARM, physicsClientId=self.client)])
+        return np.array(
+            [s[0] for s in pb.getJointStates(self.body, ARM, physicsClientId=self.client)]
+        )
 
     # ------------------------------------------------------------ kinematics
     def tcp_pose(self, q) -> tuple[np.ndarray, np.ndarray]:
         """World position and quaternion of the grasp point at configuration q."""
         self.set_arm(q)
-        state = pb.getLinkState(self.body, TCP, computeForwardKinematics=True, physicsClientId=self.client)
+        state = pb.getLinkState(
+            self.body, TCP, computeForwardKinematics=True, physicsClientId=self.client
+        )
         return np.array(state[4]), np.array(state[5])
 
     def tcp_poses(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -84,7 +104,9 @@ class Panda:
             pos[i], orn[i] = self.tcp_pose(q)
         return pos, orn
 
-    def inverse(self, position, orientation, rng: np.random.Generator, restarts: int = 6, tol: float = 0.004):
+    def inverse(
+        self, position, orientation, rng: np.random.Generator, restarts: int = 6, tol: float = 0.004
+    ):
         """IK by PyBullet's damped least squares from random rest postures, clipped to the
         joint limits and verified by forward kinematics. Returns (q, position error)."""
         best_q, best_err = None, np.inf
@@ -93,9 +115,17 @@ class Panda:
             rest = HOME if k == 0 else rng.uniform(self.lower, self.upper)
             self.set_arm(rest)
             sol = pb.calculateInverseKinematics(
-                self.body, TCP, list(position), list(orientation),
-                lowerLimits=self.lower.tolist(), upperLimits=self.upper.tolist(), jointRanges=ranges,
-                restPoses=list(rest), maxNumIterations=200, residualThreshold=1e-5, physicsClientId=self.client,
+                self.body,
+                TCP,
+                list(position),
+                list(orientation),
+                lowerLimits=self.lower.tolist(),
+                upperLimits=self.upper.tolist(),
+                jointRanges=ranges,
+                restPoses=list(rest),
+                maxNumIterations=200,
+                residualThreshold=1e-5,
+                physicsClientId=self.client,
             )
             q = np.clip(np.array(sol[:7]), self.lower, self.upper)
             pos, orn = self.tcp_pose(q)

@@ -85,7 +85,9 @@ def default_scene() -> Scene:
     drawer_inner = (0.36, 0.22, 0.10)
     drawer_floor_z = COUNTER_HEIGHT - 0.13
     drawers = {
-        f"drawer{i + 1}": Container((1.55, y, drawer_floor_z), drawer_inner, 0.01, (0.55, 0.35, 0.2, 1))
+        f"drawer{i + 1}": Container(
+            (1.55, y, drawer_floor_z), drawer_inner, 0.01, (0.55, 0.35, 0.2, 1)
+        )
         for i, y in enumerate((-0.26, 0.0, 0.26))
     }
     return Scene(
@@ -97,26 +99,51 @@ def default_scene() -> Scene:
             "dining": Station(-1.2, 0.0, np.pi),
         },
         fixtures={
-            "cabinet": Block((1.75, 0.0, COUNTER_HEIGHT / 2 - 0.08), (0.5, 0.84, COUNTER_HEIGHT - 0.16), (0.45, 0.3, 0.18, 1)),
-            "cabinet-top": Block((1.75, 0.0, COUNTER_HEIGHT - 0.01), (0.5, 0.84, 0.02), (0.45, 0.3, 0.18, 1)),
-            "sink-counter": Block((0.0, 1.95, COUNTER_HEIGHT / 2 - 0.08), (1.2, 0.6, COUNTER_HEIGHT - 0.16), (0.8, 0.8, 0.78, 1)),
-            "stove-counter": Block((0.0, -1.95, COUNTER_HEIGHT / 2), (1.2, 0.6, COUNTER_HEIGHT), (0.3, 0.3, 0.32, 1)),
-            "dining-table": Block((-1.95, 0.0, TABLE_HEIGHT / 2), (0.8, 1.2, TABLE_HEIGHT), (0.6, 0.45, 0.3, 1)),
+            "cabinet": Block(
+                (1.75, 0.0, COUNTER_HEIGHT / 2 - 0.08),
+                (0.5, 0.84, COUNTER_HEIGHT - 0.16),
+                (0.45, 0.3, 0.18, 1),
+            ),
+            "cabinet-top": Block(
+                (1.75, 0.0, COUNTER_HEIGHT - 0.01), (0.5, 0.84, 0.02), (0.45, 0.3, 0.18, 1)
+            ),
+            "sink-counter": Block(
+                (0.0, 1.85, COUNTER_HEIGHT / 2 - 0.08),
+                (1.2, 0.6, COUNTER_HEIGHT - 0.16),
+                (0.8, 0.8, 0.78, 1),
+            ),
+            "stove-counter": Block(
+                (0.0, -1.95, COUNTER_HEIGHT / 2), (1.2, 0.6, COUNTER_HEIGHT), (0.3, 0.3, 0.32, 1)
+            ),
+            "dining-table": Block(
+                (-1.95, 0.0, TABLE_HEIGHT / 2), (0.8, 1.2, TABLE_HEIGHT), (0.6, 0.45, 0.3, 1)
+            ),
         },
         drawers=drawers,
         drawer_travel=0.28,
         containers={
-            "basin": Container((0.0, 1.95, COUNTER_HEIGHT - 0.16), (0.40, 0.30, 0.16), 0.02, (0.75, 0.78, 0.8, 1)),
-            "saucepan": Container((0.15, -1.85, COUNTER_HEIGHT + 0.005), (0.22, 0.22, 0.09), 0.008, (0.2, 0.2, 0.22, 1)),
+            "basin": Container(
+                (0.0, 1.82, COUNTER_HEIGHT - 0.16), (0.40, 0.30, 0.16), 0.02, (0.75, 0.78, 0.8, 1)
+            ),
+            "saucepan": Container(
+                (0.15, -1.85, COUNTER_HEIGHT + 0.005),
+                (0.22, 0.22, 0.09),
+                0.008,
+                (0.2, 0.2, 0.22, 1),
+            ),
         },
         surfaces={
-            "sink-top": Block((0.0, 1.95, COUNTER_HEIGHT - 0.01), (1.2, 0.6, 0.02)),
+            "sink-top": Block((0.0, 1.85, COUNTER_HEIGHT - 0.01), (1.2, 0.6, 0.02)),
             "stove-top": Block((0.0, -1.95, COUNTER_HEIGHT - 0.01), (1.2, 0.6, 0.02)),
             "table-top": Block((-1.95, 0.0, TABLE_HEIGHT - 0.01), (0.8, 1.2, 0.02)),
         },
         buttons={
-            "tap": Block((0.0, 2.18, COUNTER_HEIGHT + 0.1), (0.04, 0.04, 0.2), (0.8, 0.8, 0.85, 1)),
-            "cook": Block((-0.35, -1.75, COUNTER_HEIGHT + 0.01), (0.05, 0.05, 0.02), (0.9, 0.1, 0.1, 1)),
+            "tap": Block(
+                (0.32, 1.82, COUNTER_HEIGHT + 0.04), (0.04, 0.04, 0.08), (0.8, 0.8, 0.85, 1)
+            ),
+            "cook": Block(
+                (-0.35, -1.75, COUNTER_HEIGHT + 0.01), (0.05, 0.05, 0.02), (0.9, 0.1, 0.1, 1)
+            ),
         },
         movables={
             "pear": Movable(0.035, 0.09, 0.15, (0.04, 0.07), (0.75, 0.8, 0.2, 1)),
@@ -126,7 +153,7 @@ def default_scene() -> Scene:
             "plate2": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
         },
         start_poses={
-            "cup": (0.35, 1.8, COUNTER_HEIGHT),
+            "cup": (-0.35, 1.75, COUNTER_HEIGHT),
             "tray": (-0.25, -1.8, COUNTER_HEIGHT),
             "plate1": (-1.85, 0.25, TABLE_HEIGHT),
             "plate2": (-1.85, -0.25, TABLE_HEIGHT),

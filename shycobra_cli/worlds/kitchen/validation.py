@@ -42,7 +42,12 @@ class ValidationReport:
         return not self.issues
 
     def to_dict(self) -> dict:
-        return {"ok": self.ok, "checks": self.checks, "issues": [str(i) for i in self.issues], "seconds": round(self.seconds, 3)}
+        return {
+            "ok": self.ok,
+            "checks": self.checks,
+            "issues": [str(i) for i in self.issues],
+            "seconds": round(self.seconds, 3),
+        }
 
 
 def _literals(effect):
@@ -57,12 +62,16 @@ def _literals(effect):
 def _place_body(world: KitchenWorld, obj: str, bottom) -> None:
     body = world.bodies.movables[obj]
     h = world.movable(obj).height
-    pb.resetBasePositionAndOrientation(body, [bottom[0], bottom[1], bottom[2] + h / 2], [0, 0, 0, 1], physicsClientId=world.client)
+    pb.resetBasePositionAndOrientation(
+        body, [bottom[0], bottom[1], bottom[2] + h / 2], [0, 0, 0, 1], physicsClientId=world.client
+    )
     pb.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=world.client)
 
 
 def _bottom(world: KitchenWorld, obj: str) -> np.ndarray:
-    pos, _ = pb.getBasePositionAndOrientation(world.bodies.movables[obj], physicsClientId=world.client)
+    pos, _ = pb.getBasePositionAndOrientation(
+        world.bodies.movables[obj], physicsClientId=world.client
+    )
     return np.array(pos) - [0, 0, world.movable(obj).height / 2]
 
 
@@ -78,14 +87,18 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
         if atom.predicate == "at" and atom.args[1] in values:
             _place_body(world, atom.args[0], values[atom.args[1]])
     held: tuple[str, np.ndarray] | None = None
-    for k, (step, binding) in enumerate(zip(plan.symbolic.skeleton.steps, net.step_bindings), start=1):
+    for k, (step, binding) in enumerate(
+        zip(plan.symbolic.skeleton.steps, net.step_bindings), start=1
+    ):
         env = {**step.symbolic, **{p: values[net.variables[v].name] for p, v in binding.items()}}
         name = str(step)
         if {"?q0", "?t", "?q"} <= env.keys():
             report.checks += 1
             depth = _fine_path_depth(world, env["?q0"], env["?t"], env["?q"], held)
             if depth > COLLISION_TOLERANCE:
-                report.issues.append(Issue(k, name, f"trajectory in collision ({1000 * depth:.1f} mm deep)"))
+                report.issues.append(
+                    Issue(k, name, f"trajectory in collision ({1000 * depth:.1f} mm deep)")
+                )
         for positive, atom in _literals(step.action.effect):
             args = [env.get(a, a) for a in atom.args]
             if atom.predicate == "robot-at" and positive:
@@ -99,7 +112,11 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
                 target, _ = world.tcp_target(obj, _bottom(world, obj), g)
                 miss = float(np.linalg.norm(pos - target))
                 if miss > GRASP_TOLERANCE:
-                    report.issues.append(Issue(k, name, f"the hand closes {1000 * miss:.0f} mm from the grasp on {obj}"))
+                    report.issues.append(
+                        Issue(
+                            k, name, f"the hand closes {1000 * miss:.0f} mm from the grasp on {obj}"
+                        )
+                    )
                 held = (obj, g)
             elif atom.predicate == "at" and positive and held is not None:
                 report.checks += 1

@@ -17,7 +17,9 @@ from .scene import HANDLE_STANDOFF, Scene, default_scene
 
 VIA_POINTS = 2
 # gripper axes in the world: x → +y, y (finger travel) → +z, z (approach) → +x
-HANDLE_GRASP = np.array([0.5, 0.5, 0.5, 0.5])  # a kitchen trajectory: 2 via points x 7 joints, offsets from the straight line
+HANDLE_GRASP = np.array(
+    [0.5, 0.5, 0.5, 0.5]
+)  # a kitchen trajectory: 2 via points x 7 joints, offsets from the straight line
 
 
 def belief_mean(b) -> tuple[float, ...]:
@@ -42,6 +44,9 @@ class KitchenWorld:
     object_poses: dict[str, tuple[float, float, float]]
     _workdir: object = field(repr=False, default=None)
     held_height: float = 0.0
+    ik_cache: dict = field(
+        default_factory=dict
+    )  # IK solutions for fixed targets (handles, buttons)
 
     # ------------------------------------------------------------ construction
     @classmethod
@@ -54,8 +59,16 @@ class KitchenWorld:
                 if atom.args[0] in scene.movables:
                     poses[atom.args[0]] = tuple(belief_mean(beliefs[atom.args[1]]))
         for entry in spec.entries:
-            if not (isinstance(entry, list) and len(entry) >= 4 and entry[0] == "object" and entry[2] == ":at"):
-                raise InputError(f"kitchen world: cannot read entry {entry!r}; expected (object NAME :at (x y z))", spec.loc)
+            if not (
+                isinstance(entry, list)
+                and len(entry) >= 4
+                and entry[0] == "object"
+                and entry[2] == ":at"
+            ):
+                raise InputError(
+                    f"kitchen world: cannot read entry {entry!r}; expected (object NAME :at (x y z))",
+                    spec.loc,
+                )
             poses[entry[1]] = tuple(float(v) for v in entry[3])
         return cls.create(scene, poses)
 
@@ -73,14 +86,17 @@ class KitchenWorld:
 
     # ------------------------------------------------------------ state
     def set_open_drawer(self, drawer: str | None) -> None:
-        """Pull out ``drawer`` (None: close all) — the cabinet state a check is made in."""
+        """Pull out ``drawer`` (None: close all; "*": open all) — the cabinet state a check is
+        made in."""
         for name, j in self.bodies.drawer_joints.items():
-            travel = self.scene.drawer_travel if name == drawer else 0.0
+            travel = self.scene.drawer_travel if drawer in (name, "*") else 0.0
             pb.resetJointState(self.bodies.cabinet, j, travel, physicsClientId=self.client)
 
     def at_station(self, station: str) -> None:
         if station not in self.scene.stations:
-            raise InputError(f"kitchen world: unknown station '{station}' ({', '.join(self.scene.stations)})")
+            raise InputError(
+                f"kitchen world: unknown station '{station}' ({', '.join(self.scene.stations)})"
+            )
         if self.robot.station is not self.scene.stations[station]:
             self.robot.set_station(self.scene.stations[station])
 
@@ -94,7 +110,9 @@ class KitchenWorld:
 
     def movable(self, name: str):
         if name not in self.scene.movables:
-            raise InputError(f"kitchen world: unknown object '{name}' ({', '.join(self.scene.movables)})")
+            raise InputError(
+                f"kitchen world: unknown object '{name}' ({', '.join(self.scene.movables)})"
+            )
         return self.scene.movables[name]
 
     # ------------------------------------------------------------ grasps
@@ -109,16 +127,22 @@ class KitchenWorld:
         """TCP poses grasping the drawer's handle closed and pulled open: the hand's z axis
         towards the cabinet (+x), the fingers closing vertically around the bar."""
         if drawer not in self.scene.drawers:
-            raise InputError(f"kitchen world: unknown drawer '{drawer}' ({', '.join(self.scene.drawers)})")
+            raise InputError(
+                f"kitchen world: unknown drawer '{drawer}' ({', '.join(self.scene.drawers)})"
+            )
         d = self.scene.drawers[drawer]
-        x = d.floor[0] - d.inner[0] / 2 - d.wall - HANDLE_STANDOFF + 0.01  # 1 cm in from the bar's end
+        x = (
+            d.floor[0] - d.inner[0] / 2 - d.wall - HANDLE_STANDOFF + 0.01
+        )  # 1 cm in from the bar's end
         pos = np.array([x, d.floor[1], d.floor[2] + d.inner[2] / 2])
         orn = HANDLE_GRASP.copy()
         return (pos, orn), (pos - np.array([self.scene.drawer_travel, 0, 0]), orn)
 
     def button_target(self, button: str):
         if button not in self.scene.buttons:
-            raise InputError(f"kitchen world: unknown button '{button}' ({', '.join(self.scene.buttons)})")
+            raise InputError(
+                f"kitchen world: unknown button '{button}' ({', '.join(self.scene.buttons)})"
+            )
         b = self.scene.buttons[button]
         return np.array([b.center[0], b.center[1], b.top + 0.005]), DOWN.copy()
 
@@ -131,17 +155,33 @@ class KitchenWorld:
         """A headless picture of the scene (ER_TINY_RENDERER) written as PNG."""
         import zlib
 
-        view = pb.computeViewMatrix([2.6, 2.4, 3.0], [0.0, 0.0, 0.6], [0, 0, 1], physicsClientId=self.client)
-        proj = pb.computeProjectionMatrixFOV(60, width / height, 0.1, 20, physicsClientId=self.client)
-        _, _, rgba, _, _ = pb.getCameraImage(width, height, view, proj, renderer=pb.ER_TINY_RENDERER, physicsClientId=self.client)
+        view = pb.computeViewMatrix(
+            [2.6, 2.4, 3.0], [0.0, 0.0, 0.6], [0, 0, 1], physicsClientId=self.client
+        )
+        proj = pb.computeProjectionMatrixFOV(
+            60, width / height, 0.1, 20, physicsClientId=self.client
+        )
+        _, _, rgba, _, _ = pb.getCameraImage(
+            width, height, view, proj, renderer=pb.ER_TINY_RENDERER, physicsClientId=self.client
+        )
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
         raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(height))
 
         def chunk(kind: bytes, data: bytes) -> bytes:
-            return len(data).to_bytes(4, "big") + kind + data + zlib.crc32(kind + data).to_bytes(4, "big")
+            return (
+                len(data).to_bytes(4, "big")
+                + kind
+                + data
+                + zlib.crc32(kind + data).to_bytes(4, "big")
+            )
 
         header = width.to_bytes(4, "big") + height.to_bytes(4, "big") + b"\x08\x02\x00\x00\x00"
-        png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")
+        png = (
+            b"\x89PNG\r\n\x1a\n"
+            + chunk(b"IHDR", header)
+            + chunk(b"IDAT", zlib.compress(raw, 6))
+            + chunk(b"IEND", b"")
+        )
         Path(path).write_bytes(png)
 
 

@@ -1,0 +1,89 @@
+"""Joint-space motion planning for the Panda with OMPL's RRT-Connect (the ``ompl`` wheel),
+straight line first, shortcut by OMPL's path simplifier, and reduced to the via points of a
+kitchen trajectory.
+
+OMPL draws from its own random generator. shycobra seeds it once per process from the run's
+numpy Generator (``ompl.util.RNG.setSeed``), so a CLI run is reproducible; two plans in one
+process share OMPL's stream (documented in docs/kitchen.md).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from .geometry import joint_path
+
+_SEEDED = False
+
+
+def _ompl():
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    return ob, og, ou
+
+
+def seed_once(rng: np.random.Generator) -> None:
+    global _SEEDED
+    if not _SEEDED:
+        _, _, ou = _ompl()
+        ou.setLogLevel(ou.LogLevel.LOG_NONE)
+        ou.RNG.setSeed(int(rng.integers(1, 2**31 - 1)))
+        _SEEDED = True
+
+
+def offsets_from_path(q0: np.ndarray, q1: np.ndarray, states: np.ndarray, via: int) -> np.ndarray:
+    """Resample a path at ``via`` evenly spaced arc-length points; return them as offsets from
+    the straight line q0 → q1 (the kitchen's trajectory encoding)."""
+    seg = np.linalg.norm(np.diff(states, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    if s[-1] <= 1e-12:
+        return np.zeros(via * len(q0))
+    out = []
+    for k in range(1, via + 1):
+        u = k / (via + 1)
+        point = np.array([np.interp(u * s[-1], s, states[:, d]) for d in range(states.shape[1])])
+        out.append(point - (q0 + u * (q1 - q0)))
+    return np.concatenate(out)
+
+
+def plan_path(
+    q0: np.ndarray,
+    q1: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    valid: Callable[[np.ndarray], bool],
+    rng: np.random.Generator,
+    time_limit: float = 0.25,
+) -> np.ndarray | None:
+    """States of a collision-free path q0 → q1 (None if RRT-Connect finds none in time)."""
+    straight = joint_path(q0[None], np.zeros((1, 0)), q1[None], per_segment=16)[0]
+    if all(valid(q) for q in straight):
+        return np.stack([q0, q1])
+    ob, og, ou = _ompl()
+    seed_once(rng)
+    dim = len(q0)
+    space = ob.RealVectorStateSpace(dim)
+    bounds = ob.RealVectorBounds(dim)
+    for i in range(dim):
+        bounds.setLow(i, float(lower[i]))
+        bounds.setHigh(i, float(upper[i]))
+    space.setBounds(bounds)
+    setup = og.SimpleSetup(space)
+    setup.setStateValidityChecker(lambda s: bool(valid(np.array([s[i] for i in range(dim)]))))
+    setup.getSpaceInformation().setStateValidityCheckingResolution(0.01)
+    start, goal = space.allocState(), space.allocState()
+    for i in range(dim):
+        start[i], goal[i] = float(q0[i]), float(q1[i])
+    setup.setStartAndGoalStates(start, goal)
+    setup.setPlanner(og.RRTConnect(setup.getSpaceInformation()))
+    if not setup.solve(time_limit) or not setup.haveExactSolutionPath():
+        return None
+    setup.simplifySolution(0.1)
+    path = setup.getSolutionPath()
+    return np.array(
+        [[path.getState(k)[i] for i in range(dim)] for k in range(path.getStateCount())]
+    )
