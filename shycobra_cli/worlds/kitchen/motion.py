@@ -63,7 +63,7 @@ def plan_path(
     straight = joint_path(q0[None], np.zeros((1, 0)), q1[None], per_segment=16)[0]
     if all(valid(q) for q in straight):
         return np.stack([q0, q1])
-    ob, og, ou = _ompl()
+    ob, og, _ = _ompl()
     seed_once(rng)
     dim = len(q0)
     space = ob.RealVectorStateSpace(dim)

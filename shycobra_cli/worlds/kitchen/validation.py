@@ -148,7 +148,7 @@ def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p) -> list[
     """Open the hand at q, let physics run, check the object settled at (near) p."""
     pos, _ = world.robot.tcp_pose(q)
     start = pos - [0, 0, g[1]]
-    _place_body(world, obj, start + [0, 0, 0.003])
+    _place_body(world, obj, start + np.array([0, 0, 0.003]))
     world.robot.set_fingers(0.04)
     body = world.bodies.movables[obj]
     for _ in range(SETTLE_STEPS):

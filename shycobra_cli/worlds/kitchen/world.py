@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import weakref
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -55,9 +56,9 @@ class KitchenWorld:
         poses = dict(scene.start_poses)
         beliefs = problem.continuous_belief()
         for atom in problem.init:  # (at OBJECT POSE) with a belief: the object starts at its mean
-            if atom.predicate == "at" and len(atom.args) == 2 and atom.args[1] in beliefs:
-                if atom.args[0] in scene.movables:
-                    poses[atom.args[0]] = tuple(belief_mean(beliefs[atom.args[1]]))
+            pair = atom.predicate == "at" and len(atom.args) == 2
+            if pair and atom.args[1] in beliefs and atom.args[0] in scene.movables:
+                poses[atom.args[0]] = tuple(belief_mean(beliefs[atom.args[1]]))
         for entry in spec.entries:
             if not (
                 isinstance(entry, list)
@@ -186,8 +187,6 @@ class KitchenWorld:
 
 
 def _shutdown(client: int, workdir) -> None:
-    try:
+    with contextlib.suppress(Exception):  # already gone at interpreter exit
         pb.disconnect(physicsClientId=client)
-    except Exception:
-        pass
     workdir.cleanup()
