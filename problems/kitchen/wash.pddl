@@ -10,7 +10,7 @@
   (:init (robot-at cabinet) (arm-at q-start) (handempty) (cabinet-closed) (at pear p-pear))
   (:goal (clean pear))
   (:belief
-    (known q-start :value (0.0 -0.6 0.0 -2.4 0.0 1.9 0.785))
+    (known q-start :value (0.0 -0.494 0.0 -1.361 0.0 0.866 0.785))
     (categorical (in-drawer pear drawer2) 0.34 (in-drawer pear drawer1) 0.33 (in-drawer pear drawer3) 0.33)
     (gaussian p-pear :mean (1.29 0.0 0.77) :std (0.01 0.01 0.0)))
   (:world kitchen))

@@ -19,8 +19,8 @@ ARM = list(range(7))
 FINGERS = [9, 10]
 HAND = 8
 TCP = 11  # panda_grasptarget: between the fingertips
-# Rest posture: arm folded in front of the base, hand pointing down.
-HOME = np.array([0.0, -0.6, 0.0, -2.4, 0.0, 1.9, 0.785])
+# Rest posture: hand 25 cm in front of the base, 1.15 m up (above every counter), pointing down.
+HOME = np.array([0.0, -0.494, 0.0, -1.361, 0.0, 0.866, 0.785])
 # Hand pointing down (z of the gripper towards -z of the world), fingers along world y.
 DOWN = np.array([1.0, 0.0, 0.0, 0.0])  # quaternion (x, y, z, w)
 

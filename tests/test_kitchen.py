@@ -1,0 +1,165 @@
+"""The kitchen world in PyBullet DIRECT mode: scene, robot, constraint functions, generators."""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+import pytest
+
+from shycobra_cli.plugins import REGISTRY, GeneratorContext
+from shycobra_cli.worlds.kitchen.bullet import pb
+from shycobra_cli.worlds.kitchen.robot import DOWN, HOME
+from shycobra_cli.worlds.kitchen.world import VIA_POINTS, KitchenWorld
+
+PEAR_IN_DRAWER = np.array([1.29, 0.0, 0.77])
+
+
+@pytest.fixture(scope="module")
+def world():
+    w = KitchenWorld.create(poses={"pear": tuple(PEAR_IN_DRAWER)})
+    yield w
+
+
+def fn(name):
+    return REGISTRY.find_constraint(name, "kitchen").function
+
+
+def test_scene_has_every_named_body_and_sliding_drawers(world):
+    assert set(world.bodies.drawer_joints) == {"drawer1", "drawer2", "drawer3"}
+    assert set(world.bodies.movables) == {"pear", "cup", "tray", "plate1", "plate2"}
+    assert set(world.bodies.containers) == {"basin", "saucepan"}
+    world.set_open_drawer("drawer2")
+    states = {n: pb.getJointState(world.bodies.cabinet, j, physicsClientId=world.client)[0] for n, j in world.bodies.drawer_joints.items()}
+    assert states == {"drawer1": 0.0, "drawer2": pytest.approx(world.scene.drawer_travel), "drawer3": 0.0}
+    world.set_open_drawer(None)
+
+
+@pytest.mark.parametrize("station", ["start", "cabinet", "sink", "stove", "dining"])
+def test_home_posture_is_collision_free_at_every_station(world, station):
+    world.at_station(station)
+    world.robot.set_arm(HOME)
+    assert world.robot.penetration(set(world.bodies.movables.values())) == 0.0
+
+
+def test_ik_is_verified_by_forward_kinematics(world):
+    rng = np.random.default_rng(0)
+    world.at_station("cabinet")
+    target = PEAR_IN_DRAWER + [0, 0, 0.05]
+    q, err = world.robot.inverse(target, DOWN, rng)
+    pos, _ = world.robot.tcp_pose(q)
+    assert err < 0.004 and np.linalg.norm(pos - target) < 0.004
+    assert np.all(q >= world.robot.lower) and np.all(q <= world.robot.upper)
+
+
+def _grasp_conf(world, station, obj, p, g):
+    world.at_station(station)
+    q, err = world.robot.inverse(*world.tcp_target(obj, p, g), np.random.default_rng(1))
+    assert err < 0.004
+    return q
+
+
+def test_kin_scores_a_reaching_configuration_and_rejects_another(world):
+    g = np.array([0.3, 0.05])
+    q = _grasp_conf(world, "cabinet", "pear", PEAR_IN_DRAWER, g)
+    bad = q + np.array([0.3, 0, 0, 0, 0, 0, 0])
+    v = fn("Kin")(world, "cabinet", "pear", np.stack([q, bad]), np.stack([PEAR_IN_DRAWER] * 2), np.stack([g] * 2))
+    assert v[0] < 0.005 and v[1] > 0.05
+
+
+def test_grasph_bands(world):
+    v = fn("GraspH")(world, "pear", np.array([[0.0, 0.05], [0.0, 0.12], [1.0, 0.0]]))
+    np.testing.assert_allclose(v, [0.0, 0.05, 0.04], atol=1e-9)
+
+
+def test_stable_inbasin_insaucepan(world):
+    basin = world.scene.containers["basin"].floor
+    pan = world.scene.containers["saucepan"].floor
+    table = world.scene.surfaces["table-top"]
+    on_table = np.array([table.center[0], table.center[1], table.top])
+    assert fn("Stable")(world, "cup", np.stack([on_table, on_table + [0, 0, 0.05]]), "table-top") == pytest.approx([0, 0.05])
+    assert fn("Stable")(world, "cup", np.array([[table.center[0] + 0.5, 0, table.top]]), "table-top")[0] > 0.05
+    v = fn("InBasin")(world, "pear", np.array([basin, [basin[0] + 0.3, basin[1], basin[2]]]))
+    assert v[0] == 0.0 and v[1] > 0.1
+    v = fn("InSaucepan")(world, "pear", np.array([pan, basin]))
+    assert v[0] == 0.0 and v[1] > 1.0
+
+
+def test_cfree_sees_the_cabinet(world):
+    world.at_station("cabinet")
+    inside = _grasp_conf(world, "start", "pear", np.array([0.5, 0.0, 0.5]), np.array([0.0, 0.05]))
+    zeros = np.zeros((2, 7 * VIA_POINTS))
+    # at the start station the reach is clear; the same motion at the cabinet drives into it
+    at_start = fn("CFree")(world, "start", np.stack([HOME, HOME]), zeros, np.stack([HOME, inside]))
+    assert at_start[0] == 0.0 and at_start[1] == 0.0
+    world.at_station("cabinet")
+    # reaching for a point inside the closed cabinet (best effort: it cannot get there)
+    far, _ = world.robot.inverse(np.array([1.6, 0.0, 0.6]), DOWN, np.random.default_rng(1))
+    v = fn("CFree")(world, "cabinet", np.stack([HOME]), zeros[:1], np.stack([far]))
+    assert v[0] > 0.002
+
+
+def test_cfreeh_includes_the_held_object(world):
+    world.at_station("sink")
+    basin = np.array(world.scene.containers["basin"].floor)
+    g = np.array([0.0, 0.05])
+    low = _grasp_conf(world, "sink", "pear", basin, g)  # pear on the basin floor: clear
+    into_wall = _grasp_conf(world, "sink", "pear", basin + [0.0, -0.17, 0.02], g)  # through a wall
+    zeros = np.zeros((2, 7 * VIA_POINTS))
+    v = fn("CFreeH")(world, "sink", "pear", np.stack([g, g]), np.stack([low, into_wall]), zeros, np.stack([low, into_wall]))
+    assert v[0] <= 0.004 and v[1] > 0.004
+
+
+def test_motion_prefers_straight(world):
+    q = np.stack([HOME, HOME])
+    t = np.zeros((2, 7 * VIA_POINTS))
+    t[1] += 0.3
+    v = fn("Motion")(world, q, t, q + 0.5)
+    assert v[0] == pytest.approx(0.0, abs=1e-9) and v[1] > 0.5
+
+
+def test_handle_and_press_generators_satisfy_their_constraints(world):
+    rng = np.random.default_rng(0)
+    gen = REGISTRY.find_generator("conf", "kitchen", "Handle").function
+    closed = gen(world, rng, 5, GeneratorContext(("drawer2", None, None), 1))
+    opened = gen(world, rng, 5, GeneratorContext(("drawer2", closed, None), 2))
+    v = fn("Handle")(world, "drawer2", closed, opened)
+    assert np.median(v) < 0.005
+    assert fn("Handle")(world, "drawer2", np.stack([HOME]), np.stack([HOME]))[0] > 0.1
+    press = REGISTRY.find_generator("conf", "kitchen", "Press").function(world, rng, 4, GeneratorContext(("sink", "tap", None), 2))
+    assert np.median(fn("Press")(world, "sink", "tap", press)) < 0.005
+
+
+def test_grasp_generators_and_ik_satisfy_graspH_and_kin(world):
+    rng = np.random.default_rng(2)
+    g = REGISTRY.find_generator("grasp", "kitchen", "GraspH").function(world, rng, 10, GeneratorContext(("pear", None), 1))
+    assert np.all(fn("GraspH")(world, "pear", g) == 0.0)
+    p = np.tile(PEAR_IN_DRAWER, (10, 1))
+    q = REGISTRY.find_generator("conf", "kitchen", "Kin").function(world, rng, 10, GeneratorContext(("cabinet", "pear", None, p, g), 2))
+    assert np.mean(fn("Kin")(world, "cabinet", "pear", q, p, g) < 0.005) >= 0.9
+
+
+def test_placement_generators_land_inside(world):
+    rng = np.random.default_rng(3)
+    for via, name in (("InBasin", "InBasin"), ("InSaucepan", "InSaucepan")):
+        p = REGISTRY.find_generator("pose", "kitchen", via).function(world, rng, 20, GeneratorContext(("pear", None), 1))
+        assert np.all(fn(name)(world, "pear", p) == 0.0)
+
+
+def test_grasp_feasible_later(world):
+    basin = np.array(world.scene.containers["basin"].floor)
+    g = np.array([[0.0, 0.05], [0.0, 0.05]])
+    v = fn("Grasp")(world, "sink", "pear", g, np.stack([basin, basin + [3.0, 0, 0]]))
+    assert v[0] < 0.005 and v[1] > 1.0
+
+
+def test_snapshot_is_a_png_of_the_scene(world, tmp_path):
+    out = tmp_path / "kitchen.png"
+    world.snapshot(out, width=160, height=120)
+    data = out.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    assert int.from_bytes(data[16:20], "big") == 160 and int.from_bytes(data[20:24], "big") == 120
+    start = data.index(b"IDAT") + 4
+    length = int.from_bytes(data[start - 8 : start - 4], "big")
+    raw = np.frombuffer(zlib.decompress(data[start : start + length]), dtype=np.uint8)
+    assert raw.std() > 10  # not a blank frame
