@@ -30,8 +30,15 @@ def test_scene_has_every_named_body_and_sliding_drawers(world):
     assert set(world.bodies.movables) == {"pear", "cup", "tray", "plate1", "plate2"}
     assert set(world.bodies.containers) == {"basin", "saucepan"}
     world.set_open_drawer("drawer2")
-    states = {n: pb.getJointState(world.bodies.cabinet, j, physicsClientId=world.client)[0] for n, j in world.bodies.drawer_joints.items()}
-    assert states == {"drawer1": 0.0, "drawer2": pytest.approx(world.scene.drawer_travel), "drawer3": 0.0}
+    states = {
+        n: pb.getJointState(world.bodies.cabinet, j, physicsClientId=world.client)[0]
+        for n, j in world.bodies.drawer_joints.items()
+    }
+    assert states == {
+        "drawer1": 0.0,
+        "drawer2": pytest.approx(world.scene.drawer_travel),
+        "drawer3": 0.0,
+    }
     world.set_open_drawer(None)
 
 
@@ -63,7 +70,14 @@ def test_kin_scores_a_reaching_configuration_and_rejects_another(world):
     g = np.array([0.3, 0.05])
     q = _grasp_conf(world, "cabinet", "pear", PEAR_IN_DRAWER, g)
     bad = q + np.array([0.3, 0, 0, 0, 0, 0, 0])
-    v = fn("Kin")(world, "cabinet", "pear", np.stack([q, bad]), np.stack([PEAR_IN_DRAWER] * 2), np.stack([g] * 2))
+    v = fn("Kin")(
+        world,
+        "cabinet",
+        "pear",
+        np.stack([q, bad]),
+        np.stack([PEAR_IN_DRAWER] * 2),
+        np.stack([g] * 2),
+    )
     assert v[0] < 0.005 and v[1] > 0.05
 
 
@@ -77,8 +91,15 @@ def test_stable_inbasin_insaucepan(world):
     pan = world.scene.containers["saucepan"].floor
     table = world.scene.surfaces["table-top"]
     on_table = np.array([table.center[0], table.center[1], table.top])
-    assert fn("Stable")(world, "cup", np.stack([on_table, on_table + [0, 0, 0.05]]), "table-top") == pytest.approx([0, 0.05])
-    assert fn("Stable")(world, "cup", np.array([[table.center[0] + 0.5, 0, table.top]]), "table-top")[0] > 0.05
+    assert fn("Stable")(
+        world, "cup", np.stack([on_table, on_table + [0, 0, 0.05]]), "table-top"
+    ) == pytest.approx([0, 0.05])
+    assert (
+        fn("Stable")(world, "cup", np.array([[table.center[0] + 0.5, 0, table.top]]), "table-top")[
+            0
+        ]
+        > 0.05
+    )
     v = fn("InBasin")(world, "pear", np.array([basin, [basin[0] + 0.3, basin[1], basin[2]]]))
     assert v[0] == 0.0 and v[1] > 0.1
     v = fn("InSaucepan")(world, "pear", np.array([pan, basin]))
@@ -106,7 +127,15 @@ def test_cfreeh_includes_the_held_object(world):
     low = _grasp_conf(world, "sink", "pear", basin, g)  # pear on the basin floor: clear
     into_wall = _grasp_conf(world, "sink", "pear", basin + [0.0, -0.17, 0.02], g)  # through a wall
     zeros = np.zeros((2, 7 * VIA_POINTS))
-    v = fn("CFreeH")(world, "sink", "pear", np.stack([g, g]), np.stack([low, into_wall]), zeros, np.stack([low, into_wall]))
+    v = fn("CFreeH")(
+        world,
+        "sink",
+        "pear",
+        np.stack([g, g]),
+        np.stack([low, into_wall]),
+        zeros,
+        np.stack([low, into_wall]),
+    )
     assert v[0] <= 0.004 and v[1] > 0.004
 
 
@@ -126,23 +155,31 @@ def test_handle_and_press_generators_satisfy_their_constraints(world):
     v = fn("Handle")(world, "drawer2", closed, opened)
     assert np.median(v) < 0.005
     assert fn("Handle")(world, "drawer2", np.stack([HOME]), np.stack([HOME]))[0] > 0.1
-    press = REGISTRY.find_generator("conf", "kitchen", "Press").function(world, rng, 4, GeneratorContext(("sink", "tap", None), 2))
+    press = REGISTRY.find_generator("conf", "kitchen", "Press").function(
+        world, rng, 4, GeneratorContext(("sink", "tap", None), 2)
+    )
     assert np.median(fn("Press")(world, "sink", "tap", press)) < 0.005
 
 
 def test_grasp_generators_and_ik_satisfy_graspH_and_kin(world):
     rng = np.random.default_rng(2)
-    g = REGISTRY.find_generator("grasp", "kitchen", "GraspH").function(world, rng, 10, GeneratorContext(("pear", None), 1))
+    g = REGISTRY.find_generator("grasp", "kitchen", "GraspH").function(
+        world, rng, 10, GeneratorContext(("pear", None), 1)
+    )
     assert np.all(fn("GraspH")(world, "pear", g) == 0.0)
     p = np.tile(PEAR_IN_DRAWER, (10, 1))
-    q = REGISTRY.find_generator("conf", "kitchen", "Kin").function(world, rng, 10, GeneratorContext(("cabinet", "pear", None, p, g), 2))
+    q = REGISTRY.find_generator("conf", "kitchen", "Kin").function(
+        world, rng, 10, GeneratorContext(("cabinet", "pear", None, p, g), 2)
+    )
     assert np.mean(fn("Kin")(world, "cabinet", "pear", q, p, g) < 0.005) >= 0.9
 
 
 def test_placement_generators_land_inside(world):
     rng = np.random.default_rng(3)
     for via, name in (("InBasin", "InBasin"), ("InSaucepan", "InSaucepan")):
-        p = REGISTRY.find_generator("pose", "kitchen", via).function(world, rng, 20, GeneratorContext(("pear", None), 1))
+        p = REGISTRY.find_generator("pose", "kitchen", via).function(
+            world, rng, 20, GeneratorContext(("pear", None), 1)
+        )
         assert np.all(fn(name)(world, "pear", p) == 0.0)
 
 

@@ -105,29 +105,18 @@ def in_saucepan(world: KitchenWorld, obj: str, p) -> np.ndarray:
 
 
 def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:
-    """Deepest penetration along each path; ``held`` = (body, grasp samples) moves with the hand."""
+    """Deepest penetration along each path; ``held`` = (object, grasp samples) moves with the
+    hand."""
     paths = joint_path(q0, t, q1, per_segment=PATH_STATES)
     # knots first (the via points and ends are where collisions are likeliest), then the rest
     order = np.r_[np.arange(0, paths.shape[1], 2), np.arange(1, paths.shape[1], 2)]
     paths = paths[:, order]
     out = np.zeros(len(paths))
-    ignore = set(world.bodies.movables.values())
     for i, states in enumerate(paths):
+        grip = None if held is None else (held[0], held[1][i])
         deepest = 0.0
         for q in states:
-            world.robot.set_arm(q)
-            if held is not None:
-                body, g = held
-                pos, _ = world.robot.tcp_pose(q)
-                pb.resetBasePositionAndOrientation(
-                    body,
-                    [pos[0], pos[1], pos[2] - g[i, 1] + world.held_height / 2],
-                    [0, 0, 0, 1],
-                    physicsClientId=world.client,
-                )
-            deepest = max(deepest, world.robot.penetration(ignore, world.bodies.cabinet))
-            if held is not None:
-                deepest = max(deepest, world.robot.body_penetration(held[0], ignore | {held[0]}))
+            deepest = max(deepest, world.penetration_at(q, grip))
             if deepest >= PENETRATION_CAP:
                 break
         out[i] = deepest
@@ -183,9 +172,8 @@ def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t
     world.set_open_drawer("*" if station == "cabinet" else None)
     body = world.bodies.movables[obj]
     saved = pb.getBasePositionAndOrientation(body, physicsClientId=world.client)
-    world.held_height = world.movable(obj).height
     try:
-        return _path_penetration(world, q0, t, q1, held=(body, g))
+        return _path_penetration(world, q0, t, q1, held=(obj, g))
     finally:
         pb.resetBasePositionAndOrientation(body, *saved, physicsClientId=world.client)
 

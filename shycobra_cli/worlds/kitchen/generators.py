@@ -135,28 +135,10 @@ def _planned(world: KitchenWorld, rng, n: int, q0s, q1s, valid) -> np.ndarray:
 
 
 def _state_checker(world: KitchenWorld, station: str, drawer, held=None):
-    ignore = set(world.bodies.movables.values())
-
     def valid(q) -> bool:
         world.at_station(station)
         world.set_open_drawer(drawer)
-        world.robot.set_arm(q)
-        if held is not None:
-            obj, g = held
-            pos, _ = world.robot.tcp_pose(q)
-            body = world.bodies.movables[obj]
-            h = world.movable(obj).height
-            pb.resetBasePositionAndOrientation(
-                body,
-                [pos[0], pos[1], pos[2] - g[1] + h / 2],
-                [0, 0, 0, 1],
-                physicsClientId=world.client,
-            )
-        depth = world.robot.penetration(ignore, world.bodies.cabinet)
-        if held is not None:
-            body = world.bodies.movables[held[0]]
-            depth = max(depth, world.robot.body_penetration(body, ignore | {body}))
-        return depth < 0.002
+        return world.penetration_at(q, held) < 0.002
 
     return valid
 

@@ -129,19 +129,7 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
 
 def _fine_path_depth(world: KitchenWorld, q0, t, q1, held) -> float:
     states = joint_path(q0[None], t[None], q1[None], per_segment=FINE_STATES)[0]
-    ignore = set(world.bodies.movables.values())
-    deepest = 0.0
-    for q in states:
-        world.robot.set_arm(q)
-        if held is not None:
-            obj, g = held
-            pos, _ = world.robot.tcp_pose(q)
-            _place_body(world, obj, pos - [0, 0, g[1]])
-            pb.performCollisionDetection(physicsClientId=world.client)
-            body = world.bodies.movables[obj]
-            deepest = max(deepest, world.robot.body_penetration(body, ignore | {body}))
-        deepest = max(deepest, world.robot.penetration(ignore, world.bodies.cabinet))
-    return deepest
+    return max(world.penetration_at(q, held) for q in states)
 
 
 def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p) -> list[Issue]:

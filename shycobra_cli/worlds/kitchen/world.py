@@ -44,7 +44,6 @@ class KitchenWorld:
     robot: Panda
     object_poses: dict[str, tuple[float, float, float]]
     _workdir: object = field(repr=False, default=None)
-    held_height: float = 0.0
     ik_cache: dict = field(
         default_factory=dict
     )  # IK solutions for fixed targets (handles, buttons)
@@ -100,6 +99,28 @@ class KitchenWorld:
             )
         if self.robot.station is not self.scene.stations[station]:
             self.robot.set_station(self.scene.stations[station])
+
+    def place_held(self, obj: str, q, g) -> int:
+        """Put the held object where grasp g holds it when the arm is at q; return its body."""
+        pos, _ = self.robot.tcp_pose(q)
+        body = self.bodies.movables[obj]
+        h = self.movable(obj).height
+        pb.resetBasePositionAndOrientation(
+            body, [pos[0], pos[1], pos[2] - g[1] + h / 2], [0, 0, 0, 1], physicsClientId=self.client
+        )
+        return body
+
+    def penetration_at(self, q, held: tuple[str, np.ndarray] | None = None) -> float:
+        """Deepest penetration (m) of the arm at q — and of the object ``held`` = (name, grasp)
+        — into the kitchen in its current state; movables are not obstacles, the fingers may
+        touch the drawers."""
+        ignore = set(self.bodies.movables.values())
+        self.robot.set_arm(q)
+        body = self.place_held(held[0], q, held[1]) if held is not None else None
+        depth = self.robot.penetration(ignore, self.bodies.cabinet)
+        if body is not None:
+            depth = max(depth, self.robot.body_penetration(body, ignore | {body}))
+        return depth
 
     def bounds(self, type_name: str):
         if type_name == "conf":
