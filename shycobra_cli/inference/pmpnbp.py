@@ -520,8 +520,15 @@ def infer(
     t1 = time.perf_counter()
     best, history, iterations, candidates = engine.run(init)
     t2 = time.perf_counter()
-    assign = engine.decode(best, candidates)
-    reports = engine.reports(assign)
+    refine = getattr(world, "refine", None)  # a world may check more finely when decoding
+    if refine:
+        refine(True)
+    try:
+        assign = engine.decode(best, candidates)
+        reports = engine.reports(assign)
+    finally:
+        if refine:
+            refine(False)
     t3 = time.perf_counter()
     return InferenceResult(
         {v.name: assign[i] for i, v in enumerate(net.variables)},

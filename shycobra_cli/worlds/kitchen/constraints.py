@@ -19,7 +19,6 @@ ORIENTATION_WEIGHT = 0.05  # metres per radian when pose errors are summed
 # A path already this deep in collision is not checked further: its weight is ~0 whatever the
 # rest of it does (exp(-0.5 (0.02 / 0.003)^2) < 1e-9).
 PENETRATION_CAP = 0.02
-PATH_STATES = 3  # states per trajectory segment checked during inference (validation: 12)
 
 
 def _pose_error(
@@ -107,7 +106,7 @@ def in_saucepan(world: KitchenWorld, obj: str, p) -> np.ndarray:
 def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:
     """Deepest penetration along each path; ``held`` = (object, grasp samples) moves with the
     hand."""
-    paths = joint_path(q0, t, q1, per_segment=PATH_STATES)
+    paths = joint_path(q0, t, q1, per_segment=world.path_states)
     # knots first (the via points and ends are where collisions are likeliest), then the rest
     order = np.r_[np.arange(0, paths.shape[1], 2), np.arange(1, paths.shape[1], 2)]
     paths = paths[:, order]

@@ -7,7 +7,7 @@ import numpy as np
 
 from ...plugins import GeneratorContext, generator
 from .bullet import pb
-from .geometry import container_floor, surface_top
+from .geometry import container_floor, joint_path, surface_top
 from .motion import offsets_from_path, plan_path
 from .robot import HOME
 from .world import VIA_POINTS, KitchenWorld
@@ -118,16 +118,45 @@ def any_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndar
 PLANNED = 2  # RRT-Connect paths per generator call; the other samples perturb them
 
 
+RETREAT = 0.08  # m the hand backs off along its approach axis before and after a motion
+
+
+def _retreat_approach(world: KitchenWorld, rng, q0, q1, valid) -> np.ndarray | None:
+    """Via points that back the hand out of q0 and into q1 along its approach axis (the way a
+    hand leaves a handle or a drawer), if that path is collision-free."""
+    out = world.robot.backed_off(q0, RETREAT, rng)
+    into = world.robot.backed_off(q1, RETREAT, rng)
+    if out is None or into is None:
+        return None
+    offsets = np.concatenate([out, into]) - _line(q0, q1)
+    states = joint_path(q0[None], offsets[None], q1[None], per_segment=8)[0]
+    return offsets if all(valid(q) for q in states) else None
+
+
+def _line(q0, q1) -> np.ndarray:
+    """The straight-line points the two via-point offsets are measured from, (14,)."""
+    s = np.arange(1, VIA_POINTS + 1) / (VIA_POINTS + 1)
+    return (q0[None] + s[:, None] * (q1 - q0)[None]).reshape(-1)
+
+
 def _planned(world: KitchenWorld, rng, n: int, q0s, q1s, valid) -> np.ndarray:
-    """Collision-free trajectories: straight where the straight line is free, else from
+    """Collision-free trajectories: backing out of q0 and into q1 along the hand's approach
+    axis where that is free, else straight where the straight line is free, else from
     RRT-Connect; planned for a few (q0, q1) rows, the rest perturbed copies (offsets transfer
     between nearby end configurations)."""
     dim = 7 * VIA_POINTS
     plans = []
     for k in rng.choice(n, size=min(n, PLANNED), replace=False):
+        guided = _retreat_approach(world, rng, q0s[k], q1s[k], valid)
+        if guided is not None:
+            plans.append(guided)
+            continue
         states = plan_path(q0s[k], q1s[k], world.robot.lower, world.robot.upper, valid, rng)
         if states is not None:
-            plans.append(offsets_from_path(q0s[k], q1s[k], states, VIA_POINTS))
+            offsets = offsets_from_path(q0s[k], q1s[k], states, VIA_POINTS)
+            fine = joint_path(q0s[k][None], offsets[None], q1s[k][None], per_segment=12)[0]
+            if all(valid(q) for q in fine):  # the via-point encoding may cut a corner
+                plans.append(offsets)
     if not plans:
         return any_traj(world, rng, n, GeneratorContext())
     base = np.array(plans)[rng.integers(0, len(plans), n)]

@@ -36,8 +36,19 @@ def seed_once(rng: np.random.Generator) -> None:
 
 
 def offsets_from_path(q0: np.ndarray, q1: np.ndarray, states: np.ndarray, via: int) -> np.ndarray:
-    """Resample a path at ``via`` evenly spaced arc-length points; return them as offsets from
-    the straight line q0 → q1 (the kitchen's trajectory encoding)."""
+    """The path as ``via`` via points, returned as offsets from the straight line q0 → q1 (the
+    kitchen's trajectory encoding). A path with at most ``via`` interior states keeps them
+    exactly (the remaining via points halve its last segment); a longer one is resampled at
+    evenly spaced arc lengths."""
+    interior = states[1:-1]
+    if len(interior) <= via:
+        points = list(interior)
+        while len(points) < via:
+            last = points[-1] if points else q0
+            points.append((last + q1) / 2)
+        s = np.arange(1, via + 1) / (via + 1)
+        line = q0[None] + s[:, None] * (q1 - q0)[None]
+        return (np.array(points) - line).reshape(-1)
     seg = np.linalg.norm(np.diff(states, axis=0), axis=1)
     s = np.concatenate([[0.0], np.cumsum(seg)])
     if s[-1] <= 1e-12:

@@ -105,14 +105,22 @@ class Panda:
         return pos, orn
 
     def inverse(
-        self, position, orientation, rng: np.random.Generator, restarts: int = 6, tol: float = 0.004
+        self,
+        position,
+        orientation,
+        rng: np.random.Generator,
+        restarts: int = 6,
+        tol: float = 0.004,
+        near=None,
     ):
-        """IK by PyBullet's damped least squares from random rest postures, clipped to the
-        joint limits and verified by forward kinematics. Returns (q, position error)."""
+        """IK by PyBullet's damped least squares from rest postures (``near`` first, if given,
+        else the home posture, then random ones), clipped to the joint limits and verified by
+        forward kinematics. Returns (q, position error)."""
         best_q, best_err = None, np.inf
         ranges = (self.upper - self.lower).tolist()
         for k in range(restarts):
-            rest = HOME if k == 0 else rng.uniform(self.lower, self.upper)
+            first = HOME if near is None else np.asarray(near)
+            rest = first if k == 0 else rng.uniform(self.lower, self.upper)
             self.set_arm(rest)
             sol = pb.calculateInverseKinematics(
                 self.body,
@@ -135,6 +143,14 @@ class Panda:
             if err < tol:
                 break
         return best_q, best_err
+
+    def backed_off(self, q, distance: float, rng: np.random.Generator):
+        """A configuration near q with the hand moved ``distance`` back along its approach
+        axis (the gripper's z), same orientation: the pre-grasp / retreat posture of q."""
+        pos, orn = self.tcp_pose(q)
+        axis = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
+        back, err = self.inverse(pos - distance * axis, orn, rng, restarts=2, near=q)
+        return back if err < 0.01 else None
 
     # ------------------------------------------------------------ collisions
     def penetration(self, ignore: set[int] = frozenset(), touchable: int | None = None) -> float:

@@ -44,9 +44,9 @@ class KitchenWorld:
     robot: Panda
     object_poses: dict[str, tuple[float, float, float]]
     _workdir: object = field(repr=False, default=None)
-    ik_cache: dict = field(
-        default_factory=dict
-    )  # IK solutions for fixed targets (handles, buttons)
+    # IK solutions for fixed targets (handles, buttons)
+    ik_cache: dict = field(default_factory=dict)
+    path_states: int = 3  # states per trajectory segment in collision checks (refine: 12)
 
     # ------------------------------------------------------------ construction
     @classmethod
@@ -99,6 +99,11 @@ class KitchenWorld:
             )
         if self.robot.station is not self.scene.stations[station]:
             self.robot.set_station(self.scene.stations[station])
+
+    def refine(self, fine: bool) -> None:
+        """Inference calls this around decoding and reporting: check trajectories as finely as
+        the validation does there, coarsely in the messages."""
+        self.path_states = 12 if fine else 3
 
     def place_held(self, obj: str, q, g) -> int:
         """Put the held object where grasp g holds it when the arm is at q; return its body."""
