@@ -73,8 +73,12 @@ def feasible_later(world: KitchenWorld, station: str, obj: str, g, p) -> np.ndar
     return out
 
 
-def _stable_on(world: KitchenWorld, obj: str, p, low, high, z) -> np.ndarray:
-    return inside_violation(p, low, high, z, world.movable(obj).radius)
+def _stable_on(world: KitchenWorld, obj: str, p, low, high, z, clearance: float = 0.0) -> np.ndarray:
+    return inside_violation(p, low, high, z, world.movable(obj).radius + clearance)
+
+
+# The open fingers reach this far beyond the object's side: room a container must leave them.
+FINGER_CLEARANCE = 0.02
 
 
 @constraint(
@@ -93,14 +97,14 @@ def stable(world: KitchenWorld, obj: str, p, surface: str) -> np.ndarray:
 
 @constraint("InBasin", world="kitchen", args=("item", "pose"), scale=0.002, tolerance=0.002)
 def in_basin(world: KitchenWorld, obj: str, p) -> np.ndarray:
-    """The object stands on the floor of the sink's basin, clear of its walls."""
-    return _stable_on(world, obj, p, *container_floor(world.scene.containers["basin"]))
+    """The object stands on the floor of the sink's basin, its walls clear of the fingers."""
+    return _stable_on(world, obj, p, *container_floor(world.scene.containers["basin"]), FINGER_CLEARANCE)
 
 
 @constraint("InSaucepan", world="kitchen", args=("item", "pose"), scale=0.002, tolerance=0.002)
 def in_saucepan(world: KitchenWorld, obj: str, p) -> np.ndarray:
-    """The object stands on the floor of the saucepan, clear of its walls."""
-    return _stable_on(world, obj, p, *container_floor(world.scene.containers["saucepan"]))
+    """The object stands on the floor of the saucepan, its walls clear of the fingers."""
+    return _stable_on(world, obj, p, *container_floor(world.scene.containers["saucepan"]), FINGER_CLEARANCE)
 
 
 def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:

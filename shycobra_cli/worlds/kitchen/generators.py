@@ -7,6 +7,7 @@ import numpy as np
 
 from ...plugins import GeneratorContext, generator
 from .bullet import pb
+from .constraints import FINGER_CLEARANCE
 from .geometry import container_floor, joint_path, surface_top
 from .motion import offsets_from_path, plan_path
 from .robot import HOME
@@ -77,8 +78,8 @@ def top_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.nda
     return np.stack([rng.uniform(-np.pi, np.pi, n), rng.uniform(lo, hi, n)], axis=-1)
 
 
-def _uniform_on(world, rng, n, obj, low, high, z) -> np.ndarray:
-    r = world.movable(obj).radius
+def _uniform_on(world, rng, n, obj, low, high, z, clearance: float = 0.0) -> np.ndarray:
+    r = world.movable(obj).radius + clearance
     lo, hi = low + r, np.maximum(high - r, low + r)
     xy = rng.uniform(lo, hi, size=(n, 2))
     return np.concatenate([xy, np.full((n, 1), z)], axis=1)

@@ -155,14 +155,14 @@ class Panda:
     # ------------------------------------------------------------ collisions
     def penetration(self, ignore: set[int] = frozenset(), touchable: int | None = None) -> float:
         """Deepest penetration (m, ≥ 0) of the robot into anything, itself included, in the
-        current state; bodies in ``ignore`` do not count, nor do the fingers touching the links
-        (not the base) of ``touchable`` — the drawers the hand is allowed to handle."""
+        current state; bodies in ``ignore`` do not count, nor do the hand and fingers touching
+        the links (not the base) of ``touchable`` — the drawers the hand is allowed to handle."""
         pb.performCollisionDetection(physicsClientId=self.client)
         deepest = 0.0
         for c in pb.getContactPoints(bodyA=self.body, physicsClientId=self.client):
             if c[2] in ignore or c[2] == self.base:
                 continue
-            if c[2] == touchable and c[4] >= 0 and c[3] in FINGERS:
+            if c[2] == touchable and c[4] >= 0 and c[3] in (HAND, *FINGERS):
                 continue
             deepest = max(deepest, -c[8])
         return deepest

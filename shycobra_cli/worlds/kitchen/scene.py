@@ -108,8 +108,8 @@ def default_scene() -> Scene:
                 (1.75, 0.0, COUNTER_HEIGHT - 0.01), (0.5, 0.84, 0.02), (0.45, 0.3, 0.18, 1)
             ),
             "sink-counter": Block(
-                (0.0, 1.85, COUNTER_HEIGHT / 2 - 0.08),
-                (1.2, 0.6, COUNTER_HEIGHT - 0.16),
+                (0.0, 1.85, (COUNTER_HEIGHT - 0.12) / 2),
+                (1.2, 0.6, COUNTER_HEIGHT - 0.12),
                 (0.8, 0.8, 0.78, 1),
             ),
             "stove-counter": Block(
@@ -123,7 +123,7 @@ def default_scene() -> Scene:
         drawer_travel=0.28,
         containers={
             "basin": Container(
-                (0.0, 1.82, COUNTER_HEIGHT - 0.16), (0.40, 0.30, 0.16), 0.02, (0.75, 0.78, 0.8, 1)
+                (0.0, 1.82, COUNTER_HEIGHT - 0.10), (0.40, 0.30, 0.10), 0.02, (0.75, 0.78, 0.8, 1)
             ),
             "saucepan": Container(
                 (0.15, -1.85, COUNTER_HEIGHT + 0.005),
@@ -146,7 +146,7 @@ def default_scene() -> Scene:
             ),
         },
         movables={
-            "pear": Movable(0.035, 0.09, 0.15, (0.04, 0.07), (0.75, 0.8, 0.2, 1)),
+            "pear": Movable(0.035, 0.09, 0.15, (0.05, 0.08), (0.75, 0.8, 0.2, 1)),
             "cup": Movable(0.035, 0.10, 0.10, (0.05, 0.09), (0.2, 0.4, 0.8, 1)),
             "tray": Movable(0.12, 0.02, 0.3, (0.005, 0.015), (0.65, 0.5, 0.35, 1)),
             "plate1": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
