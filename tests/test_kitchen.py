@@ -82,8 +82,8 @@ def test_kin_scores_a_reaching_configuration_and_rejects_another(world):
 
 
 def test_grasph_bands(world):
-    v = fn("GraspH")(world, "pear", np.array([[0.0, 0.05], [0.0, 0.12], [1.0, 0.0]]))
-    np.testing.assert_allclose(v, [0.0, 0.05, 0.04], atol=1e-9)
+    v = fn("GraspH")(world, "pear", np.array([[0.0, 0.06], [0.0, 0.12], [1.0, 0.0]]))
+    np.testing.assert_allclose(v, [0.0, 0.04, 0.05], atol=1e-9)  # band 5-8 cm
 
 
 def test_stable_inbasin_insaucepan(world):
@@ -200,3 +200,28 @@ def test_snapshot_is_a_png_of_the_scene(world, tmp_path):
     length = int.from_bytes(data[start - 8 : start - 4], "big")
     raw = np.frombuffer(zlib.decompress(data[start : start + length]), dtype=np.uint8)
     assert raw.std() > 10  # not a blank frame
+
+
+def test_retrieve_is_planned_bound_and_validated_in_physics(tmp_path):
+    from shycobra_cli.binding import plan_task
+    from shycobra_cli.resources import data_root
+    from shycobra_cli.task import load_task
+
+    task = load_task(
+        data_root() / "domains/kitchen/domain.pddl", data_root() / "problems/kitchen/retrieve.pddl"
+    )
+    plan = plan_task(task, seed=0)
+    assert [str(s) for s in plan.symbolic.skeleton.steps] == [
+        "(open-drawer drawer2)",
+        "(inspect drawer2 pear)",
+        "(pick-from-drawer pear drawer2)",
+    ]
+    assert plan.inference.solved, [f.label for f in plan.inference.violated]
+    assert plan.validation.ok, [str(i) for i in plan.validation.issues]
+    assert plan.validation.checks == 3
+    # the grasp the plan chose closes where the pear believed most likely is
+    pick = plan.step_values()[2]
+    _, p = pick["?p"]
+    assert np.linalg.norm(p[:2] - PEAR_IN_DRAWER[:2]) < 0.03
+    plan.world.snapshot(tmp_path / "end.png", 80, 60)
+    assert (tmp_path / "end.png").stat().st_size > 100

@@ -73,7 +73,9 @@ def feasible_later(world: KitchenWorld, station: str, obj: str, g, p) -> np.ndar
     return out
 
 
-def _stable_on(world: KitchenWorld, obj: str, p, low, high, z, clearance: float = 0.0) -> np.ndarray:
+def _stable_on(
+    world: KitchenWorld, obj: str, p, low, high, z, clearance: float = 0.0
+) -> np.ndarray:
     return inside_violation(p, low, high, z, world.movable(obj).radius + clearance)
 
 
@@ -98,13 +100,17 @@ def stable(world: KitchenWorld, obj: str, p, surface: str) -> np.ndarray:
 @constraint("InBasin", world="kitchen", args=("item", "pose"), scale=0.002, tolerance=0.002)
 def in_basin(world: KitchenWorld, obj: str, p) -> np.ndarray:
     """The object stands on the floor of the sink's basin, its walls clear of the fingers."""
-    return _stable_on(world, obj, p, *container_floor(world.scene.containers["basin"]), FINGER_CLEARANCE)
+    return _stable_on(
+        world, obj, p, *container_floor(world.scene.containers["basin"]), FINGER_CLEARANCE
+    )
 
 
 @constraint("InSaucepan", world="kitchen", args=("item", "pose"), scale=0.002, tolerance=0.002)
 def in_saucepan(world: KitchenWorld, obj: str, p) -> np.ndarray:
     """The object stands on the floor of the saucepan, its walls clear of the fingers."""
-    return _stable_on(world, obj, p, *container_floor(world.scene.containers["saucepan"]), FINGER_CLEARANCE)
+    return _stable_on(
+        world, obj, p, *container_floor(world.scene.containers["saucepan"]), FINGER_CLEARANCE
+    )
 
 
 def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:

@@ -88,17 +88,15 @@ def _uniform_on(world, rng, n, obj, low, high, z, clearance: float = 0.0) -> np.
 @generator("pose", world="kitchen", via="InBasin")
 def basin_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Placements on the basin's floor."""
-    return _uniform_on(
-        world, rng, n, ctx.args[0], *container_floor(world.scene.containers["basin"])
-    )
+    floor = container_floor(world.scene.containers["basin"])
+    return _uniform_on(world, rng, n, ctx.args[0], *floor, FINGER_CLEARANCE)
 
 
 @generator("pose", world="kitchen", via="InSaucepan")
 def saucepan_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Placements on the saucepan's floor."""
-    return _uniform_on(
-        world, rng, n, ctx.args[0], *container_floor(world.scene.containers["saucepan"])
-    )
+    floor = container_floor(world.scene.containers["saucepan"])
+    return _uniform_on(world, rng, n, ctx.args[0], *floor, FINGER_CLEARANCE)
 
 
 @generator("pose", world="kitchen", via="Stable")
