@@ -19,6 +19,7 @@ ORIENTATION_WEIGHT = 0.05  # metres per radian when pose errors are summed
 # A path already this deep in collision is not checked further: its weight is ~0 whatever the
 # rest of it does (exp(-0.5 (0.02 / 0.003)^2) < 1e-9).
 PENETRATION_CAP = 0.02
+CACHE_LIMIT = 50_000  # remembered path checks per world
 
 
 def _pose_error(
@@ -121,14 +122,22 @@ def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:
     order = np.r_[np.arange(0, paths.shape[1], 2), np.arange(1, paths.shape[1], 2)]
     paths = paths[:, order]
     out = np.zeros(len(paths))
+    context = (id(world.robot.station), world.open_drawer, world.path_states)
+    cache = world.path_cache
+    if len(cache) > CACHE_LIMIT:
+        cache.clear()
     for i, states in enumerate(paths):
         grip = None if held is None else (held[0], held[1][i])
+        key = (context, None if grip is None else (grip[0], grip[1].tobytes()), states.tobytes())
+        if key in cache:
+            out[i] = cache[key]
+            continue
         deepest = 0.0
         for q in states:
             deepest = max(deepest, world.penetration_at(q, grip))
             if deepest >= PENETRATION_CAP:
                 break
-        out[i] = deepest
+        out[i] = cache[key] = deepest
     return out
 
 

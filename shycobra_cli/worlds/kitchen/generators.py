@@ -21,7 +21,7 @@ def near_home(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.nda
 
 
 def _ik_rows(world: KitchenWorld, rng, targets) -> np.ndarray:
-    return np.array([world.robot.inverse(pos, orn, rng)[0] for pos, orn in targets])
+    return np.array([world.robot.inverse(pos, orn, rng, restarts=3)[0] for pos, orn in targets])
 
 
 def _ik_fixed(world: KitchenWorld, rng, key, target, n: int, distinct: int = 6) -> np.ndarray:

@@ -47,6 +47,10 @@ class KitchenWorld:
     # IK solutions for fixed targets (handles, buttons)
     ik_cache: dict = field(default_factory=dict)
     path_states: int = 3  # states per trajectory segment in collision checks (refine: 12)
+    open_drawer: str | None = None
+    # path check results by (station, drawer state, resolution, held object, path bytes):
+    # decoding re-checks the same current values many times
+    path_cache: dict = field(default_factory=dict)
 
     # ------------------------------------------------------------ construction
     @classmethod
@@ -88,6 +92,7 @@ class KitchenWorld:
     def set_open_drawer(self, drawer: str | None) -> None:
         """Pull out ``drawer`` (None: close all; "*": open all) — the cabinet state a check is
         made in."""
+        self.open_drawer = drawer
         for name, j in self.bodies.drawer_joints.items():
             travel = self.scene.drawer_travel if drawer in (name, "*") else 0.0
             pb.resetJointState(self.bodies.cabinet, j, travel, physicsClientId=self.client)
