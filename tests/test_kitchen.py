@@ -225,3 +225,23 @@ def test_retrieve_is_planned_bound_and_validated_in_physics(tmp_path):
     assert np.linalg.norm(p[:2] - PEAR_IN_DRAWER[:2]) < 0.03
     plan.world.snapshot(tmp_path / "end.png", 80, 60)
     assert (tmp_path / "end.png").stat().st_size > 100
+
+
+def test_trajectory_generator_finds_collision_free_paths_into_an_open_drawer(world):
+    rng = np.random.default_rng(4)
+    world.at_station("cabinet")
+    goal, err = world.robot.inverse(np.array([1.27, 0.0, 0.84]), DOWN, rng)
+    assert err < 0.004
+    n = 6
+    q0, q1 = np.tile(HOME, (n, 1)), np.tile(goal, (n, 1))
+    gen = REGISTRY.find_generator("traj", "kitchen", "CFreeDrawer")
+    assert gen.expensive
+    t = gen.function(world, rng, n, GeneratorContext(("drawer2", q0, None, q1), 2))
+    assert t.shape == (n, 7 * VIA_POINTS)
+    world.refine(True)
+    try:
+        v = fn("CFreeDrawer")(world, "drawer2", q0, t, q1)
+    finally:
+        world.refine(False)
+    assert np.mean(v <= 0.002) >= 0.5  # planned ones are free; perturbed copies mostly
+    assert v.min() == 0.0
