@@ -48,7 +48,7 @@ def main() -> None:
     valid = _state_checker(world, "cabinet", "drawer2")
     t0, solved, runs = time.perf_counter(), 0, 20
     for _ in range(runs):
-        goal, err = robot.inverse(np.array([1.27, 0.0, 0.84]), DOWN, rng)
+        goal, _ = robot.inverse(np.array([1.27, 0.0, 0.84]), DOWN, rng)
         solved += plan_path(HOME, goal, robot.lower, robot.upper, valid, rng) is not None
     print(
         f"motion plan HOME → into the open drawer (straight line first, RRT-Connect): "
