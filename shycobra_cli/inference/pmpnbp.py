@@ -6,23 +6,28 @@ One iteration:
 
 1. **variable → constraint.** For each factor f and each of its variables x, the incoming
    messages of x from every factor but f (and x's prior, where the problem gives a belief) are
-   normalised and combined — as their *union* (the paper), or as their *product* on the shared
-   support (``combine="product"``). Only the highest-weighted sample x̂ of that message is used
-   downstream (max-product), so the resampling the paper mentions does not change it.
+   normalised and combined — as their *product* on the shared support (the default), or as
+   their literal *union* (``combine="union"``). Only the highest-weighted sample x̂ of that
+   message is used downstream (max-product), so the resampling the paper mentions does not
+   change it.
 2. **constraint → variable.** M samples are drawn from bel(x) — resampled, perturbed by a
-   Gaussian kernel whose width follows the spread of the belief, the best assignment so far kept
+   Gaussian kernel whose width follows the spread of the belief (with a coarse-to-fine floor), a
+   share replaced by generator proposals from the neighbours' x̂, the best assignment so far kept
    as the first sample — and each is weighted by the constraint function evaluated with the x̂ of
    the factor's other variables. A constraint function is called once per message with the whole
-   (M, d) array. For a variable with execution noise δ, the weight of a sample φ is
-   Σ_j p̂(φ^j) σ_f(φ^j, x̂…) over J sub-samples φ^j = φ + δ ε_j, p̂ the normalised Gaussian
-   density of the sub-samples (paper §IV-F).
-3. **belief.** bel(x) is the normalised union (or product) of all incoming messages, resampled.
+   (M, d) array; an *expensive* one (a collision check along a path) only on the samples the
+   cheap messages rank highest plus a few at random. For a variable with execution noise δ, the
+   weight of a sample φ is Σ_j p̂(φ^j) σ_f(φ^j, x̂…) over J sub-samples φ^j = φ + δ ε_j, p̂ the
+   normalised Gaussian density of the sub-samples (paper §IV-F).
+3. **belief.** bel(x) is the normalised product (or union) of all incoming messages, resampled.
 
-After each iteration the per-variable best samples form an assignment whose joint log weight
-Σ_f log σ_f (+ log priors) is tracked; inference stops after K iterations or when that maximum
-joint belief has not improved for ``patience`` iterations. The max-product assignment is then
-decoded by coordinate ascent over the final sample sets (each variable in turn takes the sample
-maximising the product of its factors given the others) starting from the best assignment seen.
+After each iteration the max-product assignment (one coordinate-ascent sweep over the current
+samples) is scored by its joint log weight Σ_f log σ_f (+ log priors) and the best is kept;
+inference stops after K iterations, or once that maximum joint belief has not improved for
+``patience`` iterations and satisfies every factor. The final assignment is decoded by
+coordinate ascent over the final sample sets, generator proposals and local perturbations,
+starting from the best assignment seen; a world with a ``refine(bool)`` method (the kitchen)
+is asked to check finely while decoding and reporting.
 """
 
 from __future__ import annotations
@@ -56,9 +61,8 @@ class PMPNBPConfig:
     min_bandwidth: float = 1e-4
     patience: int = 3
     decode_sweeps: int = 6
-    iteration_sweeps: int = (
-        1  # coordinate-ascent sweeps over the samples for each iteration's max-product assignment
-    )
+    # coordinate-ascent sweeps over the samples for each iteration's max-product assignment
+    iteration_sweeps: int = 1
     proposals: float = 0.25  # share of each draw proposed by generators from the neighbours' x̂
     lazy_top: int = 8  # candidates that expensive factors are evaluated on when decoding
     lazy_messages: int = 20  # samples an expensive factor's message is evaluated on (of M)
@@ -119,7 +123,6 @@ def _systematic(rng: np.random.Generator, logw: np.ndarray, n: int) -> np.ndarra
 class _Inference:
     def __init__(self, net, registry, world, world_name, rng, config, noise):
         self.net, self.world, self.rng, self.cfg = net, world, rng, config
-        self.registry, self.world_name = registry, world_name
         self.specs: list[ConstraintSpec] = []
         for f in net.factors:
             spec = registry.find_constraint(f.constraint, world_name)
