@@ -96,19 +96,28 @@ def _last_error(log: str) -> str:
     return lines[-1] if lines else "no output"
 
 
-def _run(driver: Path, domain: Path, problem: Path, workdir: Path, search: list[str], limit: float):
+@dataclass(frozen=True)
+class _Attempt:
+    """One configuration to try: driver options (before the files) and search options (after)."""
+
+    label: str
+    driver_options: tuple[str, ...] = ()
+    search_options: tuple[str, ...] = ()
+
+
+def _run(driver: Path, domain: Path, problem: Path, workdir: Path, attempt: _Attempt, limit: float):
     plan_file = workdir / "sas_plan"
     cmd = [
         sys.executable,
         str(driver),
         "--overall-time-limit",
-        f"{max(1, int(round(limit)))}s",
+        f"{max(1, round(limit))}s",
         "--plan-file",
         str(plan_file),
-        *([search[0], search[1]] if search[0] == "--alias" else []),
+        *attempt.driver_options,
         str(domain),
         str(problem),
-        *([] if search[0] == "--alias" else search),
+        *attempt.search_options,
     ]
     try:
         proc = subprocess.run(
@@ -127,20 +136,23 @@ def run_fast_downward(domain_pddl: str, problem_pddl: str, config: PlannerConfig
     driver = find_driver()
     start = time.perf_counter()
     if config.optimal:
-        attempts = [["--search", OPTIMAL_SEARCH], ["--search", OPTIMAL_FALLBACK_SEARCH]]
+        attempts = [
+            _Attempt(search, search_options=("--search", search))
+            for search in (OPTIMAL_SEARCH, OPTIMAL_FALLBACK_SEARCH)
+        ]
     else:
-        attempts = [["--alias", config.alias]]
+        attempts = [_Attempt(f"--alias {config.alias}", driver_options=("--alias", config.alias))]
     with tempfile.TemporaryDirectory(prefix="shycobra-fd-") as tmp:
         workdir = Path(tmp)
         domain, problem = workdir / "domain.pddl", workdir / "problem.pddl"
         domain.write_text(domain_pddl)
         problem.write_text(problem_pddl)
-        for i, search in enumerate(attempts):
+        for i, attempt in enumerate(attempts):
             remaining = config.time_limit - (time.perf_counter() - start)
             if remaining <= 0:
                 break
-            code, log, plan_text = _run(driver, domain, problem, workdir, search, remaining)
-            label = search[1] if search[0] == "--search" else f"--alias {search[1]}"
+            code, log, plan_text = _run(driver, domain, problem, workdir, attempt, remaining)
+            label = attempt.label
             if code in _SOLVED and plan_text is not None:
                 steps, cost = parse_plan(plan_text)
                 return PlannerResult("solved", steps, cost, label, time.perf_counter() - start)
