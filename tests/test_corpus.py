@@ -67,3 +67,23 @@ def test_optimal_plan_has_the_manifest_cost(file, cost):
     # each step is an action of the domain with the right number of arguments
     for step in result.skeleton.steps:
         assert len(step.args) == len(task.domain.symbolic_parameters(step.action))
+
+
+def test_corpus_files_fast_downward_cannot_plan_exit_2_with_the_reason():
+    from click.testing import CliRunner
+
+    from shycobra_cli.cli import main
+
+    fond = CORPUS / "pddl-pkg-fixtures/blocksworld-ipc08-FOND"
+    result = CliRunner().invoke(main, ["plan", str(fond / "domain.pddl"), str(fond / "p01.pddl")])
+    assert result.exit_code == 2
+    assert re.search(
+        r"domain\.pddl:\d+:\d+: action '[\w-]+' has a non-deterministic \(oneof", result.stderr
+    )
+    mincut = CORPUS / "tarski-data/min_cut"
+    result = CliRunner().invoke(
+        main, ["plan", str(mincut / "domain.pddl"), str(mincut / "p00.pddl"), "--json"]
+    )
+    assert result.exit_code == 2
+    assert "Fast Downward rejected the input: object fluents not supported" in result.stderr
+    assert '"status": "error"' in result.stdout
