@@ -280,11 +280,11 @@ class _Inference:
         normed = np.stack([_normalise(w) for w in logws])
         return int(np.unravel_index(np.argmax(normed), normed.shape)[1])
 
-    def _propose(self, i: int, n: int, neighbours, cheap_only: bool = True) -> np.ndarray | None:
+    def _propose(self, i: int, n: int, neighbours, expensive: bool = False) -> np.ndarray | None:
         """``n`` generator proposals for variable i, spread over its via-constraints, with
-        ``neighbours(j, a)`` giving the value of variable a used for factor j; expensive
-        generators (motion planners) only when ``cheap_only`` is off."""
-        proposers = [(j, g) for j, g in self.proposers[i] if not (cheap_only and g.expensive)]
+        ``neighbours(j, a)`` giving the value of variable a used for factor j; from the cheap
+        generators, or (``expensive``) from the expensive ones (motion planners)."""
+        proposers = [(j, g) for j, g in self.proposers[i] if g.expensive == expensive]
         if not proposers or n <= 0:
             return None
         picks = self.rng.integers(0, len(proposers), n)
@@ -430,16 +430,25 @@ class _Inference:
             changed = False
             for i in self.free:
                 parts = [assign[i][None], candidates[i]]
+                planned = None
                 if refine:
                     parts.append(self._local(i, assign[i], candidates[i]))
                 if refine and self.net.variables[i].belief is None:
                     proposed = self._propose(
-                        i, max(4, self.cfg.samples // 4), lambda j, a: assign[a], cheap_only=False
+                        i, max(4, self.cfg.samples // 4), lambda j, a: assign[a]
                     )
                     if proposed is not None:
                         parts.append(proposed)
-                cand = np.concatenate(parts)
-                score = self._score(i, cand, assign, self.cfg.lazy_top if lazy is None else lazy)
+                    # planned proposals (e.g. collision-free paths) are always checked: the
+                    # cheap factors alone would rank their detours last
+                    planned = self._propose(
+                        i, self.cfg.lazy_top, lambda j, a: assign[a], expensive=True
+                    )
+                cand = np.concatenate([*parts, *([planned] if planned is not None else [])])
+                must = np.arange(len(cand) - (0 if planned is None else len(planned)), len(cand))
+                score = self._score(
+                    i, cand, assign, self.cfg.lazy_top if lazy is None else lazy, must
+                )
                 k = int(np.argmax(score))
                 if k != 0 and score[k] > score[0] + 1e-12:
                     assign[i], changed = cand[k].copy(), True
@@ -447,10 +456,12 @@ class _Inference:
                 break
         return assign
 
-    def _score(self, i: int, cand: np.ndarray, assign: list[np.ndarray], lazy: int) -> np.ndarray:
+    def _score(
+        self, i: int, cand: np.ndarray, assign: list[np.ndarray], lazy: int, must=()
+    ) -> np.ndarray:
         """Joint log weight of each candidate value of variable i, the others fixed. Expensive
-        factors are evaluated only on the current value (row 0) and the ``lazy_top`` best
-        candidates by the cheap factors; the rest score -inf for them."""
+        factors are evaluated only on the current value (row 0), the ``lazy`` best candidates
+        by the cheap factors and the rows in ``must``; the rest score -inf for them."""
         n = len(cand)
         cheap, costly = [], []
         for j in self.factors_of[i]:
@@ -465,7 +476,7 @@ class _Inference:
         if p is not None:
             score += p
         if costly:
-            keep = np.unique(np.concatenate([[0], np.argsort(-score)[:lazy]]))
+            keep = np.unique(np.concatenate([[0], np.argsort(-score)[:lazy], must])).astype(int)
             sub = cand[keep]
             extra = np.zeros(len(keep))
             for j in costly:
