@@ -124,8 +124,8 @@ def test_constraint_function_called_once_per_message_not_per_sample():
             PMPNBPConfig(samples=m, iterations=5, patience=99, decode_sweeps=1),
         )
         counts[m] = len(calls)
-        # calls carry whole sample arrays: a single assignment (1 row) or at least M rows
-        assert all(rows == 1 or rows >= m for (rows, _), _b in calls)
+        # messages carry the whole (M, d) sample array in one call
+        assert max(rows for (rows, _), _b in calls) >= m
     # per-sample calls would scale with M
     assert counts[20] == counts[200]
 

@@ -45,6 +45,7 @@ from .initialization import initial_samples
 from .priors import is_discrete, log_prior
 
 LOG_FLOOR = -1e9  # log weights never go below this (no -inf, no NaN on underflow)
+FOLLOW_TOP = 12  # decoding candidates also tried with their followers moved along
 
 
 @dataclass(frozen=True)
@@ -424,7 +425,7 @@ class _Inference:
     ):
         """Coordinate ascent over the sample sets ``candidates`` from ``start``; with ``refine``
         also over generator proposals from the neighbours' current values and local
-        perturbations."""
+        perturbations, and moving each variable's followers with it (block moves)."""
         assign = [x.copy() for x in start]
         for _ in range(self.cfg.decode_sweeps if sweeps is None else sweeps):
             changed = False
@@ -446,44 +447,98 @@ class _Inference:
                     )
                 cand = np.concatenate([*parts, *([planned] if planned is not None else [])])
                 must = np.arange(len(cand) - (0 if planned is None else len(planned)), len(cand))
-                score = self._score(
-                    i, cand, assign, self.cfg.lazy_top if lazy is None else lazy, must
+                score, rows = self._score(
+                    i, cand, assign, self.cfg.lazy_top if lazy is None else lazy, must, refine
                 )
                 k = int(np.argmax(score))
                 if k != 0 and score[k] > score[0] + 1e-12:
-                    assign[i], changed = cand[k].copy(), True
+                    changed = True
+                    for v, values in rows.items():
+                        assign[v] = values[k].copy()
             if not changed:
                 break
         return assign
 
-    def _score(
-        self, i: int, cand: np.ndarray, assign: list[np.ndarray], lazy: int, must=()
-    ) -> np.ndarray:
-        """Joint log weight of each candidate value of variable i, the others fixed. Expensive
-        factors are evaluated only on the current value (row 0), the ``lazy`` best candidates
-        by the cheap factors and the rows in ``must``; the rest score -inf for them."""
-        n = len(cand)
-        cheap, costly = [], []
+    def _followers(self, i: int) -> list[tuple[int, int, object]]:
+        """(factor j, variable k, generator) for each free variable k without a belief that a
+        cheap generator derives through factor j from variables including i (IK through Kin):
+        when i moves in decoding, k moves with it."""
+        out = []
         for j in self.factors_of[i]:
-            (costly if self.specs[j].expensive else cheap).append(j)
+            for k in self.net.factors[j].variables:
+                if k == i or self.fixed[k] or self.net.variables[k].belief is not None:
+                    continue
+                for jj, gen in self.proposers[k]:
+                    if jj == j and not gen.expensive and all(f[1] != k for f in out):
+                        out.append((j, k, gen))
+        return out
+
+    def _follow(self, j: int, k: int, gen, i: int, cand: np.ndarray, assign) -> np.ndarray:
+        """Values of follower k for each candidate of i (row 0 keeps k's current value)."""
+        f = self.net.factors[j]
+        n = len(cand)
+        args = tuple(
+            None
+            if a == k
+            else ((cand if a == i else np.tile(assign[a], (n, 1))) if isinstance(a, int) else a)
+            for a in f.arguments
+        )
+        ctx = GeneratorContext(args, f.arguments.index(k))
+        values = self._clip(k, np.asarray(gen.function(self.world, self.rng, n, ctx), float))
+        values[0] = assign[k]
+        return values
+
+    def _score(
+        self, i: int, cand: np.ndarray, assign: list[np.ndarray], lazy: int, must=(), follow=True
+    ) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+        """Joint log weight of each candidate value of variable i, the others fixed. With
+        ``follow``, the ``FOLLOW_TOP`` best candidates are tried once more with i's followers
+        moved along (block moves). Returns the scores and the scored rows of every variable
+        that changes (i, and its followers in the extra rows)."""
+        score = self._score_rows({i: cand}, assign, lazy, must)
+        followers = self._followers(i) if follow else []
+        if not followers:
+            return score, {i: cand}
+        top = np.unique(np.concatenate([[0], np.argsort(-score)[:FOLLOW_TOP]])).astype(int)
+        moved = {i: cand[top]}
+        for j, k, gen in followers:
+            moved[k] = self._follow(j, k, gen, i, cand[top], assign)
+        extra = self._score_rows(moved, assign, lazy, np.arange(len(top)))
+        rows = {i: np.concatenate([cand, cand[top]])}
+        for k in moved:
+            if k != i:
+                rows[k] = np.concatenate([np.tile(assign[k], (len(cand), 1)), moved[k]])
+        return np.concatenate([score, extra]), rows
+
+    def _score_rows(self, rows: dict[int, np.ndarray], assign, lazy: int, must=()) -> np.ndarray:
+        """Joint log weight of the factors and priors touching the variables in ``rows`` (each
+        an (n, d) array of values, row-aligned), the others at ``assign``. Expensive factors
+        are evaluated only on row 0, the ``lazy`` best rows by the cheap factors and ``must``;
+        the rest score -inf for them."""
+        n = len(next(iter(rows.values())))
+        factors = sorted({j for v in rows for j in self.factors_of[v]})
+        cheap = [j for j in factors if not self.specs[j].expensive]
+        costly = [j for j in factors if self.specs[j].expensive]
+
+        def value(a, sub=None):
+            if a in rows:
+                return rows[a] if sub is None else rows[a][sub]
+            return assign[a]
+
         score = np.zeros(n)
         for j in cheap:
             f = self.net.factors[j]
-            score += self._robust(
-                j, {a: cand if a == i else assign[a] for a in f.variables}, None, n
-            )
-        p = self._prior(i, cand)
-        if p is not None:
-            score += p
+            score += self._robust(j, {a: value(a) for a in f.variables}, None, n)
+        for v, r in rows.items():
+            p = self._prior(v, r)
+            if p is not None:
+                score += p
         if costly:
             keep = np.unique(np.concatenate([[0], np.argsort(-score)[:lazy], must])).astype(int)
-            sub = cand[keep]
             extra = np.zeros(len(keep))
             for j in costly:
                 f = self.net.factors[j]
-                extra += self._robust(
-                    j, {a: sub if a == i else assign[a] for a in f.variables}, None, len(keep)
-                )
+                extra += self._robust(j, {a: value(a, keep) for a in f.variables}, None, len(keep))
             full = np.full(n, LOG_FLOOR * 4)
             full[keep] = score[keep] + extra
             score = full
