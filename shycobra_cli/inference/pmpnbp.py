@@ -26,7 +26,8 @@ samples) is scored by its joint log weight Σ_f log σ_f (+ log priors) and the 
 inference stops after K iterations, or once that maximum joint belief has not improved for
 ``patience`` iterations and satisfies every factor. The final assignment is decoded by
 coordinate ascent over the final sample sets, generator proposals and local perturbations,
-starting from the best assignment seen; a world with a ``refine(bool)`` method (the kitchen)
+with block moves of a variable and its generator-derived followers, starting from the best
+assignment seen; a world with a ``refine(bool)`` method (the kitchen)
 is asked to check finely while decoding and reporting.
 """
 
