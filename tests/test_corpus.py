@@ -87,3 +87,22 @@ def test_corpus_files_fast_downward_cannot_plan_exit_2_with_the_reason():
     assert result.exit_code == 2
     assert "Fast Downward rejected the input: object fluents not supported" in result.stderr
     assert '"status": "error"' in result.stdout
+
+
+def test_planner_time_limit_is_exit_3():
+    from click.testing import CliRunner
+
+    from shycobra_cli.cli import main
+
+    barman = CORPUS / "pddl-pkg-fixtures/barman-sequential-optimal"  # 222 s to solve optimally
+    args = [
+        "plan",
+        str(barman / "domain.pddl"),
+        str(barman / "p01.pddl"),
+        "--optimal",
+        "--time-limit",
+        "2",
+    ]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 3
+    assert result.stderr.strip() == "shycobra plan: error: Fast Downward hit the time limit of 2s"
