@@ -24,8 +24,8 @@ from .plugins import REGISTRY, Registry
 from .task import Task
 
 
-def constraint_atoms(task_or_domain):
-    domain = getattr(task_or_domain, "domain", task_or_domain)
+def constraint_atoms(domain):
+    """(action, constraint atom) for every constraint of the domain, conditional ones included."""
     for action in domain.actions:
         for item in action.constraints:
             yield action, item.constraint if isinstance(item, ConditionalConstraint) else item

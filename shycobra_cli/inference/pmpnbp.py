@@ -217,11 +217,7 @@ class _Inference:
             else:
                 rows[a] = np.repeat(x, jj, axis=0)
         lw = self._call(j, rows, n * jj).reshape(n, jj)
-        logp = (
-            sum(self.eps_logp[a] for a in noisy)
-            if len(noisy) == 1
-            else _normalise(sum(self.eps_logp[a] for a in noisy))
-        )
+        logp = _normalise(sum(self.eps_logp[a] for a in noisy))
         return np.maximum(_logsumexp(lw + logp[None], axis=1), LOG_FLOOR)
 
     def _prior(self, i: int, x: np.ndarray) -> np.ndarray | None:

@@ -98,7 +98,9 @@ def _floats(value, what: str, loc: Location) -> tuple[float, ...]:
     raise PDDLSyntaxError(f"{what} must be a number or a list of numbers", loc)
 
 
-def _keyword_args(args: list, entry: str, loc: Location) -> dict[str, object]:
+def keyword_args(args: list, entry: str, loc: Location) -> dict[str, object]:
+    """``[':mean', v, ':std', w]`` → ``{'mean': v, 'std': w}`` for the s-expression entry
+    ``entry`` (belief entries, world descriptions); syntax errors at ``loc``."""
     out: dict[str, object] = {}
     it = iter(args)
     for key in it:
@@ -434,7 +436,7 @@ class _Builder(Transformer):
         if not args or not isinstance(args[0], str) or args[0].startswith(":"):
             what = "continuous type" if kind == "noise" else "continuous object"
             raise PDDLSyntaxError(f"({kind} …) must name the {what} first", loc)
-        target, kw = args[0], _keyword_args(args[1:], kind, loc)
+        target, kw = args[0], keyword_args(args[1:], kind, loc)
         required = {
             "gaussian": ("mean", "std"),
             "uniform": ("low", "high"),

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .bullet import pb
-from .scene import COUNTER_HEIGHT, HANDLE_STANDOFF, Block, Container, Scene
+from .scene import HANDLE_STANDOFF, Block, Container, Scene
 
 
 @dataclass
@@ -130,7 +130,6 @@ def build(
     client: int, scene: Scene, object_poses: dict[str, tuple[float, float, float]], workdir: Path
 ) -> Bodies:
     """Create every body of ``scene`` in ``client``; movables at ``object_poses`` (bottom centre)."""
-    pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=client)
     plane = pb.createMultiBody(
         0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=client), physicsClientId=client
     )
@@ -141,7 +140,6 @@ def build(
         fixtures[name] = _box(client, block)
     for i, block in enumerate(_counter_ring(scene)):
         fixtures[f"sink-top-{i}"] = _box(client, block)
-    fixtures["stove-top"] = fixtures["stove-counter"]
     fixtures["cabinet-top"] = _box(client, scene.fixtures["cabinet-top"])
     containers = {name: _container(client, c) for name, c in scene.containers.items()}
     urdf = workdir / "cabinet.urdf"
@@ -177,4 +175,4 @@ def new_workdir() -> tempfile.TemporaryDirectory:
     return tempfile.TemporaryDirectory(prefix="shycobra-kitchen-")
 
 
-__all__ = ["COUNTER_HEIGHT", "Bodies", "build", "container_parts", "new_workdir"]
+__all__ = ["Bodies", "build", "container_parts", "new_workdir"]

@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...errors import InputError
 from ...plugins import constraint
-from .bullet import pb
-from .geometry import container_floor, inside_violation, joint_path, path_length, surface_top
+from ..via_points import dense_path, knots, path_length
+from .geometry import container_floor, inside_violation, surface_top
 from .robot import quaternion_angle
 from .world import KitchenWorld
 
@@ -90,8 +91,6 @@ FINGER_CLEARANCE = 0.02
 def stable(world: KitchenWorld, obj: str, p, surface: str) -> np.ndarray:
     """The object stands on the surface with its whole footprint on it."""
     if surface not in world.scene.surfaces:
-        from ...errors import InputError
-
         raise InputError(
             f"kitchen world: unknown surface '{surface}' ({', '.join(world.scene.surfaces)})"
         )
@@ -117,7 +116,7 @@ def in_saucepan(world: KitchenWorld, obj: str, p) -> np.ndarray:
 def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:
     """Deepest penetration along each path; ``held`` = (object, grasp samples) moves with the
     hand."""
-    paths = joint_path(q0, t, q1, per_segment=world.path_states)
+    paths = dense_path(q0, t, q1, per_segment=world.path_states)
     # knots first (the via points and ends are where collisions are likeliest), then the rest
     order = np.r_[np.arange(0, paths.shape[1], 2), np.arange(1, paths.shape[1], 2)]
     paths = paths[:, order]
@@ -188,20 +187,14 @@ def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t
     (at the cabinet with every drawer pulled out: things are carried out of drawers)."""
     world.at_station(station)
     world.set_open_drawer("*" if station == "cabinet" else None)
-    body = world.bodies.movables[obj]
-    saved = pb.getBasePositionAndOrientation(body, physicsClientId=world.client)
-    try:
+    with world.keeping_pose(obj):
         return _path_penetration(world, q0, t, q1, held=(obj, g))
-    finally:
-        pb.resetBasePositionAndOrientation(body, *saved, physicsClientId=world.client)
 
 
 @constraint("Motion", world="kitchen", args=("conf", "traj", "conf"), scale=0.5, tolerance=np.inf)
 def shortest_motion(world: KitchenWorld, q0, t, q1) -> np.ndarray:
     """Prefer short trajectories: joint-space length beyond the straight line (rad); soft."""
-    return np.maximum(
-        path_length(joint_path(q0, t, q1, per_segment=1)) - np.linalg.norm(q1 - q0, axis=-1), 0.0
-    )
+    return np.maximum(path_length(knots(q0, t, q1)) - np.linalg.norm(q1 - q0, axis=-1), 0.0)
 
 
 @constraint(

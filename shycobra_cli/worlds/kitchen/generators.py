@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 from ...plugins import GeneratorContext, generator
-from .bullet import pb
+from ..via_points import dense_path, straight_line
 from .constraints import FINGER_CLEARANCE
-from .geometry import container_floor, joint_path, surface_top
+from .geometry import container_floor, surface_top
 from .motion import offsets_from_path, plan_path
 from .robot import HOME
 from .world import VIA_POINTS, KitchenWorld
@@ -127,15 +127,9 @@ def _retreat_approach(world: KitchenWorld, rng, q0, q1, valid) -> np.ndarray | N
     into = world.robot.backed_off(q1, RETREAT, rng)
     if out is None or into is None:
         return None
-    offsets = np.concatenate([out, into]) - _line(q0, q1)
-    states = joint_path(q0[None], offsets[None], q1[None], per_segment=8)[0]
+    offsets = (np.stack([out, into]) - straight_line(q0, q1, VIA_POINTS)).reshape(-1)
+    states = dense_path(q0[None], offsets[None], q1[None], per_segment=8)[0]
     return offsets if all(valid(q) for q in states) else None
-
-
-def _line(q0, q1) -> np.ndarray:
-    """The straight-line points the two via-point offsets are measured from, (14,)."""
-    s = np.arange(1, VIA_POINTS + 1) / (VIA_POINTS + 1)
-    return (q0[None] + s[:, None] * (q1 - q0)[None]).reshape(-1)
 
 
 def _planned(world: KitchenWorld, rng, n: int, q0s, q1s, valid) -> np.ndarray:
@@ -153,7 +147,7 @@ def _planned(world: KitchenWorld, rng, n: int, q0s, q1s, valid) -> np.ndarray:
         states = plan_path(q0s[k], q1s[k], world.robot.lower, world.robot.upper, valid, rng)
         if states is not None:
             offsets = offsets_from_path(q0s[k], q1s[k], states, VIA_POINTS)
-            fine = joint_path(q0s[k][None], offsets[None], q1s[k][None], per_segment=12)[0]
+            fine = dense_path(q0s[k][None], offsets[None], q1s[k][None], per_segment=12)[0]
             if all(valid(q) for q in fine):  # the via-point encoding may cut a corner
                 plans.append(offsets)
     if not plans:
@@ -190,9 +184,5 @@ def free_holding_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -
     """Collision-free trajectories carrying the object with the grasp of the first row."""
     station, obj, g, q0, _, q1 = ctx.args
     drawer = "*" if station == "cabinet" else None
-    body = world.bodies.movables[obj]
-    saved = pb.getBasePositionAndOrientation(body, physicsClientId=world.client)
-    try:
+    with world.keeping_pose(obj):
         return _planned(world, rng, n, q0, q1, _state_checker(world, station, drawer, (obj, g[0])))
-    finally:
-        pb.resetBasePositionAndOrientation(body, *saved, physicsClientId=world.client)

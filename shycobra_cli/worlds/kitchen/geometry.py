@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .builder import container_parts  # noqa: F401  (re-exported for tests)
 from .scene import Block, Container
 
 
@@ -27,24 +26,3 @@ def container_floor(c: Container) -> tuple[np.ndarray, np.ndarray, float]:
 def surface_top(b: Block) -> tuple[np.ndarray, np.ndarray, float]:
     low, high = b.xy_bounds()
     return low, high, b.top
-
-
-def joint_path(
-    q0: np.ndarray, traj: np.ndarray, q1: np.ndarray, per_segment: int = 2
-) -> np.ndarray:
-    """(M, S, 7): q0, the via points (offsets from the straight line), q1, with per_segment
-    states on every segment."""
-    m = q0.shape[0]
-    offsets = traj.reshape(m, -1, q0.shape[1])
-    k = offsets.shape[1]
-    s = (np.arange(1, k + 1) / (k + 1))[None, :, None]
-    knots = np.concatenate(
-        [q0[:, None], q0[:, None] + s * (q1 - q0)[:, None] + offsets, q1[:, None]], axis=1
-    )
-    f = np.linspace(0.0, 1.0, per_segment, endpoint=False)[None, None, :, None]
-    seg = knots[:, :-1, None] + f * (knots[:, 1:, None] - knots[:, :-1, None])
-    return np.concatenate([seg.reshape(m, -1, q0.shape[1]), q1[:, None]], axis=1)
-
-
-def path_length(points: np.ndarray) -> np.ndarray:
-    return np.sum(np.linalg.norm(np.diff(points, axis=1), axis=-1), axis=1)

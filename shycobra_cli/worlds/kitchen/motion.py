@@ -13,7 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .geometry import joint_path
+from ..via_points import dense_path, straight_line
 
 _SEEDED = False
 
@@ -46,9 +46,7 @@ def offsets_from_path(q0: np.ndarray, q1: np.ndarray, states: np.ndarray, via: i
         while len(points) < via:
             last = points[-1] if points else q0
             points.append((last + q1) / 2)
-        s = np.arange(1, via + 1) / (via + 1)
-        line = q0[None] + s[:, None] * (q1 - q0)[None]
-        return (np.array(points) - line).reshape(-1)
+        return (np.array(points) - straight_line(q0, q1, via)).reshape(-1)
     seg = np.linalg.norm(np.diff(states, axis=0), axis=1)
     s = np.concatenate([[0.0], np.cumsum(seg)])
     if s[-1] <= 1e-12:
@@ -71,7 +69,7 @@ def plan_path(
     time_limit: float = 0.25,
 ) -> np.ndarray | None:
     """States of a collision-free path q0 → q1 (None if RRT-Connect finds none in time)."""
-    straight = joint_path(q0[None], np.zeros((1, 0)), q1[None], per_segment=16)[0]
+    straight = dense_path(q0[None], np.zeros((1, 0)), q1[None], per_segment=16)[0]
     if all(valid(q) for q in straight):
         return np.stack([q0, q1])
     ob, og, _ = _ompl()

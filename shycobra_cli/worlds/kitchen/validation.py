@@ -10,8 +10,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...language.syntax import And, Atom, Not
+from ..via_points import dense_path
 from .bullet import pb
-from .geometry import joint_path
 from .world import KitchenWorld
 
 FINE_STATES = 12  # states per trajectory segment in validation (inference uses 2)
@@ -59,22 +59,6 @@ def _literals(effect):
             yield False, part.operand
 
 
-def _place_body(world: KitchenWorld, obj: str, bottom) -> None:
-    body = world.bodies.movables[obj]
-    h = world.movable(obj).height
-    pb.resetBasePositionAndOrientation(
-        body, [bottom[0], bottom[1], bottom[2] + h / 2], [0, 0, 0, 1], physicsClientId=world.client
-    )
-    pb.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=world.client)
-
-
-def _bottom(world: KitchenWorld, obj: str) -> np.ndarray:
-    pos, _ = pb.getBasePositionAndOrientation(
-        world.bodies.movables[obj], physicsClientId=world.client
-    )
-    return np.array(pos) - [0, 0, world.movable(obj).height / 2]
-
-
 def validate(world: KitchenWorld, task, plan) -> ValidationReport:
     """Replay ``plan`` (a BoundPlan) from the task's initial state; collect what fails."""
     t0 = time.perf_counter()
@@ -85,7 +69,7 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
     world.set_open_drawer(None)
     for atom in task.problem.init:
         if atom.predicate == "at" and atom.args[1] in values:
-            _place_body(world, atom.args[0], values[atom.args[1]])
+            world.place_object(atom.args[0], values[atom.args[1]])
     held: tuple[str, np.ndarray] | None = None
     for k, (step, binding) in enumerate(
         zip(plan.symbolic.skeleton.steps, net.step_bindings), start=1
@@ -109,7 +93,7 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
                 report.checks += 1
                 obj, g = args
                 pos, _ = world.robot.tcp_pose(env["?q"])
-                target, _ = world.tcp_target(obj, _bottom(world, obj), g)
+                target, _ = world.tcp_target(obj, world.object_bottom(obj), g)
                 miss = float(np.linalg.norm(pos - target))
                 if miss > GRASP_TOLERANCE:
                     report.issues.append(
@@ -128,7 +112,7 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
 
 
 def _fine_path_depth(world: KitchenWorld, q0, t, q1, held) -> float:
-    states = joint_path(q0[None], t[None], q1[None], per_segment=FINE_STATES)[0]
+    states = dense_path(q0[None], t[None], q1[None], per_segment=FINE_STATES)[0]
     return max(world.penetration_at(q, held) for q in states)
 
 
@@ -136,12 +120,12 @@ def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p) -> list[
     """Open the hand at q, let physics run, check the object settled at (near) p."""
     pos, _ = world.robot.tcp_pose(q)
     start = pos - [0, 0, g[1]]
-    _place_body(world, obj, start + np.array([0, 0, 0.003]))
+    world.place_object(obj, start + np.array([0, 0, 0.003]))
     world.robot.set_fingers(0.04)
     body = world.bodies.movables[obj]
     for _ in range(SETTLE_STEPS):
         pb.stepSimulation(physicsClientId=world.client)
-    rest = _bottom(world, obj)
+    rest = world.object_bottom(obj)
     speed = np.linalg.norm(pb.getBaseVelocity(body, physicsClientId=world.client)[0])
     issues = []
     drift = float(np.linalg.norm(rest - p))

@@ -42,7 +42,6 @@ class KitchenWorld:
     client: int
     bodies: Bodies
     robot: Panda
-    object_poses: dict[str, tuple[float, float, float]]
     _workdir: object = field(repr=False, default=None)
     # IK solutions for fixed targets (handles, buttons)
     ik_cache: dict = field(default_factory=dict)
@@ -84,7 +83,7 @@ class KitchenWorld:
         bodies = build(client, scene, poses or dict(scene.start_poses), Path(workdir.name))
         robot = Panda.load(client)
         robot.set_station(scene.stations["start"])
-        world = cls(scene, client, bodies, robot, dict(poses or scene.start_poses), workdir)
+        world = cls(scene, client, bodies, robot, workdir)
         weakref.finalize(world, _shutdown, client, workdir)
         return world
 
@@ -110,15 +109,39 @@ class KitchenWorld:
         the validation does there, coarsely in the messages."""
         self.path_states = 12 if fine else 3
 
-    def place_held(self, obj: str, q, g) -> int:
-        """Put the held object where grasp g holds it when the arm is at q; return its body."""
-        pos, _ = self.robot.tcp_pose(q)
+    def place_object(self, obj: str, bottom) -> int:
+        """Stand the object upright with its bottom centre at ``bottom``, at rest; its body."""
         body = self.bodies.movables[obj]
         h = self.movable(obj).height
         pb.resetBasePositionAndOrientation(
-            body, [pos[0], pos[1], pos[2] - g[1] + h / 2], [0, 0, 0, 1], physicsClientId=self.client
+            body,
+            [bottom[0], bottom[1], bottom[2] + h / 2],
+            [0, 0, 0, 1],
+            physicsClientId=self.client,
         )
+        pb.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
         return body
+
+    def object_bottom(self, obj: str) -> np.ndarray:
+        pos, _ = pb.getBasePositionAndOrientation(
+            self.bodies.movables[obj], physicsClientId=self.client
+        )
+        return np.array(pos) - [0, 0, self.movable(obj).height / 2]
+
+    @contextlib.contextmanager
+    def keeping_pose(self, obj: str):
+        """Restore the object's pose afterwards (checks that carry it around move it)."""
+        body = self.bodies.movables[obj]
+        saved = pb.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        try:
+            yield
+        finally:
+            pb.resetBasePositionAndOrientation(body, *saved, physicsClientId=self.client)
+
+    def place_held(self, obj: str, q, g) -> int:
+        """Put the held object where grasp g holds it when the arm is at q; return its body."""
+        pos, _ = self.robot.tcp_pose(q)
+        return self.place_object(obj, pos - [0, 0, g[1]])
 
     def penetration_at(self, q, held: tuple[str, np.ndarray] | None = None) -> float:
         """Deepest penetration (m) of the arm at q — and of the object ``held`` = (name, grasp)

@@ -8,9 +8,11 @@ from __future__ import annotations
 import numpy as np
 
 from ...plugins import constraint
+from ..via_points import dense_path, knots, path_length
 from . import kinematics as kin
 from .world import PlanarWorld
 
+PATH_STATES = 6  # states per trajectory segment checked for collisions
 CLEARANCE = 0.01  # metres kept between the arm (or a carried disc) and a pillar
 
 
@@ -49,7 +51,7 @@ def no_overlap(world: PlanarWorld, disc: str, p, other: str, po) -> np.ndarray:
 
 def _arm_penetration(world: PlanarWorld, q0, t, q1) -> tuple[np.ndarray, np.ndarray]:
     """Deepest pillar penetration of either link along the path, and the hand positions."""
-    points = kin.path(q0, t, q1)
+    points = dense_path(q0, t, q1, PATH_STATES)
     elbow, hand = kin.forward(world.arm, points)
     if not world.pillars:
         return np.zeros(points.shape[0]), hand
@@ -89,5 +91,5 @@ def collision_free_holding(world: PlanarWorld, disc: str, g, q0, t, q1) -> np.nd
 @constraint("Motion", world="planar", args=("conf", "traj", "conf"), scale=0.5, tolerance=np.inf)
 def shortest_motion(world: PlanarWorld, q0, t, q1) -> np.ndarray:
     """Prefer short trajectories: joint-space length beyond the straight line (rad); soft."""
-    detour = kin.path_length(kin.knots(q0, t, q1)) - np.linalg.norm(q1 - q0, axis=-1)
+    detour = path_length(knots(q0, t, q1)) - np.linalg.norm(q1 - q0, axis=-1)
     return np.maximum(detour, 0.0)

@@ -30,27 +30,6 @@ def inverse(arm: Arm, target: np.ndarray, elbow_sign: np.ndarray) -> tuple[np.nd
     return np.stack([q1, q2], axis=-1), reachable
 
 
-def knots(q0: np.ndarray, traj: np.ndarray, q1: np.ndarray) -> np.ndarray:
-    """Joint-space polyline ``(M, k + 2, 2)``: q0, the k via points, q1. A trajectory holds the
-    via points as offsets from the straight joint-space line (evenly spaced), so a detour keeps
-    its shape when its end configurations move."""
-    m = q0.shape[0]
-    offsets = traj.reshape(m, -1, 2)
-    k = offsets.shape[1]
-    s = (np.arange(1, k + 1) / (k + 1))[None, :, None]
-    via = q0[:, None, :] + s * (q1 - q0)[:, None, :] + offsets
-    return np.concatenate([q0[:, None, :], via, q1[:, None, :]], axis=1)
-
-
-def path(q0: np.ndarray, traj: np.ndarray, q1: np.ndarray, per_segment: int = 6) -> np.ndarray:
-    """The polyline of ``knots`` sampled densely: ``(M, S, 2)``."""
-    m = q0.shape[0]
-    knots_ = knots(q0, traj, q1)
-    s = np.linspace(0.0, 1.0, per_segment, endpoint=False)[None, None, :, None]
-    seg = knots_[:, :-1, None, :] + s * (knots_[:, 1:, None, :] - knots_[:, :-1, None, :])
-    return np.concatenate([seg.reshape(m, -1, 2), q1[:, None, :]], axis=1)
-
-
 def segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Distance from points ``p`` (P, 2) to segments ``a→b`` (..., 2): ``(..., P)``."""
     ab = (b - a)[..., None, :]
@@ -58,7 +37,3 @@ def segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.nd
     t = np.clip(np.sum(ap * ab, axis=-1) / np.maximum(np.sum(ab * ab, axis=-1), 1e-12), 0.0, 1.0)
     closest = a[..., None, :] + t[..., None] * ab
     return np.linalg.norm(p - closest, axis=-1)
-
-
-def path_length(points: np.ndarray) -> np.ndarray:
-    return np.sum(np.linalg.norm(np.diff(points, axis=1), axis=-1), axis=1)

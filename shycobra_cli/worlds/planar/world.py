@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...errors import InputError
+from ...language.reader import keyword_args
 from ...language.syntax import Problem, WorldSpec
 
 
@@ -78,21 +79,21 @@ class PlanarWorld:
                 raise InputError(f"planar world: cannot read entry {entry!r}", spec.loc)
             kind, rest = entry[0], entry[1:]
             if kind == "arm":
-                kw = _kw(rest, kind, spec)
+                kw = keyword_args(rest, kind, spec.loc)
                 arm = Arm(
                     _vec(kw.get("base", [0.0, 0.0]), 2, "arm :base", spec),
                     _vec(kw.get("links", [0.5, 0.4]), 2, "arm :links", spec),
                     _vec(kw.get("limits", arm.limits.tolist()), (2, 2), "arm :limits", spec),
                 )
             elif kind == "table":
-                kw = _kw(rest, kind, spec)
+                kw = keyword_args(rest, kind, spec.loc)
                 table = Box(
                     _vec(kw["low"], 2, "table :low", spec), _vec(kw["high"], 2, "table :high", spec)
                 )
             elif kind in ("disc", "region", "pillar"):
                 if not rest or not isinstance(rest[0], str):
                     raise InputError(f"planar world: ({kind} NAME …) needs a name", spec.loc)
-                name, kw = rest[0], _kw(rest[1:], kind, spec)
+                name, kw = rest[0], keyword_args(rest[1:], kind, spec.loc)
                 if kind == "disc":
                     discs[name] = float(_vec(kw["radius"], 1, "disc :radius", spec)[0])
                 elif kind == "region":
@@ -110,20 +111,6 @@ class PlanarWorld:
                     spec.loc,
                 )
         return cls(arm, table, discs, regions, pillars)
-
-
-def _kw(rest: list, kind: str, spec: WorldSpec) -> dict:
-    out = {}
-    for i in range(0, len(rest) - 1, 2):
-        key = rest[i]
-        if not (isinstance(key, str) and key.startswith(":")):
-            raise InputError(
-                f"planar world: ({kind} …) expected a :keyword, found {key!r}", spec.loc
-            )
-        out[key[1:]] = rest[i + 1]
-    if len(rest) % 2:
-        raise InputError(f"planar world: ({kind} …) has a keyword without a value", spec.loc)
-    return out
 
 
 def _vec(value, shape, what: str, spec: WorldSpec) -> np.ndarray:
