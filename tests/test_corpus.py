@@ -61,7 +61,7 @@ def test_manifest_lists_costs_and_only_slow_ones_are_left_out():
 def test_optimal_plan_has_the_manifest_cost(file, cost):
     problem = CORPUS / file
     task = load_task(domain_for(problem), problem)
-    result = plan_skeleton(task, PlannerConfig(optimal=True, time_limit=60))
+    result = plan_skeleton(task, PlannerConfig(mode="optimal", time_limit=60))
     assert result.status == "solved"
     assert result.skeleton.cost == cost
     # each step is an action of the domain with the right number of arguments

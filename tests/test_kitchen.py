@@ -12,7 +12,7 @@ from shycobra_cli.worlds.kitchen.bullet import pb
 from shycobra_cli.worlds.kitchen.robot import DOWN, HOME
 from shycobra_cli.worlds.kitchen.world import VIA_POINTS, KitchenWorld
 
-PEAR_IN_DRAWER = np.array([1.29, 0.0, 0.77])
+PEAR_IN_DRAWER = np.array([1.29, 0.0, 0.77, 0.0])  # x, y, z of the bottom centre, yaw
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +52,7 @@ def test_home_posture_is_collision_free_at_every_station(world, station):
 def test_ik_is_verified_by_forward_kinematics(world):
     rng = np.random.default_rng(0)
     world.at_station("cabinet")
-    target = PEAR_IN_DRAWER + [0, 0, 0.05]
+    target = PEAR_IN_DRAWER[:3] + [0, 0, 0.05]
     q, err = world.robot.inverse(target, DOWN, rng)
     pos, _ = world.robot.tcp_pose(q)
     assert err < 0.004 and np.linalg.norm(pos - target) < 0.004
@@ -87,20 +87,20 @@ def test_grasph_bands(world):
 
 
 def test_stable_inbasin_insaucepan(world):
-    basin = world.scene.containers["basin"].floor
-    pan = world.scene.containers["saucepan"].floor
+    basin = np.r_[world.scene.containers["basin"].floor, 0.0]
+    pan = np.r_[world.scene.containers["saucepan"].floor, 0.0]
     table = world.scene.surfaces["table-top"]
-    on_table = np.array([table.center[0], table.center[1], table.top])
+    on_table = np.array([table.center[0], table.center[1], table.top, 0.0])
     assert fn("Stable")(
-        world, "cup", np.stack([on_table, on_table + [0, 0, 0.05]]), "table-top"
+        world, "cup", np.stack([on_table, on_table + [0, 0, 0.05, 0]]), "table-top"
     ) == pytest.approx([0, 0.05])
     assert (
-        fn("Stable")(world, "cup", np.array([[table.center[0] + 0.5, 0, table.top]]), "table-top")[
-            0
-        ]
+        fn("Stable")(
+            world, "cup", np.array([[table.center[0] + 0.5, 0, table.top, 0]]), "table-top"
+        )[0]
         > 0.05
     )
-    v = fn("InBasin")(world, "pear", np.array([basin, [basin[0] + 0.3, basin[1], basin[2]]]))
+    v = fn("InBasin")(world, "pear", np.array([basin, basin + [0.3, 0, 0, 0]]))
     assert v[0] == 0.0 and v[1] > 0.1
     v = fn("InSaucepan")(world, "pear", np.array([pan, basin]))
     assert v[0] == 0.0 and v[1] > 1.0
@@ -108,7 +108,9 @@ def test_stable_inbasin_insaucepan(world):
 
 def test_cfree_sees_the_cabinet(world):
     world.at_station("cabinet")
-    inside = _grasp_conf(world, "start", "pear", np.array([0.5, 0.0, 0.5]), np.array([0.0, 0.05]))
+    inside = _grasp_conf(
+        world, "start", "pear", np.array([0.5, 0.0, 0.5, 0.0]), np.array([0.0, 0.05])
+    )
     zeros = np.zeros((2, 7 * VIA_POINTS))
     # at the start station the reach is clear; the same motion at the cabinet drives into it
     at_start = fn("CFree")(world, "start", np.stack([HOME, HOME]), zeros, np.stack([HOME, inside]))
@@ -122,10 +124,12 @@ def test_cfree_sees_the_cabinet(world):
 
 def test_cfreeh_includes_the_held_object(world):
     world.at_station("sink")
-    basin = np.array(world.scene.containers["basin"].floor)
+    basin = np.r_[world.scene.containers["basin"].floor, 0.0]
     g = np.array([0.0, 0.05])
     low = _grasp_conf(world, "sink", "pear", basin, g)  # pear on the basin floor: clear
-    into_wall = _grasp_conf(world, "sink", "pear", basin + [0.0, -0.17, 0.02], g)  # through a wall
+    into_wall = _grasp_conf(
+        world, "sink", "pear", basin + [0.0, -0.17, 0.02, 0.0], g
+    )  # through a wall
     zeros = np.zeros((2, 7 * VIA_POINTS))
     v = fn("CFreeH")(
         world,
@@ -184,9 +188,9 @@ def test_placement_generators_land_inside(world):
 
 
 def test_grasp_feasible_later(world):
-    basin = np.array(world.scene.containers["basin"].floor)
+    basin = np.r_[world.scene.containers["basin"].floor, 0.0]
     g = np.array([[0.0, 0.05], [0.0, 0.05]])
-    v = fn("Grasp")(world, "sink", "pear", g, np.stack([basin, basin + [3.0, 0, 0]]))
+    v = fn("Grasp")(world, "sink", "pear", g, np.stack([basin, basin + [3.0, 0, 0, 0]]))
     assert v[0] < 0.005 and v[1] > 1.0
 
 

@@ -1,21 +1,25 @@
 ; The kitchen (paper Fig. 5, §V-A): a Franka Panda on a mobile base fetches a pear from one of
-; three drawers of a grocery cabinet, washes it in the sink, cooks it in the saucepan and
-; serves it. The base stands at one station per area (start, cabinet, sink, stove, dining);
+; three drawers of a grocery cabinet, washes it in the sink, cooks it in the saucepan with
+; water it fetches in a cup, and serves it from a tray onto a plate. The base stands at one station per area (start, cabinet, sink, stove, dining);
 ; every arm motion has its configurations, trajectory and the constraints that make it
 ; executable. Geometry and constraint functions: shycobra_cli/worlds/kitchen.
 ;
 ; Continuous parameters (dimensions in brackets):
 ;   conf  [7]   Panda arm joint angles (rad), relative to the base at its station
-;   pose  [3]   bottom centre of an object (m, world frame)
-;   grasp [2]   top grasp: yaw about the vertical (rad), height of the grasp above the bottom (m)
+;   pose  [4]   bottom centre of an object (m, world frame) and its yaw about the vertical (rad)
+;   grasp [2]   the direction the hand comes from about the object's axis (rad, object frame)
+;               and the height above the object's bottom where the fingers close (m); the
+;               family (top, side or edge) is the object's: pear top, cup side, tray edge
 ;   traj  [14]  two joint-space via points, as offsets from the straight line between a
 ;               motion's start and end configurations (rad)
 (define (domain kitchen)
   (:requirements :strips :typing)
-  (:types station drawer item surface button - object)
+  (:types station drawer item surface button - object
+          vessel carrier - item
+          plate - surface)  ; plates only take served food (plate-at, not surface-at)
   (:constants cabinet sink stove dining - station
               tap cook - button)
-  (:continuous-types (conf 7) (pose 3) (grasp 2) (traj 14))
+  (:continuous-types (conf 7) (pose 4) (grasp 2) (traj 14))
   (:predicates
     (robot-at ?s - station)
     (arm-at ?q - conf)
@@ -32,7 +36,13 @@
     (in-saucepan ?o - item)
     (cooked ?o - item)
     (on ?o - item ?s - surface)
-    (surface-at ?s - surface ?st - station))
+    (surface-at ?s - surface ?st - station)
+    (plate-at ?pl - plate ?st - station)
+    (filled ?v - vessel)
+    (water-in-saucepan)
+    (loaded ?o - item ?c - carrier ?pc - pose)
+    (unloaded ?o - item ?st - station)
+    (served ?o - item))
 
   ; --- moving the base: the arm first folds back to a configuration that is collision-free
   (:action move-base
@@ -105,7 +115,7 @@
   (:action cook
     :parameters (?o - item ?q0 ?q - conf ?t - traj)
     :constraints (and (Motion ?q0 ?t ?q) (CFree stove ?q0 ?t ?q) (Press stove cook ?q))
-    :precondition (and (robot-at stove) (arm-at ?q0) (handempty) (in-saucepan ?o))
+    :precondition (and (robot-at stove) (arm-at ?q0) (handempty) (in-saucepan ?o) (water-in-saucepan))
     :effect (and (cooked ?o) (arm-at ?q) (not (arm-at ?q0))))
 
   (:action pick-from-saucepan
@@ -121,5 +131,54 @@
     :constraints (and (Motion ?q0 ?t ?q) (CFreeH ?st ?o ?g ?q0 ?t ?q) (Stable ?o ?p ?s) (Kin ?st ?o ?q ?p ?g))
     :precondition (and (robot-at ?st) (surface-at ?s ?st) (arm-at ?q0) (holding ?o ?g))
     :effect (and (at ?o ?p) (on ?o ?s) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
+                 (arm-at ?q) (not (arm-at ?q0))))
+
+  (:action pick
+    :parameters (?o - item ?s - surface ?st - station ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFree ?st ?q0 ?t ?q) (GraspH ?o ?g) (Kin ?st ?o ?q ?p ?g))
+    :precondition (and (robot-at ?st) (surface-at ?s ?st) (on ?o ?s) (at ?o ?p) (arm-at ?q0) (handempty))
+    :effect (and (holding ?o ?g) (in-hand ?o) (not (on ?o ?s)) (not (at ?o ?p)) (not (handempty))
+                 (arm-at ?q) (not (arm-at ?q0))))
+
+  ; --- water for the saucepan: fill the cup under the tap, pour it out over the saucepan
+  (:action fill
+    :parameters (?v - vessel ?g - grasp ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH sink ?v ?g ?q0 ?t ?q) (Fill sink ?v ?g ?q))
+    :precondition (and (robot-at sink) (arm-at ?q0) (holding ?v ?g))
+    :effect (and (filled ?v) (arm-at ?q) (not (arm-at ?q0))))
+
+  (:action pour
+    :parameters (?v - vessel ?g - grasp ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH stove ?v ?g ?q0 ?t ?q) (Pour stove ?v ?g ?q))
+    :precondition (and (robot-at stove) (arm-at ?q0) (holding ?v ?g) (filled ?v))
+    :effect (and (water-in-saucepan) (not (filled ?v)) (arm-at ?q) (not (arm-at ?q0))))
+
+  ; --- serving: cooked food goes on the tray at the stove; the pear rides on the tray to the dining table, then onto a plate.
+  ; The tray is picked and placed like any item (edge grasp); what stands on it moves with it
+  ; (Moved: its pose follows the tray's from where it was loaded to where the tray is now).
+  (:action put-on-tray
+    :parameters (?o - item ?c - carrier ?s - surface ?p ?pc - pose ?g - grasp ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH stove ?o ?g ?q0 ?t ?q) (OnTray ?o ?p ?c ?pc) (Kin stove ?o ?q ?p ?g))
+    :precondition (and (robot-at stove) (surface-at ?s stove) (on ?c ?s) (at ?c ?pc) (arm-at ?q0)
+                       (holding ?o ?g) (cooked ?o))
+    :effect (and (at ?o ?p) (loaded ?o ?c ?pc) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
+                 (arm-at ?q) (not (arm-at ?q0))))
+
+  (:action pick-from-tray
+    :parameters (?o - item ?c - carrier ?s - surface ?st - station ?p ?pc ?pc2 ?p2 - pose ?g - grasp
+                 ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFree ?st ?q0 ?t ?q) (GraspH ?o ?g) (Moved ?p2 ?p ?pc ?pc2)
+                      (Kin ?st ?o ?q ?p2 ?g))
+    :precondition (and (robot-at ?st) (surface-at ?s ?st) (on ?c ?s) (at ?c ?pc2) (loaded ?o ?c ?pc)
+                       (at ?o ?p) (arm-at ?q0) (handempty))
+    :effect (and (holding ?o ?g) (in-hand ?o) (unloaded ?o ?st) (not (loaded ?o ?c ?pc)) (not (at ?o ?p))
+                 (not (handempty)) (arm-at ?q) (not (arm-at ?q0))))
+
+  (:action serve
+    :parameters (?o - item ?pl - plate ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH dining ?o ?g ?q0 ?t ?q) (Stable ?o ?p ?pl) (Kin dining ?o ?q ?p ?g))
+    :precondition (and (robot-at dining) (plate-at ?pl dining) (arm-at ?q0) (holding ?o ?g)
+                       (unloaded ?o dining))
+    :effect (and (served ?o) (at ?o ?p) (on ?o ?pl) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
                  (arm-at ?q) (not (arm-at ?q0))))
 )

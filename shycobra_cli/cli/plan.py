@@ -109,8 +109,22 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
 @click.argument("problem_file", metavar="PROBLEM", type=click.Path(dir_okay=False))
 @click.option(
     "--optimal",
-    is_flag=True,
-    help="Admissible search: astar(lmcut()), or astar(hmax()) where lmcut cannot.",
+    "mode",
+    flag_value="optimal",
+    help="Admissible search only: astar(lmcut()), or astar(hmax()) where lmcut cannot.",
+)
+@click.option(
+    "--satisficing",
+    "mode",
+    flag_value="satisficing",
+    help="The satisficing --alias only.",
+)
+@click.option(
+    "--auto",
+    "mode",
+    flag_value="auto",
+    default=True,
+    help="[default] Optimal search for up to 10 s (or half the time limit), then the alias.",
 )
 @click.option(
     "--time-limit",
@@ -123,7 +137,7 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     "--alias",
     default="lama-first",
     show_default=True,
-    help="Fast Downward alias when not --optimal.",
+    help="Fast Downward's satisficing alias (--satisficing, and --auto after its optimal try).",
 )
 @click.option(
     "--samples",
@@ -193,7 +207,7 @@ def plan_command(
     ctx,
     domain_file,
     problem_file,
-    optimal,
+    mode,
     time_limit,
     alias,
     samples,
@@ -220,7 +234,7 @@ def plan_command(
         ),
         seed=seed,
         noise=parse_noise(noise),
-        planner=PlannerConfig(optimal=optimal, time_limit=time_limit, alias=alias),
+        planner=PlannerConfig(mode=mode, time_limit=time_limit, alias=alias),
         bind=not skeleton_only,
         validate=not no_validate,
     )

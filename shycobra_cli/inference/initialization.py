@@ -32,7 +32,9 @@ def initial_samples(
                 continue
             for j in net.factors_of(i):
                 f = net.factors[j]
-                spec = registry.find_generator(v.type, world_name, f.constraint)
+                spec = registry.find_generator(
+                    v.type, world_name, f.constraint, f.arguments.index(i)
+                )
                 if spec is None or any(samples[a] is None for a in f.variables if a != i):
                     continue
                 args = tuple(

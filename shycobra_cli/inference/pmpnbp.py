@@ -157,7 +157,14 @@ class _Inference:
             [
                 (j, g)
                 for j in self.factors_of[i]
-                if (g := registry.find_generator(v.type, world_name, net.factors[j].constraint))
+                if (
+                    g := registry.find_generator(
+                        v.type,
+                        world_name,
+                        net.factors[j].constraint,
+                        net.factors[j].arguments.index(i),
+                    )
+                )
             ]
             for i, v in enumerate(net.variables)
         ]

@@ -34,11 +34,26 @@ _INPUT_ERROR = {30, 31, 33, 36}
 _UNSUPPORTED = {34, 37}
 
 
+# In "auto" mode the optimal search gets this share of the time limit (at most this many
+# seconds) before the satisficing alias takes over: short skeletons matter when every step
+# has continuous parameters to bind, and optimal search is quick on such tasks.
+AUTO_OPTIMAL_SECONDS = 10.0
+MODES = ("auto", "optimal", "satisficing")
+
+
 @dataclass(frozen=True)
 class PlannerConfig:
-    optimal: bool = False
+    """How Fast Downward is run. ``mode``: ``optimal`` (astar(lmcut()), astar(hmax()) where
+    lmcut cannot), ``satisficing`` (the alias), or ``auto`` (optimal for up to 10 s or half
+    the time limit, then the alias)."""
+
+    mode: str = "auto"
     time_limit: float = 60.0
     alias: str = DEFAULT_ALIAS
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ValueError(f"planner mode must be one of {', '.join(MODES)}, not {self.mode!r}")
 
 
 @dataclass
@@ -103,6 +118,8 @@ class _Attempt:
     label: str
     driver_options: tuple[str, ...] = ()
     search_options: tuple[str, ...] = ()
+    budget: float | None = None  # seconds; None: whatever remains of the time limit
+    may_time_out: bool = False  # out of time (or unsupported) moves on to the next attempt
 
 
 def _run(driver: Path, domain: Path, problem: Path, workdir: Path, attempt: _Attempt, limit: float):
@@ -131,17 +148,30 @@ def _run(driver: Path, domain: Path, problem: Path, workdir: Path, attempt: _Att
     return proc.returncode, proc.stdout + proc.stderr, plans[-1].read_text() if plans else None
 
 
+def _attempts(config: PlannerConfig) -> list[_Attempt]:
+    satisficing = _Attempt(f"--alias {config.alias}", driver_options=("--alias", config.alias))
+    if config.mode == "satisficing":
+        return [satisficing]
+    budget = None
+    if config.mode == "auto":
+        budget = min(AUTO_OPTIMAL_SECONDS, config.time_limit / 2)
+    optimal = [
+        _Attempt(
+            search,
+            search_options=("--search", search),
+            budget=budget,
+            may_time_out=config.mode == "auto",
+        )
+        for search in (OPTIMAL_SEARCH, OPTIMAL_FALLBACK_SEARCH)
+    ]
+    return optimal + [satisficing] if config.mode == "auto" else optimal
+
+
 def run_fast_downward(domain_pddl: str, problem_pddl: str, config: PlannerConfig) -> PlannerResult:
     """Plan with Fast Downward on plain PDDL text; raise on planner or input failure."""
     driver = find_driver()
     start = time.perf_counter()
-    if config.optimal:
-        attempts = [
-            _Attempt(search, search_options=("--search", search))
-            for search in (OPTIMAL_SEARCH, OPTIMAL_FALLBACK_SEARCH)
-        ]
-    else:
-        attempts = [_Attempt(f"--alias {config.alias}", driver_options=("--alias", config.alias))]
+    attempts = _attempts(config)
     with tempfile.TemporaryDirectory(prefix="shycobra-fd-") as tmp:
         workdir = Path(tmp)
         domain, problem = workdir / "domain.pddl", workdir / "problem.pddl"
@@ -151,6 +181,8 @@ def run_fast_downward(domain_pddl: str, problem_pddl: str, config: PlannerConfig
             remaining = config.time_limit - (time.perf_counter() - start)
             if remaining <= 0:
                 break
+            if attempt.budget is not None:
+                remaining = min(remaining, attempt.budget)
             code, log, plan_text = _run(driver, domain, problem, workdir, attempt, remaining)
             label = attempt.label
             if code in _SOLVED and plan_text is not None:
@@ -161,6 +193,8 @@ def run_fast_downward(domain_pddl: str, problem_pddl: str, config: PlannerConfig
                     "unsolvable", configuration=label, seconds=time.perf_counter() - start
                 )
             if code in _UNSUPPORTED and i + 1 < len(attempts):
+                continue
+            if code in _OUT_OF_TIME and attempt.may_time_out:
                 continue
             if code in _OUT_OF_TIME:
                 raise PlannerFailure(f"Fast Downward hit the time limit of {config.time_limit:g}s")

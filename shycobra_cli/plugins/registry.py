@@ -77,6 +77,7 @@ class GeneratorSpec:
     function: Callable[..., np.ndarray]  # (world, rng, n, GeneratorContext) -> (n, d)
     doc: str
     expensive: bool = False  # e.g. a motion planner: used to initialise, not for every draw
+    position: int | None = None  # the via constraint's argument it proposes (None: any)
 
 
 @dataclass
@@ -121,14 +122,21 @@ class Registry:
         return register
 
     def generator(
-        self, type_name: str, *, world: str, via: str | None = None, expensive: bool = False
+        self,
+        type_name: str,
+        *,
+        world: str,
+        via: str | None = None,
+        expensive: bool = False,
+        position: int | None = None,
     ):
-        """Register a sample generator for a continuous type (optionally via a constraint)."""
+        """Register a sample generator for a continuous type (optionally via a constraint,
+        for the argument at ``position`` only where several arguments share the type)."""
 
         def register(fn):
             key = (world, type_name, via.lower() if via else None)
             self.generators[key] = GeneratorSpec(
-                type_name, world, via, fn, fn.__doc__ or "", expensive
+                type_name, world, via, fn, fn.__doc__ or "", expensive, position
             )
             return fn
 
@@ -178,9 +186,15 @@ class Registry:
         self.load_plugins(world)
         return self.constraints.get((world, name.lower()))
 
-    def find_generator(self, type_name: str, world: str, via: str | None) -> GeneratorSpec | None:
+    def find_generator(
+        self, type_name: str, world: str, via: str | None, position: int | None = None
+    ) -> GeneratorSpec | None:
+        """The generator of the type (via the constraint, for its argument at ``position``)."""
         self.load_plugins(world)
-        return self.generators.get((world, type_name, via.lower() if via else None))
+        spec = self.generators.get((world, type_name, via.lower() if via else None))
+        if spec is not None and spec.position is not None and spec.position != position:
+            return None
+        return spec
 
     def find_world(self, name: str):
         self.load_plugins(name)

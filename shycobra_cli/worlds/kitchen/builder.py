@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .bullet import pb
-from .scene import HANDLE_STANDOFF, Block, Container, Scene
+from .scene import COUNTER_HEIGHT, HANDLE_STANDOFF, Block, Container, Scene
 
 
 @dataclass
@@ -111,13 +111,14 @@ def _cabinet_urdf(scene: Scene) -> str:
 
 def _counter_ring(scene: Scene) -> list[Block]:
     """The sink's counter top around the basin opening."""
-    top = scene.surfaces["sink-top"]
+    counter = scene.fixtures["sink-counter"]
     basin = scene.containers["basin"]
-    (x0, y0), (x1, y1) = top.xy_bounds()
+    (x0, y0), (x1, y1) = counter.xy_bounds()
     bx, by = basin.floor[0], basin.floor[1]
     hw, hd = basin.inner[0] / 2 + basin.wall, basin.inner[1] / 2 + basin.wall
-    z, t = top.center[2], top.size[2]
-    color = scene.fixtures["sink-counter"].color
+    t = COUNTER_HEIGHT - counter.top
+    z = counter.top + t / 2
+    color = counter.color
     return [
         Block(((x0 + bx - hw) / 2, (y0 + y1) / 2, z), (bx - hw - x0, y1 - y0, t), color),
         Block(((bx + hw + x1) / 2, (y0 + y1) / 2, z), (x1 - bx - hw, y1 - y0, t), color),
@@ -129,7 +130,8 @@ def _counter_ring(scene: Scene) -> list[Block]:
 def build(
     client: int, scene: Scene, object_poses: dict[str, tuple[float, float, float]], workdir: Path
 ) -> Bodies:
-    """Create every body of ``scene`` in ``client``; movables at ``object_poses`` (bottom centre)."""
+    """Create every body of ``scene`` in ``client``; movables at ``object_poses`` (bottom centre
+    x, y, z and optionally yaw)."""
     plane = pb.createMultiBody(
         0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=client), physicsClientId=client
     )
@@ -164,9 +166,14 @@ def build(
             rgbaColor=m.color,
             physicsClientId=client,
         )
-        x, y, z = object_poses.get(name, (0.0, 0.0, -5.0))
+        x, y, z, *yaw = object_poses.get(name, (0.0, 0.0, -5.0))
         movables[name] = pb.createMultiBody(
-            m.mass, col, vis, basePosition=[x, y, z + m.height / 2], physicsClientId=client
+            m.mass,
+            col,
+            vis,
+            basePosition=[x, y, z + m.height / 2],
+            baseOrientation=pb.getQuaternionFromEuler([0, 0, yaw[0] if yaw else 0.0]),
+            physicsClientId=client,
         )
     return Bodies(fixtures, containers, cabinet, drawer_joints, movables, buttons)
 

@@ -40,7 +40,8 @@ def _pose_error(
     tolerance=0.005,
 )
 def kinematic(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarray:
-    """At the station, the hand at q holds the object at pose p with grasp g (pose error, m)."""
+    """At the station, the hand at q holds the object at pose p (x, y, z, yaw) with grasp g
+    (pose error, m)."""
     world.at_station(station)
     out = np.empty(len(q))
     for i in range(len(q)):
@@ -219,3 +220,117 @@ def press_button(world: KitchenWorld, station: str, button: str, q) -> np.ndarra
     world.at_station(station)
     target = world.button_target(button)
     return np.array([_pose_error(world, qi, *target) for qi in q])
+
+
+# --- the cup: filling under the tap, pouring into the saucepan
+FILL_RADIUS = 0.015  # m the cup's mouth may be off the spout's axis
+FILL_GAP = (0.02, 0.10)  # m from the cup's rim up to the spout
+UPRIGHT = 0.15  # rad the cup may lean while it fills
+POUR_TILT = 1.6  # rad: the cup's axis past horizontal, the mouth pointing down
+POUR_GAP = (0.03, 0.15)  # m from the saucepan's rim up to the cup's mouth
+POUR_MARGIN = 0.03  # m the mouth stays inside the saucepan's walls
+
+
+def _held_axis_mouth(world: KitchenWorld, obj: str, q, g) -> tuple[np.ndarray, np.ndarray]:
+    """Axis (unit, world) and mouth (centre of the top) of the object held at q with g."""
+    frame = world.held_frame(obj, q, g)
+    axis = frame.rotation[:, 2]
+    return axis, frame.position + axis * world.movable(obj).height
+
+
+def _band(x, low: float, high: float) -> float:
+    return max(0.0, low - x) + max(0.0, x - high)
+
+
+@constraint(
+    "Fill",
+    world="kitchen",
+    args=("station", "item", "grasp", "conf"),
+    scale=0.003,
+    tolerance=0.005,
+)
+def under_tap(world: KitchenWorld, station: str, obj: str, g, q) -> np.ndarray:
+    """At the station, the object held with g at q stands upright with its mouth under the
+    tap's spout: off-axis distance beyond 1.5 cm, gap to the spout outside 2-10 cm and lean
+    beyond 0.15 rad (5 cm per radian), summed (m)."""
+    world.at_station(station)
+    spout = np.array(world.scene.spout)
+    out = np.empty(len(q))
+    for i in range(len(q)):
+        axis, mouth = _held_axis_mouth(world, obj, q[i], g[i])
+        lean = float(np.arccos(np.clip(axis[2], -1.0, 1.0)))
+        out[i] = (
+            max(0.0, float(np.linalg.norm(mouth[:2] - spout[:2])) - FILL_RADIUS)
+            + _band(spout[2] - mouth[2], *FILL_GAP)
+            + ORIENTATION_WEIGHT * max(0.0, lean - UPRIGHT)
+        )
+    return out
+
+
+@constraint(
+    "Pour",
+    world="kitchen",
+    args=("station", "item", "grasp", "conf"),
+    scale=0.003,
+    tolerance=0.005,
+)
+def pour(world: KitchenWorld, station: str, obj: str, g, q) -> np.ndarray:
+    """At the station, the object held with g at q is tipped past horizontal (1.6 rad) with
+    its mouth over the saucepan, inside its walls by 3 cm and 3-15 cm above its rim (m)."""
+    world.at_station(station)
+    pan = world.scene.containers["saucepan"]
+    low, high, floor = container_floor(pan)
+    rim = floor + pan.inner[2]
+    out = np.empty(len(q))
+    for i in range(len(q)):
+        axis, mouth = _held_axis_mouth(world, obj, q[i], g[i])
+        tilt = float(np.arccos(np.clip(axis[2], -1.0, 1.0)))
+        outside = np.maximum(0.0, low + POUR_MARGIN - mouth[:2]) + np.maximum(
+            0.0, mouth[:2] - high + POUR_MARGIN
+        )
+        out[i] = (
+            float(np.linalg.norm(outside))
+            + _band(mouth[2] - rim, *POUR_GAP)
+            + ORIENTATION_WEIGHT * max(0.0, POUR_TILT - tilt)
+        )
+    return out
+
+
+# --- the tray: things stand on it and travel with it
+TRAY_MARGIN = 0.01  # m an object on a tray keeps from the tray's edge
+
+
+@constraint(
+    "OnTray", world="kitchen", args=("item", "pose", "item", "pose"), scale=0.002, tolerance=0.002
+)
+def on_tray(world: KitchenWorld, obj: str, p, tray: str, pt) -> np.ndarray:
+    """The object stands on the top of the tray at pose pt, its footprint inside the tray's
+    disc less 1 cm (m)."""
+    t, m = world.movable(tray), world.movable(obj)
+    reach = t.radius - m.radius - TRAY_MARGIN
+    off_centre = np.linalg.norm(p[:, :2] - pt[:, :2], axis=-1)
+    return np.maximum(0.0, off_centre - reach) + np.abs(p[:, 2] - (pt[:, 2] + t.height))
+
+
+def carried_pose(p: np.ndarray, pt: np.ndarray, pt2: np.ndarray) -> np.ndarray:
+    """Where an object at p on a tray at pt is once the tray is at pt2 (rows of x, y, z, yaw)."""
+    turn = pt2[:, 3] - pt[:, 3]
+    c, s = np.cos(turn), np.sin(turn)
+    d = p[:, :3] - pt[:, :3]
+    moved = np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1], d[:, 2]], axis=-1)
+    return np.concatenate([pt2[:, :3] + moved, (p[:, 3] + turn)[:, None]], axis=1)
+
+
+@constraint(
+    "Moved",
+    world="kitchen",
+    args=("pose", "pose", "pose", "pose"),
+    scale=0.002,
+    tolerance=0.002,
+)
+def moved_with(world: KitchenWorld, p2, p, pt, pt2) -> np.ndarray:
+    """p2 is where an object standing at p on a tray at pt went when the tray moved to pt2
+    (position error plus 5 cm per radian of yaw error, m)."""
+    expected = carried_pose(p, pt, pt2)
+    yaw = np.angle(np.exp(1j * (p2[:, 3] - expected[:, 3])))
+    return np.linalg.norm(p2[:, :3] - expected[:, :3], axis=-1) + ORIENTATION_WEIGHT * np.abs(yaw)

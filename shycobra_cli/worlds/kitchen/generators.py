@@ -7,8 +7,8 @@ import numpy as np
 
 from ...plugins import GeneratorContext, generator
 from ..via_points import dense_path, straight_line
-from .constraints import FINGER_CLEARANCE
-from .geometry import container_floor, surface_top
+from .constraints import FINGER_CLEARANCE, POUR_MARGIN, TRAY_MARGIN, carried_pose
+from .geometry import Frame, axis_angle_matrix, container_floor, surface_top, yaw_matrix
 from .motion import offsets_from_path, plan_path
 from .robot import HOME
 from .world import VIA_POINTS, KitchenWorld
@@ -79,10 +79,11 @@ def top_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.nda
 
 
 def _uniform_on(world, rng, n, obj, low, high, z, clearance: float = 0.0) -> np.ndarray:
+    """Poses (x, y, z, yaw) with the footprint inside [low, high], any yaw."""
     r = world.movable(obj).radius + clearance
     lo, hi = low + r, np.maximum(high - r, low + r)
     xy = rng.uniform(lo, hi, size=(n, 2))
-    return np.concatenate([xy, np.full((n, 1), z)], axis=1)
+    return np.concatenate([xy, np.full((n, 1), z), rng.uniform(-np.pi, np.pi, (n, 1))], axis=1)
 
 
 @generator("pose", world="kitchen", via="InBasin")
@@ -104,6 +105,88 @@ def surface_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.
     """Placements on the named surface."""
     obj, _, surface = ctx.args
     return _uniform_on(world, rng, n, obj, *surface_top(world.scene.surfaces[surface]))
+
+
+@generator("pose", world="kitchen", via="OnTray", position=1)
+def tray_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+    """Placements on the tray at each of its pose samples."""
+    obj, _, tray, pt = ctx.args
+    reach = world.movable(tray).radius - world.movable(obj).radius - TRAY_MARGIN
+    r = reach * np.sqrt(rng.uniform(0, 1, n))
+    a = rng.uniform(-np.pi, np.pi, n)
+    return np.stack(
+        [
+            pt[:, 0] + r * np.cos(a),
+            pt[:, 1] + r * np.sin(a),
+            pt[:, 2] + world.movable(tray).height,
+            rng.uniform(-np.pi, np.pi, n),
+        ],
+        axis=-1,
+    )
+
+
+@generator("pose", world="kitchen", via="Moved", position=0)
+def tray_moved_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+    """Where the object on the tray went with it (exact)."""
+    _, p, pt, pt2 = ctx.args
+    return carried_pose(p, pt, pt2)
+
+
+def _held_targets(world: KitchenWorld, obj: str, g, frames) -> list:
+    """Hand targets (position, quaternion) holding the object with grasps g at object frames
+    (position, rotation)."""
+    return [
+        (Frame(pos, rot) * world.grasp_frame(obj, g[i])).position_and_quaternion()
+        for i, (pos, rot) in enumerate(frames)
+    ]
+
+
+def _facing_yaw(world: KitchenWorld, rng, station: str, obj: str, g) -> np.ndarray:
+    """Object yaws that put a side or edge grasp's hand in front of the base (the hand comes
+    from direction g[0] about the object's axis, so it faces the station's way when the
+    object's yaw is the station's yaw + pi - g[0]), give or take 0.6 rad."""
+    facing = world.scene.stations[station].yaw
+    if world.movable(obj).grasp == "top":
+        return rng.uniform(-np.pi, np.pi, len(g))
+    return facing + np.pi - g[:, 0] + rng.uniform(-0.6, 0.6, len(g))
+
+
+@generator("conf", world="kitchen", via="Fill")
+def ik_under_tap(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+    """IK holding the object upright with its mouth 3-7 cm under the spout."""
+    station, obj, g, _ = ctx.args
+    world.at_station(station)
+    spout = np.array(world.scene.spout)
+    height = world.movable(obj).height
+    frames = [
+        (spout - [0, 0, gap + height], yaw_matrix(yaw))
+        for gap, yaw in zip(rng.uniform(0.03, 0.07, n), _facing_yaw(world, rng, station, obj, g))
+    ]
+    return _ik_rows(world, rng, _held_targets(world, obj, g, frames))
+
+
+@generator("conf", world="kitchen", via="Pour")
+def ik_pouring(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+    """IK holding the object tipped 1.7-2.1 rad about the hand's approach axis, its mouth
+    over the saucepan, 5-10 cm above the rim."""
+    station, obj, g, _ = ctx.args
+    world.at_station(station)
+    pan = world.scene.containers["saucepan"]
+    low, high, floor = container_floor(pan)
+    height = world.movable(obj).height
+    yaws = _facing_yaw(world, rng, station, obj, g)
+    frames = []
+    for i in range(n):
+        upright = yaw_matrix(yaws[i])
+        approach = upright @ world.grasp_frame(obj, g[i]).rotation[:, 2]
+        turn = rng.choice([-1.0, 1.0]) * rng.uniform(1.7, 2.1)
+        rotation = axis_angle_matrix(approach, turn) @ upright
+        mouth = np.r_[
+            rng.uniform(low + POUR_MARGIN, high - POUR_MARGIN),
+            floor + pan.inner[2] + rng.uniform(0.05, 0.10),
+        ]
+        frames.append((mouth - rotation[:, 2] * height, rotation))
+    return _ik_rows(world, rng, _held_targets(world, obj, g, frames))
 
 
 @generator("traj", world="kitchen")

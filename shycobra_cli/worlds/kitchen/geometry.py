@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .scene import Block, Container
@@ -26,3 +28,70 @@ def container_floor(c: Container) -> tuple[np.ndarray, np.ndarray, float]:
 def surface_top(b: Block) -> tuple[np.ndarray, np.ndarray, float]:
     low, high = b.xy_bounds()
     return low, high, b.top
+
+
+def quaternion_from_matrix(r: np.ndarray) -> np.ndarray:
+    """(x, y, z, w) quaternion of a 3×3 rotation matrix (Shepperd's method)."""
+    t = np.trace(r)
+    if t > 0:
+        s = 2.0 * np.sqrt(1.0 + t)
+        q = [(r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, s / 4]
+    else:
+        i = int(np.argmax(np.diag(r)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + r[i, i] - r[j, j] - r[k, k])
+        q = [0.0, 0.0, 0.0, (r[k, j] - r[j, k]) / s]
+        q[i] = s / 4
+        q[j] = (r[j, i] + r[i, j]) / s
+        q[k] = (r[k, i] + r[i, k]) / s
+    q = np.array(q)
+    return q / np.linalg.norm(q)
+
+
+def matrix_from_quaternion(q) -> np.ndarray:
+    x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def yaw_matrix(yaw: float) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def axis_angle_matrix(axis, angle: float) -> np.ndarray:
+    """Rotation by ``angle`` about the unit ``axis`` (Rodrigues)."""
+    k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    cross = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + np.sin(angle) * cross + (1 - np.cos(angle)) * cross @ cross
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A rigid transform: position and rotation matrix."""
+
+    position: np.ndarray
+    rotation: np.ndarray
+
+    def __mul__(self, other: Frame) -> Frame:
+        return Frame(self.position + self.rotation @ other.position, self.rotation @ other.rotation)
+
+    def inverse(self) -> Frame:
+        rt = self.rotation.T
+        return Frame(-rt @ self.position, rt)
+
+    @property
+    def quaternion(self) -> np.ndarray:
+        return quaternion_from_matrix(self.rotation)
+
+    def position_and_quaternion(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.position, self.quaternion
+
+    @classmethod
+    def of(cls, position, quaternion) -> Frame:
+        return cls(np.asarray(position, dtype=float), matrix_from_quaternion(quaternion))

@@ -18,6 +18,8 @@ COUNTER_HEIGHT = 0.90
 TABLE_HEIGHT = 0.75
 BASE_HEIGHT = 0.45  # top of the mobile base, where the Panda's link0 sits
 HANDLE_STANDOFF = 0.06  # a drawer's handle bar reaches this far out of its front
+SPOUT = (-0.12, 1.86, COUNTER_HEIGHT + 0.28)  # the tap's mouth, over the basin's left side
+PLATES = {"plate1": (-1.8, 0.3), "plate2": (-1.8, -0.3)}
 
 
 @dataclass(frozen=True)
@@ -58,14 +60,18 @@ class Station:
 
 @dataclass(frozen=True)
 class Movable:
-    """An object the robot moves: a cylinder (pear approximated, cup, plate) of radius and
-    height, with the band of heights (from its bottom) where a top grasp may close."""
+    """An object the robot moves: a cylinder (pear approximated, cup, tray, plate) of radius
+    and height, with its grasp family and the band of heights (from its bottom) where the
+    fingers may close. Families: ``top`` (hand pointing down over the axis), ``side`` (hand
+    horizontal, fingers closing across the body), ``edge`` (hand pointing down over the rim
+    of a flat object, the fingers pinching the rim)."""
 
     radius: float
     height: float
     mass: float
     grasp_band: tuple[float, float]
     color: tuple[float, float, float, float]
+    grasp: str = "top"
 
 
 @dataclass(frozen=True)
@@ -78,6 +84,7 @@ class Scene:
     surfaces: dict[str, Block]  # where things can stand: counters, table, plates, tray
     buttons: dict[str, Block]  # tap, cook
     movables: dict[str, Movable]
+    spout: tuple[float, float, float]  # where the tap's water comes out
     start_poses: dict[str, tuple[float, float, float]] = field(default_factory=dict)
 
 
@@ -118,6 +125,15 @@ def default_scene() -> Scene:
             "dining-table": Block(
                 (-1.95, 0.0, TABLE_HEIGHT / 2), (0.8, 1.2, TABLE_HEIGHT), (0.6, 0.45, 0.3, 1)
             ),
+            # the tap's spout: a post at the back of the sink, an arm reaching over the basin
+            "spout-post": Block(
+                (SPOUT[0], 2.06, COUNTER_HEIGHT + 0.16), (0.03, 0.03, 0.32), (0.8, 0.8, 0.85, 1)
+            ),
+            "spout-arm": Block(
+                (SPOUT[0], (SPOUT[1] + 2.075) / 2 - 0.01, SPOUT[2] + 0.015),
+                (0.03, 2.075 - SPOUT[1] + 0.02, 0.03),
+                (0.8, 0.8, 0.85, 1),
+            ),
         },
         drawers=drawers,
         drawer_travel=0.28,
@@ -133,9 +149,21 @@ def default_scene() -> Scene:
             ),
         },
         surfaces={
-            "sink-top": Block((0.0, 1.85, COUNTER_HEIGHT - 0.01), (1.2, 0.6, 0.02)),
-            "stove-top": Block((0.0, -1.95, COUNTER_HEIGHT - 0.01), (1.2, 0.6, 0.02)),
+            # the counter left of the basin
+            "sink-top": Block((-0.41, 1.85, COUNTER_HEIGHT - 0.01), (0.38, 0.6, 0.02)),
+            # the free end of the stove counter, right of the saucepan (the tray, the cook
+            # button and the saucepan take the rest)
+            "stove-top": Block((0.44, -1.9, COUNTER_HEIGHT - 0.01), (0.28, 0.5, 0.02)),
             "table-top": Block((-1.95, 0.0, TABLE_HEIGHT - 0.01), (0.8, 1.2, 0.02)),
+            # the part of the table between the plates, where the tray goes
+            "table-middle": Block((-1.935, 0.0, TABLE_HEIGHT - 0.01), (0.73, 0.4, 0.02)),
+            # the plates' tops (plates are not moved by any action)
+            **{
+                name: Block(
+                    (PLATES[name][0], PLATES[name][1], TABLE_HEIGHT + 0.005), (0.14, 0.14, 0.02)
+                )
+                for name in PLATES
+            },
         },
         buttons={
             "tap": Block(
@@ -147,15 +175,15 @@ def default_scene() -> Scene:
         },
         movables={
             "pear": Movable(0.035, 0.09, 0.15, (0.05, 0.08), (0.75, 0.8, 0.2, 1)),
-            "cup": Movable(0.035, 0.10, 0.10, (0.05, 0.09), (0.2, 0.4, 0.8, 1)),
-            "tray": Movable(0.12, 0.02, 0.3, (0.005, 0.015), (0.65, 0.5, 0.35, 1)),
+            "cup": Movable(0.035, 0.10, 0.10, (0.03, 0.06), (0.2, 0.4, 0.8, 1), "side"),
+            "tray": Movable(0.15, 0.03, 0.3, (0.015, 0.025), (0.65, 0.5, 0.35, 1), "edge"),
             "plate1": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
             "plate2": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
         },
+        spout=SPOUT,
         start_poses={
-            "cup": (-0.35, 1.75, COUNTER_HEIGHT),
-            "tray": (-0.25, -1.8, COUNTER_HEIGHT),
-            "plate1": (-1.85, 0.25, TABLE_HEIGHT),
-            "plate2": (-1.85, -0.25, TABLE_HEIGHT),
+            "cup": (-0.35, 1.72, COUNTER_HEIGHT),
+            "tray": (-0.2, -1.9, COUNTER_HEIGHT),
+            **{name: (x, y, TABLE_HEIGHT) for name, (x, y) in PLATES.items()},
         },
     )

@@ -12,6 +12,7 @@ import numpy as np
 from ...language.syntax import And, Atom, Not
 from ..via_points import dense_path
 from .bullet import pb
+from .geometry import Frame
 from .world import KitchenWorld
 
 FINE_STATES = 12  # states per trajectory segment in validation (inference uses 2)
@@ -71,14 +72,16 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
         if atom.predicate == "at" and atom.args[1] in values:
             world.place_object(atom.args[0], values[atom.args[1]])
     held: tuple[str, np.ndarray] | None = None
+    riders: dict[str, list[tuple[str, Frame]]] = {}  # carrier -> (object, frame on it)
     for k, (step, binding) in enumerate(
         zip(plan.symbolic.skeleton.steps, net.step_bindings), start=1
     ):
         env = {**step.symbolic, **{p: values[net.variables[v].name] for p, v in binding.items()}}
         name = str(step)
+        load = riders.get(held[0], []) if held is not None else []
         if {"?q0", "?t", "?q"} <= env.keys():
             report.checks += 1
-            depth = _fine_path_depth(world, env["?q0"], env["?t"], env["?q"], held)
+            depth = _fine_path_depth(world, env["?q0"], env["?t"], env["?q"], held, load)
             if depth > COLLISION_TOLERANCE:
                 report.issues.append(
                     Issue(k, name, f"trajectory in collision ({1000 * depth:.1f} mm deep)")
@@ -89,11 +92,17 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
                 world.at_station(args[0])
             elif atom.predicate == "open":
                 world.set_open_drawer(args[0] if positive else None)
+            elif atom.predicate == "loaded" and positive:
+                obj, carrier = args[0], args[1]
+                on_it = world.object_frame(carrier).inverse() * world.object_frame(obj)
+                riders.setdefault(carrier, []).append((obj, on_it))
+            elif atom.predicate == "loaded":
+                riders[args[1]] = [r for r in riders.get(args[1], []) if r[0] != args[0]]
             elif atom.predicate == "holding" and positive:
                 report.checks += 1
                 obj, g = args
                 pos, _ = world.robot.tcp_pose(env["?q"])
-                target, _ = world.tcp_target(obj, world.object_bottom(obj), g)
+                target, _ = world.tcp_target(obj, world.object_pose(obj), g)
                 miss = float(np.linalg.norm(pos - target))
                 if miss > GRASP_TOLERANCE:
                     report.issues.append(
@@ -102,35 +111,56 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
                         )
                     )
                 held = (obj, g)
-            elif atom.predicate == "at" and positive and held is not None:
+            elif atom.predicate == "at" and positive and held is not None and args[0] == held[0]:
                 report.checks += 1
                 obj, p = args
-                report.issues.extend(_release(world, k, name, obj, held[1], env["?q"], p))
+                report.issues.extend(
+                    _release(world, k, name, obj, held[1], env["?q"], p, riders.get(obj, []))
+                )
                 held = None
     report.seconds = time.perf_counter() - t0
     return report
 
 
-def _fine_path_depth(world: KitchenWorld, q0, t, q1, held) -> float:
+def _place_riders(world: KitchenWorld, carrier: str, load) -> None:
+    frame = world.object_frame(carrier)
+    for obj, on_it in load:
+        at = frame * on_it
+        world.place_object(obj, at.position, at.quaternion)
+
+
+def _fine_path_depth(world: KitchenWorld, q0, t, q1, held, load) -> float:
+    """Deepest penetration along the path, with the held object and what rides on it."""
     states = dense_path(q0[None], t[None], q1[None], per_segment=FINE_STATES)[0]
-    return max(world.penetration_at(q, held) for q in states)
+    deepest = 0.0
+    for q in states:
+        deepest = max(deepest, world.penetration_at(q, held))
+        if load:
+            _place_riders(world, held[0], load)
+            deepest = max(deepest, max(world.body_penetration(obj) for obj, _ in load))
+    return deepest
 
 
-def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p) -> list[Issue]:
-    """Open the hand at q, let physics run, check the object settled at (near) p."""
-    pos, _ = world.robot.tcp_pose(q)
-    start = pos - [0, 0, g[1]]
-    world.place_object(obj, start + np.array([0, 0, 0.003]))
+def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p, load) -> list[Issue]:
+    """Open the hand at q, let physics run, check the object (and what rides on it) settled
+    at (near) where it was placed."""
+    frame = world.held_frame(obj, q, g)
+    world.place_object(obj, frame.position + np.array([0, 0, 0.003]), frame.quaternion)
+    _place_riders(world, obj, load)
+    expected = {o: world.object_bottom(o) for o, _ in load}
+    expected[obj] = np.asarray(p[:3])
     world.robot.set_fingers(0.04)
-    body = world.bodies.movables[obj]
     for _ in range(SETTLE_STEPS):
         pb.stepSimulation(physicsClientId=world.client)
-    rest = world.object_bottom(obj)
-    speed = np.linalg.norm(pb.getBaseVelocity(body, physicsClientId=world.client)[0])
     issues = []
-    drift = float(np.linalg.norm(rest - p))
-    if drift > PLACE_TOLERANCE:
-        issues.append(Issue(k, name, f"{obj} settled {1000 * drift:.0f} mm from its placement"))
-    if speed > 0.01:
-        issues.append(Issue(k, name, f"{obj} is still moving ({speed:.2f} m/s) after the release"))
+    for o, where in expected.items():
+        drift = float(np.linalg.norm(world.object_bottom(o) - where))
+        if drift > PLACE_TOLERANCE:
+            issues.append(Issue(k, name, f"{o} settled {1000 * drift:.0f} mm from its placement"))
+        body = world.bodies.movables[o]
+        speed = np.linalg.norm(pb.getBaseVelocity(body, physicsClientId=world.client)[0])
+        if speed > 0.01:
+            issues.append(
+                Issue(k, name, f"{o} is still moving ({speed:.2f} m/s) after the release")
+            )
     return issues

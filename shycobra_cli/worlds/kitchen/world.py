@@ -13,10 +13,12 @@ from ...errors import InputError
 from ...language.syntax import Gaussian, Known, Problem, Uniform, WeightedSamples, WorldSpec
 from .builder import Bodies, build, new_workdir
 from .bullet import connect, pb
+from .geometry import Frame, matrix_from_quaternion, quaternion_from_matrix, yaw_matrix
 from .robot import DOWN, Panda
 from .scene import HANDLE_STANDOFF, Scene, default_scene
 
 VIA_POINTS = 2
+EDGE_INSET = 0.012  # m from an edge grasp's centre out to the rim
 # gripper axes in the world: x → +y, y (finger travel) → +z, z (approach) → +x
 HANDLE_GRASP = np.array(
     [0.5, 0.5, 0.5, 0.5]
@@ -69,7 +71,8 @@ class KitchenWorld:
                 and entry[2] == ":at"
             ):
                 raise InputError(
-                    f"kitchen world: cannot read entry {entry!r}; expected (object NAME :at (x y z))",
+                    f"kitchen world: cannot read entry {entry!r}; "
+                    "expected (object NAME :at (x y z yaw))",
                     spec.loc,
                 )
             poses[entry[1]] = tuple(float(v) for v in entry[3])
@@ -109,24 +112,43 @@ class KitchenWorld:
         the validation does there, coarsely in the messages."""
         self.path_states = 12 if fine else 3
 
-    def place_object(self, obj: str, bottom) -> int:
-        """Stand the object upright with its bottom centre at ``bottom``, at rest; its body."""
+    def place_object(self, obj: str, pose, orientation=None) -> int:
+        """Put the object with its bottom centre at ``pose`` (x, y, z[, yaw]), upright — or
+        turned by the ``orientation`` quaternion — at rest; its body."""
         body = self.bodies.movables[obj]
-        h = self.movable(obj).height
+        if orientation is None:
+            yaw = float(pose[3]) if len(pose) > 3 else 0.0
+            rotation = yaw_matrix(yaw)
+        else:
+            rotation = matrix_from_quaternion(orientation)
+        centre = np.asarray(pose[:3], dtype=float) + rotation[:, 2] * self.movable(obj).height / 2
         pb.resetBasePositionAndOrientation(
             body,
-            [bottom[0], bottom[1], bottom[2] + h / 2],
-            [0, 0, 0, 1],
+            centre.tolist(),
+            quaternion_from_matrix(rotation).tolist(),
             physicsClientId=self.client,
         )
         pb.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
         return body
 
-    def object_bottom(self, obj: str) -> np.ndarray:
-        pos, _ = pb.getBasePositionAndOrientation(
+    def object_frame(self, obj: str) -> Frame:
+        """The object's frame in the world: origin at its bottom centre, z along its axis."""
+        pos, orn = pb.getBasePositionAndOrientation(
             self.bodies.movables[obj], physicsClientId=self.client
         )
-        return np.array(pos) - [0, 0, self.movable(obj).height / 2]
+        frame = Frame.of(pos, orn)
+        return Frame(
+            frame.position - frame.rotation[:, 2] * self.movable(obj).height / 2, frame.rotation
+        )
+
+    def object_pose(self, obj: str) -> np.ndarray:
+        """(x, y, z, yaw) of the object's bottom centre as it is now."""
+        frame = self.object_frame(obj)
+        yaw = np.arctan2(frame.rotation[1, 0], frame.rotation[0, 0])
+        return np.r_[frame.position, yaw]
+
+    def object_bottom(self, obj: str) -> np.ndarray:
+        return self.object_frame(obj).position
 
     @contextlib.contextmanager
     def keeping_pose(self, obj: str):
@@ -138,10 +160,14 @@ class KitchenWorld:
         finally:
             pb.resetBasePositionAndOrientation(body, *saved, physicsClientId=self.client)
 
+    def held_frame(self, obj: str, q, g) -> Frame:
+        """Where the object held with grasp g is when the arm is at q."""
+        return Frame.of(*self.robot.tcp_pose(q)) * self.grasp_frame(obj, g).inverse()
+
     def place_held(self, obj: str, q, g) -> int:
         """Put the held object where grasp g holds it when the arm is at q; return its body."""
-        pos, _ = self.robot.tcp_pose(q)
-        return self.place_object(obj, pos - [0, 0, g[1]])
+        frame = self.held_frame(obj, q, g)
+        return self.place_object(obj, frame.position, frame.quaternion)
 
     def penetration_at(self, q, held: tuple[str, np.ndarray] | None = None) -> float:
         """Deepest penetration (m) of the arm at q — and of the object ``held`` = (name, grasp)
@@ -154,6 +180,13 @@ class KitchenWorld:
         if body is not None:
             depth = max(depth, self.robot.body_penetration(body, ignore | {body}))
         return depth
+
+    def body_penetration(self, obj: str) -> float:
+        """Deepest penetration (m) of the movable object into the kitchen's fixed parts (other
+        movables and the hand do not count), in the current state."""
+        pb.performCollisionDetection(physicsClientId=self.client)
+        ignore = set(self.bodies.movables.values())
+        return self.robot.body_penetration(self.bodies.movables[obj], ignore)
 
     def bounds(self, type_name: str):
         if type_name == "conf":
@@ -171,12 +204,33 @@ class KitchenWorld:
         return self.scene.movables[name]
 
     # ------------------------------------------------------------ grasps
+    def grasp_frame(self, obj: str, g) -> Frame:
+        """The grasp point and hand orientation in the object's frame for grasp g = (yaw,
+        height): the hand comes from direction yaw (about the object's axis) and closes at
+        the height; the family (top, side, edge) is the object's (see ``Movable``)."""
+        m = self.movable(obj)
+        a, h = float(g[0]), float(g[1])
+        down = matrix_from_quaternion(DOWN)
+        out = np.array([np.cos(a), np.sin(a), 0.0])  # from the axis towards the hand
+        if m.grasp == "top":  # over the axis, pointing down
+            return Frame(np.array([0.0, 0.0, h]), yaw_matrix(a) @ down)
+        if m.grasp == "edge":  # over the rim, pointing down, the fingers across the rim
+            return Frame(
+                (m.radius - EDGE_INSET) * out + np.array([0.0, 0.0, h]),
+                yaw_matrix(a + np.pi / 2) @ down,
+            )
+        # side: horizontal, approaching the axis, the fingers closing across the body
+        approach, fingers = -out, np.array([-out[1], out[0], 0.0])
+        rotation = np.stack([np.cross(fingers, approach), fingers, approach], axis=1)
+        return Frame(np.array([0.0, 0.0, h]), rotation)
+
     def tcp_target(self, obj: str, p: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Top grasp: the grasp point g[1] above the object's bottom centre p, the hand pointing
-        down and turned by g[0] about the vertical."""
-        yaw = pb.getQuaternionFromEuler([0, 0, float(g[0])])
-        _, orn = pb.multiplyTransforms([0, 0, 0], yaw, [0, 0, 0], list(DOWN))
-        return np.array([p[0], p[1], p[2] + g[1]]), np.array(orn)
+        """Grasp point and hand quaternion (world) holding the object at pose p = (x, y, z,
+        yaw) with grasp g."""
+        frame = Frame(np.asarray(p[:3], dtype=float), yaw_matrix(float(p[3]))) * self.grasp_frame(
+            obj, g
+        )
+        return frame.position_and_quaternion()
 
     def handle_targets(self, drawer: str):
         """TCP poses grasping the drawer's handle closed and pulled open: the hand's z axis
