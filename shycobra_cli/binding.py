@@ -55,8 +55,9 @@ def check_constraints(domain, world_name: str | None, registry: Registry = REGIS
             )
 
 
-def make_world(task: Task, registry: Registry = REGISTRY):
-    """The world object the problem's ``(:world NAME …)`` names, built by its plugin."""
+def make_world(task: Task, registry: Registry = REGISTRY, gui: bool = False):
+    """The world object the problem's ``(:world NAME …)`` names, built by its plugin (with a
+    window when ``gui`` and the world has one)."""
     spec = task.problem.world
     if spec is None:
         raise InputError(
@@ -68,6 +69,8 @@ def make_world(task: Task, registry: Registry = REGISTRY):
             f"unknown world '{spec.name}'; registered: {', '.join(sorted(registry.worlds)) or 'none'}",
             spec.loc,
         )
+    if gui:
+        return factory.from_spec(spec, task.problem, gui=True)
     return factory.from_spec(spec, task.problem)
 
 
@@ -126,10 +129,11 @@ def plan_task(
     registry: Registry = REGISTRY,
     bind: bool = True,
     validate: bool = True,
+    world=None,
 ) -> BoundPlan:
     """Skeleton from Fast Downward, then (for a domain with continuous parameters) the network
     and PMPNBP with ``numpy.random.default_rng(seed)``; worlds that can replay a plan (the
-    kitchen) then validate it."""
+    kitchen) then validate it. ``world``: an existing world to plan in (else one is built)."""
     world_name = task.problem.world.name if task.problem.world else None
     if bind and task.has_continuous:
         check_constraints(task.domain, world_name, registry)
@@ -139,7 +143,7 @@ def plan_task(
     if symbolic.status != "solved" or not bind or not task.has_continuous:
         return plan
     t0 = time.perf_counter()
-    world = make_world(task, registry)
+    world = world if world is not None else make_world(task, registry)
     plan.network = compile_network(task.domain, task.problem, symbolic.skeleton)
     timing["compile"] = time.perf_counter() - t0
     rng = np.random.default_rng(seed)

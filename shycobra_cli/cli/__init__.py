@@ -11,6 +11,7 @@ from .check import check_command
 from .common import ShycobraGroup
 from .constraints import constraints_command
 from .plan import plan_command
+from .simulate import simulate_command
 
 
 @click.group(
@@ -27,3 +28,4 @@ def main() -> None:
 main.add_command(plan_command)
 main.add_command(check_command)
 main.add_command(constraints_command)
+main.add_command(simulate_command)

@@ -55,7 +55,7 @@ class KitchenWorld:
 
     # ------------------------------------------------------------ construction
     @classmethod
-    def from_spec(cls, spec: WorldSpec, problem: Problem) -> KitchenWorld:
+    def from_spec(cls, spec: WorldSpec, problem: Problem, gui: bool = False) -> KitchenWorld:
         scene = default_scene()
         poses = dict(scene.start_poses)
         beliefs = problem.continuous_belief()
@@ -76,13 +76,13 @@ class KitchenWorld:
                     spec.loc,
                 )
             poses[entry[1]] = tuple(float(v) for v in entry[3])
-        return cls.create(scene, poses)
+        return cls.create(scene, poses, gui)
 
     @classmethod
-    def create(cls, scene: Scene | None = None, poses=None) -> KitchenWorld:
+    def create(cls, scene: Scene | None = None, poses=None, gui: bool = False) -> KitchenWorld:
         scene = scene or default_scene()
         workdir = new_workdir()
-        client = connect()
+        client = connect(gui)
         bodies = build(client, scene, poses or dict(scene.start_poses), Path(workdir.name))
         robot = Panda.load(client)
         robot.set_station(scene.stations["start"])
@@ -254,6 +254,20 @@ class KitchenWorld:
             )
         b = self.scene.buttons[button]
         return np.array([b.center[0], b.center[1], b.top + 0.005]), DOWN.copy()
+
+    def executor(self, task, noise, rng):
+        """What executes plans in this world's physics (``shycobra simulate``)."""
+        from .execution import KitchenExecutor
+
+        return KitchenExecutor.start(self, task, noise, rng)
+
+    def location_offset(self, before, after):
+        """How far an object's pose moves when it is believed in another drawer: (in-drawer
+        o d1) -> (in-drawer o d2) is the offset between the drawers (None otherwise)."""
+        if before.predicate != "in-drawer" or after.predicate != "in-drawer":
+            return None
+        a, b = self.scene.drawers[before.args[1]], self.scene.drawers[after.args[1]]
+        return np.r_[np.subtract(b.floor, a.floor), 0.0]
 
     def validate(self, task, plan):
         from .validation import validate

@@ -1,0 +1,16 @@
+"""Acting under uncertainty (paper Algorithm 1): belief, noise, the execute-observe-replan loop."""
+
+from .belief import Belief, ParticleSet
+from .loop import SimulationConfig, simulate
+from .noise import NoiseModel
+from .report import SimulationReport, StepRecord
+
+__all__ = [
+    "Belief",
+    "NoiseModel",
+    "ParticleSet",
+    "SimulationConfig",
+    "SimulationReport",
+    "StepRecord",
+    "simulate",
+]

@@ -1,0 +1,127 @@
+"""The robot's belief (paper §IV-A): categoricals over discrete facts (which drawer holds the
+pear), weighted particle sets over object poses, and the configurations it believes its arm
+is at (the commanded ones). Updated by Bayes' rule from observations."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..language.syntax import Atom, Categorical, Gaussian, Known, Uniform, WeightedSamples
+
+PARTICLES = 100  # particles per pose belief
+# Below this effective sample size a pose observation re-seeds the particles from itself:
+# the prior did not cover where the object turned out to be.
+MIN_EFFECTIVE = 2.0
+
+
+@dataclass
+class ParticleSet:
+    values: np.ndarray  # (N, d)
+    weights: np.ndarray  # (N,), normalised
+
+    @property
+    def mean(self) -> np.ndarray:
+        return self.weights @ self.values
+
+    @classmethod
+    def from_belief(cls, entry, rng: np.random.Generator, n: int = PARTICLES) -> ParticleSet:
+        if isinstance(entry, Known):
+            return cls(np.array([entry.value], float), np.ones(1))
+        if isinstance(entry, Gaussian):
+            mean, std = np.array(entry.mean, float), np.array(entry.std, float)
+            return cls(mean + std * rng.standard_normal((n, len(mean))), np.full(n, 1 / n))
+        if isinstance(entry, Uniform):
+            values = rng.uniform(entry.low, entry.high, size=(n, len(entry.low)))
+            return cls(values, np.full(n, 1 / n))
+        if isinstance(entry, WeightedSamples):
+            w = np.array(entry.weights, float)
+            return cls(np.array(entry.values, float), w / w.sum())
+        raise TypeError(entry)
+
+    def observe(self, z: np.ndarray, std: float, rng: np.random.Generator) -> None:
+        """Bayes' rule for a position observation z ~ N(x, std²) per axis (x, y, z; yaw read
+        as is), then systematic resampling with a little jitter."""
+        n = max(len(self.values), PARTICLES)
+        if std <= 0:
+            self.values, self.weights = np.array([z], float), np.ones(1)
+            return
+        d2 = np.sum(np.square(self.values[:, :3] - z[:3]), axis=-1) / std**2
+        logw = np.log(np.maximum(self.weights, 1e-300)) - 0.5 * d2
+        w = np.exp(logw - logw.max())
+        w /= w.sum()
+        if 1.0 / np.sum(w**2) < MIN_EFFECTIVE:
+            values = np.tile(np.asarray(z, float), (n, 1))
+            values[:, :3] += std * rng.standard_normal((n, 3))
+        else:
+            positions = (rng.uniform() + np.arange(n)) / n
+            values = self.values[np.minimum(np.searchsorted(np.cumsum(w), positions), len(w) - 1)]
+            values = values.copy()
+            values[:, :3] += 0.5 * std * rng.standard_normal((n, 3))
+        values[:, 3:] = z[3:]
+        self.values, self.weights = values, np.full(n, 1 / n)
+
+    def shift(self, offset: np.ndarray) -> None:
+        self.values = self.values + offset
+
+    def as_entry(self, target: str) -> Known | WeightedSamples:
+        if len(self.values) == 1:
+            return Known(target, tuple(float(v) for v in self.values[0]))
+        return WeightedSamples(
+            target,
+            tuple(tuple(float(v) for v in row) for row in self.values),
+            tuple(float(w) for w in self.weights),
+        )
+
+
+@dataclass
+class CategoricalBelief:
+    facts: list[Atom]
+    probabilities: np.ndarray
+
+    @property
+    def most_likely(self) -> Atom:
+        return self.facts[int(np.argmax(self.probabilities))]  # first on ties
+
+    def observe(self, fact: Atom, holds: bool) -> None:
+        """Bayes' rule for a noise-free observation that ``fact`` holds (or not)."""
+        keep = np.array([(f == fact) == holds for f in self.facts], float)
+        p = self.probabilities * keep
+        if p.sum() == 0:  # the observation contradicts the belief: trust the observation
+            p = keep
+        self.probabilities = p / p.sum()
+
+    def as_entry(self) -> Categorical | None:
+        alive = [(f, float(p)) for f, p in zip(self.facts, self.probabilities) if p > 0]
+        if len(alive) == 1:
+            return None  # certain: a plain fact of the state
+        return Categorical(tuple(f for f, _ in alive), tuple(p for _, p in alive))
+
+
+@dataclass
+class Belief:
+    categoricals: list[CategoricalBelief] = field(default_factory=list)
+    continuous: dict[str, ParticleSet] = field(default_factory=dict)  # by continuous object
+
+    @classmethod
+    def from_problem(cls, problem, rng: np.random.Generator) -> Belief:
+        return cls(
+            [
+                CategoricalBelief(list(c.facts), np.array(c.probabilities, float))
+                for c in problem.categoricals()
+            ],
+            {
+                name: ParticleSet.from_belief(entry, rng)
+                for name, entry in problem.continuous_belief().items()
+            },
+        )
+
+    def settle(self) -> list[Atom]:
+        """Drop the categoricals that have become certain; their facts (for the state)."""
+        certain = [c for c in self.categoricals if c.as_entry() is None]
+        self.categoricals = [c for c in self.categoricals if c not in certain]
+        return [c.most_likely for c in certain]
+
+    def categorical_of(self, fact: Atom) -> CategoricalBelief | None:
+        return next((c for c in self.categoricals if fact in c.facts), None)

@@ -1,0 +1,202 @@
+"""The execute-observe-replan loop (paper Algorithm 1).
+
+Plan from the believed state (Fast Downward for the skeleton, PMPNBP for its parameters),
+execute the steps one by one in the world's physics, observe, update the belief by Bayes'
+rule; when a step's effect did not happen (an error) or an observation contradicts the
+expected effect, replan from the believed state. Ends in success (the goal holds in the
+believed state after the last step), or failure with the reason (step budget, replan budget,
+time budget, no plan).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..binding import BoundPlan, make_world, plan_task
+from ..errors import InputError
+from ..inference import PMPNBPConfig
+from ..planner import PlannerConfig
+from ..plugins import REGISTRY, Registry
+from ..task import Task
+from .belief import Belief, ParticleSet
+from .noise import NoiseModel
+from .outcome import FactObservation, PoseObservation, StepOutcome
+from .report import ReplanRecord, SimulationReport, StepRecord
+from .state import BelievedState, holds
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    inference: PMPNBPConfig = field(default_factory=PMPNBPConfig)
+    noise: NoiseModel = field(default_factory=NoiseModel)
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    max_steps: int = 80  # executed steps
+    max_replans: int = 12
+    time_budget_s: float = 1800.0
+    # Faults injected on purpose (tests, demonstrations): "grasp:N" makes the N-th grasp
+    # attempt close 15 cm off the object.
+    faults: tuple[str, ...] = ()
+    gui: bool = False
+
+
+Event = Callable[[str, object], None]  # ("plan" | "step", record) as the run goes
+
+
+def simulate(
+    task: Task,
+    config: SimulationConfig | None = None,
+    seed: int = 0,
+    on_event: Event | None = None,
+    registry: Registry = REGISTRY,
+    world_out: list | None = None,
+) -> SimulationReport:
+    """Run the task in the world's simulation from its true initial state; see the module
+    docstring. Every random choice comes from ``numpy.random.default_rng(seed)``. The world
+    is appended to ``world_out`` when given (for a snapshot of the end)."""
+    config = config or SimulationConfig()
+    notify = on_event or (lambda kind, record: None)
+    rng = np.random.default_rng(seed)
+    world = make_world(task, registry, gui=config.gui)
+    if world_out is not None:
+        world_out.append(world)
+    if not hasattr(world, "executor"):
+        raise InputError(f"world '{task.problem.world.name}' cannot execute plans (no executor)")
+    executor = world.executor(task, config.noise, np.random.default_rng(rng.integers(2**32)))
+    executor.faults = list(config.faults)
+    belief = Belief.from_problem(task.problem, rng)
+    state = BelievedState.from_problem(task.problem)
+    continuous = {t.name for t in task.domain.continuous_types}
+    report = SimulationReport(seed=seed)
+    t_start = time.perf_counter()
+    assumed: dict[int, object] = {}  # categorical -> the fact the last plan assumed
+    reason = "initial plan"
+    while True:
+        if holds(task.problem.goal, state.facts):
+            report.success, report.reason = True, "goal reached"
+            break
+        if len(report.plans) > config.max_replans:
+            report.reason = f"replan budget of {config.max_replans} spent"
+            break
+        if time.perf_counter() - t_start > config.time_budget_s:
+            report.reason = f"time budget of {config.time_budget_s:g} s spent"
+            break
+        _follow_location_changes(world, belief, state, assumed)
+        problem = state.to_problem(task.problem, belief, continuous)
+        plan = plan_task(
+            Task(task.domain, problem),
+            config.inference,
+            seed=int(rng.integers(2**31)),
+            planner=config.planner,
+            noise={"conf": config.noise.joint_std} if config.noise.joint_std > 0 else None,
+            registry=registry,
+            validate=False,
+            world=world,
+        )
+        executor.restore()
+        record = ReplanRecord(
+            len(report.steps),
+            reason,
+            len(plan.symbolic.skeleton) if plan.symbolic.skeleton else 0,
+            sum(v for k, v in plan.timing.items()),
+            plan.status,
+            tuple(f.label for f in plan.inference.violated) if plan.inference else (),
+        )
+        for k, v in plan.timing.items():
+            report.timing[k] = report.timing.get(k, 0.0) + v
+        report.plans.append(record)
+        notify("plan", record)
+        if plan.status == "unsolvable":
+            report.reason = "infeasible: no plan reaches the goal from the believed state"
+            break
+        reason = _execute(
+            plan, executor, state, belief, report, config, notify, len(report.plans), assumed
+        )
+        if reason is None:
+            continue  # the plan ran to its end; the goal test decides
+        if len(report.steps) >= config.max_steps:
+            report.reason = f"step budget of {config.max_steps} spent"
+            break
+    report.execution_time_s = executor.seconds
+    executor.restore()
+    return report
+
+
+def _execute(
+    plan: BoundPlan, executor, state, belief, report, config, notify, plan_no: int, assumed
+) -> str | None:
+    """Run the plan's steps; the reason to replan, or None when every step went as expected."""
+    net, values = plan.network, plan.inference.assignment
+    for step, binding in zip(plan.symbolic.skeleton.steps, net.step_bindings):
+        if len(report.steps) >= config.max_steps:
+            return "step budget"
+        names = {p: _adopt(net.variables[v].name, state, plan_no) for p, v in binding.items()}
+        step_values = {p: values[net.variables[v].name] for p, v in binding.items()}
+        for p, v in binding.items():
+            var = net.variables[v]
+            state.objects.setdefault(names[p], (var.type,))
+            if names[p] not in belief.continuous:
+                belief.continuous[names[p]] = ParticleSet(step_values[p][None].copy(), np.ones(1))
+        outcome: StepOutcome = executor.execute(step, step_values)
+        env = {**step.symbolic, **names}
+        if outcome.ok and outcome.expected:
+            state.apply(step.action.effect, env)
+        elif outcome.ok:
+            state.apply(step.action.effect, env, only=outcome.kept)
+        else:
+            report.errors += 1
+            state.apply(step.action.effect, env, only=outcome.kept)
+        _observe(outcome, state, belief, config.noise, executor, assumed)
+        kind = (
+            "ok" if outcome.ok and outcome.expected else ("unexpected" if outcome.ok else "error")
+        )
+        rec = StepRecord(len(report.steps) + 1, step.name, step.args, kind, outcome.detail)
+        report.steps.append(rec)
+        notify("step", rec)
+        if kind != "ok":
+            return f"step {rec.index} {kind}: {outcome.detail}"
+    return None
+
+
+def _adopt(name: str, state: BelievedState, plan_no: int) -> str:
+    """The state's name for a plan variable: objects keep theirs, fresh variables get one
+    that later plans' fresh variables cannot clash with."""
+    return name if name in state.objects else f"{name}-r{plan_no}"
+
+
+def _observe(
+    outcome: StepOutcome, state: BelievedState, belief: Belief, noise, executor, assumed
+) -> None:
+    """Bayes' rule for each observation: facts first, then an object's pose belief follows
+    its most likely location, then pose observations; categoricals that became certain turn
+    into facts of the state."""
+    for obs in outcome.observations:
+        if isinstance(obs, FactObservation):
+            cat = belief.categorical_of(obs.fact)
+            if cat is not None:
+                cat.observe(obs.fact, obs.holds)
+    _follow_location_changes(executor.world, belief, state, assumed)
+    for obs in outcome.observations:
+        if isinstance(obs, PoseObservation):
+            where = state.holder_of("at", obs.obj)
+            if where is not None and where in belief.continuous:
+                belief.continuous[where].observe(obs.value, noise.pose_std, executor.rng)
+    state.facts.update(belief.settle())
+
+
+def _follow_location_changes(world, belief: Belief, state: BelievedState, assumed) -> None:
+    """When the most likely location of an object changes (the pear is not in drawer 2, so
+    drawer 1 it is), its pose belief moves with it, as the world says (``location_offset``)."""
+    for cat in belief.categoricals:
+        fact = cat.most_likely
+        before = assumed.get(id(cat))
+        assumed[id(cat)] = fact
+        if before is None or before == fact or not hasattr(world, "location_offset"):
+            continue
+        offset = world.location_offset(before, fact)
+        where = state.holder_of("at", fact.args[0])
+        if offset is not None and where in belief.continuous:
+            belief.continuous[where].shift(offset)

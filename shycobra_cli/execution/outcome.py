@@ -1,0 +1,31 @@
+"""What a world reports back after executing one step: did its effect happen, and what the
+robot observed. Worlds that can act (the kitchen) return these from ``executor.execute``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..language.syntax import Atom
+
+
+@dataclass(frozen=True)
+class FactObservation:
+    fact: Atom
+    holds: bool
+
+
+@dataclass(frozen=True)
+class PoseObservation:
+    obj: str
+    value: np.ndarray  # a noisy perception of its pose
+
+
+@dataclass
+class StepOutcome:
+    ok: bool = True  # the step's effect happened (False: an error, the paper's N.E)
+    expected: bool = True  # the observations match the step's expected effect
+    detail: str = ""
+    kept: tuple[str, ...] = ()  # predicates of the effect that still happened on an error
+    observations: list[FactObservation | PoseObservation] = field(default_factory=list)

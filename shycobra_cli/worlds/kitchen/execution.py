@@ -1,0 +1,314 @@
+"""Executing bound plan steps in the kitchen's physics (``shycobra simulate``).
+
+The arm moves kinematically along the commanded trajectory and ends where joint noise puts
+it; what it carries moves with the hand. The effects that physics decides are decided by
+physics: a pick holds the object only if, after the fingers close under position control,
+both fingers touch it; a released object falls and settles under gravity and must end up
+inside its target. Effects achieved by reaching a configuration (a handle grasped and pulled,
+a button pressed, the cup under the tap or tipped over the saucepan) are checked by the
+step's own constraint functions at the configurations the arm really reached. Inspecting a
+drawer sees whether the object is in it, and where (with pose noise).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...execution.noise import NoiseModel
+from ...execution.outcome import FactObservation, PoseObservation, StepOutcome
+from ...execution.state import literals
+from ...language.syntax import Atom
+from ...plugins import REGISTRY
+from ..via_points import dense_path
+from .bullet import pb
+from .geometry import Frame
+from .robot import ARM, FINGERS
+from .world import KitchenWorld
+
+GRASP_STEPS = 120  # physics steps while the fingers close (0.5 s)
+SETTLE_STEPS = 480  # physics steps after a release (2 s)
+COLLISION_LIMIT = 0.01  # m of penetration along an executed motion that counts as a crash
+SLACK = 0.01  # m beyond a constraint's tolerance that execution still accepts
+MOTION_STATES = 8  # states per trajectory segment when executing
+FAULT_OFFSET = 0.25  # rad on the first joint: a forced grasp miss puts the hand ~15 cm off
+KEPT = ("arm-at", "robot-at")  # what still happens when a step fails: the robot moved
+
+
+@dataclass
+class KitchenExecutor:
+    world: KitchenWorld
+    noise: NoiseModel
+    rng: np.random.Generator
+    q: np.ndarray  # where the arm really is
+    station: str
+    drawer: str | None = None  # the one pulled out
+    held: tuple[str, Frame] | None = None  # object and its frame in the hand's
+    riders: dict[str, list[tuple[str, Frame]]] = field(default_factory=dict)
+    faults: list[str] = field(default_factory=list)
+    grasps: int = 0
+    seconds: float = 0.0
+    gui: bool = False
+    _saved: int | None = None
+
+    @classmethod
+    def start(cls, world: KitchenWorld, task, noise: NoiseModel, rng) -> KitchenExecutor:
+        problem = task.problem
+        station = next(a.args[0] for a in problem.init if a.predicate == "robot-at")
+        arm = next(a.args[0] for a in problem.init if a.predicate == "arm-at")
+        q = np.array(problem.continuous_belief()[arm].value, float)
+        ex = cls(world, noise, rng, q, station)
+        ex.gui = pb.getConnectionInfo(world.client)["connectionMethod"] == pb.GUI
+        ex.restore(save=True)
+        return ex
+
+    # ------------------------------------------------------------ the true state
+    def restore(self, save: bool = False) -> None:
+        """Put the simulation back in the true state (planning moves things around)."""
+        w = self.world
+        if save:
+            if self._saved is not None:
+                pb.removeState(self._saved, physicsClientId=w.client)
+            self._saved = pb.saveState(physicsClientId=w.client)
+        else:
+            pb.restoreState(self._saved, physicsClientId=w.client)
+        w.robot.set_station(w.scene.stations[self.station])
+        w.set_open_drawer(self.drawer)
+        w.robot.set_arm(self.q)
+
+    def _carry(self) -> None:
+        """The held object (and what rides on it) where the hand has it."""
+        if self.held is None:
+            return
+        obj, in_hand = self.held
+        at = Frame.of(*self.world.robot.tcp_pose(self.q)) * in_hand
+        self.world.place_object(obj, at.position, at.quaternion)
+        frame = self.world.object_frame(obj)
+        for rider, on_it in self.riders.get(obj, []):
+            r = frame * on_it
+            self.world.place_object(rider, r.position, r.quaternion)
+
+    def _physics(self, steps: int, active: set[str]) -> None:
+        """Step the simulation with only ``active`` movables dynamic (the rest hold still:
+        the arm's reach into drawers is kinematic, their contents do not ride along)."""
+        w = self.world
+        frozen = [n for n in w.bodies.movables if n not in active]
+        for n in frozen:
+            pb.changeDynamics(w.bodies.movables[n], -1, mass=0, physicsClientId=w.client)
+        pb.setJointMotorControlArray(
+            w.robot.body,
+            ARM,
+            pb.POSITION_CONTROL,
+            targetPositions=list(self.q),
+            forces=[500.0] * 7,
+            physicsClientId=w.client,
+        )
+        for _ in range(steps):
+            pb.stepSimulation(physicsClientId=w.client)
+            if self.gui:
+                time.sleep(1 / 240)
+        for n in frozen:
+            pb.changeDynamics(
+                w.bodies.movables[n], -1, mass=w.scene.movables[n].mass, physicsClientId=w.client
+            )
+        w.robot.set_arm(self.q)
+
+    # ------------------------------------------------------------ one step
+    def execute(self, step, values: dict[str, np.ndarray]) -> StepOutcome:
+        t0 = time.perf_counter()
+        try:
+            outcome = self._execute(step, values)
+        finally:
+            self._carry()
+            self.restore(save=True)
+            self.seconds += time.perf_counter() - t0
+        return outcome
+
+    def _execute(self, step, v: dict[str, np.ndarray]) -> StepOutcome:
+        w = self.world
+        env = {**step.symbolic, **v}
+        effects = [
+            (pos, Atom(a.predicate, tuple(env.get(x, x) for x in a.args)))
+            for pos, a in literals(step.action.effect)
+        ]
+        reached = {"?q0": self.q}
+        if {"?q0", "?t", "?q"} <= v.keys():
+            end = self.noise.reach(v["?q"], self.rng)
+            depth = self._move(v["?t"], end)
+            reached["?q"] = end
+            if depth > COLLISION_LIMIT:
+                return StepOutcome(
+                    False, True, f"the arm hit the kitchen ({1000 * depth:.0f} mm deep)", KEPT
+                )
+        if "?q2" in v:  # pulled or pushed a handle: the arm ends at the second configuration
+            self.q = reached["?q2"] = self.noise.reach(v["?q2"], self.rng)
+            w.robot.set_arm(self.q)
+        for positive, atom in effects:
+            if atom.predicate == "robot-at" and positive:
+                self.station = atom.args[0]
+                w.robot.set_station(w.scene.stations[self.station])
+        missed = self._violated(step, {**v, **reached}, ("conf",))
+        if missed:
+            return StepOutcome(False, True, f"missed: {missed}", KEPT)
+        outcome = StepOutcome()
+        for positive, atom in effects:
+            if atom.predicate == "open":
+                self.drawer = atom.args[0] if positive else None
+                w.set_open_drawer(self.drawer)
+            elif atom.predicate == "located" and positive:
+                return self._inspect(step, env)
+            elif atom.predicate == "holding" and positive:
+                result = self._grasp(atom.args[0])
+                if not result.ok:
+                    return result
+                outcome.detail = result.detail
+            elif atom.predicate == "at" and positive and self.held and atom.args[0] == self.held[0]:
+                result = self._release(step, v)
+                if not result.ok:
+                    return result
+                outcome.detail = result.detail
+                outcome.observations += result.observations
+            elif atom.predicate == "loaded" and positive:
+                obj, carrier = atom.args[0], atom.args[1]
+                on_it = w.object_frame(carrier).inverse() * w.object_frame(obj)
+                self.riders.setdefault(carrier, []).append((obj, on_it))
+            elif atom.predicate == "loaded":
+                keep = [r for r in self.riders.get(atom.args[1], []) if r[0] != atom.args[0]]
+                self.riders[atom.args[1]] = keep
+        return outcome
+
+    def _move(self, t: np.ndarray, end: np.ndarray) -> float:
+        """Follow the trajectory from where the arm is to ``end``; deepest penetration."""
+        w = self.world
+        states = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES)[0]
+        ignore = set(w.bodies.movables.values())
+        deepest = 0.0
+        for q in states:
+            self.q = q
+            w.robot.set_arm(q)
+            self._carry()
+            depth = w.robot.penetration(ignore, w.bodies.cabinet)
+            if self.held is not None:
+                depth = max(depth, w.body_penetration(self.held[0]))
+            deepest = max(deepest, depth)
+            if self.gui:
+                time.sleep(1 / 120)
+        self.q = end
+        return deepest
+
+    def _violated(self, step, values, kinds: tuple[str, ...], involving: str | None = None):
+        """The step's constraints over ``kinds`` (and grasps) only, evaluated at ``values``:
+        a description of the first one beyond its tolerance plus the slack, else ''."""
+        types = {p.name: p.type[0] for p in step.continuous}
+        for item in step.action.constraints:
+            atom = getattr(item, "constraint", item)
+            continuous = [a for a in atom.args if a in types]
+            if not continuous or any(types[a] not in (*kinds, "grasp") for a in continuous):
+                continue
+            if not any(types[a] in kinds for a in continuous):
+                continue
+            if involving is not None and involving not in atom.args:
+                continue
+            spec = REGISTRY.find_constraint(atom.name, "kitchen")
+            args = [values[a][None] if a in types else step.symbolic.get(a, a) for a in atom.args]
+            violation = float(spec.function(self.world, *args)[0])
+            if violation > spec.tolerance + SLACK:
+                return f"{atom.name} off by {1000 * violation:.0f} mm"
+        return ""
+
+    def _inspect(self, step, env) -> StepOutcome:
+        obj, drawer = env["?o"], env["?d"]
+        w = self.world
+        d = w.scene.drawers[drawer]
+        pose = w.object_pose(obj)
+        centre = np.array([d.floor[0] - w.scene.drawer_travel, d.floor[1]])
+        inside = bool(np.all(np.abs(pose[:2] - centre) <= np.array(d.inner[:2]) / 2))
+        fact = Atom("in-drawer", (obj, drawer))
+        if not inside:
+            return StepOutcome(
+                True, False, f"{obj} is not in {drawer}", (), [FactObservation(fact, False)]
+            )
+        seen = self.noise.perceive(pose, self.rng)
+        return StepOutcome(
+            True,
+            True,
+            f"{obj} found in {drawer}",
+            (),
+            [FactObservation(fact, True), PoseObservation(obj, seen)],
+        )
+
+    def _grasp(self, obj: str) -> StepOutcome:
+        w = self.world
+        self.grasps += 1
+        if f"grasp:{self.grasps}" in self.faults:
+            self.q = self.q + np.r_[FAULT_OFFSET, np.zeros(6)]
+        w.robot.set_arm(self.q)
+        w.robot.set_fingers(0.04)
+        body = w.bodies.movables[obj]
+        before = w.object_frame(obj)
+        off = np.linalg.norm((before.inverse() * Frame.of(*w.robot.tcp_pose(self.q))).position[:2])
+        pb.setJointMotorControlArray(
+            w.robot.body,
+            FINGERS,
+            pb.POSITION_CONTROL,
+            targetPositions=[0.0, 0.0],
+            forces=[40.0, 40.0],
+            physicsClientId=w.client,
+        )
+        self._physics(GRASP_STEPS, {obj})
+        touching = [
+            bool(pb.getContactPoints(w.robot.body, body, linkIndexA=f, physicsClientId=w.client))
+            for f in FINGERS
+        ]
+        if not all(touching):
+            w.robot.set_fingers(0.04)
+            pb.setJointMotorControlArray(
+                w.robot.body,
+                FINGERS,
+                pb.POSITION_CONTROL,
+                targetPositions=[0.04, 0.04],
+                physicsClientId=w.client,
+            )
+            seen = self.noise.perceive(w.object_pose(obj), self.rng)
+            fingers = "no finger" if not any(touching) else "one finger"
+            return StepOutcome(
+                False,
+                True,
+                f"grasp missed {obj} ({fingers} on it; the hand closed {1000 * off:.0f} mm off its axis)",
+                KEPT,
+                [PoseObservation(obj, seen)],
+            )
+        tcp = Frame.of(*w.robot.tcp_pose(self.q))
+        self.held = (obj, tcp.inverse() * w.object_frame(obj))
+        return StepOutcome(detail=f"holding {obj}")
+
+    def _release(self, step, v) -> StepOutcome:
+        w = self.world
+        obj, _ = self.held
+        self._carry()
+        frame = w.object_frame(obj)
+        w.place_object(obj, frame.position + np.array([0, 0, 0.003]), frame.quaternion)
+        load = [r for r, _ in self.riders.get(obj, [])]
+        self.held = None
+        w.robot.set_fingers(0.04)
+        pb.setJointMotorControlArray(
+            w.robot.body,
+            FINGERS,
+            pb.POSITION_CONTROL,
+            targetPositions=[0.04, 0.04],
+            physicsClientId=w.client,
+        )
+        self._physics(SETTLE_STEPS, {obj, *load})
+        pose = w.object_pose(obj)
+        place = next(a for pos, a in literals(step.action.effect) if pos and a.predicate == "at")
+        param = place.args[1]
+        observations = [
+            PoseObservation(o, self.noise.perceive(w.object_pose(o), self.rng))
+            for o in (obj, *load)
+        ]
+        missed = self._violated(step, {**v, param: pose}, ("pose",), involving=param)
+        if missed:
+            return StepOutcome(False, True, f"{obj} did not stay: {missed}", KEPT, observations)
+        return StepOutcome(detail=f"{obj} placed", observations=observations)

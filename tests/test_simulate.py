@@ -1,0 +1,108 @@
+"""Acting under uncertainty in the kitchen: the execute-observe-replan loop, in DIRECT mode."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from shycobra_cli.execution import NoiseModel, SimulationConfig, simulate
+from shycobra_cli.execution.belief import CategoricalBelief, ParticleSet
+from shycobra_cli.language.syntax import Atom
+from shycobra_cli.resources import domain_file, problem_file
+from shycobra_cli.task import load_task
+
+DOMAIN = domain_file("kitchen")
+QUIET = NoiseModel(0.0, 0.0)
+
+
+def _retrieve_with_pear_at(tmp_path, y: float):
+    """The packaged retrieve problem, with the pear really in the drawer at y."""
+    text = problem_file("kitchen", "retrieve").read_text()
+    text = text.replace(
+        "(:world kitchen)", f"(:world kitchen (object pear :at (1.29 {y} 0.77 0.0)))"
+    )
+    path = tmp_path / "retrieve.pddl"
+    path.write_text(text)
+    return path
+
+
+def test_pear_in_the_last_drawer_tried_takes_two_replans(tmp_path):
+    # prior: drawer2 0.34, drawer1 0.33, drawer3 0.33 -> tried in the order 2, 1, 3
+    task = load_task(DOMAIN, _retrieve_with_pear_at(tmp_path, 0.26))
+    report = simulate(task, SimulationConfig(noise=QUIET), seed=0)
+    assert report.success and report.errors == 0
+    assert report.replans == 2
+    inspected = [s for s in report.steps if s.action == "inspect"]
+    assert [(s.args[0], s.outcome) for s in inspected] == [
+        ("drawer2", "unexpected"),
+        ("drawer1", "unexpected"),
+        ("drawer3", "ok"),
+    ]
+    assert report.steps[-1].action == "pick-from-drawer" and report.steps[-1].outcome == "ok"
+
+
+def test_a_forced_grasp_miss_is_an_error_and_is_recovered(tmp_path):
+    task = load_task(DOMAIN, _retrieve_with_pear_at(tmp_path, 0.0))
+    report = simulate(task, SimulationConfig(noise=QUIET, faults=("grasp:1",)), seed=0)
+    picks = [s for s in report.steps if s.action == "pick-from-drawer"]
+    assert [p.outcome for p in picks] == ["error", "ok"]
+    assert "missed" in picks[0].detail
+    assert report.errors == 1 and report.replans == 1 and report.success
+
+
+def _timeless(d: dict) -> dict:
+    d = {k: v for k, v in d.items() if not k.endswith("_s")}
+    d["plans"] = [{k: v for k, v in p.items() if not k.endswith("_s")} for p in d["plans"]]
+    return d
+
+
+def test_same_seed_same_report(tmp_path):
+    problem = _retrieve_with_pear_at(tmp_path, -0.26)
+    cmd = [sys.executable, "-m", "shycobra_cli", "simulate", str(DOMAIN), str(problem), "--json"]
+    runs = [subprocess.run(cmd + ["--seed", "3"], capture_output=True, text=True) for _ in range(2)]
+    for r in runs:
+        assert r.returncode == 0, r.stderr
+    a, b = (json.loads(r.stdout) for r in runs)
+    assert _timeless(a) == _timeless(b)
+    assert {"success", "errors", "replans", "planning_time_s", "steps"} <= a.keys()
+    assert {"action", "args", "outcome"} <= a["steps"][0].keys()
+
+
+@pytest.mark.parametrize(
+    "flag", [["--pose-noise", "-0.1"], ["--joint-noise", "-1"], ["--fault", "elbow:1"]]
+)
+def test_bad_noise_flags_exit_2(flag):
+    r = subprocess.run(
+        [sys.executable, "-m", "shycobra_cli", "simulate", *flag], capture_output=True, text=True
+    )
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+
+
+def test_inspecting_an_empty_drawer_zeroes_it():
+    facts = [Atom("in-drawer", ("pear", d)) for d in ("drawer1", "drawer2", "drawer3")]
+    cat = CategoricalBelief(facts, np.array([0.5, 0.3, 0.2]))
+    cat.observe(facts[0], holds=False)
+    np.testing.assert_allclose(cat.probabilities, [0.0, 0.6, 0.4])
+    assert cat.most_likely == facts[1]
+    cat.observe(facts[2], holds=True)
+    assert cat.as_entry() is None  # certain now
+
+
+def test_pose_observation_pulls_the_particles_towards_it():
+    rng = np.random.default_rng(0)
+    prior = ParticleSet(
+        np.c_[rng.normal(0.0, 0.02, (200, 3)), np.zeros(200)], np.full(200, 1 / 200)
+    )
+    z = np.array([0.015, -0.01, 0.0, 0.0])
+    prior.observe(z, 0.005, rng)
+    assert np.linalg.norm(prior.mean[:3] - z[:3]) < 0.006
+    assert np.all(np.std(prior.values[:, :3], axis=0) < 0.01)
+    # an observation the prior does not cover re-seeds the particles at it
+    far = np.array([0.5, 0.5, 0.0, 0.0])
+    prior.observe(far, 0.005, rng)
+    assert np.linalg.norm(prior.mean[:3] - far[:3]) < 0.005
