@@ -1,7 +1,7 @@
 """Planning time per kitchen task, broken down by stage, with the paper's protocol
 (M = 100 samples, K = 10 iterations).
 
-    python benchmarks/kitchen.py [--tasks retrieve,wash,cook] [--seeds 3]
+    python benchmarks/kitchen.py [--tasks retrieve,wash,cook,serve-meal] [--seeds 3]
 
 Each run is a fresh process-free call of the library (world built anew each time). Prints,
 per task: Fast Downward, compile (world + network), generators, PMPNBP, decode, validation,
@@ -27,7 +27,7 @@ STAGES = ("fast_downward", "compile", "generators", "pmpnbp", "decode", "validat
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tasks", default="retrieve,wash,cook")
+    parser.add_argument("--tasks", default="retrieve,wash,cook,serve-meal")
     parser.add_argument("--seeds", type=int, default=3)
     args = parser.parse_args()
     table = Table(title="kitchen planning time (s), M=100, K=10, median over seeds")

@@ -249,3 +249,57 @@ def test_trajectory_generator_finds_collision_free_paths_into_an_open_drawer(wor
         world.refine(False)
     assert np.mean(v <= 0.002) >= 0.5  # planned ones are free; perturbed copies mostly
     assert v.min() == 0.0
+
+
+def test_grasp_families_put_the_hand_where_their_names_say(world):
+    cup, tray = np.array([0.0, 0.0, 0.9, 0.0]), np.array([0.0, 0.0, 0.9, 0.0])
+    pos, orn = world.tcp_target("cup", cup, np.array([0.0, 0.05]))  # side, from +x
+    approach = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
+    np.testing.assert_allclose(pos, [0.0, 0.0, 0.95], atol=1e-9)
+    np.testing.assert_allclose(approach, [-1.0, 0.0, 0.0], atol=1e-9)
+    pos, orn = world.tcp_target("tray", tray, np.array([np.pi / 2, 0.02]))  # edge, at +y
+    axes = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
+    r = world.movable("tray").radius
+    assert 0.8 * r < pos[1] < r and abs(pos[0]) < 1e-9
+    np.testing.assert_allclose(axes[:, 2], [0, 0, -1], atol=1e-9)  # pointing down
+    np.testing.assert_allclose(np.abs(axes[:, 1]), [0, 1, 0], atol=1e-9)  # fingers across the rim
+
+
+def test_held_frame_inverts_the_grasp(world):
+    world.at_station("sink")
+    g = np.array([-np.pi / 2 - 0.3, 0.05])  # the hand comes from the robot's side (-y)
+    p = np.array([-0.35, 1.72, 0.9, 0.3])
+    q = _grasp_conf(world, "sink", "cup", p, g)
+    frame = world.held_frame("cup", q, g)
+    np.testing.assert_allclose(frame.position, p[:3], atol=0.004)
+    assert abs(np.arctan2(frame.rotation[1, 0], frame.rotation[0, 0]) - p[3]) < 0.05
+
+
+def test_ontray_and_moved(world):
+    pt = np.array([[-0.2, -1.9, 0.9, 0.0]])
+    on = pt + [0.05, 0.0, world.movable("tray").height, 0.0]
+    assert fn("OnTray")(world, "pear", on, "tray", pt)[0] == 0.0
+    assert fn("OnTray")(world, "pear", on + [0.2, 0, 0, 0], "tray", pt)[0] > 0.1
+    pt2 = np.array([[-1.9, 0.0, 0.75, np.pi / 2]])  # moved and turned a quarter
+    # 5 cm along the tray's x before the turn is 5 cm along world y after it
+    expected = np.array([[-1.9, 0.05, 0.75 + world.movable("tray").height, np.pi / 2]])
+    v = fn("Moved")(
+        world,
+        np.vstack([expected, expected + [0.05, 0, 0, 0]]),
+        np.vstack([on] * 2),
+        np.vstack([pt] * 2),
+        np.vstack([pt2] * 2),
+    )
+    assert v[0] < 1e-9 and v[1] > 0.04
+
+
+@pytest.mark.parametrize("name,station", [("Fill", "sink"), ("Pour", "stove")])
+def test_fill_and_pour_accept_their_generated_configurations_and_reject_home(world, name, station):
+    rng = np.random.default_rng(0)
+    g = np.tile([np.pi / 2, 0.05], (12, 1))
+    gen = REGISTRY.find_generator("conf", "kitchen", name, 3)
+    q = gen.function(world, rng, 12, GeneratorContext((station, "cup", g, None), 3))
+    v = fn(name)(world, station, "cup", g, q)
+    assert np.min(v) < 0.005  # at least one reachable: the constraint holds there
+    home = fn(name)(world, station, "cup", g[:1], HOME[None])
+    assert home[0] > 0.05
