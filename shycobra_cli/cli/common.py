@@ -55,3 +55,36 @@ def remember_json(ctx: click.Context, as_json: bool) -> None:
     """Let the group's error handler know the command's output is JSON."""
     root = ctx.find_root()
     root.obj = {**(root.obj or {}), "json": as_json}
+
+
+def inference_options(command):
+    """The PMPNBP options every planning command shares: --samples, --iterations, --seed."""
+    for option in reversed(
+        (
+            click.option(
+                "--samples",
+                "-M",
+                type=click.IntRange(min=2),
+                default=100,
+                show_default=True,
+                help="Samples per message and belief (M).",
+            ),
+            click.option(
+                "--iterations",
+                "-K",
+                type=click.IntRange(min=1),
+                default=10,
+                show_default=True,
+                help="PMPNBP iterations (K).",
+            ),
+            click.option(
+                "--seed",
+                type=click.IntRange(min=0),
+                default=0,
+                show_default=True,
+                help="Seed of the one numpy Generator.",
+            ),
+        )
+    ):
+        command = option(command)
+    return command

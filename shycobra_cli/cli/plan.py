@@ -12,7 +12,7 @@ from ..errors import EXIT_UNSOLVABLE, InputError
 from ..inference import PMPNBPConfig
 from ..planner import PlannerConfig
 from ..task import load_task
-from .common import emit_json, remember_json
+from .common import emit_json, inference_options, remember_json
 
 
 def parse_noise(items: tuple[str, ...]) -> dict[str, float]:
@@ -140,29 +140,6 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     help="Fast Downward's satisficing alias (--satisficing, and --auto after its optimal try).",
 )
 @click.option(
-    "--samples",
-    "-M",
-    type=click.IntRange(min=2),
-    default=100,
-    show_default=True,
-    help="Samples per message and belief (M).",
-)
-@click.option(
-    "--iterations",
-    "-K",
-    type=click.IntRange(min=1),
-    default=10,
-    show_default=True,
-    help="PMPNBP iterations (K).",
-)
-@click.option(
-    "--seed",
-    type=click.IntRange(min=0),
-    default=0,
-    show_default=True,
-    help="Seed of the one numpy Generator.",
-)
-@click.option(
     "--combine",
     type=click.Choice(["union", "product"]),
     default=PMPNBPConfig.combine,
@@ -202,6 +179,7 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     help="Stop after Fast Downward: do not bind continuous parameters.",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of text.")
+@inference_options
 @click.pass_context
 def plan_command(
     ctx,

@@ -16,7 +16,7 @@ from ..inference import PMPNBPConfig
 from ..planner import PlannerConfig
 from ..resources import domain_file, problem_file
 from ..task import load_task
-from .common import emit_json, remember_json
+from .common import emit_json, inference_options, remember_json
 
 SIMULATE_SUBSAMPLES = 4  # J in the loop: every replan pays for it (docs/noise.md)
 
@@ -43,34 +43,11 @@ SIMULATE_SUBSAMPLES = 4  # J in the loop: every replan pays for it (docs/noise.m
     help="Std of reached joint angles, rad per joint, per motion (δc).",
 )
 @click.option(
-    "--samples",
-    "-M",
-    type=click.IntRange(min=2),
-    default=100,
-    show_default=True,
-    help="Samples per message and belief (M).",
-)
-@click.option(
-    "--iterations",
-    "-K",
-    type=click.IntRange(min=1),
-    default=10,
-    show_default=True,
-    help="PMPNBP iterations (K).",
-)
-@click.option(
     "--subsamples",
     type=click.IntRange(min=1),
     default=SIMULATE_SUBSAMPLES,
     show_default=True,
     help="Sub-samples J of the joint noise in the inference's weights.",
-)
-@click.option(
-    "--seed",
-    type=click.IntRange(min=0),
-    default=0,
-    show_default=True,
-    help="Seed of the one numpy Generator.",
 )
 @click.option(
     "--max-steps", type=click.IntRange(min=1), default=80, show_default=True, help="Step budget."
@@ -106,6 +83,7 @@ SIMULATE_SUBSAMPLES = 4  # J in the loop: every replan pays for it (docs/noise.m
 @click.option(
     "--json", "as_json", is_flag=True, help="Print one JSON object instead of the report."
 )
+@inference_options
 @click.pass_context
 def simulate_command(
     ctx,

@@ -263,14 +263,7 @@ class KitchenExecutor:
             for f in FINGERS
         ]
         if not all(touching):
-            w.robot.set_fingers(0.04)
-            pb.setJointMotorControlArray(
-                w.robot.body,
-                FINGERS,
-                pb.POSITION_CONTROL,
-                targetPositions=[0.04, 0.04],
-                physicsClientId=w.client,
-            )
+            self._open_fingers()
             seen = self.noise.perceive(w.object_pose(obj), self.rng)
             fingers = "no finger" if not any(touching) else "one finger"
             return StepOutcome(
@@ -284,14 +277,8 @@ class KitchenExecutor:
         self.held = (obj, tcp.inverse() * w.object_frame(obj))
         return StepOutcome(detail=f"holding {obj}")
 
-    def _release(self, step, v) -> StepOutcome:
+    def _open_fingers(self) -> None:
         w = self.world
-        obj, _ = self.held
-        self._carry()
-        frame = w.object_frame(obj)
-        w.place_object(obj, frame.position + np.array([0, 0, 0.003]), frame.quaternion)
-        load = [r for r, _ in self.riders.get(obj, [])]
-        self.held = None
         w.robot.set_fingers(0.04)
         pb.setJointMotorControlArray(
             w.robot.body,
@@ -300,6 +287,16 @@ class KitchenExecutor:
             targetPositions=[0.04, 0.04],
             physicsClientId=w.client,
         )
+
+    def _release(self, step, v) -> StepOutcome:
+        w = self.world
+        obj, _ = self.held
+        self._carry()
+        frame = w.object_frame(obj)
+        w.place_object(obj, frame.position + np.array([0, 0, 0.003]), frame.quaternion)
+        load = [r for r, _ in self.riders.get(obj, [])]
+        self.held = None
+        self._open_fingers()
         self._physics(SETTLE_STEPS, {obj, *load})
         pose = w.object_pose(obj)
         place = next(a for pos, a in literals(step.action.effect) if pos and a.predicate == "at")
