@@ -101,7 +101,7 @@ def simulate(
             len(report.steps),
             reason,
             len(plan.symbolic.skeleton) if plan.symbolic.skeleton else 0,
-            sum(v for k, v in plan.timing.items()),
+            sum(plan.timing.values()),
             plan.status,
             tuple(f.label for f in plan.inference.violated) if plan.inference else (),
         )
@@ -115,8 +115,9 @@ def simulate(
         reason = _execute(
             plan, executor, state, belief, report, config, notify, len(report.plans), assumed
         )
-        if reason is None:
-            continue  # the plan ran to its end; the goal test decides
+        if reason is None:  # the plan ran to its end; the goal test decides
+            reason = "the plan ended before the goal held"
+            continue
         if len(report.steps) >= config.max_steps:
             report.reason = f"step budget of {config.max_steps} spent"
             break

@@ -6,23 +6,14 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from ..language.syntax import And, Atom, Not, Or, Problem, TypedName
+from ..language.syntax import And, Atom, Not, Or, Problem, TypedName, effect_literals
 from .belief import Belief
 
 
-def literals(effect):
+def literals(effect) -> list[tuple[bool, Atom]]:
     """(positive, atom) pairs of a conjunction of literals, deletes first (PDDL semantics:
     an atom both deleted and added ends up true)."""
-    parts = effect.parts if isinstance(effect, And) else (effect,)
-    out = []
-    for part in parts:
-        if isinstance(part, Atom):
-            out.append((True, part))
-        elif isinstance(part, Not) and isinstance(part.operand, Atom):
-            out.append((False, part.operand))
-        else:
-            raise NotImplementedError(f"execution supports literal effects only, not {part}")
-    return sorted(out, key=lambda pa: pa[0])
+    return sorted(effect_literals(effect, strict=True), key=lambda pa: pa[0])
 
 
 def holds(formula, facts: set[Atom]) -> bool:

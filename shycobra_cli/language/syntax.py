@@ -146,6 +146,20 @@ Effect = Union[Atom, Not, And, Forall, When, OneOf, NumericEffect]
 TRUE = And(())
 
 
+def effect_literals(effect: Effect, strict: bool = False) -> list[tuple[bool, Atom]]:
+    """The (positive, atom) literals of an effect's conjunction, in order. Other parts
+    (forall, when, oneof, numeric) are skipped, or refused when ``strict``."""
+    if isinstance(effect, And):
+        return [lit for part in effect.parts for lit in effect_literals(part, strict)]
+    if isinstance(effect, Atom):
+        return [(True, effect)]
+    if isinstance(effect, Not) and isinstance(effect.operand, Atom):
+        return [(False, effect.operand)]
+    if strict:
+        raise NotImplementedError(f"only literal effects are supported here, not {effect}")
+    return []
+
+
 # ------------------------------------------------------------------ domain
 @dataclass(frozen=True)
 class ContinuousType:

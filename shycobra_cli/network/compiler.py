@@ -21,8 +21,8 @@ from ..language.syntax import (
     ConditionalConstraint,
     ConstraintAtom,
     Domain,
-    Not,
     Problem,
+    effect_literals,
 )
 from ..planner.skeleton import Skeleton, SkeletonStep
 from .graph import ConstraintNetwork, Factor, Variable
@@ -110,12 +110,9 @@ class _Compiler:
                 self._factor(item, env, k)
         # 4. effects
         adds, deletes = [], []
-        for eff in _conjuncts(action.effect):
-            if isinstance(eff, Atom):
-                adds.append((eff.predicate, tuple(self._resolve(a, env) for a in eff.args)))
-            elif isinstance(eff, Not) and isinstance(eff.operand, Atom):
-                a = eff.operand
-                deletes.append((a.predicate, tuple(self._resolve(x, env) for x in a.args)))
+        for positive, a in effect_literals(action.effect):
+            fact = (a.predicate, tuple(self._resolve(x, env) for x in a.args))
+            (adds if positive else deletes).append(fact)
         self.state = [f for f in self.state if f not in deletes]
         self.state.extend(f for f in adds if f not in self.state)
 

@@ -85,10 +85,7 @@ class KitchenExecutor:
         obj, in_hand = self.held
         at = Frame.of(*self.world.robot.tcp_pose(self.q)) * in_hand
         self.world.place_object(obj, at.position, at.quaternion)
-        frame = self.world.object_frame(obj)
-        for rider, on_it in self.riders.get(obj, []):
-            r = frame * on_it
-            self.world.place_object(rider, r.position, r.quaternion)
+        self.world.place_load(obj, self.riders.get(obj, []))
 
     def _physics(self, steps: int, active: set[str]) -> None:
         """Step the simulation with only ``active`` movables dynamic (the rest hold still:
@@ -158,7 +155,7 @@ class KitchenExecutor:
                 self.drawer = atom.args[0] if positive else None
                 w.set_open_drawer(self.drawer)
             elif atom.predicate == "located" and positive:
-                return self._inspect(step, env)
+                return self._inspect(atom.args[0])
             elif atom.predicate == "holding" and positive:
                 result = self._grasp(atom.args[0])
                 if not result.ok:
@@ -172,8 +169,7 @@ class KitchenExecutor:
                 outcome.observations += result.observations
             elif atom.predicate == "loaded" and positive:
                 obj, carrier = atom.args[0], atom.args[1]
-                on_it = w.object_frame(carrier).inverse() * w.object_frame(obj)
-                self.riders.setdefault(carrier, []).append((obj, on_it))
+                self.riders.setdefault(carrier, []).append((obj, w.frame_on(carrier, obj)))
             elif atom.predicate == "loaded":
                 keep = [r for r in self.riders.get(atom.args[1], []) if r[0] != atom.args[0]]
                 self.riders[atom.args[1]] = keep
@@ -218,9 +214,11 @@ class KitchenExecutor:
                 return f"{atom.name} off by {1000 * violation:.0f} mm"
         return ""
 
-    def _inspect(self, step, env) -> StepOutcome:
-        obj, drawer = env["?o"], env["?d"]
-        w = self.world
+    def _inspect(self, obj: str) -> StepOutcome:
+        """Look into the pulled-out drawer for the object."""
+        drawer, w = self.drawer, self.world
+        if drawer is None:
+            return StepOutcome(False, True, "nothing to look into: every drawer is closed", KEPT)
         d = w.scene.drawers[drawer]
         pose = w.object_pose(obj)
         centre = np.array([d.floor[0] - w.scene.drawer_travel, d.floor[1]])

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ...language.syntax import And, Atom, Not
+from ...language.syntax import effect_literals
 from ..via_points import dense_path
 from .bullet import pb
 from .geometry import Frame
@@ -51,15 +51,6 @@ class ValidationReport:
         }
 
 
-def _literals(effect):
-    parts = effect.parts if isinstance(effect, And) else (effect,)
-    for part in parts:
-        if isinstance(part, Atom):
-            yield True, part
-        elif isinstance(part, Not) and isinstance(part.operand, Atom):
-            yield False, part.operand
-
-
 def validate(world: KitchenWorld, task, plan) -> ValidationReport:
     """Replay ``plan`` (a BoundPlan) from the task's initial state; collect what fails."""
     t0 = time.perf_counter()
@@ -86,7 +77,7 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
                 report.issues.append(
                     Issue(k, name, f"trajectory in collision ({1000 * depth:.1f} mm deep)")
                 )
-        for positive, atom in _literals(step.action.effect):
+        for positive, atom in effect_literals(step.action.effect):
             args = [env.get(a, a) for a in atom.args]
             if atom.predicate == "robot-at" and positive:
                 world.at_station(args[0])
@@ -94,8 +85,7 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
                 world.set_open_drawer(args[0] if positive else None)
             elif atom.predicate == "loaded" and positive:
                 obj, carrier = args[0], args[1]
-                on_it = world.object_frame(carrier).inverse() * world.object_frame(obj)
-                riders.setdefault(carrier, []).append((obj, on_it))
+                riders.setdefault(carrier, []).append((obj, world.frame_on(carrier, obj)))
             elif atom.predicate == "loaded":
                 riders[args[1]] = [r for r in riders.get(args[1], []) if r[0] != args[0]]
             elif atom.predicate == "holding" and positive:
@@ -122,13 +112,6 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
     return report
 
 
-def _place_riders(world: KitchenWorld, carrier: str, load) -> None:
-    frame = world.object_frame(carrier)
-    for obj, on_it in load:
-        at = frame * on_it
-        world.place_object(obj, at.position, at.quaternion)
-
-
 def _fine_path_depth(world: KitchenWorld, q0, t, q1, held, load) -> float:
     """Deepest penetration along the path, with the held object and what rides on it."""
     states = dense_path(q0[None], t[None], q1[None], per_segment=FINE_STATES)[0]
@@ -136,7 +119,7 @@ def _fine_path_depth(world: KitchenWorld, q0, t, q1, held, load) -> float:
     for q in states:
         deepest = max(deepest, world.penetration_at(q, held))
         if load:
-            _place_riders(world, held[0], load)
+            world.place_load(held[0], load)
             deepest = max(deepest, max(world.body_penetration(obj) for obj, _ in load))
     return deepest
 
@@ -146,7 +129,7 @@ def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p, load) ->
     at (near) where it was placed."""
     frame = world.held_frame(obj, q, g)
     world.place_object(obj, frame.position + np.array([0, 0, 0.003]), frame.quaternion)
-    _place_riders(world, obj, load)
+    world.place_load(obj, load)
     expected = {o: world.object_bottom(o) for o, _ in load}
     expected[obj] = np.asarray(p[:3])
     world.robot.set_fingers(0.04)

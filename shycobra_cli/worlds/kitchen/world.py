@@ -19,6 +19,7 @@ from .scene import HANDLE_STANDOFF, Scene, default_scene
 
 VIA_POINTS = 2
 EDGE_INSET = 0.012  # m from an edge grasp's centre out to the rim
+DOWN_MATRIX = matrix_from_quaternion(DOWN)
 # gripper axes in the world: x → +y, y (finger travel) → +z, z (approach) → +x
 HANDLE_GRASP = np.array(
     [0.5, 0.5, 0.5, 0.5]
@@ -160,6 +161,17 @@ class KitchenWorld:
         finally:
             pb.resetBasePositionAndOrientation(body, *saved, physicsClientId=self.client)
 
+    def frame_on(self, carrier: str, obj: str) -> Frame:
+        """The object's frame relative to the carrier's (what it keeps while it rides)."""
+        return self.object_frame(carrier).inverse() * self.object_frame(obj)
+
+    def place_load(self, carrier: str, load) -> None:
+        """Put each (object, frame on the carrier) of ``load`` where the carrier now has it."""
+        frame = self.object_frame(carrier)
+        for obj, on_it in load:
+            at = frame * on_it
+            self.place_object(obj, at.position, at.quaternion)
+
     def held_frame(self, obj: str, q, g) -> Frame:
         """Where the object held with grasp g is when the arm is at q."""
         return Frame.of(*self.robot.tcp_pose(q)) * self.grasp_frame(obj, g).inverse()
@@ -210,7 +222,7 @@ class KitchenWorld:
         the height; the family (top, side, edge) is the object's (see ``Movable``)."""
         m = self.movable(obj)
         a, h = float(g[0]), float(g[1])
-        down = matrix_from_quaternion(DOWN)
+        down = DOWN_MATRIX
         out = np.array([np.cos(a), np.sin(a), 0.0])  # from the axis towards the hand
         if m.grasp == "top":  # over the axis, pointing down
             return Frame(np.array([0.0, 0.0, h]), yaw_matrix(a) @ down)
