@@ -34,7 +34,8 @@ is asked to check finely while decoding and reporting.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -43,7 +44,8 @@ from ..language.syntax import Known
 from ..network.graph import ConstraintNetwork
 from ..plugins import ConstraintSpec, GeneratorContext, Registry
 from .initialization import initial_samples
-from .priors import is_discrete, log_prior
+from .priors import is_discrete, log_prior, sample_belief
+from .windowed import choice_steps, steps_of, subnetwork, windows
 
 LOG_FLOOR = -1e9  # log weights never go below this (no -inf, no NaN on underflow)
 FOLLOW_TOP = 12  # decoding candidates also tried with their followers moved along
@@ -68,6 +70,10 @@ class PMPNBPConfig:
     proposals: float = 0.25  # share of each draw proposed by generators from the neighbours' x̂
     lazy_top: int = 8  # candidates that expensive factors are evaluated on when decoding
     lazy_messages: int = 20  # samples an expensive factor's message is evaluated on (of M)
+    # receding horizon (inference/windowed.py): skeletons longer than ``window`` steps are
+    # bound in windows of that many steps, ``window_commit`` apart; 0 binds everything at once
+    window: int = 8
+    window_commit: int = 4
 
 
 @dataclass(frozen=True)
@@ -141,6 +147,10 @@ class _Inference:
                     f.loc,
                 )
             self.specs.append(spec)
+        # soft factors (infinite tolerance: Motion's preference for short paths) only rank
+        # candidates the hard ones leave equal; they do not pick which candidates an
+        # expensive factor is evaluated on (else the closest perturbations always win)
+        self.soft = [bool(np.isinf(spec.tolerance)) for spec in self.specs]
         n = len(net.variables)
         self.fixed = [isinstance(v.belief, Known) for v in net.variables]
         self.free = [i for i in range(n) if not self.fixed[i]]
@@ -248,7 +258,7 @@ class _Inference:
         highest plus as many drawn at random; the others get the lowest weight evaluated
         (max-product only needs the best samples right)."""
         m, k = self.cfg.samples, self.cfg.lazy_messages
-        top = np.argsort(-cheap)[: k - k // 3]
+        top = self._ranked(cheap)[: k - k // 3]
         rest = np.setdiff1d(np.arange(m), top)
         rows = np.unique(
             np.concatenate(
@@ -259,6 +269,10 @@ class _Inference:
         out = np.full(m, evaluated.min())
         out[rows] = evaluated
         return out
+
+    def _ranked(self, score: np.ndarray) -> np.ndarray:
+        """Indices from the highest score down, ties in random order."""
+        return np.lexsort((self.rng.random(len(score)), -score))
 
     def joint(self, assign: list[np.ndarray]) -> float:
         total = 0.0
@@ -376,7 +390,8 @@ class _Inference:
                         costly.append(j)
                         continue
                     msgs[(j, i)] = self._message(j, i, support, best, xhat)
-                    cheap_total += msgs[(j, i)]
+                    if not self.soft[j]:
+                        cheap_total += msgs[(j, i)]
                 for j in costly:
                     msgs[(j, i)] = self._lazy_message(j, i, support, best, xhat, cheap_total)
             # 3. beliefs: combined incoming messages, resampled
@@ -529,16 +544,21 @@ class _Inference:
                 return rows[a] if sub is None else rows[a][sub]
             return assign[a]
 
-        score = np.zeros(n)
+        score, hard = np.zeros(n), np.zeros(n)
         for j in cheap:
             f = self.net.factors[j]
-            score += self._robust(j, {a: value(a) for a in f.variables}, None, n)
+            w = self._robust(j, {a: value(a) for a in f.variables}, None, n)
+            score += w
+            if not self.soft[j]:
+                hard += w
         for v, r in rows.items():
             p = self._prior(v, r)
             if p is not None:
                 score += p
+                hard += p
         if costly:
-            keep = np.unique(np.concatenate([[0], np.argsort(-score)[:lazy], must])).astype(int)
+            ranked = self._ranked(hard)[:lazy]
+            keep = np.unique(np.concatenate([[0], ranked, must])).astype(int)
             extra = np.zeros(len(keep))
             for j in costly:
                 f = self.net.factors[j]
@@ -574,6 +594,80 @@ class _Inference:
         return out
 
 
+def _infer_whole(net, registry, world, world_name, rng, config, noise) -> InferenceResult:
+    t0 = time.perf_counter()
+    engine = _Inference(net, registry, world, world_name, rng, config, noise)
+    init = initial_samples(net, registry, world, world_name, rng, config.samples)
+    t1 = time.perf_counter()
+    best, history, iterations, candidates = engine.run(init)
+    t2 = time.perf_counter()
+    with _refined(world):
+        assign = engine.decode(best, candidates)
+        reports = engine.reports(assign)
+    t3 = time.perf_counter()
+    return InferenceResult(
+        {v.name: assign[i] for i, v in enumerate(net.variables)},
+        reports,
+        iterations,
+        history,
+        {"generators": t1 - t0, "pmpnbp": t2 - t1, "decode": t3 - t2},
+    )
+
+
+@contextmanager
+def _refined(world):
+    """A world with ``refine(bool)`` (the kitchen) checks finely while decoding and reporting."""
+    refine = getattr(world, "refine", None)
+    if refine:
+        refine(True)
+    try:
+        yield
+    finally:
+        if refine:
+            refine(False)
+
+
+def _infer_windowed(net, registry, world, world_name, rng, config, noise) -> InferenceResult:
+    """Bind window after window (inference/windowed.py), then report on the whole network."""
+    chosen = choice_steps(net)
+    committed: dict[int, np.ndarray] = {}
+    history, iterations, seconds = [], 0, {}
+    for window in windows(steps_of(net), config.window, config.window_commit):
+        attempts = [window]
+        if window.start > 0:
+            attempts.append(replace(window, start=max(0, window.start - config.window_commit)))
+        for attempt in attempts:
+            kept = {a: x for a, x in committed.items() if chosen[a] < attempt.start}
+            sub, used = subnetwork(net, chosen, attempt, kept)
+            result = _infer_whole(sub, registry, world, world_name, rng, config, noise)
+            history.extend(result.history)
+            iterations += result.iterations
+            for key, value in result.seconds.items():
+                seconds[key] = seconds.get(key, 0.0) + value
+            if result.solved:
+                break
+        committed = kept
+        for k, a in enumerate(used):
+            if a not in committed and chosen[a] < attempt.commit:
+                committed[a] = np.asarray(result.assignment[sub.variables[k].name], float)
+    t0 = time.perf_counter()
+    engine = _Inference(net, registry, world, world_name, rng, config, noise)
+    for i, v in enumerate(net.variables):
+        if i not in committed:  # known values
+            committed[i] = sample_belief(v.belief, rng, 1, v.dimension)[0]
+    assign = [committed[i] for i in range(len(net.variables))]
+    with _refined(world):
+        reports = engine.reports(assign)
+    seconds["decode"] = seconds.get("decode", 0.0) + time.perf_counter() - t0
+    return InferenceResult(
+        {v.name: assign[i] for i, v in enumerate(net.variables)},
+        reports,
+        iterations,
+        history,
+        seconds,
+    )
+
+
 def infer(
     net: ConstraintNetwork,
     registry: Registry,
@@ -583,30 +677,16 @@ def infer(
     config: PMPNBPConfig | None = None,
     noise: dict[str, np.ndarray] | None = None,
 ) -> InferenceResult:
-    """Bind every variable of ``net`` by max-product PMPNBP (see the module docstring)."""
+    """Bind every variable of ``net`` by max-product PMPNBP (see the module docstring); a
+    skeleton longer than ``config.window`` steps window by window (inference/windowed.py)."""
     config = config or PMPNBPConfig()
     if config.combine not in ("union", "product"):
         raise InputError(f"combine must be 'union' or 'product', not {config.combine!r}")
-    t0 = time.perf_counter()
-    engine = _Inference(net, registry, world, world_name, rng, config, noise or {})
-    init = initial_samples(net, registry, world, world_name, rng, config.samples)
-    t1 = time.perf_counter()
-    best, history, iterations, candidates = engine.run(init)
-    t2 = time.perf_counter()
-    refine = getattr(world, "refine", None)  # a world may check more finely when decoding
-    if refine:
-        refine(True)
-    try:
-        assign = engine.decode(best, candidates)
-        reports = engine.reports(assign)
-    finally:
-        if refine:
-            refine(False)
-    t3 = time.perf_counter()
-    return InferenceResult(
-        {v.name: assign[i] for i, v in enumerate(net.variables)},
-        reports,
-        iterations,
-        history,
-        {"generators": t1 - t0, "pmpnbp": t2 - t1, "decode": t3 - t2},
-    )
+    if config.window and not 0 < config.window_commit <= config.window:
+        raise InputError(
+            f"window_commit must be between 1 and window ({config.window}), "
+            f"not {config.window_commit}"
+        )
+    if config.window and steps_of(net) > config.window:
+        return _infer_windowed(net, registry, world, world_name, rng, config, noise or {})
+    return _infer_whole(net, registry, world, world_name, rng, config, noise or {})

@@ -51,9 +51,13 @@ def kinematic(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarra
 
 @constraint("GraspH", world="kitchen", args=("item", "grasp"), scale=0.002, tolerance=0.001)
 def stable_grasp(world: KitchenWorld, obj: str, g) -> np.ndarray:
-    """The fingers close within the object's graspable band of heights."""
-    lo, hi = world.movable(obj).grasp_band
-    return np.maximum(0.0, lo - g[:, 1]) + np.maximum(0.0, g[:, 1] - hi)
+    """The fingers close within the object's graspable band of heights, the hand coming from
+    within the object's spread of its front (the arc beyond it counts, m)."""
+    m = world.movable(obj)
+    lo, hi = m.grasp_band
+    turn = np.abs(np.angle(np.exp(1j * g[:, 0])))  # direction wrapped to [0, pi]
+    beyond = m.radius * np.maximum(0.0, turn - m.spread)
+    return np.maximum(0.0, lo - g[:, 1]) + np.maximum(0.0, g[:, 1] - hi) + beyond
 
 
 @constraint(

@@ -13,6 +13,11 @@ from .motion import offsets_from_path, plan_path
 from .robot import HOME
 from .world import VIA_POINTS, KitchenWorld
 
+# m ahead of the base (along the station's facing) that a side grasp reaches without folding
+# the elbow into the base (measured: benchmarks/kitchen_primitives.py --reach)
+SIDE_REACH = 0.47
+ARM_CLEARANCE = 0.002  # m of penetration an IK solution may have and still be preferred
+
 
 @generator("conf", world="kitchen")
 def near_home(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
@@ -21,7 +26,16 @@ def near_home(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.nda
 
 
 def _ik_rows(world: KitchenWorld, rng, targets) -> np.ndarray:
-    return np.array([world.robot.inverse(pos, orn, rng, restarts=3)[0] for pos, orn in targets])
+    """One IK solution per target, preferring ones where the arm is clear of the kitchen
+    (the station's fixtures, as set now): PyBullet's IK from the home posture always lands
+    on the same solution, which may fold the arm into its base."""
+
+    def clear(q) -> bool:
+        return world.penetration_at(q) < ARM_CLEARANCE
+
+    return np.array(
+        [world.robot.inverse(pos, orn, rng, restarts=4, accept=clear)[0] for pos, orn in targets]
+    )
 
 
 def _ik_fixed(world: KitchenWorld, rng, key, target, n: int, distinct: int = 6) -> np.ndarray:
@@ -73,9 +87,11 @@ def any_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.nda
 
 @generator("grasp", world="kitchen", via="GraspH")
 def top_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
-    """Top grasps of this object: yaw uniform, height uniform in its graspable band."""
-    lo, hi = world.movable(ctx.args[0]).grasp_band
-    return np.stack([rng.uniform(-np.pi, np.pi, n), rng.uniform(lo, hi, n)], axis=-1)
+    """Grasps of this object: direction uniform within its spread, height uniform in its
+    graspable band."""
+    m = world.movable(ctx.args[0])
+    lo, hi = m.grasp_band
+    return np.stack([rng.uniform(-m.spread, m.spread, n), rng.uniform(lo, hi, n)], axis=-1)
 
 
 def _uniform_on(world, rng, n, obj, low, high, z, clearance: float = 0.0) -> np.ndarray:
@@ -102,9 +118,22 @@ def saucepan_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np
 
 @generator("pose", world="kitchen", via="Stable")
 def surface_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
-    """Placements on the named surface."""
+    """Placements on the named surface; an object held by its front is put down with the
+    front (give or take 0.5 rad) towards the station nearest the surface, where the robot
+    will stand to pick it up again."""
     obj, _, surface = ctx.args
-    return _uniform_on(world, rng, n, obj, *surface_top(world.scene.surfaces[surface]))
+    block, m = world.scene.surfaces[surface], world.movable(obj)
+    low, high, z = surface_top(block)
+    p = _uniform_on(world, rng, n, obj, low, high, z)
+    if m.spread < np.pi:
+        station = world.nearest_station(block.center)
+        p[:, 3] = station.yaw + np.pi + rng.uniform(-0.5, 0.5, n)
+        if m.grasp == "side":  # a horizontal hand reaches SIDE_REACH ahead, no further
+            facing = np.array([np.cos(station.yaw), np.sin(station.yaw)])
+            ahead = (p[:, :2] - [station.x, station.y]) @ facing
+            p[:, :2] -= np.maximum(ahead - SIDE_REACH, 0.0)[:, None] * facing
+            p[:, :2] = np.clip(p[:, :2], low + m.radius, high - m.radius)
+    return p
 
 
 @generator("pose", world="kitchen", via="OnTray", position=1)

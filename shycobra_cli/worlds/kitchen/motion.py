@@ -66,9 +66,13 @@ def plan_path(
     upper: np.ndarray,
     valid: Callable[[np.ndarray], bool],
     rng: np.random.Generator,
-    time_limit: float = 0.25,
+    max_checks: int = 2500,
 ) -> np.ndarray | None:
-    """States of a collision-free path q0 → q1 (None if RRT-Connect finds none in time)."""
+    """States of a collision-free path q0 → q1 (None if RRT-Connect finds none within
+    ``max_checks`` state validity checks — a budget in checks, not seconds, so that the same
+    seed gives the same path on any machine)."""
+    if not (valid(q0) and valid(q1)):
+        return None
     straight = dense_path(q0[None], np.zeros((1, 0)), q1[None], per_segment=16)[0]
     if all(valid(q) for q in straight):
         return np.stack([q0, q1])
@@ -82,17 +86,30 @@ def plan_path(
         bounds.setHigh(i, float(upper[i]))
     space.setBounds(bounds)
     setup = og.SimpleSetup(space)
-    setup.setStateValidityChecker(lambda s: bool(valid(np.array([s[i] for i in range(dim)]))))
+    checks = [0]
+
+    def validity(state) -> bool:
+        checks[0] += 1
+        return bool(valid(np.array([state[i] for i in range(dim)])))
+
+    setup.setStateValidityChecker(validity)
     setup.getSpaceInformation().setStateValidityCheckingResolution(0.01)
     start, goal = space.allocState(), space.allocState()
     for i in range(dim):
         start[i], goal[i] = float(q0[i]), float(q1[i])
     setup.setStartAndGoalStates(start, goal)
     setup.setPlanner(og.RRTConnect(setup.getSpaceInformation()))
-    if not setup.solve(time_limit) or not setup.haveExactSolutionPath():
+    polls = [0]  # the planner polls the budget; a cap on that too, should it stop checking
+
+    def spent() -> bool:
+        polls[0] += 1
+        return checks[0] >= max_checks or polls[0] >= 50 * max_checks
+
+    budget = ob.PlannerTerminationCondition(spent)
+    if not setup.solve(budget) or not setup.haveExactSolutionPath():
         return None
-    setup.simplifySolution(0.1)
     path = setup.getSolutionPath()
+    og.PathSimplifier(setup.getSpaceInformation()).simplifyMax(path)
     return np.array(
         [[path.getState(k)[i] for i in range(dim)] for k in range(path.getStateCount())]
     )

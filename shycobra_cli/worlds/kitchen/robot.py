@@ -92,10 +92,15 @@ class Panda:
     def tcp_pose(self, q) -> tuple[np.ndarray, np.ndarray]:
         """World position and quaternion of the grasp point at configuration q."""
         self.set_arm(q)
+        position, orientation = self.tcp_link()
+        return np.array(position), np.array(orientation)
+
+    def tcp_link(self) -> tuple[tuple, tuple]:
+        """World position and quaternion of the grasp point where the arm is now."""
         state = pb.getLinkState(
             self.body, TCP, computeForwardKinematics=True, physicsClientId=self.client
         )
-        return np.array(state[4]), np.array(state[5])
+        return state[4], state[5]
 
     def tcp_poses(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         pos = np.empty((len(qs), 3))
@@ -112,10 +117,12 @@ class Panda:
         restarts: int = 6,
         tol: float = 0.004,
         near=None,
+        accept=None,
     ):
         """IK by PyBullet's damped least squares from rest postures (``near`` first, if given,
         else the home posture, then random ones), clipped to the joint limits and verified by
-        forward kinematics. Returns (q, position error)."""
+        forward kinematics. With ``accept`` (q -> bool, e.g. collision-free), a solution it
+        rejects counts as a miss by ``tol`` and the restarts go on. Returns (q, error)."""
         best_q, best_err = None, np.inf
         ranges = (self.upper - self.lower).tolist()
         for k in range(restarts):
@@ -138,6 +145,8 @@ class Panda:
             q = np.clip(np.array(sol[:7]), self.lower, self.upper)
             pos, orn = self.tcp_pose(q)
             err = np.linalg.norm(pos - position) + 0.05 * quaternion_angle(orn, orientation)
+            if err < tol and accept is not None and not accept(q):
+                err += tol
             if err < best_err:
                 best_q, best_err = q, err
             if err < tol:

@@ -64,7 +64,10 @@ class Movable:
     and height, with its grasp family and the band of heights (from its bottom) where the
     fingers may close. Families: ``top`` (hand pointing down over the axis), ``side`` (hand
     horizontal, fingers closing across the body), ``edge`` (hand pointing down over the rim
-    of a flat object, the fingers pinching the rim)."""
+    of a flat object, the fingers pinching the rim). ``spread``: how far (rad) the direction
+    the hand comes from, about the object's axis, may turn from the object's front (its +x);
+    pi for any direction. A cup is held by its front (where a handle would be), a tray by
+    its near rim."""
 
     radius: float
     height: float
@@ -72,6 +75,7 @@ class Movable:
     grasp_band: tuple[float, float]
     color: tuple[float, float, float, float]
     grasp: str = "top"
+    spread: float = float(np.pi)
 
 
 @dataclass(frozen=True)
@@ -85,7 +89,7 @@ class Scene:
     buttons: dict[str, Block]  # tap, cook
     movables: dict[str, Movable]
     spout: tuple[float, float, float]  # where the tap's water comes out
-    start_poses: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    start_poses: dict[str, tuple[float, ...]] = field(default_factory=dict)
 
 
 def default_scene() -> Scene:
@@ -175,15 +179,15 @@ def default_scene() -> Scene:
         },
         movables={
             "pear": Movable(0.035, 0.09, 0.15, (0.05, 0.08), (0.75, 0.8, 0.2, 1)),
-            "cup": Movable(0.035, 0.10, 0.10, (0.03, 0.06), (0.2, 0.4, 0.8, 1), "side"),
-            "tray": Movable(0.15, 0.03, 0.3, (0.015, 0.025), (0.65, 0.5, 0.35, 1), "edge"),
+            "cup": Movable(0.035, 0.10, 0.10, (0.05, 0.08), (0.2, 0.4, 0.8, 1), "side", 0.6),
+            "tray": Movable(0.15, 0.03, 0.3, (0.015, 0.025), (0.65, 0.5, 0.35, 1), "edge", 0.6),
             "plate1": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
             "plate2": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
         },
         spout=SPOUT,
         start_poses={
-            "cup": (-0.35, 1.72, COUNTER_HEIGHT),
-            "tray": (-0.2, -1.9, COUNTER_HEIGHT),
+            "cup": (-0.35, 1.72, COUNTER_HEIGHT, -np.pi / 2),  # its front towards the sink
+            "tray": (-0.2, -1.9, COUNTER_HEIGHT, np.pi / 2),  # its near rim towards the stove
             **{name: (x, y, TABLE_HEIGHT) for name, (x, y) in PLATES.items()},
         },
     )

@@ -15,7 +15,7 @@ from .builder import Bodies, build, new_workdir
 from .bullet import connect, pb
 from .geometry import Frame, matrix_from_quaternion, quaternion_from_matrix, yaw_matrix
 from .robot import DOWN, Panda
-from .scene import HANDLE_STANDOFF, Scene, default_scene
+from .scene import HANDLE_STANDOFF, Scene, Station, default_scene
 
 VIA_POINTS = 2
 EDGE_INSET = 0.012  # m from an edge grasp's centre out to the rim
@@ -53,6 +53,7 @@ class KitchenWorld:
     # path check results by (station, drawer state, resolution, held object, path bytes):
     # decoding re-checks the same current values many times
     path_cache: dict = field(default_factory=dict)
+    grip_cache: dict = field(default_factory=dict)  # (object, grasp bytes) -> hand-to-centre
 
     # ------------------------------------------------------------ construction
     @classmethod
@@ -107,6 +108,13 @@ class KitchenWorld:
             )
         if self.robot.station is not self.scene.stations[station]:
             self.robot.set_station(self.scene.stations[station])
+
+    def nearest_station(self, point) -> Station:
+        """The station whose base stands nearest the (x, y) of ``point``."""
+        return min(
+            self.scene.stations.values(),
+            key=lambda st: np.hypot(st.x - point[0], st.y - point[1]),
+        )
 
     def refine(self, fine: bool) -> None:
         """Inference calls this around decoding and reporting: check trajectories as finely as
@@ -176,10 +184,32 @@ class KitchenWorld:
         """Where the object held with grasp g is when the arm is at q."""
         return Frame.of(*self.robot.tcp_pose(q)) * self.grasp_frame(obj, g).inverse()
 
-    def place_held(self, obj: str, q, g) -> int:
-        """Put the held object where grasp g holds it when the arm is at q; return its body."""
-        frame = self.held_frame(obj, q, g)
-        return self.place_object(obj, frame.position, frame.quaternion)
+    def hand_to_centre(self, obj: str, g) -> tuple[list[float], list[float]]:
+        """Position and quaternion of the held object's body (its centre) in the grasp
+        point's frame for grasp g — fixed while it is held, so cached per grasp."""
+        g = np.asarray(g, dtype=float)
+        key = (obj, g.tobytes())
+        cached = self.grip_cache.get(key)
+        if cached is None:
+            if len(self.grip_cache) > 4096:
+                self.grip_cache.clear()
+            half = Frame(np.array([0.0, 0.0, self.movable(obj).height / 2]), np.eye(3))
+            frame = self.grasp_frame(obj, g).inverse() * half
+            cached = self.grip_cache[key] = (frame.position.tolist(), frame.quaternion.tolist())
+        return cached
+
+    def place_held(self, obj: str, q, g, arm_set: bool = False) -> int:
+        """Put the held object where grasp g holds it when the arm is at q (already there if
+        ``arm_set``); return its body. Composed in PyBullet: this runs for every state of
+        every path checked while holding."""
+        if not arm_set:
+            self.robot.set_arm(q)
+        position, orientation = self.robot.tcp_link()
+        offset = self.hand_to_centre(obj, g)
+        centre, turn = pb.multiplyTransforms(position, orientation, *offset)
+        body = self.bodies.movables[obj]
+        pb.resetBasePositionAndOrientation(body, centre, turn, physicsClientId=self.client)
+        return body
 
     def penetration_at(self, q, held: tuple[str, np.ndarray] | None = None) -> float:
         """Deepest penetration (m) of the arm at q — and of the object ``held`` = (name, grasp)
@@ -187,7 +217,7 @@ class KitchenWorld:
         touch the drawers."""
         ignore = set(self.bodies.movables.values())
         self.robot.set_arm(q)
-        body = self.place_held(held[0], q, held[1]) if held is not None else None
+        body = self.place_held(held[0], q, held[1], arm_set=True) if held is not None else None
         depth = self.robot.penetration(ignore, self.bodies.cabinet)
         if body is not None:
             depth = max(depth, self.robot.body_penetration(body, ignore | {body}))
