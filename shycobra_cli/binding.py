@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import baseline
 from .errors import InputError
 from .inference import InferenceResult, PMPNBPConfig, infer
 from .language.syntax import ConditionalConstraint
@@ -22,6 +23,10 @@ from .planner import PlannerConfig
 from .planner.symbolic import SymbolicPlan, plan_skeleton
 from .plugins import REGISTRY, Registry
 from .task import Task
+
+# How the continuous parameters of a skeleton are bound: SHY-COBRA's PMPNBP, or the SS-Replan*
+# baseline's sample-test-commit (baseline/ss_replan.py). Same signature, same result type.
+ALGORITHMS = {"shycobra": infer, "ss-replan": baseline.bind}
 
 
 def constraint_atoms(domain):
@@ -130,10 +135,14 @@ def plan_task(
     bind: bool = True,
     validate: bool = True,
     world=None,
+    algorithm: str = "shycobra",
 ) -> BoundPlan:
     """Skeleton from Fast Downward, then (for a domain with continuous parameters) the network
-    and PMPNBP with ``numpy.random.default_rng(seed)``; worlds that can replay a plan (the
-    kitchen) then validate it. ``world``: an existing world to plan in (else one is built)."""
+    and PMPNBP (or ``algorithm="ss-replan"``: the sampling baseline) with
+    ``numpy.random.default_rng(seed)``; worlds that can replay a plan (the kitchen) then
+    validate it. ``world``: an existing world to plan in (else one is built)."""
+    if algorithm not in ALGORITHMS:
+        raise InputError(f"unknown algorithm '{algorithm}'; known: {', '.join(ALGORITHMS)}")
     world_name = task.problem.world.name if task.problem.world else None
     if bind and task.has_continuous:
         check_constraints(task.domain, world_name, registry)
@@ -147,7 +156,7 @@ def plan_task(
     plan.network = compile_network(task.domain, task.problem, symbolic.skeleton)
     timing["compile"] = time.perf_counter() - t0
     rng = np.random.default_rng(seed)
-    plan.inference = infer(
+    plan.inference = ALGORITHMS[algorithm](
         plan.network, registry, world, world_name, rng, config, execution_noise(task, noise)
     )
     timing.update(plan.inference.seconds)

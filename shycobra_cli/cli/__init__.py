@@ -7,9 +7,11 @@ from __future__ import annotations
 
 import click
 
+from .bench import bench_command
 from .check import check_command
 from .common import ShycobraGroup
 from .constraints import constraints_command
+from .generate import generate_command
 from .plan import plan_command
 from .simulate import simulate_command
 
@@ -29,3 +31,5 @@ main.add_command(plan_command)
 main.add_command(check_command)
 main.add_command(constraints_command)
 main.add_command(simulate_command)
+main.add_command(generate_command)
+main.add_command(bench_command)

@@ -58,7 +58,8 @@ def remember_json(ctx: click.Context, as_json: bool) -> None:
 
 
 def inference_options(command):
-    """The PMPNBP options every planning command shares: --samples, --iterations, --seed."""
+    """The options every planning command shares: --samples, --iterations, --algorithm,
+    --seed."""
     for option in reversed(
         (
             click.option(
@@ -76,6 +77,13 @@ def inference_options(command):
                 default=10,
                 show_default=True,
                 help="PMPNBP iterations (K).",
+            ),
+            click.option(
+                "--algorithm",
+                type=click.Choice(["shycobra", "ss-replan"]),
+                default="shycobra",
+                show_default=True,
+                help="Bind the skeleton by PMPNBP (shycobra) or by the SS-Replan* baseline.",
             ),
             click.option(
                 "--seed",

@@ -190,6 +190,7 @@ def plan_command(
     alias,
     samples,
     iterations,
+    algorithm,
     seed,
     combine,
     noise,
@@ -215,6 +216,7 @@ def plan_command(
         planner=PlannerConfig(mode=mode, time_limit=time_limit, alias=alias),
         bind=not skeleton_only,
         validate=not no_validate,
+        algorithm=algorithm,
     )
     if graph_file:
         if plan.network is None:

@@ -93,6 +93,7 @@ def simulate_command(
     joint_noise,
     samples,
     iterations,
+    algorithm,
     subsamples,
     seed,
     max_steps,
@@ -135,6 +136,7 @@ def simulate_command(
         time_budget,
         tuple(faults),
         gui,
+        algorithm,
     )
     out = Console()
     show = not as_json

@@ -41,6 +41,7 @@ class SimulationConfig:
     # attempt close 15 cm off the object.
     faults: tuple[str, ...] = ()
     gui: bool = False
+    algorithm: str = "shycobra"  # or "ss-replan" (binding.ALGORITHMS)
 
 
 Event = Callable[[str, object], None]  # ("plan" | "step", record) as the run goes
@@ -95,6 +96,7 @@ def simulate(
             registry=registry,
             validate=False,
             world=world,
+            algorithm=config.algorithm,
         )
         executor.restore()
         record = ReplanRecord(

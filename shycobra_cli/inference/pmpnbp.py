@@ -601,7 +601,7 @@ def _infer_whole(net, registry, world, world_name, rng, config, noise) -> Infere
     t1 = time.perf_counter()
     best, history, iterations, candidates = engine.run(init)
     t2 = time.perf_counter()
-    with _refined(world):
+    with refined(world):
         assign = engine.decode(best, candidates)
         reports = engine.reports(assign)
     t3 = time.perf_counter()
@@ -615,7 +615,7 @@ def _infer_whole(net, registry, world, world_name, rng, config, noise) -> Infere
 
 
 @contextmanager
-def _refined(world):
+def refined(world):
     """A world with ``refine(bool)`` (the kitchen) checks finely while decoding and reporting."""
     refine = getattr(world, "refine", None)
     if refine:
@@ -625,6 +625,16 @@ def _refined(world):
     finally:
         if refine:
             refine(False)
+
+
+def factor_reports(
+    net: ConstraintNetwork, registry: Registry, world, world_name: str, assignment: dict
+) -> list[FactorReport]:
+    """Every factor of ``net`` evaluated at ``assignment`` (variable name -> value)."""
+    engine = _Inference(
+        net, registry, world, world_name, np.random.default_rng(0), PMPNBPConfig(), {}
+    )
+    return engine.reports([np.asarray(assignment[v.name], float) for v in net.variables])
 
 
 def _infer_windowed(net, registry, world, world_name, rng, config, noise) -> InferenceResult:
@@ -656,7 +666,7 @@ def _infer_windowed(net, registry, world, world_name, rng, config, noise) -> Inf
         if i not in committed:  # known values
             committed[i] = sample_belief(v.belief, rng, 1, v.dimension)[0]
     assign = [committed[i] for i in range(len(net.variables))]
-    with _refined(world):
+    with refined(world):
         reports = engine.reports(assign)
     seconds["decode"] = seconds.get("decode", 0.0) + time.perf_counter() - t0
     return InferenceResult(

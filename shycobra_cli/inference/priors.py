@@ -41,6 +41,24 @@ def log_prior(belief: ContinuousBelief, x: np.ndarray) -> np.ndarray:
     return np.zeros(x.shape[0])
 
 
+def most_likely(belief: ContinuousBelief, dim: int) -> np.ndarray:
+    """The single most likely value: the known value, a Gaussian's mean, a box's centre, the
+    particle of highest weight (among equal weights, the one nearest the weighted mean)."""
+    if isinstance(belief, Known):
+        return np.asarray(belief.value, float)
+    if isinstance(belief, Gaussian):
+        return np.broadcast_to(np.asarray(belief.mean, float), (dim,)).copy()
+    if isinstance(belief, Uniform):
+        return (np.asarray(belief.low, float) + np.asarray(belief.high, float)) / 2
+    if isinstance(belief, WeightedSamples):
+        values = np.asarray(belief.values, float)
+        w = np.asarray(belief.weights, float)
+        top = np.flatnonzero(w >= w.max() * (1 - 1e-9))
+        mean = (w / w.sum()) @ values
+        return values[top[np.argmin(np.linalg.norm(values[top] - mean, axis=1))]].copy()
+    raise TypeError(f"no most likely value of {belief!r}")
+
+
 def is_discrete(belief: ContinuousBelief | None) -> bool:
     """Beliefs whose support is fixed: no kernel jitter when resampling."""
     return isinstance(belief, (Known, WeightedSamples))

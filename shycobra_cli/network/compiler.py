@@ -70,6 +70,17 @@ class _Compiler:
             return env[term]
         return self.objects.get(term, term)
 
+    def _fresh_name(self, param: str, k: int) -> str:
+        """``param`` followed by the step (``q3``), with a dash where the parameter ends in a
+        digit (``q2-13``: not ``q213``, which step 21's ``?q`` would also be), unique."""
+        name = f"{param}-{k}" if param[-1:].isdigit() else f"{param}{k}"
+        taken = {v.name for v in self.net.variables}
+        suffix = 1
+        while name in taken:
+            suffix += 1
+            name = f"{param}{k}.{suffix}"
+        return name
+
     def step(self, k: int, step: SkeletonStep) -> None:
         action = step.action
         env: dict[str, int | str] = dict(step.symbolic)
@@ -97,7 +108,11 @@ class _Compiler:
                 env[name] = len(self.net.variables)
                 self.net.variables.append(
                     Variable(
-                        f"{name[1:]}{k}", ctype, self.dims[ctype], f"step {k} {step} {name}", step=k
+                        self._fresh_name(name[1:], k),
+                        ctype,
+                        self.dims[ctype],
+                        f"step {k} {step} {name}",
+                        step=k,
                     )
                 )
         self.net.step_bindings.append({name: env[name] for name in continuous})

@@ -78,6 +78,16 @@ class GeneratorSpec:
     doc: str
     expensive: bool = False  # e.g. a motion planner: used to initialise, not for every draw
     position: int | None = None  # the via constraint's argument it proposes (None: any)
+    uses: tuple[int, ...] | None = None  # the via arguments it reads (None: all of them)
+
+    def ready(self, arguments, target: int, bound) -> bool:
+        """Whether every continuous argument it reads (variable indices in ``arguments``, the
+        via factor's, but the ``target``-th) is in ``bound``."""
+        return all(
+            a in bound
+            for k, a in enumerate(arguments)
+            if isinstance(a, int) and k != target and (self.uses is None or k in self.uses)
+        )
 
 
 @dataclass
@@ -129,14 +139,17 @@ class Registry:
         via: str | None = None,
         expensive: bool = False,
         position: int | None = None,
+        uses: tuple[int, ...] | None = None,
     ):
         """Register a sample generator for a continuous type (optionally via a constraint,
-        for the argument at ``position`` only where several arguments share the type)."""
+        for the argument at ``position`` only where several arguments share the type;
+        ``uses``: the via arguments it reads, if not all — it may then be called before the
+        others are sampled, with ``None`` in their place)."""
 
         def register(fn):
             key = (world, type_name, via.lower() if via else None)
             self.generators[key] = GeneratorSpec(
-                type_name, world, via, fn, fn.__doc__ or "", expensive, position
+                type_name, world, via, fn, fn.__doc__ or "", expensive, position, uses
             )
             return fn
 

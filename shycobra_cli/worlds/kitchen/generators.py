@@ -62,7 +62,7 @@ def ik_for_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.
     return _ik_rows(world, rng, [world.tcp_target(obj, p[i], g[i]) for i in range(n)])
 
 
-@generator("conf", world="kitchen", via="Handle")
+@generator("conf", world="kitchen", via="Handle", uses=(0,))
 def ik_for_handle(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK to the drawer's handle, closed or pulled out."""
     drawer = ctx.args[0]

@@ -1,0 +1,55 @@
+"""The noise sweep (paper Fig. 7): planning time and execution errors against noise, one line
+per task and algorithm, from the summary rows. Needs matplotlib (``pip install '.[plot]'``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import InputError
+
+MARKERS = {"shycobra": "o", "ss-replan": "s"}
+
+
+def plot_sweep(summary: list[dict], key: str, path: Path) -> None:
+    """Draw the sweep over ``key`` (``pose_noise`` or ``joint_noise``) into the PNG ``path``."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as err:
+        raise InputError("--plot needs matplotlib: pip install 'shycobra[plot]'") from err
+    fig, (ax_time, ax_err) = plt.subplots(1, 2, figsize=(10, 4))
+    lines: dict[tuple[str, str], list[dict]] = {}
+    for row in summary:
+        lines.setdefault((row["task"], row["algorithm"]), []).append(row)
+    for (task, algorithm), rows in lines.items():
+        rows = sorted(rows, key=lambda r: float(r[key]))
+        x = [float(r[key]) for r in rows]
+        style = {
+            "marker": MARKERS.get(algorithm, "^"),
+            "capsize": 3,
+            "label": f"{task} — {algorithm}",
+        }
+        ax_time.errorbar(
+            x,
+            [float(r["planning_time_mean_s"]) for r in rows],
+            yerr=[float(r["planning_time_std_s"]) for r in rows],
+            **style,
+        )
+        ax_err.errorbar(
+            x,
+            [float(r["errors_mean"]) for r in rows],
+            yerr=[float(r["errors_std"]) for r in rows],
+            **style,
+        )
+    label = {"pose_noise": "pose noise δp (m)", "joint_noise": "joint noise δc (rad)"}[key]
+    ax_time.set(xlabel=label, ylabel="planning time (s)", title="Planning time")
+    ax_err.set(xlabel=label, ylabel="execution errors (N.E)", title="Execution errors")
+    ax_err.legend(fontsize="small")
+    for ax in (ax_time, ax_err):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

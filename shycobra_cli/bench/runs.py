@@ -1,0 +1,185 @@
+"""One bench run: a generated problem simulated by one algorithm, as one CSV row.
+
+Every run executes in a fresh Python process (``python -m shycobra_cli.bench.worker``): OMPL
+seeds its generator once per process, so a run that shared a process with others would
+depend on what ran before it. With one process a run, a row depends on its ``RunSpec`` only —
+``--jobs 1``, ``--jobs 4`` and a Dask cluster give the same rows (timing aside).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tempfile
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+from .problems import TASKS
+
+# The CSV's columns, in order. Timing columns end in _s; the others are what a run decides.
+COLUMNS = (
+    "task",
+    "problem",
+    "problem_seed",
+    "seed",
+    "algorithm",
+    "pose_noise",
+    "joint_noise",
+    "samples",
+    "iterations",
+    "success",
+    "reason",
+    "errors",
+    "replans",
+    "steps",
+    "planning_time_s",
+    "execution_time_s",
+    "wall_time_s",
+)
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    task: str
+    problem: int  # 1-based index of the problem within its task
+    problem_seed: int  # the seed ``shycobra generate`` draws the problem with
+    seed: int  # the run's seed (execution, perception, inference)
+    algorithm: str
+    pose_noise: float
+    joint_noise: float
+    samples: int
+    iterations: int
+    subsamples: int = 4
+    max_steps: int = 80
+    max_replans: int = 12
+    time_budget_s: float = 1800.0
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self))
+
+    @classmethod
+    def from_json(cls, text: str) -> RunSpec:
+        data = json.loads(text)
+        return cls(**{f.name: data[f.name] for f in fields(cls) if f.name in data})
+
+
+def run_seeds(seed: int, task: str, problem: int) -> tuple[int, int]:
+    """(problem seed, run seed) of problem ``problem`` of ``task`` under the bench's --seed:
+    independent streams from one ``SeedSequence``, the same for every algorithm and noise."""
+    seq = np.random.SeedSequence([seed, TASKS.index(task), problem])
+    a, b = seq.generate_state(2)
+    return int(a), int(b)
+
+
+def plan_runs(
+    tasks,
+    problems: int,
+    algorithms,
+    pose_noises,
+    joint_noises,
+    samples: int,
+    iterations: int,
+    seed: int,
+    **limits,
+) -> list[RunSpec]:
+    """The grid of runs, in a fixed order: task, noise, problem, algorithm."""
+    out = []
+    for task in tasks:
+        for pose in pose_noises:
+            for joint in joint_noises:
+                for k in range(1, problems + 1):
+                    problem_seed, run_seed = run_seeds(seed, task, k)
+                    for algorithm in algorithms:
+                        out.append(
+                            RunSpec(
+                                task,
+                                k,
+                                problem_seed,
+                                run_seed,
+                                algorithm,
+                                float(pose),
+                                float(joint),
+                                samples,
+                                iterations,
+                                **limits,
+                            )
+                        )
+    return out
+
+
+def execute(spec: RunSpec) -> dict:
+    """Run ``spec`` in this process and return its row (the worker calls this)."""
+    import time
+
+    from ..execution import NoiseModel, SimulationConfig, simulate
+    from ..inference import PMPNBPConfig
+    from ..resources import domain_file
+    from ..task import load_task
+    from .problems import generate_problem
+
+    t0 = time.perf_counter()
+    generated = generate_problem(spec.task, spec.problem_seed)
+    with tempfile.TemporaryDirectory(prefix="shycobra-bench-") as tmp:
+        path = Path(tmp) / f"{spec.task}-{spec.problem_seed}.pddl"
+        path.write_text(generated.text)
+        task = load_task(domain_file("kitchen"), path)
+    config = SimulationConfig(
+        PMPNBPConfig(
+            samples=spec.samples, iterations=spec.iterations, noise_subsamples=spec.subsamples
+        ),
+        NoiseModel(spec.pose_noise, spec.joint_noise),
+        max_steps=spec.max_steps,
+        max_replans=spec.max_replans,
+        time_budget_s=spec.time_budget_s,
+        algorithm=spec.algorithm,
+    )
+    report = simulate(task, config, seed=spec.seed)
+    return _row(
+        spec,
+        success=report.success,
+        reason=report.reason,
+        errors=report.errors,
+        replans=report.replans,
+        steps=len(report.steps),
+        planning_time_s=report.planning_time_s,
+        execution_time_s=report.execution_time_s,
+        wall_time_s=time.perf_counter() - t0,
+    )
+
+
+def _row(spec: RunSpec, **outcome) -> dict:
+    row = {k: v for k, v in asdict(spec).items() if k in COLUMNS}
+    row.update(outcome)
+    for key in ("planning_time_s", "execution_time_s", "wall_time_s"):
+        row[key] = round(float(row[key]), 3)
+    return {k: row[k] for k in COLUMNS}
+
+
+def run_isolated(spec_json: str) -> dict:
+    """Run one spec (as JSON) in a fresh Python process; its row. A run that crashes is a
+    failed row whose reason is the crash's last line — never a lost run."""
+    spec = RunSpec.from_json(spec_json)
+    proc = subprocess.run(
+        [sys.executable, "-m", "shycobra_cli.bench.worker"],
+        input=spec_json,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    if proc.returncode == 0 and proc.stdout.strip():
+        return json.loads(proc.stdout.strip().splitlines()[-1])
+    last = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+    return _row(
+        spec,
+        success=False,
+        reason=f"crashed (exit {proc.returncode}): {last}",
+        errors=0,
+        replans=0,
+        steps=0,
+        planning_time_s=0.0,
+        execution_time_s=0.0,
+        wall_time_s=0.0,
+    )

@@ -1,0 +1,211 @@
+"""``shycobra bench``: the paper's experiments (Table I, the noise sweep) as CSV tables."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import click
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from ..bench.executors import run_dask, run_local
+from ..bench.plot import plot_sweep
+from ..bench.problems import TASKS
+from ..bench.runs import COLUMNS, plan_runs
+from ..bench.summary import SUMMARY_COLUMNS, summarize, summary_path, write_csv
+from ..binding import ALGORITHMS
+from ..execution.noise import DEFAULT_JOINT_NOISE, DEFAULT_POSE_NOISE
+from .simulate import SIMULATE_SUBSAMPLES
+
+SWEEPABLE = {"pose-noise": "pose_noise", "joint-noise": "joint_noise"}
+
+
+def _names(allowed, option: str):
+    def parse(ctx, param, value: str):
+        names = [v.strip() for v in value.split(",") if v.strip()]
+        unknown = [n for n in names if n not in allowed]
+        if unknown or not names:
+            raise click.BadParameter(
+                f"unknown {', '.join(unknown) or '(none given)'}; choose from {', '.join(allowed)}",
+                param_hint=option,
+            )
+        return names
+
+    return parse
+
+
+def _sweep(ctx, param, values):
+    grid = {}
+    for value in values:
+        name, _, numbers = value.partition("=")
+        if name not in SWEEPABLE:
+            raise click.BadParameter(
+                f"expected pose-noise=V1,V2,… or joint-noise=…, got {value!r}", param_hint="--sweep"
+            )
+        try:
+            levels = [float(v) for v in numbers.split(",") if v.strip()]
+        except ValueError:
+            levels = []
+        if not levels or any(v < 0 for v in levels):
+            raise click.BadParameter(
+                f"{name}: expected non-negative numbers separated by commas, got {numbers!r}",
+                param_hint="--sweep",
+            )
+        grid[SWEEPABLE[name]] = levels
+    return grid
+
+
+@click.command("bench")
+@click.option(
+    "--tasks",
+    default=",".join(TASKS),
+    show_default=True,
+    callback=_names(TASKS, "--tasks"),
+    help="Kitchen tasks, comma-separated.",
+)
+@click.option(
+    "--problems",
+    type=click.IntRange(min=1),
+    default=12,
+    show_default=True,
+    help="Random problems per task (shycobra generate).",
+)
+@click.option(
+    "--algorithms",
+    "--algorithm",
+    default="shycobra,ss-replan",
+    show_default=True,
+    callback=_names(tuple(ALGORITHMS), "--algorithms"),
+    help="Algorithms, comma-separated.",
+)
+@click.option(
+    "--pose-noise", type=click.FloatRange(min=0), default=DEFAULT_POSE_NOISE, show_default=True
+)
+@click.option(
+    "--joint-noise", type=click.FloatRange(min=0), default=DEFAULT_JOINT_NOISE, show_default=True
+)
+@click.option(
+    "--sweep",
+    multiple=True,
+    callback=_sweep,
+    metavar="NOISE=V1,V2,…",
+    help="Run every level of pose-noise or joint-noise (overrides the flag); repeatable.",
+)
+@click.option("--samples", "-M", type=click.IntRange(min=2), default=100, show_default=True)
+@click.option("--iterations", "-K", type=click.IntRange(min=1), default=10, show_default=True)
+@click.option(
+    "--subsamples", type=click.IntRange(min=1), default=SIMULATE_SUBSAMPLES, show_default=True
+)
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
+@click.option("--max-steps", type=click.IntRange(min=1), default=80, show_default=True)
+@click.option("--time-budget", type=click.FloatRange(min=1), default=1800.0, show_default=True)
+@click.option(
+    "--jobs",
+    "-j",
+    type=click.IntRange(min=1),
+    default=1,
+    show_default=True,
+    help="Runs in parallel (one process each).",
+)
+@click.option(
+    "--scheduler",
+    metavar="ADDRESS",
+    help="Send the runs to this Dask scheduler (tcp://host:8786) instead of local processes.",
+)
+@click.option(
+    "--out",
+    type=click.Path(dir_okay=False),
+    default="results.csv",
+    show_default=True,
+    help="Rows CSV; the summary goes beside it as NAME.summary.csv.",
+)
+@click.option("--plot", "plot_file", type=click.Path(dir_okay=False), help="Sweep plot (PNG).")
+def bench_command(
+    tasks,
+    problems,
+    algorithms,
+    pose_noise,
+    joint_noise,
+    sweep,
+    samples,
+    iterations,
+    subsamples,
+    seed,
+    max_steps,
+    time_budget,
+    jobs,
+    scheduler,
+    out,
+    plot_file,
+):
+    """Simulate PROBLEMS random problems of each task with each algorithm on the same
+    problems, seeds and noise; write one CSV row per run and the paper's Table I (mean ± std
+    of planning time and execution errors per task and algorithm)."""
+    if plot_file and not sweep:
+        raise click.UsageError("--plot draws a --sweep; give one")
+    specs = plan_runs(
+        tasks,
+        problems,
+        algorithms,
+        sweep.get("pose_noise", [pose_noise]),
+        sweep.get("joint_noise", [joint_noise]),
+        samples,
+        iterations,
+        seed,
+        subsamples=subsamples,
+        max_steps=max_steps,
+        time_budget_s=time_budget,
+    )
+    err = Console(stderr=True)
+    t0 = time.perf_counter()
+    with Progress(
+        TextColumn("[bold]bench[/]"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TextColumn("{task.description}"),
+        console=err,
+    ) as progress:
+        bar = progress.add_task("", total=len(specs))
+
+        def done(spec, row):
+            verdict = "ok" if row["success"] else "failed"
+            progress.update(
+                bar,
+                advance=1,
+                description=f"{spec.task} #{spec.problem} {spec.algorithm}: {verdict}",
+            )
+
+        rows = run_dask(specs, scheduler, done) if scheduler else run_local(specs, jobs, done)
+    out_path = Path(out)
+    write_csv(out_path, rows, COLUMNS)
+    summary = summarize(rows)
+    write_csv(summary_path(out_path), summary, SUMMARY_COLUMNS)
+    table = Table(title=f"shycobra bench — {len(rows)} runs, {time.perf_counter() - t0:.0f} s")
+    for column in (
+        "task",
+        "algorithm",
+        "pose δp",
+        "joint δc",
+        "success",
+        "planning time (s)",
+        "N.E",
+    ):
+        table.add_column(column)
+    for s in summary:
+        table.add_row(
+            s["task"],
+            s["algorithm"],
+            f"{s['pose_noise']:g}",
+            f"{s['joint_noise']:g}",
+            f"{s['successes']}/{s['runs']}",
+            f"{s['planning_time_mean_s']:.1f} ± {s['planning_time_std_s']:.1f}",
+            f"{s['errors_mean']:.2f} ± {s['errors_std']:.2f}",
+        )
+    Console().print(table)
+    err.print(f"wrote {out_path} and {summary_path(out_path)}")
+    if plot_file:
+        plot_sweep(summary, next(iter(sweep)), Path(plot_file))
+        err.print(f"wrote {plot_file}")
