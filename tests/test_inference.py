@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from shycobra_cli.errors import InputError
 from shycobra_cli.inference import PMPNBPConfig, infer
 from shycobra_cli.language.syntax import Gaussian
 from shycobra_cli.network import ConstraintNetwork, Factor, Variable
@@ -21,10 +22,10 @@ class LineWorld:
         return np.array([-5.0]), np.array([5.0])
 
 
-def line_registry(calls: list | None = None) -> Registry:
+def line_registry(calls: list | None = None, tolerance: float = 0.0) -> Registry:
     reg = Registry(loaded=True)
 
-    @reg.constraint("Diff", world="line", args=("x", "x", "offset"), scale=0.2)
+    @reg.constraint("Diff", world="line", args=("x", "x", "offset"), scale=0.2, tolerance=tolerance)
     def diff(world, a, b, c):
         """b - a equals the offset c."""
         if calls is not None:
@@ -179,3 +180,61 @@ def test_same_seed_same_assignment_and_different_seed_differs():
     c = infer(net, line_registry(), world, "line", np.random.default_rng(8))
     assert all(np.array_equal(a.assignment[k], b.assignment[k]) for k in a.assignment)
     assert any(not np.array_equal(a.assignment[k], c.assignment[k]) for k in a.assignment)
+
+
+def test_windows_commit_every_step_once_and_reach_the_end():
+    from shycobra_cli.inference.windowed import windows
+
+    ws = windows(23, 8, 4)
+    assert ws[0].start == 0 and ws[-1].stop == 23 and ws[-1].commit == 23
+    committed = []
+    start = 0
+    for w in ws:
+        assert w.stop - w.start <= 8
+        committed.extend(range(start, w.commit))
+        start = w.commit
+    assert committed == list(range(23))
+    assert windows(5, 8, 4) == [windows(5, 8, 4)[0]] and windows(5, 8, 4)[0].stop == 5
+
+
+def test_long_chain_bound_window_by_window_matches_the_exact_map():
+    n = 12
+    offsets = [0.3, -0.2, 0.4, 0.1, -0.3, 0.2, 0.25, -0.15, 0.3, -0.1, 0.2]
+    net, world = _chain(n, offsets, None, prior_std=0.1)
+    exact = _exact_map(n, offsets, None, 0.1)
+    res = infer(
+        net,
+        line_registry(tolerance=0.01),
+        world,
+        "line",
+        np.random.default_rng(0),
+        PMPNBPConfig(iterations=10, window=4, window_commit=2),
+    )
+    got = np.array([res.assignment[f"x{k}"][0] for k in range(n)])
+    assert len(res.factors) == len(net.factors)  # reported on the whole network
+    assert res.solved and np.max(np.abs(got - exact)) < 0.05, got - exact
+
+
+def test_window_commit_larger_than_window_is_refused():
+    net, world = _chain(3, [0.1, 0.2], None, prior_std=0.1)
+    with pytest.raises(InputError, match="window_commit"):
+        infer(
+            net,
+            line_registry(),
+            world,
+            "line",
+            np.random.default_rng(0),
+            PMPNBPConfig(window=2, window_commit=3),
+        )
+
+
+def test_ss_replan_commits_a_satisfying_sample_from_the_most_likely_value():
+    from shycobra_cli.baseline import bind
+
+    n, offsets = 6, [0.5, 1.0, -0.3, 1.2, 0.4]
+    net, world = _chain(n, offsets, None, prior_std=0.1)
+    res = bind(net, line_registry(tolerance=1e-9), world, "line", np.random.default_rng(0))
+    assert res.assignment["x0"][0] == 0.0  # the Gaussian's mean, not a sample of it
+    assert res.solved
+    got = np.array([res.assignment[f"x{k}"][0] for k in range(n)])
+    assert np.allclose(np.diff(got), offsets)

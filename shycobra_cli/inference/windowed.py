@@ -14,8 +14,9 @@ is therefore bound in overlapping windows of ``window`` steps:
 3. a window that leaves factors beyond tolerance is retried once from one commit length
    earlier, releasing those committed values.
 
-A variable the problem's belief describes (an initial pose under noise) counts as chosen by the
-first step that constrains it. The result is reported on the whole network, as ``infer`` does.
+A variable counts as chosen by the first step that constrains it (``choice_steps``): for the
+compiler's networks the step that chooses it, for an initial pose under noise the first step
+that reads it. The result is reported on the whole network, as ``infer`` does.
 """
 
 from __future__ import annotations
@@ -36,18 +37,18 @@ class Window:
 
 
 def choice_steps(net: ConstraintNetwork) -> list[int]:
-    """Per variable, the step whose window decides it: the step that chooses it, or for an
-    initial value the first step with a factor on it (the last step for one no factor reads;
-    -1 for a known value)."""
-    out = [v.step for v in net.variables]
-    for f in sorted(net.factors, key=lambda f: f.step):
+    """Per variable, the step whose window decides it: the first step with a factor on it —
+    the step that chooses it, as the compiler builds networks, or for an initial value the
+    first step that reads it; a variable no factor reads is decided by the step that chooses
+    it (the last step for an initial one), a known value by none (-1)."""
+    first: dict[int, int] = {}
+    for f in net.factors:
         for a in f.variables:
-            if out[a] < 0:
-                out[a] = f.step
+            first[a] = min(first.get(a, f.step), f.step)
     last = steps_of(net) - 1
     return [
-        -1 if isinstance(v.belief, Known) else (c if c >= 0 else last)
-        for v, c in zip(net.variables, out)
+        -1 if isinstance(v.belief, Known) else first.get(i, v.step if v.step >= 0 else last)
+        for i, v in enumerate(net.variables)
     ]
 
 
