@@ -1,5 +1,5 @@
 """Baselines bound on the same skeleton, network and world as SHY-COBRA: SS-Replan*."""
 
-from .ss_replan import SSReplanConfig, bind
+from .ss_replan import bind
 
-__all__ = ["SSReplanConfig", "bind"]
+__all__ = ["bind"]

@@ -45,10 +45,12 @@ from ..network.graph import ConstraintNetwork
 from ..plugins import ConstraintSpec, GeneratorContext, Registry
 from .initialization import initial_samples
 from .priors import is_discrete, log_prior, sample_belief
+from .sequential import SequentialConfig, SequentialSampler
 from .windowed import choice_steps, steps_of, subnetwork, windows
 
 LOG_FLOOR = -1e9  # log weights never go below this (no -inf, no NaN on underflow)
 FOLLOW_TOP = 12  # decoding candidates also tried with their followers moved along
+WARM_START = SequentialConfig(budget=100)  # batches the warm start may spend (of 10 samples)
 
 
 @dataclass(frozen=True)
@@ -74,6 +76,9 @@ class PMPNBPConfig:
     # bound in windows of that many steps, ``window_commit`` apart; 0 binds everything at once
     window: int = 8
     window_commit: int = 4
+    # start from a sequential sample-test-commit binding (inference/sequential.py) as the
+    # elite sample, where one is found: our addition to the paper's initialisation
+    warm_start: bool = True
 
 
 @dataclass(frozen=True)
@@ -360,7 +365,7 @@ class _Inference:
         msgs = {(j, i): np.zeros(cfg.samples) for i in self.free for j in self.factors_of[i]}
         priors = {i: self._prior(i, support[i]) for i in self.free}
         best = [s[0].copy() for s in init]
-        best_joint, history, stall, done = -np.inf, [], 0, 0
+        best_joint, history, stall, done = self.joint(best), [], 0, 0
         for it in range(1, cfg.iterations + 1):
             done = it
             # 1. variable -> constraint: the best sample of the combined other messages
@@ -598,6 +603,17 @@ def _infer_whole(net, registry, world, world_name, rng, config, noise) -> Infere
     t0 = time.perf_counter()
     engine = _Inference(net, registry, world, world_name, rng, config, noise)
     init = initial_samples(net, registry, world, world_name, rng, config.samples)
+    seconds = {}
+    if config.warm_start:
+        t = time.perf_counter()
+        with refined(world):
+            bound, _ = SequentialSampler(
+                net, registry, world, world_name, rng, WARM_START
+            ).run()
+        for i, x in bound.items():  # the elite sample of each free variable
+            if not engine.fixed[i]:
+                init[i][0] = x
+        seconds["warm_start"] = time.perf_counter() - t
     t1 = time.perf_counter()
     best, history, iterations, candidates = engine.run(init)
     t2 = time.perf_counter()
@@ -610,7 +626,12 @@ def _infer_whole(net, registry, world, world_name, rng, config, noise) -> Infere
         reports,
         iterations,
         history,
-        {"generators": t1 - t0, "pmpnbp": t2 - t1, "decode": t3 - t2},
+        {
+            "generators": t1 - t0 - seconds.get("warm_start", 0.0),
+            **seconds,
+            "pmpnbp": t2 - t1,
+            "decode": t3 - t2,
+        },
     )
 
 

@@ -19,7 +19,7 @@ TABLE_HEIGHT = 0.75
 BASE_HEIGHT = 0.45  # top of the mobile base, where the Panda's link0 sits
 HANDLE_STANDOFF = 0.06  # a drawer's handle bar reaches this far out of its front
 SPOUT = (-0.12, 1.86, COUNTER_HEIGHT + 0.28)  # the tap's mouth, over the basin's left side
-PLATES = {"plate1": (-1.8, 0.3), "plate2": (-1.8, -0.3)}
+PLATES = {"plate1": (-1.8, 0.34), "plate2": (-1.8, -0.34)}  # 4 cm clear of the tray
 
 
 @dataclass(frozen=True)
