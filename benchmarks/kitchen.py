@@ -2,6 +2,7 @@
 (M = 100 samples, K = 10 iterations).
 
     python benchmarks/kitchen.py [--tasks retrieve,wash,cook,serve-meal] [--seeds 3]
+                                 [--algorithm shycobra|ss-replan]
 
 Each run is a fresh process-free call of the library (world built anew each time). Prints,
 per task: Fast Downward, compile (world + network), generators, PMPNBP, decode, validation,
@@ -22,15 +23,27 @@ from shycobra_cli.inference import PMPNBPConfig
 from shycobra_cli.resources import data_root
 from shycobra_cli.task import load_task
 
-STAGES = ("fast_downward", "compile", "generators", "pmpnbp", "decode", "validation")
+STAGES = (
+    "fast_downward",
+    "compile",
+    "generators",
+    "warm_start",
+    "pmpnbp",
+    "decode",
+    "sampling",  # SS-Replan*'s binding (--algorithm ss-replan)
+    "validation",
+)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tasks", default="retrieve,wash,cook,serve-meal")
     parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--algorithm", default="shycobra", choices=("shycobra", "ss-replan"))
     args = parser.parse_args()
-    table = Table(title="kitchen planning time (s), M=100, K=10, median over seeds")
+    table = Table(
+        title=f"kitchen planning time (s), {args.algorithm}, M=100, K=10, median over seeds"
+    )
     table.add_column("task")
     table.add_column("steps", justify="right")
     table.add_column("factors", justify="right")
@@ -45,7 +58,12 @@ def main() -> None:
         )
         rows, solved, valid, steps, factors = [], 0, 0, 0, 0
         for seed in range(args.seeds):
-            plan = plan_task(task, PMPNBPConfig(samples=100, iterations=10), seed=seed)
+            plan = plan_task(
+                task,
+                PMPNBPConfig(samples=100, iterations=10),
+                seed=seed,
+                algorithm=args.algorithm,
+            )
             rows.append([plan.timing.get(s, 0.0) for s in STAGES])
             solved += plan.inference.solved
             valid += plan.validation is not None and plan.validation.ok

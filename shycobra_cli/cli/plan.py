@@ -161,6 +161,18 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     help="Sub-samples J per sample of a noisy variable.",
 )
 @click.option(
+    "--window",
+    type=click.IntRange(min=0),
+    default=PMPNBPConfig.window,
+    show_default=True,
+    help="Bind the skeleton in windows of this many steps (0: all at once; docs/algorithm.md).",
+)
+@click.option(
+    "--no-warm-start",
+    is_flag=True,
+    help="Start PMPNBP from generator samples only, as the paper (no sample-test-commit pass).",
+)
+@click.option(
     "--graph",
     "graph_file",
     type=click.Path(dir_okay=False, writable=True),
@@ -195,6 +207,8 @@ def plan_command(
     combine,
     noise,
     subsamples,
+    window,
+    no_warm_start,
     graph_file,
     snapshot_file,
     no_validate,
@@ -209,7 +223,13 @@ def plan_command(
     plan = plan_task(
         task,
         PMPNBPConfig(
-            samples=samples, iterations=iterations, combine=combine, noise_subsamples=subsamples
+            samples=samples,
+            iterations=iterations,
+            combine=combine,
+            noise_subsamples=subsamples,
+            window=window,
+            window_commit=max(1, window // 2),
+            warm_start=not no_warm_start,
         ),
         seed=seed,
         noise=parse_noise(noise),

@@ -74,7 +74,7 @@ class PMPNBPConfig:
     lazy_messages: int = 20  # samples an expensive factor's message is evaluated on (of M)
     # receding horizon (inference/windowed.py): skeletons longer than ``window`` steps are
     # bound in windows of that many steps, ``window_commit`` apart; 0 binds everything at once
-    window: int = 8
+    window: int = 0
     window_commit: int = 4
     # start from a sequential sample-test-commit binding (inference/sequential.py) as the
     # elite sample, where one is found: our addition to the paper's initialisation
@@ -603,16 +603,18 @@ def _infer_whole(net, registry, world, world_name, rng, config, noise) -> Infere
     t0 = time.perf_counter()
     engine = _Inference(net, registry, world, world_name, rng, config, noise)
     init = initial_samples(net, registry, world, world_name, rng, config.samples)
-    seconds = {}
+    seconds, warm = {}, None
     if config.warm_start:
         t = time.perf_counter()
         with refined(world):
-            bound, _ = SequentialSampler(
+            bound, complete = SequentialSampler(
                 net, registry, world, world_name, rng, WARM_START
             ).run()
         for i, x in bound.items():  # the elite sample of each free variable
             if not engine.fixed[i]:
                 init[i][0] = x
+        if complete:
+            warm = [init[i][0].copy() for i in range(len(net.variables))]
         seconds["warm_start"] = time.perf_counter() - t
     t1 = time.perf_counter()
     best, history, iterations, candidates = engine.run(init)
@@ -620,6 +622,12 @@ def _infer_whole(net, registry, world, world_name, rng, config, noise) -> Infere
     with refined(world):
         assign = engine.decode(best, candidates)
         reports = engine.reports(assign)
+        if warm is not None and any(not r.satisfied for r in reports):
+            # the maximum joint weight left a factor just beyond tolerance where the warm
+            # start satisfied them all: a feasible binding beats a heavier infeasible one
+            warm_reports = engine.reports(warm)
+            if all(r.satisfied for r in warm_reports):
+                assign, reports = warm, warm_reports
     t3 = time.perf_counter()
     return InferenceResult(
         {v.name: assign[i] for i, v in enumerate(net.variables)},

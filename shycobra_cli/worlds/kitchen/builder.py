@@ -175,6 +175,7 @@ def build(
             baseOrientation=pb.getQuaternionFromEuler([0, 0, yaw[0] if yaw else 0.0]),
             physicsClientId=client,
         )
+        pb.changeDynamics(movables[name], -1, lateralFriction=m.friction, physicsClientId=client)
     return Bodies(fixtures, containers, cabinet, drawer_joints, movables, buttons)
 
 

@@ -292,6 +292,7 @@ class KitchenExecutor:
         self._carry()
         frame = w.object_frame(obj)
         w.place_object(obj, frame.position + np.array([0, 0, 0.003]), frame.quaternion)
+        w.place_load(obj, self.riders.get(obj, []))  # the load rises with it, not into it
         load = [r for r, _ in self.riders.get(obj, [])]
         self.held = None
         self._open_fingers()

@@ -16,7 +16,10 @@ from .world import VIA_POINTS, KitchenWorld
 # m ahead of the base (along the station's facing) that a side grasp reaches without folding
 # the elbow into the base (measured: benchmarks/kitchen_primitives.py --reach)
 SIDE_REACH = 0.47
-ARM_CLEARANCE = 0.002  # m of penetration an IK solution may have and still be preferred
+ARM_CLEARANCE = 0.002
+# pose error (m + 0.05 m/rad) a cached IK solution to a fixed target may have: Handle sums two
+# of them against its tolerance of 5 mm
+HANDLE_IK_TOLERANCE = 0.0024  # m of penetration an IK solution may have and still be preferred
 
 
 @generator("conf", world="kitchen")
@@ -38,20 +41,36 @@ def _ik_rows(world: KitchenWorld, rng, targets) -> np.ndarray:
     )
 
 
-def _ik_fixed(world: KitchenWorld, rng, key, target, n: int, distinct: int = 6) -> np.ndarray:
-    """n configurations reaching one fixed target: a few IK solutions (from different rest
-    postures), computed once per world and target, drawn with replacement."""
+def _ik_fixed(
+    world: KitchenWorld, rng, key, target, n: int, drawer=None, distinct: int = 6
+) -> np.ndarray:
+    """n configurations reaching one fixed target: up to ``distinct`` different IK solutions
+    clear of the kitchen (from the home posture, then from random rest postures), computed
+    once per world and target, drawn with replacement, the home one half the time. Clear
+    means with the cabinet as ``drawer`` says (``KitchenWorld.set_open_drawer``), whatever
+    state the last check left it in."""
     if key not in world.ik_cache:
-        found = []
-        for _ in range(5 * distinct):
-            q, err = world.robot.inverse(*target, rng)
-            if err < 0.004:
-                found.append(q)
-            if len(found) == distinct:
-                break
+        robot, found = world.robot, []
+
+        def clear(q) -> bool:
+            return world.penetration_at(q) < ARM_CLEARANCE
+
+        with world.drawers(drawer):
+            for attempt in range(5 * distinct):
+                near = None if attempt == 0 else rng.uniform(robot.lower, robot.upper)
+                q, err = robot.inverse(*target, rng, near=near, accept=clear)
+                new = all(np.max(np.abs(q - other)) > 0.1 for other in found)
+                if err < HANDLE_IK_TOLERANCE and new:
+                    found.append(q)
+                if len(found) == distinct:
+                    break
         world.ik_cache[key] = np.array(found) if found else _ik_rows(world, rng, [target])
     solutions = world.ik_cache[key]
-    return solutions[rng.integers(0, len(solutions), n)]
+    # the first solution found (from the home posture, where that converges) half the time,
+    # the others (elbow or wrist turned) for when its approach is blocked
+    weights = np.full(len(solutions), 0.5 / max(1, len(solutions) - 1))
+    weights[0] = 0.5 if len(solutions) > 1 else 1.0
+    return solutions[rng.choice(len(solutions), size=n, p=weights)]
 
 
 @generator("conf", world="kitchen", via="Kin")
@@ -68,7 +87,8 @@ def ik_for_handle(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np
     drawer = ctx.args[0]
     world.at_station("cabinet")
     which = 0 if ctx.target == 1 else 1
-    return _ik_fixed(world, rng, ("handle", drawer, which), world.handle_targets(drawer)[which], n)
+    target = world.handle_targets(drawer)[which]
+    return _ik_fixed(world, rng, ("handle", drawer, which), target, n, drawer if which else None)
 
 
 @generator("conf", world="kitchen", via="Press")

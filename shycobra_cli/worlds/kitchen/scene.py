@@ -76,6 +76,9 @@ class Movable:
     color: tuple[float, float, float, float]
     grasp: str = "top"
     spread: float = float(np.pi)
+    # Coulomb friction (PyBullet's default is 0.5): with 0.5 a pear on the tray slid 11-13 mm
+    # when the tray was put down on the table; fruit skin, a tray's mat, rubber feet: 1.0
+    friction: float = 1.0
 
 
 @dataclass(frozen=True)

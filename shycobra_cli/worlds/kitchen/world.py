@@ -101,6 +101,16 @@ class KitchenWorld:
             travel = self.scene.drawer_travel if drawer in (name, "*") else 0.0
             pb.resetJointState(self.bodies.cabinet, j, travel, physicsClientId=self.client)
 
+    @contextlib.contextmanager
+    def drawers(self, drawer: str | None):
+        """The cabinet as ``set_open_drawer(drawer)`` for the block, then as it was."""
+        before = self.open_drawer
+        self.set_open_drawer(drawer)
+        try:
+            yield
+        finally:
+            self.set_open_drawer(before)
+
     def at_station(self, station: str) -> None:
         if station not in self.scene.stations:
             raise InputError(
