@@ -10,6 +10,7 @@ import pytest
 from shycobra_cli.plugins import REGISTRY, GeneratorContext
 from shycobra_cli.worlds.kitchen.bullet import pb
 from shycobra_cli.worlds.kitchen.robot import DOWN, HOME
+from shycobra_cli.worlds.kitchen.scene import PLATES
 from shycobra_cli.worlds.kitchen.world import VIA_POINTS, KitchenWorld
 
 PEAR_IN_DRAWER = np.array([1.29, 0.0, 0.77, 0.0])  # x, y, z of the bottom centre, yaw
@@ -303,3 +304,26 @@ def test_fill_and_pour_accept_their_generated_configurations_and_reject_home(wor
     assert np.min(v) < 0.005  # at least one reachable: the constraint holds there
     home = fn(name)(world, station, "cup", g[:1], HOME[None])
     assert home[0] > 0.05
+
+
+def test_serve_meal_bound_by_sampling_replays_in_physics():
+    # the longest task (cup filled and poured, tray carried with the pear on it, served onto a
+    # plate) bound by the sequential sampler that also warm-starts PMPNBP: every factor within
+    # tolerance and the physics replay (the pear riding the tray included) agrees
+    from shycobra_cli.binding import plan_task
+    from shycobra_cli.resources import data_root
+    from shycobra_cli.task import load_task
+
+    task = load_task(
+        data_root() / "domains/kitchen/domain.pddl",
+        data_root() / "problems/kitchen/serve-meal.pddl",
+    )
+    plan = plan_task(task, seed=0, algorithm="ss-replan")
+    actions = [s.action.name for s in plan.symbolic.skeleton.steps]
+    assert {"fill", "pour", "put-on-tray", "pick-from-tray", "serve"} <= set(actions)
+    assert plan.inference.solved, [f.label for f in plan.inference.violated]
+    assert plan.validation.ok, [str(i) for i in plan.validation.issues]
+    k = actions.index("serve")
+    served = plan.step_values()[k]["?p"][1]
+    plate = PLATES[plan.symbolic.skeleton.steps[k].symbolic["?pl"]]
+    assert np.linalg.norm(served[:2] - np.array(plate)) < 0.05  # on the plate it names
