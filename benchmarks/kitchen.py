@@ -67,6 +67,11 @@ def main() -> None:
             rows.append([plan.timing.get(s, 0.0) for s in STAGES])
             solved += plan.inference.solved
             valid += plan.validation is not None and plan.validation.ok
+            problems = [f.label for f in plan.inference.violated]
+            if plan.validation is not None:
+                problems += [str(i) for i in plan.validation.issues]
+            for problem in problems:
+                Console(stderr=True).print(f"{name} seed {seed}: {problem}")
             steps, factors = len(plan.symbolic.skeleton), len(plan.network.factors)
         med = np.median(np.array(rows), axis=0)
         table.add_row(
