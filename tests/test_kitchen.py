@@ -309,21 +309,36 @@ def test_fill_and_pour_accept_their_generated_configurations_and_reject_home(wor
 def test_serve_meal_bound_by_sampling_replays_in_physics():
     # the longest task (cup filled and poured, tray carried with the pear on it, served onto a
     # plate) bound by the sequential sampler that also warm-starts PMPNBP: every factor within
-    # tolerance and the physics replay (the pear riding the tray included) agrees
-    from shycobra_cli.binding import plan_task
-    from shycobra_cli.resources import data_root
-    from shycobra_cli.task import load_task
+    # tolerance and the physics replay (the pear riding the tray included) agrees. Through the
+    # CLI, in its own process: OMPL's stream is per process (docs/kitchen.md)
+    import json
+    import subprocess
+    import sys
 
-    task = load_task(
-        data_root() / "domains/kitchen/domain.pddl",
-        data_root() / "problems/kitchen/serve-meal.pddl",
+    from shycobra_cli.resources import data_root
+
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "shycobra_cli",
+            "plan",
+            str(data_root() / "domains/kitchen/domain.pddl"),
+            str(data_root() / "problems/kitchen/serve-meal.pddl"),
+            "--algorithm",
+            "ss-replan",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
     )
-    plan = plan_task(task, seed=0, algorithm="ss-replan")
-    actions = [s.action.name for s in plan.symbolic.skeleton.steps]
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout)
+    assert out["status"] == "solved" and not out["violated"]
+    assert out["validation"]["ok"] and out["validation"]["checks"] >= 30
+    actions = [s["action"] for s in out["steps"]]
     assert {"fill", "pour", "put-on-tray", "pick-from-tray", "serve"} <= set(actions)
-    assert plan.inference.solved, [f.label for f in plan.inference.violated]
-    assert plan.validation.ok, [str(i) for i in plan.validation.issues]
-    k = actions.index("serve")
-    served = plan.step_values()[k]["?p"][1]
-    plate = PLATES[plan.symbolic.skeleton.steps[k].symbolic["?pl"]]
-    assert np.linalg.norm(served[:2] - np.array(plate)) < 0.05  # on the plate it names
+    serve = out["steps"][actions.index("serve")]
+    plate = PLATES[serve["args"][1]]
+    assert np.linalg.norm(np.array(serve["bindings"]["p"][:2]) - plate) < 0.05  # on its plate

@@ -26,6 +26,7 @@ from ..via_points import dense_path
 from .bullet import pb
 from .geometry import Frame
 from .robot import ARM, FINGERS
+from .scene import RELEASE_HEIGHT
 from .world import KitchenWorld
 
 GRASP_STEPS = 120  # physics steps while the fingers close (0.5 s)
@@ -123,6 +124,13 @@ class KitchenExecutor:
             self.seconds += time.perf_counter() - t0
         return outcome
 
+    def _drive(self, effects) -> None:
+        """Move the base to the station a ``robot-at`` effect names, if any."""
+        for positive, atom in effects:
+            if atom.predicate == "robot-at" and positive:
+                self.station = atom.args[0]
+                self.world.robot.set_station(self.world.scene.stations[self.station])
+
     def _execute(self, step, v: dict[str, np.ndarray]) -> StepOutcome:
         w = self.world
         env = {**step.symbolic, **v}
@@ -136,16 +144,14 @@ class KitchenExecutor:
             depth = self._move(v["?t"], end)
             reached["?q"] = end
             if depth > COLLISION_LIMIT:
+                self._drive(effects)  # the base still went where it was going (KEPT)
                 return StepOutcome(
                     False, True, f"the arm hit the kitchen ({1000 * depth:.0f} mm deep)", KEPT
                 )
         if "?q2" in v:  # pulled or pushed a handle: the arm ends at the second configuration
             self.q = reached["?q2"] = self.noise.reach(v["?q2"], self.rng)
             w.robot.set_arm(self.q)
-        for positive, atom in effects:
-            if atom.predicate == "robot-at" and positive:
-                self.station = atom.args[0]
-                w.robot.set_station(w.scene.stations[self.station])
+        self._drive(effects)
         missed = self._violated(step, {**v, **reached}, ("conf",))
         if missed:
             return StepOutcome(False, True, f"missed: {missed}", KEPT)
@@ -291,7 +297,7 @@ class KitchenExecutor:
         obj, _ = self.held
         self._carry()
         frame = w.object_frame(obj)
-        w.place_object(obj, frame.position + np.array([0, 0, 0.003]), frame.quaternion)
+        w.place_object(obj, frame.position + np.array([0, 0, RELEASE_HEIGHT]), frame.quaternion)
         w.place_load(obj, self.riders.get(obj, []))  # the load rises with it, not into it
         load = [r for r, _ in self.riders.get(obj, [])]
         self.held = None

@@ -16,6 +16,9 @@ import numpy as np
 
 COUNTER_HEIGHT = 0.90
 TABLE_HEIGHT = 0.75
+# m above its placement that a released object starts falling from (both the validation and
+# the executor): clear of the surface, without a drop that makes a load jump on its carrier
+RELEASE_HEIGHT = 0.003
 BASE_HEIGHT = 0.45  # top of the mobile base, where the Panda's link0 sits
 HANDLE_STANDOFF = 0.06  # a drawer's handle bar reaches this far out of its front
 SPOUT = (-0.12, 1.86, COUNTER_HEIGHT + 0.28)  # the tap's mouth, over the basin's left side

@@ -13,6 +13,7 @@ from ...language.syntax import effect_literals
 from ..via_points import dense_path
 from .bullet import pb
 from .geometry import Frame
+from .scene import RELEASE_HEIGHT
 from .world import KitchenWorld
 
 FINE_STATES = 12  # states per trajectory segment in validation (inference uses 2)
@@ -128,7 +129,7 @@ def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p, load) ->
     """Open the hand at q, let physics run, check the object (and what rides on it) settled
     at (near) where it was placed."""
     frame = world.held_frame(obj, q, g)
-    world.place_object(obj, frame.position + np.array([0, 0, 0.003]), frame.quaternion)
+    world.place_object(obj, frame.position + np.array([0, 0, RELEASE_HEIGHT]), frame.quaternion)
     world.place_load(obj, load)
     expected = {o: world.object_bottom(o) for o, _ in load}
     expected[obj] = np.asarray(p[:3])
