@@ -81,10 +81,18 @@ def _sweep(ctx, param, values):
     help="Algorithms, comma-separated.",
 )
 @click.option(
-    "--pose-noise", type=click.FloatRange(min=0), default=DEFAULT_POSE_NOISE, show_default=True
+    "--pose-noise",
+    type=click.FloatRange(min=0),
+    default=DEFAULT_POSE_NOISE,
+    show_default=True,
+    help="Std of perceived object positions, m per axis (δp).",
 )
 @click.option(
-    "--joint-noise", type=click.FloatRange(min=0), default=DEFAULT_JOINT_NOISE, show_default=True
+    "--joint-noise",
+    type=click.FloatRange(min=0),
+    default=DEFAULT_JOINT_NOISE,
+    show_default=True,
+    help="Std of reached joint angles, rad per joint (δc).",
 )
 @click.option(
     "--sweep",
@@ -93,14 +101,50 @@ def _sweep(ctx, param, values):
     metavar="NOISE=V1,V2,…",
     help="Run every level of pose-noise or joint-noise (overrides the flag); repeatable.",
 )
-@click.option("--samples", "-M", type=click.IntRange(min=2), default=100, show_default=True)
-@click.option("--iterations", "-K", type=click.IntRange(min=1), default=10, show_default=True)
 @click.option(
-    "--subsamples", type=click.IntRange(min=1), default=SIMULATE_SUBSAMPLES, show_default=True
+    "--samples",
+    "-M",
+    type=click.IntRange(min=2),
+    default=100,
+    show_default=True,
+    help="Samples per message and belief (M).",
 )
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
-@click.option("--max-steps", type=click.IntRange(min=1), default=80, show_default=True)
-@click.option("--time-budget", type=click.FloatRange(min=1), default=1800.0, show_default=True)
+@click.option(
+    "--iterations",
+    "-K",
+    type=click.IntRange(min=1),
+    default=10,
+    show_default=True,
+    help="PMPNBP iterations (K).",
+)
+@click.option(
+    "--subsamples",
+    type=click.IntRange(min=1),
+    default=SIMULATE_SUBSAMPLES,
+    show_default=True,
+    help="Noise sub-samples J per sample of the arm's configuration.",
+)
+@click.option(
+    "--seed",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Seeds every problem and run (docs/benchmark.md).",
+)
+@click.option(
+    "--max-steps",
+    type=click.IntRange(min=1),
+    default=80,
+    show_default=True,
+    help="Executed steps a run may take.",
+)
+@click.option(
+    "--time-budget",
+    type=click.FloatRange(min=1),
+    default=1800.0,
+    show_default=True,
+    help="Seconds a run may take.",
+)
 @click.option(
     "--jobs",
     "-j",
