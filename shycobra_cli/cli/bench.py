@@ -16,8 +16,7 @@ from ..bench.problems import TASKS
 from ..bench.runs import COLUMNS, plan_runs
 from ..bench.summary import SUMMARY_COLUMNS, summarize, summary_path, write_csv
 from ..binding import ALGORITHMS
-from ..execution.noise import DEFAULT_JOINT_NOISE, DEFAULT_POSE_NOISE
-from .simulate import SIMULATE_SUBSAMPLES
+from .common import noise_options, sampling_options
 
 SWEEPABLE = {"pose-noise": "pose_noise", "joint-noise": "joint_noise"}
 
@@ -81,48 +80,11 @@ def _sweep(ctx, param, values):
     help="Algorithms, comma-separated.",
 )
 @click.option(
-    "--pose-noise",
-    type=click.FloatRange(min=0),
-    default=DEFAULT_POSE_NOISE,
-    show_default=True,
-    help="Std of perceived object positions, m per axis (δp).",
-)
-@click.option(
-    "--joint-noise",
-    type=click.FloatRange(min=0),
-    default=DEFAULT_JOINT_NOISE,
-    show_default=True,
-    help="Std of reached joint angles, rad per joint (δc).",
-)
-@click.option(
     "--sweep",
     multiple=True,
     callback=_sweep,
     metavar="NOISE=V1,V2,…",
     help="Run every level of pose-noise or joint-noise (overrides the flag); repeatable.",
-)
-@click.option(
-    "--samples",
-    "-M",
-    type=click.IntRange(min=2),
-    default=100,
-    show_default=True,
-    help="Samples per message and belief (M).",
-)
-@click.option(
-    "--iterations",
-    "-K",
-    type=click.IntRange(min=1),
-    default=10,
-    show_default=True,
-    help="PMPNBP iterations (K).",
-)
-@click.option(
-    "--subsamples",
-    type=click.IntRange(min=1),
-    default=SIMULATE_SUBSAMPLES,
-    show_default=True,
-    help="Noise sub-samples J per sample of the arm's configuration.",
 )
 @click.option(
     "--seed",
@@ -166,6 +128,8 @@ def _sweep(ctx, param, values):
     help="Rows CSV; the summary goes beside it as NAME.summary.csv.",
 )
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), help="Sweep plot (PNG).")
+@noise_options
+@sampling_options
 def bench_command(
     tasks,
     problems,

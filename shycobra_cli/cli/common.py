@@ -9,6 +9,9 @@ import sys
 import click
 
 from ..errors import EXIT_PLANNER_FAILURE, ShycobraError
+from ..execution.noise import DEFAULT_JOINT_NOISE, DEFAULT_POSE_NOISE
+
+SIMULATE_SUBSAMPLES = 4  # J when acting: every replan pays for it (docs/noise.md)
 
 
 def emit_json(obj: dict) -> None:
@@ -57,10 +60,16 @@ def remember_json(ctx: click.Context, as_json: bool) -> None:
     root.obj = {**(root.obj or {}), "json": as_json}
 
 
-def inference_options(command):
-    """The options every planning command shares: --samples, --iterations, --algorithm,
-    --seed."""
-    for option in reversed(
+def _apply(command, options):
+    for option in reversed(options):
+        command = option(command)
+    return command
+
+
+def sampling_options(command):
+    """--samples (M) and --iterations (K): PMPNBP's sample count and iterations."""
+    return _apply(
+        command,
         (
             click.option(
                 "--samples",
@@ -78,21 +87,61 @@ def inference_options(command):
                 show_default=True,
                 help="PMPNBP iterations (K).",
             ),
-            click.option(
-                "--algorithm",
-                type=click.Choice(["shycobra", "ss-replan"]),
-                default="shycobra",
-                show_default=True,
-                help="Bind the skeleton by PMPNBP (shycobra) or by the SS-Replan* baseline.",
-            ),
-            click.option(
-                "--seed",
-                type=click.IntRange(min=0),
-                default=0,
-                show_default=True,
-                help="Seed of the one numpy Generator.",
+        ),
+    )
+
+
+def inference_options(command):
+    """The options every planning command shares: --samples, --iterations, --algorithm,
+    --seed."""
+    return sampling_options(
+        _apply(
+            command,
+            (
+                click.option(
+                    "--algorithm",
+                    type=click.Choice(["shycobra", "ss-replan"]),
+                    default="shycobra",
+                    show_default=True,
+                    help="Bind the skeleton by PMPNBP (shycobra) or by the SS-Replan* baseline.",
+                ),
+                click.option(
+                    "--seed",
+                    type=click.IntRange(min=0),
+                    default=0,
+                    show_default=True,
+                    help="Seed of the one numpy Generator.",
+                ),
             ),
         )
-    ):
-        command = option(command)
-    return command
+    )
+
+
+def noise_options(command):
+    """--pose-noise (δp), --joint-noise (δc) and --subsamples (J): simulate and bench."""
+    return _apply(
+        command,
+        (
+            click.option(
+                "--pose-noise",
+                type=click.FloatRange(min=0),
+                default=DEFAULT_POSE_NOISE,
+                show_default=True,
+                help="Std of perceived object positions, m per axis (δp).",
+            ),
+            click.option(
+                "--joint-noise",
+                type=click.FloatRange(min=0),
+                default=DEFAULT_JOINT_NOISE,
+                show_default=True,
+                help="Std of reached joint angles, rad per joint, per motion (δc).",
+            ),
+            click.option(
+                "--subsamples",
+                type=click.IntRange(min=1),
+                default=SIMULATE_SUBSAMPLES,
+                show_default=True,
+                help="Sub-samples J of the joint noise in the inference's weights.",
+            ),
+        ),
+    )

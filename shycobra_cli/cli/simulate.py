@@ -11,14 +11,11 @@ from rich.table import Table
 
 from ..errors import EXIT_UNSOLVABLE, InputError
 from ..execution import NoiseModel, SimulationConfig, simulate
-from ..execution.noise import DEFAULT_JOINT_NOISE, DEFAULT_POSE_NOISE
 from ..inference import PMPNBPConfig
 from ..planner import PlannerConfig
 from ..resources import domain_file, problem_file
 from ..task import load_task
-from .common import emit_json, inference_options, remember_json
-
-SIMULATE_SUBSAMPLES = 4  # J in the loop: every replan pays for it (docs/noise.md)
+from .common import emit_json, inference_options, noise_options, remember_json
 
 
 @click.command("simulate")
@@ -28,27 +25,7 @@ SIMULATE_SUBSAMPLES = 4  # J in the loop: every replan pays for it (docs/noise.m
 @click.argument(
     "problem_file_arg", metavar="PROBLEM]", required=False, type=click.Path(dir_okay=False)
 )
-@click.option(
-    "--pose-noise",
-    type=click.FloatRange(min=0),
-    default=DEFAULT_POSE_NOISE,
-    show_default=True,
-    help="Std of perceived object positions, m per axis (δp).",
-)
-@click.option(
-    "--joint-noise",
-    type=click.FloatRange(min=0),
-    default=DEFAULT_JOINT_NOISE,
-    show_default=True,
-    help="Std of reached joint angles, rad per joint, per motion (δc).",
-)
-@click.option(
-    "--subsamples",
-    type=click.IntRange(min=1),
-    default=SIMULATE_SUBSAMPLES,
-    show_default=True,
-    help="Sub-samples J of the joint noise in the inference's weights.",
-)
+@noise_options
 @click.option(
     "--max-steps", type=click.IntRange(min=1), default=80, show_default=True, help="Step budget."
 )
