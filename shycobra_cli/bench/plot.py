@@ -10,8 +10,9 @@ from ..errors import InputError
 MARKERS = {"shycobra": "o", "ss-replan": "s"}
 
 
-def plot_sweep(summary: list[dict], key: str, path: Path) -> None:
-    """Draw the sweep over ``key`` (``pose_noise`` or ``joint_noise``) into the PNG ``path``."""
+def pyplot():
+    """matplotlib's pyplot (headless), or a one-line error naming the extra to install; the
+    bench asks before it runs anything."""
     try:
         import matplotlib
 
@@ -19,6 +20,12 @@ def plot_sweep(summary: list[dict], key: str, path: Path) -> None:
         import matplotlib.pyplot as plt
     except ImportError as err:
         raise InputError("--plot needs matplotlib: pip install 'shycobra[plot]'") from err
+    return plt
+
+
+def plot_sweep(summary: list[dict], key: str, path: Path) -> None:
+    """Draw the sweep over ``key`` (``pose_noise`` or ``joint_noise``) into the PNG ``path``."""
+    plt = pyplot()
     fig, (ax_time, ax_err) = plt.subplots(1, 2, figsize=(10, 4))
     lines: dict[tuple[str, str], list[dict]] = {}
     for row in summary:

@@ -11,7 +11,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from ..bench.executors import run_dask, run_local
-from ..bench.plot import plot_sweep
+from ..bench.plot import plot_sweep, pyplot
 from ..bench.problems import TASKS
 from ..bench.runs import COLUMNS, plan_runs
 from ..bench.summary import SUMMARY_COLUMNS, summarize, summary_path, write_csv
@@ -153,6 +153,8 @@ def bench_command(
     of planning time and execution errors per task and algorithm)."""
     if plot_file and not sweep:
         raise click.UsageError("--plot draws a --sweep; give one")
+    if plot_file:
+        pyplot()  # matplotlib is an extra: say so before the runs, not after
     specs = plan_runs(
         tasks,
         problems,
