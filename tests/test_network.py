@@ -83,3 +83,18 @@ def test_dot_export_has_every_variable_and_edge():
     assert dot.count("shape=ellipse") == len(net.variables)
     assert dot.count("shape=box") == len(net.factors)
     assert dot.count(" -- ") == sum(len(f.variables) for f in net.factors)
+
+
+def test_fresh_variable_names_stay_unique_past_step_ten():
+    # step 1's ?q2 and step 21's ?q were both "q21" once, and one overwrote the other in every
+    # name-keyed result; the kitchen's drawer actions choose ?q and ?q2 at every step
+    task = load_task(
+        data_root() / "domains/kitchen/domain.pddl",
+        data_root() / "problems/kitchen/retrieve.pddl",
+    )
+    plan = [("open-drawer", ("drawer1",)), ("close-drawer", ("drawer1",))] * 11
+    net = compile_network(task.domain, task.problem, skeleton_from_plan(task.domain, plan, 22))
+    names = [v.name for v in net.variables]
+    assert len(names) == len(set(names)), sorted(n for n in names if names.count(n) > 1)
+    by_step = {(v.step, v.origin.split()[-1]): v.name for v in net.variables if v.step >= 0}
+    assert by_step[(1, "?q2")] != by_step[(21, "?q")]
