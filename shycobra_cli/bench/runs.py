@@ -12,6 +12,7 @@ import json
 import subprocess
 import sys
 import tempfile
+import time
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
@@ -111,9 +112,8 @@ def plan_runs(
 
 
 def execute(spec: RunSpec) -> dict:
-    """Run ``spec`` in this process and return its row (the worker calls this)."""
-    import time
-
+    """Run ``spec`` in this process and return its row (the worker calls this). The library
+    is imported here, not at the top: the bench's own process only drives workers."""
     from ..execution import NoiseModel, SimulationConfig, simulate
     from ..inference import PMPNBPConfig
     from ..resources import domain_file

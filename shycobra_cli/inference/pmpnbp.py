@@ -46,6 +46,7 @@ from ..plugins import ConstraintSpec, GeneratorContext, Registry
 from .initialization import initial_samples
 from .priors import is_discrete, log_prior, sample_belief
 from .sequential import SequentialConfig, SequentialSampler
+from .specs import factor_specs
 from .windowed import choice_steps, steps_of, subnetwork, windows
 
 LOG_FLOOR = -1e9  # log weights never go below this (no -inf, no NaN on underflow)
@@ -136,22 +137,7 @@ def _systematic(rng: np.random.Generator, logw: np.ndarray, n: int) -> np.ndarra
 class _Inference:
     def __init__(self, net, registry, world, world_name, rng, config, noise):
         self.net, self.world, self.rng, self.cfg = net, world, rng, config
-        self.specs: list[ConstraintSpec] = []
-        for f in net.factors:
-            spec = registry.find_constraint(f.constraint, world_name)
-            if spec is None:
-                raise InputError(
-                    f"unknown constraint '{f.constraint}' in world '{world_name}'; registered: "
-                    + ", ".join(registry.names(world_name)),
-                    f.loc,
-                )
-            if len(spec.arg_types) != len(f.arguments):
-                raise InputError(
-                    f"constraint {spec.signature} takes {len(spec.arg_types)} arguments, "
-                    f"given {len(f.arguments)}",
-                    f.loc,
-                )
-            self.specs.append(spec)
+        self.specs: list[ConstraintSpec] = factor_specs(net, registry, world_name)
         # soft factors (infinite tolerance: Motion's preference for short paths) only rank
         # candidates the hard ones leave equal; they do not pick which candidates an
         # expensive factor is evaluated on (else the closest perturbations always win)

@@ -22,6 +22,7 @@ import numpy as np
 from ..errors import InputError
 from ..plugins import GeneratorContext
 from .priors import most_likely
+from .specs import factor_specs
 from .windowed import choice_steps
 
 
@@ -38,12 +39,7 @@ class SequentialSampler:
     def __init__(self, net, registry, world, world_name, rng, config: SequentialConfig):
         self.net, self.registry, self.world, self.rng = net, registry, world, rng
         self.world_name, self.cfg = world_name, config
-        self.specs = []
-        for f in net.factors:
-            spec = registry.find_constraint(f.constraint, world_name)
-            if spec is None:
-                raise InputError(f"unknown constraint '{f.constraint}' in world '{world_name}'")
-            self.specs.append(spec)
+        self.specs = factor_specs(net, registry, world_name)
         self.chosen = choice_steps(net)
         self.batches = 0
 

@@ -28,14 +28,16 @@ def near_home(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.nda
     return np.clip(HOME + 0.3 * rng.standard_normal((n, 7)), world.robot.lower, world.robot.upper)
 
 
+def _clear(world: KitchenWorld):
+    """The test IK solutions should pass: the arm clear of the kitchen as it is set now."""
+    return lambda q: world.penetration_at(q) < ARM_CLEARANCE
+
+
 def _ik_rows(world: KitchenWorld, rng, targets) -> np.ndarray:
     """One IK solution per target, preferring ones where the arm is clear of the kitchen
     (the station's fixtures, as set now): PyBullet's IK from the home posture always lands
     on the same solution, which may fold the arm into its base."""
-
-    def clear(q) -> bool:
-        return world.penetration_at(q) < ARM_CLEARANCE
-
+    clear = _clear(world)
     return np.array(
         [world.robot.inverse(pos, orn, rng, restarts=4, accept=clear)[0] for pos, orn in targets]
     )
@@ -46,15 +48,11 @@ def _ik_fixed(
 ) -> np.ndarray:
     """n configurations reaching one fixed target: up to ``distinct`` different IK solutions
     clear of the kitchen (from the home posture, then from random rest postures), computed
-    once per world and target, drawn with replacement, the home one half the time. Clear
+    once per world and target, drawn with replacement, the first found half the time. Clear
     means with the cabinet as ``drawer`` says (``KitchenWorld.set_open_drawer``), whatever
     state the last check left it in."""
     if key not in world.ik_cache:
-        robot, found = world.robot, []
-
-        def clear(q) -> bool:
-            return world.penetration_at(q) < ARM_CLEARANCE
-
+        robot, found, clear = world.robot, [], _clear(world)
         with world.drawers(drawer):
             for attempt in range(5 * distinct):
                 near = None if attempt == 0 else rng.uniform(robot.lower, robot.upper)
@@ -64,7 +62,7 @@ def _ik_fixed(
                     found.append(q)
                 if len(found) == distinct:
                     break
-        world.ik_cache[key] = np.array(found) if found else _ik_rows(world, rng, [target])
+            world.ik_cache[key] = np.array(found) if found else _ik_rows(world, rng, [target])
     solutions = world.ik_cache[key]
     # the first solution found (from the home posture, where that converges) half the time,
     # the others (elbow or wrist turned) for when its approach is blocked
