@@ -7,8 +7,10 @@ import zlib
 import numpy as np
 import pytest
 
+from shycobra_cli.execution.noise import NoiseModel
 from shycobra_cli.plugins import REGISTRY, GeneratorContext
 from shycobra_cli.worlds.kitchen.bullet import pb
+from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
 from shycobra_cli.worlds.kitchen.robot import DOWN, HOME
 from shycobra_cli.worlds.kitchen.scene import PLATES
 from shycobra_cli.worlds.kitchen.world import VIA_POINTS, KitchenWorld
@@ -258,12 +260,16 @@ def test_grasp_families_put_the_hand_where_their_names_say(world):
     approach = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
     np.testing.assert_allclose(pos, [0.0, 0.0, 0.95], atol=1e-9)
     np.testing.assert_allclose(approach, [-1.0, 0.0, 0.0], atol=1e-9)
-    pos, orn = world.tcp_target("tray", tray, np.array([np.pi / 2, 0.02]))  # edge, at +y
+    pos, orn = world.tcp_target("tray", tray, np.array([np.pi / 2, 0.02]))  # edge, near +y
     axes = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
-    r = world.movable("tray").radius
-    assert 0.8 * r < pos[1] < r and abs(pos[0]) < 1e-9
+    tray_shape = world.movable("tray")
+    # over the middle of the rim's side nearest +y, the fingers closing across it
+    side = tray_shape.side_middle(np.pi / 2)
+    assert abs(side - np.pi / 2) <= np.pi / tray_shape.sides
+    across = np.array([np.cos(side), np.sin(side), 0.0])
+    np.testing.assert_allclose(pos[:2], (tray_shape.radius - tray_shape.rim / 2) * across[:2])
     np.testing.assert_allclose(axes[:, 2], [0, 0, -1], atol=1e-9)  # pointing down
-    np.testing.assert_allclose(np.abs(axes[:, 1]), [0, 1, 0], atol=1e-9)  # fingers across the rim
+    np.testing.assert_allclose(np.abs(axes[:, 1]), np.abs(across), atol=1e-9)
 
 
 def test_held_frame_inverts_the_grasp(world):
@@ -276,14 +282,37 @@ def test_held_frame_inverts_the_grasp(world):
     assert abs(np.arctan2(frame.rotation[1, 0], frame.rotation[0, 0]) - p[3]) < 0.05
 
 
+@pytest.mark.parametrize("grasp_yaw", [-0.6, -0.2, 0.0, 0.2, 0.6])
+def test_an_edge_grasp_pinches_the_tray_rim_where_planned(grasp_yaw):
+    # physics: the fingers close on the rim and the tray ends up in the hand where the grasp
+    # says (a solid tray was shoved ~2 cm by the inner finger; a hard pinch turned it)
+    world = KitchenWorld.create()
+    tray = world.object_pose("tray")
+    g = np.array([grasp_yaw, 0.025])
+    q = _grasp_conf(world, "stove", "tray", tray, g)
+    executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), np.random.default_rng(0), q, "stove")
+    executor.restore(save=True)
+    assert executor._grasp("tray").ok
+    held, in_hand = executor.held
+    assert held == "tray"
+    nominal = world.grasp_frame("tray", g).inverse()
+    assert np.linalg.norm(in_hand.position - nominal.position) < 0.001
+    assert np.linalg.norm(world.object_pose("tray")[:3] - tray[:3]) < 0.001
+    # and the rim is what is pinched: both fingers touch it, the floor is untouched
+    contacts = pb.getContactPoints(
+        world.robot.body, world.bodies.movables["tray"], physicsClientId=world.client
+    )
+    assert min(c[5][2] for c in contacts) > tray[2] + world.movable("tray").floor
+
+
 def test_ontray_and_moved(world):
     pt = np.array([[-0.2, -1.9, 0.9, 0.0]])
-    on = pt + [0.05, 0.0, world.movable("tray").height, 0.0]
+    on = pt + [0.05, 0.0, world.movable("tray").load_height, 0.0]
     assert fn("OnTray")(world, "pear", on, "tray", pt)[0] == 0.0
     assert fn("OnTray")(world, "pear", on + [0.2, 0, 0, 0], "tray", pt)[0] > 0.1
     pt2 = np.array([[-1.9, 0.0, 0.75, np.pi / 2]])  # moved and turned a quarter
     # 5 cm along the tray's x before the turn is 5 cm along world y after it
-    expected = np.array([[-1.9, 0.05, 0.75 + world.movable("tray").height, np.pi / 2]])
+    expected = np.array([[-1.9, 0.05, 0.75 + world.movable("tray").load_height, np.pi / 2]])
     v = fn("Moved")(
         world,
         np.vstack([expected, expected + [0.05, 0, 0, 0]]),

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .bullet import pb
-from .scene import COUNTER_HEIGHT, HANDLE_STANDOFF, Block, Container, Scene
+from .scene import COUNTER_HEIGHT, HANDLE_STANDOFF, Block, Container, Movable, Scene
 
 
 @dataclass
@@ -156,16 +156,7 @@ def build(
     buttons = {name: _box(client, b) for name, b in scene.buttons.items()}
     movables = {}
     for name, m in scene.movables.items():
-        col = pb.createCollisionShape(
-            pb.GEOM_CYLINDER, radius=m.radius, height=m.height, physicsClientId=client
-        )
-        vis = pb.createVisualShape(
-            pb.GEOM_CYLINDER,
-            radius=m.radius,
-            length=m.height,
-            rgbaColor=m.color,
-            physicsClientId=client,
-        )
+        col, vis = _movable_shapes(client, m)
         x, y, z, *yaw = object_poses.get(name, (0.0, 0.0, -5.0))
         movables[name] = pb.createMultiBody(
             m.mass,
@@ -177,6 +168,71 @@ def build(
         )
         pb.changeDynamics(movables[name], -1, lateralFriction=m.friction, physicsClientId=client)
     return Bodies(fixtures, containers, cabinet, drawer_joints, movables, buttons)
+
+
+MAX_SHAPES = 16  # parts of one PyBullet compound shape: more are dropped without a word
+
+
+def rim_parts(
+    m: Movable,
+) -> list[tuple[tuple[float, float, float], tuple[float, float, float], float]]:
+    """(centre relative to the body's centre, full size, yaw) of the boxes that make a
+    carrier's rim, one a side, each as wide as the rim and as high as the carrier."""
+    if not 3 <= m.sides < MAX_SHAPES:
+        raise ValueError(f"a rim has 3 to {MAX_SHAPES - 1} sides, not {m.sides}")
+    r = m.radius - m.rim / 2
+    chord = 2 * m.radius * np.tan(np.pi / m.sides)
+    return [
+        ((r * np.cos(a), r * np.sin(a), 0.0), (m.rim, chord, m.height), float(a))
+        for a in np.arange(m.sides) * 2 * np.pi / m.sides
+    ]
+
+
+def _carrier_parts(m: Movable) -> tuple[dict, list, list]:
+    """Shape arguments, frame positions and orientations of a floor disc and a rim."""
+    ring = rim_parts(m)
+    shape = {
+        "shapeTypes": [pb.GEOM_CYLINDER] + [pb.GEOM_BOX] * len(ring),
+        "radii": [m.radius - m.rim / 2] + [0.0] * len(ring),
+        "lengths": [m.floor] + [0.0] * len(ring),
+        "halfExtents": [[0.0, 0.0, 0.0]] + [[s / 2 for s in size] for _, size, _ in ring],
+    }
+    positions = [[0.0, 0.0, (m.floor - m.height) / 2]] + [list(at) for at, _, _ in ring]
+    turns = [[0.0, 0.0, 0.0, 1.0]] + [pb.getQuaternionFromEuler([0, 0, a]) for *_, a in ring]
+    return shape, positions, turns
+
+
+def _movable_shapes(client: int, m: Movable) -> tuple[int, int]:
+    """Collision and visual shapes of a movable, centred at its body's centre (half its
+    height above its bottom): a cylinder, or for a carrier with a rim a compound of a floor
+    disc and the rim's boxes."""
+    if not m.rim:
+        col = pb.createCollisionShape(
+            pb.GEOM_CYLINDER, radius=m.radius, height=m.height, physicsClientId=client
+        )
+        vis = pb.createVisualShape(
+            pb.GEOM_CYLINDER,
+            radius=m.radius,
+            length=m.height,
+            rgbaColor=m.color,
+            physicsClientId=client,
+        )
+        return col, vis
+    shape, positions, turns = _carrier_parts(m)
+    col = pb.createCollisionShapeArray(
+        **shape,
+        collisionFramePositions=positions,
+        collisionFrameOrientations=turns,
+        physicsClientId=client,
+    )
+    vis = pb.createVisualShapeArray(
+        **shape,
+        visualFramePositions=positions,
+        visualFrameOrientations=turns,
+        rgbaColors=[m.color] * len(positions),
+        physicsClientId=client,
+    )
+    return col, vis
 
 
 def new_workdir() -> tempfile.TemporaryDirectory:

@@ -301,19 +301,18 @@ def pour(world: KitchenWorld, station: str, obj: str, g, q) -> np.ndarray:
 
 
 # --- the tray: things stand on it and travel with it
-TRAY_MARGIN = 0.01  # m an object on a tray keeps from the tray's edge
 
 
 @constraint(
     "OnTray", world="kitchen", args=("item", "pose", "item", "pose"), scale=0.002, tolerance=0.002
 )
 def on_tray(world: KitchenWorld, obj: str, p, tray: str, pt) -> np.ndarray:
-    """The object stands on the top of the tray at pose pt, its footprint inside the tray's
-    disc less 1 cm (m)."""
+    """The object stands on the tray's floor at pose pt, its footprint within the tray's
+    load area (``Movable.load_radius``: inside the rim, clear of the fingers) (m)."""
     t, m = world.movable(tray), world.movable(obj)
-    reach = t.radius - m.radius - TRAY_MARGIN
+    reach = t.load_radius - m.radius
     off_centre = np.linalg.norm(p[:, :2] - pt[:, :2], axis=-1)
-    return np.maximum(0.0, off_centre - reach) + np.abs(p[:, 2] - (pt[:, 2] + t.height))
+    return np.maximum(0.0, off_centre - reach) + np.abs(p[:, 2] - (pt[:, 2] + t.load_height))
 
 
 def carried_pose(p: np.ndarray, pt: np.ndarray, pt2: np.ndarray) -> np.ndarray:

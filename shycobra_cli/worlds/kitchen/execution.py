@@ -258,7 +258,7 @@ class KitchenExecutor:
             FINGERS,
             pb.POSITION_CONTROL,
             targetPositions=[0.0, 0.0],
-            forces=[40.0, 40.0],
+            forces=[w.movable(obj).grip_force] * 2,
             physicsClientId=w.client,
         )
         self._physics(GRASP_STEPS, {obj})

@@ -7,7 +7,7 @@ import numpy as np
 
 from ...plugins import GeneratorContext, generator
 from ..via_points import dense_path, straight_line
-from .constraints import FINGER_CLEARANCE, POUR_MARGIN, TRAY_MARGIN, carried_pose
+from .constraints import FINGER_CLEARANCE, POUR_MARGIN, carried_pose
 from .geometry import Frame, axis_angle_matrix, container_floor, surface_top, yaw_matrix
 from .motion import offsets_from_path, plan_path
 from .robot import HOME
@@ -158,14 +158,14 @@ def surface_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.
 def tray_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Placements on the tray at each of its pose samples."""
     obj, _, tray, pt = ctx.args
-    reach = world.movable(tray).radius - world.movable(obj).radius - TRAY_MARGIN
+    reach = world.movable(tray).load_radius - world.movable(obj).radius
     r = reach * np.sqrt(rng.uniform(0, 1, n))
     a = rng.uniform(-np.pi, np.pi, n)
     return np.stack(
         [
             pt[:, 0] + r * np.cos(a),
             pt[:, 1] + r * np.sin(a),
-            pt[:, 2] + world.movable(tray).height,
+            pt[:, 2] + world.movable(tray).load_height,
             rng.uniform(-np.pi, np.pi, n),
         ],
         axis=-1,

@@ -22,6 +22,8 @@ RELEASE_HEIGHT = 0.003
 BASE_HEIGHT = 0.45  # top of the mobile base, where the Panda's link0 sits
 HANDLE_STANDOFF = 0.06  # a drawer's handle bar reaches this far out of its front
 SPOUT = (-0.12, 1.86, COUNTER_HEIGHT + 0.28)  # the tap's mouth, over the basin's left side
+LOAD_MARGIN = 0.01  # m a load keeps from the edge of a flat (rimless) carrier
+FINGER_ROOM = 0.055  # m inside a rim the open inner finger (4 cm open, 1.2 cm thick) needs
 PLATES = {"plate1": (-1.8, 0.34), "plate2": (-1.8, -0.34)}  # 4 cm clear of the tray
 
 
@@ -82,6 +84,38 @@ class Movable:
     # Coulomb friction (PyBullet's default is 0.5): with 0.5 a pear on the tray slid 11-13 mm
     # when the tray was put down on the table; fruit skin, a tray's mat, rubber feet: 1.0
     friction: float = 1.0
+    # a carrier (the tray) is a floor with a raised rim: the rim's wall thickness and the
+    # floor's (m); 0 for a solid body. An edge grasp pinches the rim between the fingers (on a
+    # solid disc the inner finger has nowhere to go: it shoved the tray ~2 cm in the hand)
+    rim: float = 0.0
+    floor: float = 0.0
+    # the rim is a regular polygon of this many straight sides, ``radius`` to their middles
+    # (PyBullet's compound shapes hold 16 parts: the floor and at most 15 sides); an edge
+    # grasp pinches a side in its middle (at a corner the pads meet it at an angle: it
+    # turned 1-3 mrad and slid 2 mm)
+    sides: int = 15
+    # N each finger closes with. The finger pads touch a flat rim first at opposite corners:
+    # at 40 N the couple turned the tray 15-60 mrad on the counter (2-8 mm at the grasp);
+    # at 10 N it stays within 0.1 mm
+    grip_force: float = 40.0
+
+    def side_middle(self, yaw: float) -> float:
+        """The direction (rad, object frame) of the middle of the rim's side nearest ``yaw``."""
+        step = 2 * np.pi / self.sides
+        return float(np.round(yaw / step) * step)
+
+    @property
+    def load_height(self) -> float:
+        """Height above the object's bottom where things stood on it rest."""
+        return self.floor if self.rim else self.height
+
+    @property
+    def load_radius(self) -> float:
+        """How far from the axis a load's footprint may reach: inside the rim, and clear of
+        the open inner finger of a hand pinching the rim (FINGER_ROOM)."""
+        if not self.rim:
+            return self.radius - LOAD_MARGIN
+        return self.radius - self.rim - FINGER_ROOM
 
 
 @dataclass(frozen=True)
@@ -186,7 +220,19 @@ def default_scene() -> Scene:
         movables={
             "pear": Movable(0.035, 0.09, 0.15, (0.05, 0.08), (0.75, 0.8, 0.2, 1)),
             "cup": Movable(0.035, 0.10, 0.10, (0.05, 0.08), (0.2, 0.4, 0.8, 1), "side", 0.6),
-            "tray": Movable(0.15, 0.03, 0.3, (0.015, 0.025), (0.65, 0.5, 0.35, 1), "edge", 0.6),
+            # the fingertips sit 7 mm below the grasp point: above the floor, on the rim
+            "tray": Movable(
+                0.15,
+                0.035,
+                0.3,
+                (0.02, 0.03),
+                (0.65, 0.5, 0.35, 1),
+                "edge",
+                0.6,
+                rim=0.008,
+                floor=0.008,
+                grip_force=10.0,
+            ),
             "plate1": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
             "plate2": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
         },

@@ -18,7 +18,7 @@ from .robot import DOWN, Panda
 from .scene import HANDLE_STANDOFF, Scene, Station, default_scene
 
 VIA_POINTS = 2
-EDGE_INSET = 0.012  # m from an edge grasp's centre out to the rim
+EDGE_INSET = 0.012  # m from an edge grasp's centre out to a rimless object's edge
 DOWN_MATRIX = matrix_from_quaternion(DOWN)
 # gripper axes in the world: x → +y, y (finger travel) → +z, z (approach) → +x
 HANDLE_GRASP = np.array(
@@ -267,8 +267,12 @@ class KitchenWorld:
         if m.grasp == "top":  # over the axis, pointing down
             return Frame(np.array([0.0, 0.0, h]), yaw_matrix(a) @ down)
         if m.grasp == "edge":  # over the rim, pointing down, the fingers across the rim
+            inset = EDGE_INSET  # just inside a flat object's edge, or a rim side's middle:
+            if m.rim:
+                inset, a = m.rim / 2, m.side_middle(a)
+                out = np.array([np.cos(a), np.sin(a), 0.0])
             return Frame(
-                (m.radius - EDGE_INSET) * out + np.array([0.0, 0.0, h]),
+                (m.radius - inset) * out + np.array([0.0, 0.0, h]),
                 yaw_matrix(a + np.pi / 2) @ down,
             )
         # side: horizontal, approaching the axis, the fingers closing across the body
