@@ -307,12 +307,16 @@ def test_an_edge_grasp_pinches_the_tray_rim_where_planned(grasp_yaw):
 
 def test_ontray_and_moved(world):
     pt = np.array([[-0.2, -1.9, 0.9, 0.0]])
-    on = pt + [0.05, 0.0, world.movable("tray").load_height, 0.0]
+    on = pt + [-0.05, 0.0, world.movable("tray").load_height, 0.0]  # the back of the tray
     assert fn("OnTray")(world, "pear", on, "tray", pt)[0] == 0.0
-    assert fn("OnTray")(world, "pear", on + [0.2, 0, 0, 0], "tray", pt)[0] > 0.1
+    assert fn("OnTray")(world, "pear", on + [-0.2, 0, 0, 0], "tray", pt)[0] > 0.1  # off it
+    # the front, where the hand holds the rim, is no place for a load; turned, the back is
+    assert fn("OnTray")(world, "pear", on + [0.1, 0, 0, 0], "tray", pt)[0] > 0.02
+    turned = pt + [0, 0, 0, np.pi / 2]
+    assert fn("OnTray")(world, "pear", on + [0.05, -0.05, 0, 0], "tray", turned)[0] == 0.0
     pt2 = np.array([[-1.9, 0.0, 0.75, np.pi / 2]])  # moved and turned a quarter
-    # 5 cm along the tray's x before the turn is 5 cm along world y after it
-    expected = np.array([[-1.9, 0.05, 0.75 + world.movable("tray").load_height, np.pi / 2]])
+    # 5 cm back along the tray's x before the turn is 5 cm along world -y after it
+    expected = np.array([[-1.9, -0.05, 0.75 + world.movable("tray").load_height, np.pi / 2]])
     v = fn("Moved")(
         world,
         np.vstack([expected, expected + [0.05, 0, 0, 0]]),

@@ -23,5 +23,5 @@
     (categorical (in-drawer pear drawer2) 0.34 (in-drawer pear drawer1) 0.33 (in-drawer pear drawer3) 0.33)
     (gaussian p-pear :mean (1.29 0.0 0.77 0.0) :std (0.01 0.01 0.0 0.0))
     (known p-cup :value (-0.35 1.72 0.9 -1.5708))
-    (known p-tray :value (-0.2 -1.9 0.9 1.5708)))
+    (known p-tray :value (-0.15 -1.81 0.9 1.5708)))
   (:world kitchen))

@@ -307,12 +307,16 @@ def pour(world: KitchenWorld, station: str, obj: str, g, q) -> np.ndarray:
     "OnTray", world="kitchen", args=("item", "pose", "item", "pose"), scale=0.002, tolerance=0.002
 )
 def on_tray(world: KitchenWorld, obj: str, p, tray: str, pt) -> np.ndarray:
-    """The object stands on the tray's floor at pose pt, its footprint within the tray's
-    load area (``Movable.load_radius``: inside the rim, clear of the fingers) (m)."""
+    """The object stands on the tray's floor at pose pt, its footprint inside the tray's
+    load area (``Movable.load_disc``: clear of the rim and of the hand that holds it) (m)."""
     t, m = world.movable(tray), world.movable(obj)
-    reach = t.load_radius - m.radius
-    off_centre = np.linalg.norm(p[:, :2] - pt[:, :2], axis=-1)
-    return np.maximum(0.0, off_centre - reach) + np.abs(p[:, 2] - (pt[:, 2] + t.load_height))
+    x, y, radius = t.load_disc()
+    c, s = np.cos(pt[:, 3]), np.sin(pt[:, 3])
+    centre = pt[:, :2] + np.stack([c * x - s * y, s * x + c * y], axis=-1)
+    off_centre = np.linalg.norm(p[:, :2] - centre, axis=-1)
+    return np.maximum(0.0, off_centre - (radius - m.radius)) + np.abs(
+        p[:, 2] - (pt[:, 2] + t.load_height)
+    )
 
 
 def carried_pose(p: np.ndarray, pt: np.ndarray, pt2: np.ndarray) -> np.ndarray:

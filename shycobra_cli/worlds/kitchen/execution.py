@@ -25,8 +25,8 @@ from ...plugins import REGISTRY
 from ..via_points import dense_path
 from .bullet import pb
 from .geometry import Frame
-from .robot import ARM, FINGERS
-from .scene import RELEASE_HEIGHT
+from .robot import ARM, FINGERS, OPEN
+from .scene import RELEASE_HEIGHT, RELEASE_OPENING
 from .world import KitchenWorld
 
 GRASP_STEPS = 120  # physics steps while the fingers close (0.5 s)
@@ -249,7 +249,7 @@ class KitchenExecutor:
         if f"grasp:{self.grasps}" in self.faults:
             self.q = self.q + np.r_[FAULT_OFFSET, np.zeros(6)]
         w.robot.set_arm(self.q)
-        w.robot.set_fingers(0.04)
+        w.robot.set_fingers(OPEN)
         body = w.bodies.movables[obj]
         before = w.object_frame(obj)
         off = np.linalg.norm((before.inverse() * Frame.of(*w.robot.tcp_pose(self.q))).position[:2])
@@ -281,14 +281,16 @@ class KitchenExecutor:
         self.held = (obj, tcp.inverse() * w.object_frame(obj))
         return StepOutcome(detail=f"holding {obj}")
 
-    def _open_fingers(self) -> None:
+    def _open_fingers(self, width: float | None = None) -> None:
+        """Fully open at once, or (``width``) drive each finger to it over the next steps."""
         w = self.world
-        w.robot.set_fingers(0.04)
+        if width is None:
+            w.robot.set_fingers(OPEN)
         pb.setJointMotorControlArray(
             w.robot.body,
             FINGERS,
             pb.POSITION_CONTROL,
-            targetPositions=[0.04, 0.04],
+            targetPositions=[OPEN if width is None else width] * 2,
             physicsClientId=w.client,
         )
 
@@ -301,7 +303,7 @@ class KitchenExecutor:
         w.place_load(obj, self.riders.get(obj, []))  # the load rises with it, not into it
         load = [r for r, _ in self.riders.get(obj, [])]
         self.held = None
-        self._open_fingers()
+        self._open_fingers(min(OPEN, float(w.robot.fingers().max()) + RELEASE_OPENING))
         self._physics(SETTLE_STEPS, {obj, *load})
         pose = w.object_pose(obj)
         place = next(a for pos, a in literals(step.action.effect) if pos and a.predicate == "at")

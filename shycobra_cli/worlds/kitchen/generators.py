@@ -156,16 +156,19 @@ def surface_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.
 
 @generator("pose", world="kitchen", via="OnTray", position=1)
 def tray_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
-    """Placements on the tray at each of its pose samples."""
+    """Placements in the tray's load area at each of its pose samples."""
     obj, _, tray, pt = ctx.args
-    reach = world.movable(tray).load_radius - world.movable(obj).radius
-    r = reach * np.sqrt(rng.uniform(0, 1, n))
+    t = world.movable(tray)
+    x, y, radius = t.load_disc()
+    r = (radius - world.movable(obj).radius) * np.sqrt(rng.uniform(0, 1, n))
     a = rng.uniform(-np.pi, np.pi, n)
+    local = np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=-1)
+    c, s = np.cos(pt[:, 3]), np.sin(pt[:, 3])
     return np.stack(
         [
-            pt[:, 0] + r * np.cos(a),
-            pt[:, 1] + r * np.sin(a),
-            pt[:, 2] + world.movable(tray).load_height,
+            pt[:, 0] + c * local[:, 0] - s * local[:, 1],
+            pt[:, 1] + s * local[:, 0] + c * local[:, 1],
+            pt[:, 2] + t.load_height,
             rng.uniform(-np.pi, np.pi, n),
         ],
         axis=-1,

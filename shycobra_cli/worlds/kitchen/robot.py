@@ -19,6 +19,7 @@ ARM = list(range(7))
 FINGERS = [9, 10]
 HAND = 8
 TCP = 11  # panda_grasptarget: between the fingertips
+OPEN = 0.04  # m: each finger's joint with the hand fully open (what collision checks assume)
 # Rest posture: hand 25 cm in front of the base, 1.15 m up (above every counter), pointing down.
 HOME = np.array([0.0, -0.494, 0.0, -1.361, 0.0, 0.866, 0.785])
 # Hand pointing down (z of the gripper towards -z of the world), fingers along world y.
@@ -59,7 +60,7 @@ class Panda:
         upper = np.array([pb.getJointInfo(body, j, physicsClientId=client)[9] for j in ARM])
         robot = cls(client, body, base, lower, upper)
         robot.set_arm(HOME)
-        robot.set_fingers(0.04)
+        robot.set_fingers(OPEN)
         return robot
 
     # ------------------------------------------------------------ state
@@ -81,6 +82,11 @@ class Panda:
     def set_fingers(self, width: float) -> None:
         pb.resetJointStatesMultiDof(
             self.body, FINGERS, [[width], [width]], physicsClientId=self.client
+        )
+
+    def fingers(self) -> np.ndarray:
+        return np.array(
+            [s[0] for s in pb.getJointStates(self.body, FINGERS, physicsClientId=self.client)]
         )
 
     def arm(self) -> np.ndarray:

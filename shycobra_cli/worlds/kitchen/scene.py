@@ -19,11 +19,14 @@ TABLE_HEIGHT = 0.75
 # m above its placement that a released object starts falling from (both the validation and
 # the executor): clear of the surface, without a drop that makes a load jump on its carrier
 RELEASE_HEIGHT = 0.003
+# m each finger opens by to let go of what it holds (both the validation and the executor):
+# flung wide open at once, the inner finger of a hand holding the tray's rim hit the load
+RELEASE_OPENING = 0.01
+PAD_INSET = 0.001  # m a finger's joint stays beyond the surface it presses (measured: 5.1 mm on a 4 mm half-rim)
 BASE_HEIGHT = 0.45  # top of the mobile base, where the Panda's link0 sits
 HANDLE_STANDOFF = 0.06  # a drawer's handle bar reaches this far out of its front
 SPOUT = (-0.12, 1.86, COUNTER_HEIGHT + 0.28)  # the tap's mouth, over the basin's left side
 LOAD_MARGIN = 0.01  # m a load keeps from the edge of a flat (rimless) carrier
-FINGER_ROOM = 0.055  # m inside a rim the open inner finger (4 cm open, 1.2 cm thick) needs
 PLATES = {"plate1": (-1.8, 0.34), "plate2": (-1.8, -0.34)}  # 4 cm clear of the tray
 
 
@@ -98,6 +101,8 @@ class Movable:
     # at 40 N the couple turned the tray 15-60 mrad on the counter (2-8 mm at the grasp);
     # at 10 N it stays within 0.1 mm
     grip_force: float = 40.0
+    # where loads stand, (x, y, radius) in the object's frame (None: anywhere on its top)
+    load_area: tuple[float, float, float] | None = None
 
     def side_middle(self, yaw: float) -> float:
         """The direction (rad, object frame) of the middle of the rim's side nearest ``yaw``."""
@@ -105,17 +110,20 @@ class Movable:
         return float(np.round(yaw / step) * step)
 
     @property
+    def held_opening(self) -> float:
+        """Each finger's joint position (m) when the hand holds the object: across the rim
+        for a carrier, across the body otherwise."""
+        return (self.rim / 2 if self.rim else self.radius) + PAD_INSET
+
+    @property
     def load_height(self) -> float:
         """Height above the object's bottom where things stood on it rest."""
         return self.floor if self.rim else self.height
 
-    @property
-    def load_radius(self) -> float:
-        """How far from the axis a load's footprint may reach: inside the rim, and clear of
-        the open inner finger of a hand pinching the rim (FINGER_ROOM)."""
-        if not self.rim:
-            return self.radius - LOAD_MARGIN
-        return self.radius - self.rim - FINGER_ROOM
+    def load_disc(self) -> tuple[float, float, float]:
+        """(x, y, radius) in the object's frame of the disc a load's footprint must stay in:
+        ``load_area``, else all the top but a margin."""
+        return self.load_area or (0.0, 0.0, self.radius - LOAD_MARGIN)
 
 
 @dataclass(frozen=True)
@@ -146,8 +154,8 @@ def default_scene() -> Scene:
             "start": Station(0.0, 0.0, 0.0),
             "cabinet": Station(0.72, 0.0, 0.0),
             "sink": Station(0.0, 1.25, np.pi / 2),
-            "stove": Station(0.0, -1.25, -np.pi / 2),
-            "dining": Station(-1.2, 0.0, np.pi),
+            "stove": Station(0.0, -1.36, -np.pi / 2),  # the base 4 cm from the counter
+            "dining": Station(-1.28, 0.0, np.pi),  # 2 cm from the table
         },
         fixtures={
             "cabinet": Block(
@@ -232,6 +240,10 @@ def default_scene() -> Scene:
                 rim=0.008,
                 floor=0.008,
                 grip_force=10.0,
+                # the back of the tray: the hand pinching the rim within 0.81 rad of the
+                # front (spread and side) reaches 10.5 cm in and 3.6 cm to each side from the
+                # rim with its palm, 6 cm above the floor, lower than a pear's top
+                load_area=(-0.065, 0.0, 0.072),
             ),
             "plate1": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
             "plate2": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
@@ -239,7 +251,7 @@ def default_scene() -> Scene:
         spout=SPOUT,
         start_poses={
             "cup": (-0.35, 1.72, COUNTER_HEIGHT, -np.pi / 2),  # its front towards the sink
-            "tray": (-0.2, -1.9, COUNTER_HEIGHT, np.pi / 2),  # its near rim towards the stove
+            "tray": (-0.15, -1.81, COUNTER_HEIGHT, np.pi / 2),  # its front (+x) to the robot
             **{name: (x, y, TABLE_HEIGHT) for name, (x, y) in PLATES.items()},
         },
     )

@@ -13,7 +13,8 @@ from ...language.syntax import effect_literals
 from ..via_points import dense_path
 from .bullet import pb
 from .geometry import Frame
-from .scene import RELEASE_HEIGHT
+from .robot import OPEN
+from .scene import RELEASE_HEIGHT, RELEASE_OPENING
 from .world import KitchenWorld
 
 FINE_STATES = 12  # states per trajectory segment in validation (inference uses 2)
@@ -133,9 +134,10 @@ def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p, load) ->
     world.place_load(obj, load)
     expected = {o: world.object_bottom(o) for o, _ in load}
     expected[obj] = np.asarray(p[:3])
-    world.robot.set_fingers(0.04)
+    world.robot.set_fingers(min(OPEN, world.movable(obj).held_opening + RELEASE_OPENING))
     for _ in range(SETTLE_STEPS):
         pb.stepSimulation(physicsClientId=world.client)
+    world.robot.set_fingers(OPEN)  # as inference checks the hand: open
     issues = []
     for o, where in expected.items():
         drift = float(np.linalg.norm(world.object_bottom(o) - where))
