@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 
 from shycobra_cli.execution.noise import NoiseModel
+from shycobra_cli.language.syntax import Atom
 from shycobra_cli.plugins import REGISTRY, GeneratorContext
 from shycobra_cli.worlds.kitchen.bullet import pb
 from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
+from shycobra_cli.worlds.kitchen.geometry import carried_pose
 from shycobra_cli.worlds.kitchen.robot import DOWN, HOME
 from shycobra_cli.worlds.kitchen.scene import PLATES
 from shycobra_cli.worlds.kitchen.world import VIA_POINTS, KitchenWorld
@@ -325,6 +327,21 @@ def test_ontray_and_moved(world):
         np.vstack([pt2] * 2),
     )
     assert v[0] < 1e-9 and v[1] > 0.04
+
+
+def test_a_load_seen_where_its_carrier_took_it_is_believed_at_its_loading_pose(world):
+    # (at pear p) names where the pear stood when it was loaded (Moved carries it to where
+    # the tray is now): a perception of the pear on the moved tray is carried back to p
+    pc, pc2 = np.array([-0.15, -1.81, 0.9, np.pi / 2]), np.array([-1.8, 0.02, 0.75, 3.0])
+    p = np.array([-0.15, -1.87, 0.908, 0.4])
+    seen = carried_pose(p[None], pc[None], pc2[None])[0]
+    means = {"pc": pc, "pc2": pc2}
+    loaded = {Atom("loaded", ("pear", "tray", "pc")), Atom("at", ("pear", "p"))}
+    moved = loaded | {Atom("at", ("tray", "pc2"))}
+    np.testing.assert_allclose(world.perceived_as("pear", seen, moved, means.get), p, atol=1e-12)
+    still = loaded | {Atom("at", ("tray", "pc"))}  # the tray has not moved: as seen
+    np.testing.assert_allclose(world.perceived_as("pear", p, still, means.get), p)
+    np.testing.assert_allclose(world.perceived_as("cup", seen, moved, means.get), seen)
 
 
 @pytest.mark.parametrize("name,station", [("Fill", "sink"), ("Pour", "stove")])

@@ -182,11 +182,17 @@ def _observe(
             if cat is not None:
                 cat.observe(obs.fact, obs.holds)
     _follow_location_changes(executor.world, belief, state, assumed)
+    world = executor.world
     for obs in outcome.observations:
         if isinstance(obs, PoseObservation):
             where = state.holder_of("at", obs.obj)
             if where is not None and where in belief.continuous:
-                belief.continuous[where].observe(obs.value, noise.pose_std, executor.rng)
+                seen = obs.value
+                if hasattr(world, "perceived_as"):  # e.g. a load's pose is the loading pose
+                    seen = world.perceived_as(
+                        obs.obj, seen, state.facts, lambda name: belief.continuous[name].mean
+                    )
+                belief.continuous[where].observe(seen, noise.pose_std, executor.rng)
     state.facts.update(belief.settle())
 
 

@@ -12,7 +12,7 @@ import numpy as np
 from ...errors import InputError
 from ...plugins import constraint
 from ..via_points import dense_path, knots, path_length
-from .geometry import container_floor, inside_violation, surface_top
+from .geometry import carried_pose, container_floor, inside_violation, surface_top
 from .robot import quaternion_angle
 from .world import KitchenWorld
 
@@ -317,15 +317,6 @@ def on_tray(world: KitchenWorld, obj: str, p, tray: str, pt) -> np.ndarray:
     return np.maximum(0.0, off_centre - (radius - m.radius)) + np.abs(
         p[:, 2] - (pt[:, 2] + t.load_height)
     )
-
-
-def carried_pose(p: np.ndarray, pt: np.ndarray, pt2: np.ndarray) -> np.ndarray:
-    """Where an object at p on a tray at pt is once the tray is at pt2 (rows of x, y, z, yaw)."""
-    turn = pt2[:, 3] - pt[:, 3]
-    c, s = np.cos(turn), np.sin(turn)
-    d = p[:, :3] - pt[:, :3]
-    moved = np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1], d[:, 2]], axis=-1)
-    return np.concatenate([pt2[:, :3] + moved, (p[:, 3] + turn)[:, None]], axis=1)
 
 
 @constraint(

@@ -7,8 +7,15 @@ import numpy as np
 
 from ...plugins import GeneratorContext, generator
 from ..via_points import dense_path, straight_line
-from .constraints import FINGER_CLEARANCE, POUR_MARGIN, carried_pose
-from .geometry import Frame, axis_angle_matrix, container_floor, surface_top, yaw_matrix
+from .constraints import FINGER_CLEARANCE, POUR_MARGIN
+from .geometry import (
+    Frame,
+    axis_angle_matrix,
+    carried_pose,
+    container_floor,
+    surface_top,
+    yaw_matrix,
+)
 from .motion import offsets_from_path, plan_path
 from .robot import HOME
 from .world import VIA_POINTS, KitchenWorld

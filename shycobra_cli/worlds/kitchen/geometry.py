@@ -71,6 +71,15 @@ def axis_angle_matrix(axis, angle: float) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * cross + (1 - np.cos(angle)) * cross @ cross
 
 
+def carried_pose(p: np.ndarray, pt: np.ndarray, pt2: np.ndarray) -> np.ndarray:
+    """Where an object at p on a tray at pt is once the tray is at pt2 (rows of x, y, z, yaw)."""
+    turn = pt2[:, 3] - pt[:, 3]
+    c, s = np.cos(turn), np.sin(turn)
+    d = p[:, :3] - pt[:, :3]
+    moved = np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1], d[:, 2]], axis=-1)
+    return np.concatenate([pt2[:, :3] + moved, (p[:, 3] + turn)[:, None]], axis=1)
+
+
 @dataclass(frozen=True)
 class Frame:
     """A rigid transform: position and rotation matrix."""

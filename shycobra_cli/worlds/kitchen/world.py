@@ -13,7 +13,13 @@ from ...errors import InputError
 from ...language.syntax import Gaussian, Known, Problem, Uniform, WeightedSamples, WorldSpec
 from .builder import Bodies, build, new_workdir
 from .bullet import connect, pb
-from .geometry import Frame, matrix_from_quaternion, quaternion_from_matrix, yaw_matrix
+from .geometry import (
+    Frame,
+    carried_pose,
+    matrix_from_quaternion,
+    quaternion_from_matrix,
+    yaw_matrix,
+)
 from .robot import DOWN, Panda
 from .scene import HANDLE_STANDOFF, Scene, Station, default_scene
 
@@ -324,6 +330,27 @@ class KitchenWorld:
             return None
         a, b = self.scene.drawers[before.args[1]], self.scene.drawers[after.args[1]]
         return np.r_[np.subtract(b.floor, a.floor), 0.0]
+
+    def perceived_as(self, obj: str, seen: np.ndarray, facts, believed) -> np.ndarray:
+        """What a perception ``seen`` of the object's pose says about the pose its
+        ``(at obj ?p)`` names: that pose itself — except for a load, ``(loaded obj carrier
+        ?pc)``, whose ?p is where it stood when loaded with the carrier at ?pc: the
+        perception is carried back from where the carrier is now. ``believed(name)``: the
+        believed mean of a pose."""
+        for fact in facts:
+            if fact.predicate == "loaded" and fact.args[0] == obj:
+                carrier, loaded_at = fact.args[1], fact.args[2]
+                now = next(
+                    (f.args[1] for f in facts if f.predicate == "at" and f.args[0] == carrier),
+                    loaded_at,
+                )
+                if now != loaded_at:
+                    return carried_pose(
+                        np.asarray(seen, float)[None],
+                        believed(now)[None],
+                        believed(loaded_at)[None],
+                    )[0]
+        return np.asarray(seen, float)
 
     def validate(self, task, plan):
         from .validation import validate
