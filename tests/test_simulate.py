@@ -54,6 +54,24 @@ def test_a_forced_grasp_miss_is_an_error_and_is_recovered(tmp_path):
     assert report.errors == 1 and report.replans == 1 and report.success
 
 
+@pytest.mark.parametrize("recheck", [True, False])
+def test_a_step_the_observed_belief_moved_away_from_is_replanned_not_executed(tmp_path, recheck):
+    # the pear lies 6 cm (6 sigma) from where the prior has it: the pick bound before the
+    # inspection reaches for the prior. Checked against the belief after the inspection, it
+    # is replanned first; unchecked, it is executed and misses.
+    task = load_task(DOMAIN, _retrieve_with_pear_at(tmp_path, 0.06))
+    config = SimulationConfig(noise=QUIET, recheck_margin=0.01 if recheck else None)
+    report = simulate(task, config, seed=0)
+    picks = [s.outcome for s in report.steps if s.action == "pick-from-drawer"]
+    assert report.success and report.replans == 1
+    if recheck:
+        assert picks == ["ok"] and report.errors == 0
+        assert report.plans[1].reason.startswith("the belief moved before (pick-from-drawer")
+        assert "Kin(cabinet, pear" in report.plans[1].reason
+    else:
+        assert picks == ["error", "ok"] and report.errors == 1
+
+
 def _timeless(d: dict) -> dict:
     d = {k: v for k, v in d.items() if not k.endswith("_s")}
     d["plans"] = [{k: v for k, v in p.items() if not k.endswith("_s")} for p in d["plans"]]

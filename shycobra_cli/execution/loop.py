@@ -27,6 +27,7 @@ from .noise import NoiseModel
 from .outcome import FactObservation, PoseObservation, StepOutcome
 from .report import ReplanRecord, SimulationReport, StepRecord
 from .state import BelievedState, holds
+from .step_check import StepViolation, step_violations
 
 
 @dataclass(frozen=True)
@@ -42,6 +43,10 @@ class SimulationConfig:
     faults: tuple[str, ...] = ()
     gui: bool = False
     algorithm: str = "shycobra"  # or "ss-replan" (binding.ALGORITHMS)
+    # Before a step runs, its constraints are evaluated at what the robot now believes of
+    # the objects observed since the plan was made; beyond a tolerance plus this margin the
+    # step is not executed: the robot replans from the belief (None: never check)
+    recheck_margin: float | None = 0.01
 
 
 Event = Callable[[str, object], None]  # ("plan" | "step", record) as the run goes
@@ -115,7 +120,16 @@ def simulate(
             report.reason = "infeasible: no plan reaches the goal from the believed state"
             break
         reason = _execute(
-            plan, executor, state, belief, report, config, notify, len(report.plans), assumed
+            plan,
+            executor,
+            state,
+            belief,
+            report,
+            config,
+            notify,
+            len(report.plans),
+            assumed,
+            _recheck(world, task, config, registry),
         )
         if reason is None:  # the plan ran to its end; the goal test decides
             reason = "the plan ended before the goal held"
@@ -128,16 +142,44 @@ def simulate(
     return report
 
 
+def _recheck(world, task: Task, config: SimulationConfig, registry: Registry):
+    """(step, values) -> the step's constraints violated at those values (or None)."""
+    if config.recheck_margin is None:
+        return None
+    name = task.problem.world.name
+
+    def check(step, values) -> list[StepViolation]:
+        return step_violations(step, values, world, name, registry, slack=config.recheck_margin)
+
+    return check
+
+
 def _execute(
-    plan: BoundPlan, executor, state, belief, report, config, notify, plan_no: int, assumed
+    plan: BoundPlan,
+    executor,
+    state,
+    belief,
+    report,
+    config,
+    notify,
+    plan_no: int,
+    assumed,
+    recheck=None,
 ) -> str | None:
     """Run the plan's steps; the reason to replan, or None when every step went as expected."""
     net, values = plan.network, plan.inference.assignment
+    observed: set[str] = set()  # belief entries observations have changed since the plan
     for step, binding in zip(plan.symbolic.skeleton.steps, net.step_bindings):
         if len(report.steps) >= config.max_steps:
             return "step budget"
         names = {p: _adopt(net.variables[v].name, state, plan_no) for p, v in binding.items()}
         step_values = {p: values[net.variables[v].name] for p, v in binding.items()}
+        moved = {p: belief.continuous[n].mean for p, n in names.items() if n in observed}
+        if recheck is not None and moved:
+            stale = recheck(step, {**step_values, **moved})
+            executor.restore()  # constraint functions move things around in the simulation
+            if stale:
+                return f"the belief moved before {step}: {stale[0]}"
         for p, v in binding.items():
             var = net.variables[v]
             state.objects.setdefault(names[p], (var.type,))
@@ -152,7 +194,7 @@ def _execute(
         else:
             report.errors += 1
             state.apply(step.action.effect, env, only=outcome.kept)
-        _observe(outcome, state, belief, config.noise, executor, assumed)
+        observed |= _observe(outcome, state, belief, config.noise, executor, assumed)
         kind = (
             "ok" if outcome.ok and outcome.expected else ("unexpected" if outcome.ok else "error")
         )
@@ -172,10 +214,11 @@ def _adopt(name: str, state: BelievedState, plan_no: int) -> str:
 
 def _observe(
     outcome: StepOutcome, state: BelievedState, belief: Belief, noise, executor, assumed
-) -> None:
+) -> set[str]:
     """Bayes' rule for each observation: facts first, then an object's pose belief follows
     its most likely location, then pose observations; categoricals that became certain turn
-    into facts of the state."""
+    into facts of the state. The names of the pose beliefs that changed."""
+    changed = set()
     for obs in outcome.observations:
         if isinstance(obs, FactObservation):
             cat = belief.categorical_of(obs.fact)
@@ -193,7 +236,9 @@ def _observe(
                         obs.obj, seen, state.facts, lambda name: belief.continuous[name].mean
                     )
                 belief.continuous[where].observe(seen, noise.pose_std, executor.rng)
+                changed.add(where)
     state.facts.update(belief.settle())
+    return changed
 
 
 def _follow_location_changes(world, belief: Belief, state: BelievedState, assumed) -> None:

@@ -20,8 +20,8 @@ import numpy as np
 from ...execution.noise import NoiseModel
 from ...execution.outcome import FactObservation, PoseObservation, StepOutcome
 from ...execution.state import literals
+from ...execution.step_check import step_violations
 from ...language.syntax import Atom
-from ...plugins import REGISTRY
 from ..via_points import dense_path
 from .bullet import pb
 from .geometry import Frame
@@ -203,22 +203,18 @@ class KitchenExecutor:
     def _violated(self, step, values, kinds: tuple[str, ...], involving: str | None = None):
         """The step's constraints over ``kinds`` (and grasps) only, evaluated at ``values``:
         a description of the first one beyond its tolerance plus the slack, else ''."""
-        types = {p.name: p.type[0] for p in step.continuous}
-        for item in step.action.constraints:
-            atom = getattr(item, "constraint", item)
-            continuous = [a for a in atom.args if a in types]
-            if not continuous or any(types[a] not in (*kinds, "grasp") for a in continuous):
-                continue
-            if not any(types[a] in kinds for a in continuous):
-                continue
-            if involving is not None and involving not in atom.args:
-                continue
-            spec = REGISTRY.find_constraint(atom.name, "kitchen")
-            args = [values[a][None] if a in types else step.symbolic.get(a, a) for a in atom.args]
-            violation = float(spec.function(self.world, *args)[0])
-            if violation > spec.tolerance + SLACK:
-                return f"{atom.name} off by {1000 * violation:.0f} mm"
-        return ""
+
+        def select(atom, types) -> bool:
+            continuous = [types[a] for a in atom.args if a in types]
+            return (
+                bool(continuous)
+                and all(t in (*kinds, "grasp") for t in continuous)
+                and any(t in kinds for t in continuous)
+                and (involving is None or involving in atom.args)
+            )
+
+        found = step_violations(step, values, self.world, "kitchen", select=select, slack=SLACK)
+        return f"{found[0].constraint} off by {1000 * found[0].amount:.0f} mm" if found else ""
 
     def _inspect(self, obj: str) -> StepOutcome:
         """Look into the pulled-out drawer for the object."""
