@@ -92,6 +92,7 @@ class KitchenExecutor:
         """Step the simulation with only ``active`` movables dynamic (the rest hold still:
         the arm's reach into drawers is kinematic, their contents do not ride along)."""
         w = self.world
+        w.solid()  # every movable collides in physics
         frozen = [n for n in w.bodies.movables if n not in active]
         for n in frozen:
             pb.changeDynamics(w.bodies.movables[n], -1, mass=0, physicsClientId=w.client)

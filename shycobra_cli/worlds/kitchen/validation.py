@@ -135,6 +135,7 @@ def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p, load) ->
     expected = {o: world.object_bottom(o) for o, _ in load}
     expected[obj] = np.asarray(p[:3])
     world.robot.set_fingers(min(OPEN, world.movable(obj).held_opening + RELEASE_OPENING))
+    world.solid()  # every movable collides in physics
     for _ in range(SETTLE_STEPS):
         pb.stepSimulation(physicsClientId=world.client)
     world.robot.set_fingers(OPEN)  # as inference checks the hand: open

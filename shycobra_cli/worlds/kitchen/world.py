@@ -60,6 +60,8 @@ class KitchenWorld:
     # decoding re-checks the same current values many times
     path_cache: dict = field(default_factory=dict)
     grip_cache: dict = field(default_factory=dict)  # (object, grasp bytes) -> hand-to-centre
+    # the movables that take part in collision detection now (see ``solid``); all at first
+    solid_now: frozenset[str] | None = None
 
     # ------------------------------------------------------------ construction
     @classmethod
@@ -227,11 +229,31 @@ class KitchenWorld:
         pb.resetBasePositionAndOrientation(body, centre, turn, physicsClientId=self.client)
         return body
 
+    def solid(self, names=None) -> None:
+        """Let exactly the movables ``names`` (None: all of them) take part in collision
+        detection; the others pass through everything. Physics needs them all; a collision
+        check, whose movables are not obstacles, only the one it measures — each resting
+        movable's contacts cost a check time for nothing (61 µs a check with all, 12 with
+        none, the rimmed tray alone 9)."""
+        names = frozenset(self.bodies.movables if names is None else names)
+        now = frozenset(self.bodies.movables) if self.solid_now is None else self.solid_now
+        for name in now ^ names:
+            on = name in names
+            pb.setCollisionFilterGroupMask(
+                self.bodies.movables[name],
+                -1,
+                int(on),
+                -1 if on else 0,
+                physicsClientId=self.client,
+            )
+        self.solid_now = names
+
     def penetration_at(self, q, held: tuple[str, np.ndarray] | None = None) -> float:
         """Deepest penetration (m) of the arm at q — and of the object ``held`` = (name, grasp)
         — into the kitchen in its current state; movables are not obstacles, the fingers may
         touch the drawers."""
         ignore = set(self.bodies.movables.values())
+        self.solid(() if held is None else (held[0],))
         self.robot.set_arm(q)
         body = self.place_held(held[0], q, held[1], arm_set=True) if held is not None else None
         depth = self.robot.penetration(ignore, self.bodies.cabinet)
@@ -242,6 +264,7 @@ class KitchenWorld:
     def body_penetration(self, obj: str) -> float:
         """Deepest penetration (m) of the movable object into the kitchen's fixed parts (other
         movables and the hand do not count), in the current state."""
+        self.solid((obj,))
         pb.performCollisionDetection(physicsClientId=self.client)
         ignore = set(self.bodies.movables.values())
         return self.robot.body_penetration(self.bodies.movables[obj], ignore)
