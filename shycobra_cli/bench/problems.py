@@ -85,7 +85,9 @@ def generate_problem(task: str, seed: int) -> GeneratedProblem:
             r"\(known p-cup :value \([^)]*\)", f"(known p-cup :value ({_numbers(cup)})", text, task
         )
     if "p-tray" in text:
-        tray = (rng.uniform(-0.30, -0.10), rng.uniform(-1.95, -1.85), 0.9, np.pi / 2)
+        # between the cook button and the saucepan, on the counter's front edge (the back of
+        # the tray, where loads go, is at the edge of the arm's reach)
+        tray = (rng.uniform(-0.16, -0.13), rng.uniform(-1.84, -1.81), 0.9, np.pi / 2)
         tray = (*tray[:3], tray[3] + rng.uniform(-0.3, 0.3))
         text = _entry(
             r"\(known p-tray :value \([^)]*\)",
