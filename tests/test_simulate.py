@@ -9,9 +9,11 @@ import sys
 import numpy as np
 import pytest
 
+from shycobra_cli.binding import make_world
 from shycobra_cli.execution import NoiseModel, SimulationConfig, simulate
 from shycobra_cli.execution.belief import CategoricalBelief, ParticleSet
 from shycobra_cli.language.syntax import Atom
+from shycobra_cli.planner.skeleton import skeleton_from_plan
 from shycobra_cli.resources import domain_file, problem_file
 from shycobra_cli.task import load_task
 
@@ -70,6 +72,26 @@ def test_a_step_the_observed_belief_moved_away_from_is_replanned_not_executed(tm
         assert "Kin(cabinet, pear" in report.plans[1].reason
     else:
         assert picks == ["error", "ok"] and report.errors == 1
+
+
+def test_putting_down_with_an_empty_hand_is_an_error_not_an_effect():
+    # a placement step whose object is not in the hand must not "succeed" (it once did: a
+    # put-in-basin replanned after a failed release reported ok with nothing released)
+    task = load_task(DOMAIN, problem_file("kitchen", "wash"))
+    world = make_world(task)
+    executor = world.executor(task, QUIET, np.random.default_rng(0))
+    pose, grasp = np.array([0.0, 1.82, 0.8, 0.0]), np.array([0.0, 0.06])
+    executor.station = "sink"
+    executor.restore()
+    q, err = world.robot.inverse(*world.tcp_target("pear", pose, grasp), np.random.default_rng(1))
+    assert err < 0.004
+    executor.q = q
+    step = skeleton_from_plan(task.domain, [("put-in-basin", ("pear",))], 1.0).steps[0]
+    values = {"?p": pose, "?g": grasp, "?q0": q, "?q": q, "?t": np.zeros(14)}
+    outcome = executor.execute(step, values)
+    assert not outcome.ok
+    assert outcome.detail == "cannot put pear down: the hand holds nothing"
+    assert "in-basin" not in outcome.kept and "handempty" not in outcome.kept
 
 
 def _timeless(d: dict) -> dict:

@@ -68,6 +68,9 @@ class PMPNBPConfig:
     min_bandwidth: float = 1e-4
     patience: int = 3
     decode_sweeps: int = 6
+    # a decoding sweep that raises the joint log weight by less than this is the last one (on
+    # cook the last three of six sweeps shortened paths by 0.26 in all and took 8.5 of 17 s)
+    decode_min_gain: float = 0.1
     # coordinate-ascent sweeps over the samples for each iteration's max-product assignment
     iteration_sweeps: int = 1
     proposals: float = 0.25  # share of each draw proposed by generators from the neighbours' x̂
@@ -438,7 +441,7 @@ class _Inference:
         perturbations, and moving each variable's followers with it (block moves)."""
         assign = [x.copy() for x in start]
         for _ in range(self.cfg.decode_sweeps if sweeps is None else sweeps):
-            changed = False
+            changed, gain = False, 0.0
             for i in self.free:
                 parts = [assign[i][None], candidates[i]]
                 planned = None
@@ -462,10 +465,10 @@ class _Inference:
                 )
                 k = int(np.argmax(score))
                 if k != 0 and score[k] > score[0] + 1e-12:
-                    changed = True
+                    changed, gain = True, gain + float(score[k] - score[0])
                     for v, values in rows.items():
                         assign[v] = values[k].copy()
-            if not changed:
+            if not changed or (refine and gain < self.cfg.decode_min_gain):
                 break
         return assign
 

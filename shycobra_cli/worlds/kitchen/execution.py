@@ -36,6 +36,8 @@ SLACK = 0.01  # m beyond a constraint's tolerance that execution still accepts
 MOTION_STATES = 8  # states per trajectory segment when executing
 FAULT_OFFSET = 0.25  # rad on the first joint: a forced grasp miss puts the hand ~15 cm off
 KEPT = ("arm-at", "robot-at")  # what still happens when a step fails: the robot moved
+# a placement that went wrong still let go: the hand is empty, the object where it was seen
+LET_GO = (*KEPT, "handempty", "holding", "in-hand", "at")
 
 
 @dataclass
@@ -168,7 +170,12 @@ class KitchenExecutor:
                 if not result.ok:
                     return result
                 outcome.detail = result.detail
-            elif atom.predicate == "at" and positive and self.held and atom.args[0] == self.held[0]:
+            elif atom.predicate == "at" and positive and _lets_go(effects, atom.args[0]):
+                if self.held is None or self.held[0] != atom.args[0]:
+                    holds = "nothing" if self.held is None else self.held[0]
+                    return StepOutcome(
+                        False, True, f"cannot put {atom.args[0]} down: the hand holds {holds}", KEPT
+                    )
                 result = self._release(step, v)
                 if not result.ok:
                     return result
@@ -278,16 +285,15 @@ class KitchenExecutor:
         self.held = (obj, tcp.inverse() * w.object_frame(obj))
         return StepOutcome(detail=f"holding {obj}")
 
-    def _open_fingers(self, width: float | None = None) -> None:
-        """Fully open at once, or (``width``) drive each finger to it over the next steps."""
+    def _open_fingers(self, width: float = OPEN) -> None:
+        """Each finger at ``width`` at once, and held there."""
         w = self.world
-        if width is None:
-            w.robot.set_fingers(OPEN)
+        w.robot.set_fingers(width)
         pb.setJointMotorControlArray(
             w.robot.body,
             FINGERS,
             pb.POSITION_CONTROL,
-            targetPositions=[OPEN if width is None else width] * 2,
+            targetPositions=[width] * 2,
             physicsClientId=w.client,
         )
 
@@ -311,5 +317,10 @@ class KitchenExecutor:
         ]
         missed = self._violated(step, {**v, param: pose}, ("pose",), involving=param)
         if missed:
-            return StepOutcome(False, True, f"{obj} did not stay: {missed}", KEPT, observations)
+            return StepOutcome(False, True, f"{obj} did not stay: {missed}", LET_GO, observations)
         return StepOutcome(detail=f"{obj} placed", observations=observations)
+
+
+def _lets_go(effects, obj: str) -> bool:
+    """The step puts ``obj`` down: its effect ends holding it."""
+    return any(not pos and a.predicate == "holding" and a.args[0] == obj for pos, a in effects)
