@@ -117,6 +117,29 @@ def test_bench_on_a_dask_cluster_gives_the_rows_of_a_local_run(bench_one_job, tm
     assert _decided(_rows(tmp_path / "d.csv")) == _decided(_rows(out))
 
 
+def test_resume_keeps_the_rows_it_has_and_runs_the_rest(bench_one_job, tmp_path):
+    out, _ = bench_one_job
+    three = tmp_path / "r3.csv"
+    # an earlier bench that stopped after problem 1 of retrieve: the same flags, one row
+    three.write_text(
+        out.read_text().splitlines()[0] + "\n" + out.read_text().splitlines()[1] + "\n"
+    )
+    args = ("bench", "--tasks", "retrieve", "--problems", "3", "--algorithms", "ss-replan")
+    done = _cli(*args, "--resume", "--out", str(three))
+    assert done.returncode == 0, done.stderr
+    assert "1 of 3 runs kept" in done.stderr
+    rows = _rows(three)
+    assert [r["problem"] for r in rows] == ["1", "2", "3"]
+    assert rows[0] == _rows(out)[0]  # kept as it was, timing included: not run again
+    assert _decided(rows[1:2]) == _decided(_rows(out)[1:2])  # problem 2 run afresh, same row
+    assert _rows(three.with_name("r3.summary.csv"))[0]["runs"] == "3"
+    not_csv = tmp_path / "x.csv"
+    not_csv.write_text("a,b\n1,2\n")
+    bad = _cli(*args, "--resume", "--out", str(not_csv))
+    assert bad.returncode == 2 and "not a bench CSV" in bad.stderr
+    assert "Traceback" not in bad.stderr
+
+
 def test_sweep_runs_every_level_and_plots(tmp_path):
     pytest.importorskip("matplotlib")
     out, png = tmp_path / "s.csv", tmp_path / "s.png"

@@ -42,6 +42,38 @@ COLUMNS = (
 )
 
 
+# What identifies a run in the CSV (``--resume`` keeps a row whose key a planned run has)
+KEY = (
+    "task",
+    "problem",
+    "problem_seed",
+    "seed",
+    "algorithm",
+    "pose_noise",
+    "joint_noise",
+    "samples",
+    "iterations",
+)
+_TYPES = {
+    **dict.fromkeys(("problem", "problem_seed", "seed", "samples", "iterations"), int),
+    **dict.fromkeys(("errors", "replans", "steps"), int),
+    **dict.fromkeys(("pose_noise", "joint_noise"), float),
+    **dict.fromkeys(("planning_time_s", "execution_time_s", "wall_time_s"), float),
+    "success": lambda v: str(v).lower() == "true",
+}
+
+
+def typed_row(row: dict) -> dict:
+    """A row read back from the CSV (all strings) with the types a run returns."""
+    return {c: _TYPES.get(c, str)(row[c]) for c in COLUMNS}
+
+
+def row_key(row) -> tuple:
+    """The identity of a row, or of a RunSpec."""
+    get = row.get if isinstance(row, dict) else lambda k: getattr(row, k)
+    return tuple(_TYPES.get(k, str)(get(k)) for k in KEY)
+
+
 @dataclass(frozen=True)
 class RunSpec:
     task: str

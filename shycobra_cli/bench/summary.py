@@ -63,6 +63,29 @@ def write_csv(path: Path, rows: list[dict], columns) -> None:
         writer.writerows(rows)
 
 
+class RowLog:
+    """A CSV written row by row as runs finish (flushed each time), so an interrupted bench
+    keeps what it measured; ``with RowLog(path, columns, first_rows) as log: log.add(row)``."""
+
+    def __init__(self, path: Path, columns, rows=()) -> None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self._handle = path.open("w", newline="")
+        self._writer = csv.DictWriter(self._handle, fieldnames=list(columns))
+        self._writer.writeheader()
+        for row in rows:
+            self.add(row)
+
+    def add(self, row: dict) -> None:
+        self._writer.writerow(row)
+        self._handle.flush()
+
+    def __enter__(self) -> RowLog:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._handle.close()
+
+
 def read_csv(path: Path) -> list[dict]:
     with path.open(newline="") as handle:
         return list(csv.DictReader(handle))

@@ -13,9 +13,17 @@ from rich.table import Table
 from ..bench.executors import run_dask, run_local
 from ..bench.plot import plot_sweep, pyplot
 from ..bench.problems import TASKS
-from ..bench.runs import COLUMNS, plan_runs
-from ..bench.summary import SUMMARY_COLUMNS, summarize, summary_path, write_csv
+from ..bench.runs import COLUMNS, plan_runs, row_key, typed_row
+from ..bench.summary import (
+    SUMMARY_COLUMNS,
+    RowLog,
+    read_csv,
+    summarize,
+    summary_path,
+    write_csv,
+)
 from ..binding import ALGORITHMS
+from ..errors import InputError
 from .common import noise_options, sampling_options
 
 SWEEPABLE = {"pose-noise": "pose_noise", "joint-noise": "joint_noise"}
@@ -127,6 +135,11 @@ def _sweep(ctx, param, values):
     show_default=True,
     help="Rows CSV; the summary goes beside it as NAME.summary.csv.",
 )
+@click.option(
+    "--resume",
+    is_flag=True,
+    help="Keep the rows of --out that this bench would run (same flags) and run the rest.",
+)
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), help="Sweep plot (PNG).")
 @noise_options
 @sampling_options
@@ -146,6 +159,7 @@ def bench_command(
     jobs,
     scheduler,
     out,
+    resume,
     plot_file,
 ):
     """Simulate PROBLEMS random problems of each task with each algorithm on the same
@@ -168,19 +182,31 @@ def bench_command(
         max_steps=max_steps,
         time_budget_s=time_budget,
     )
+    out_path = Path(out)
+    kept = _kept_rows(out_path) if resume else {}
+    todo = [s for s in specs if row_key(s) not in kept]
     err = Console(stderr=True)
+    if kept:
+        err.print(
+            f"resuming {out_path}: {len(specs) - len(todo)} of {len(specs)} runs kept",
+            soft_wrap=True,
+        )
     t0 = time.perf_counter()
-    with Progress(
-        TextColumn("[bold]bench[/]"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        TextColumn("{task.description}"),
-        console=err,
-    ) as progress:
-        bar = progress.add_task("", total=len(specs))
+    with (
+        RowLog(out_path, COLUMNS, [kept[row_key(s)] for s in specs if row_key(s) in kept]) as log,
+        Progress(
+            TextColumn("[bold]bench[/]"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            TextColumn("{task.description}"),
+            console=err,
+        ) as progress,
+    ):
+        bar = progress.add_task("", total=len(todo))
 
         def done(spec, row):
+            log.add(row)
             verdict = "ok" if row["success"] else "failed"
             progress.update(
                 bar,
@@ -188,9 +214,10 @@ def bench_command(
                 description=f"{spec.task} #{spec.problem} {spec.algorithm}: {verdict}",
             )
 
-        rows = run_dask(specs, scheduler, done) if scheduler else run_local(specs, jobs, done)
-    out_path = Path(out)
-    write_csv(out_path, rows, COLUMNS)
+        ran = run_dask(todo, scheduler, done) if scheduler else run_local(todo, jobs, done)
+    ran_by_key = {row_key(s): row for s, row in zip(todo, ran)}
+    rows = [kept.get(row_key(s)) or ran_by_key[row_key(s)] for s in specs]
+    write_csv(out_path, rows, COLUMNS)  # in the runs' order, not the order they finished
     summary = summarize(rows)
     write_csv(summary_path(out_path), summary, SUMMARY_COLUMNS)
     table = Table(title=f"shycobra bench — {len(rows)} runs, {time.perf_counter() - t0:.0f} s")
@@ -215,7 +242,18 @@ def bench_command(
             f"{s['errors_mean']:.2f} ± {s['errors_std']:.2f}",
         )
     Console().print(table)
-    err.print(f"wrote {out_path} and {summary_path(out_path)}")
+    err.print(f"wrote {out_path} and {summary_path(out_path)}", soft_wrap=True)
     if plot_file:
         plot_sweep(summary, next(iter(sweep)), Path(plot_file))
-        err.print(f"wrote {plot_file}")
+        err.print(f"wrote {plot_file}", soft_wrap=True)
+
+
+def _kept_rows(path: Path) -> dict[tuple, dict]:
+    """The rows of an earlier bench's CSV, by run (none if the file is not there)."""
+    if not path.exists():
+        return {}
+    try:
+        rows = [typed_row(r) for r in read_csv(path)]
+    except (KeyError, ValueError) as err:
+        raise InputError(f"{path}: not a bench CSV to resume ({err})") from err
+    return {row_key(r): r for r in rows}

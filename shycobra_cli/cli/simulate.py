@@ -98,7 +98,8 @@ def simulate_command(
     err = Console(stderr=True)
     if gui and not (os.environ.get("DISPLAY") or sys.platform == "darwin"):
         err.print(
-            "shycobra simulate: no display ($DISPLAY is unset): running headless instead of --gui"
+            "shycobra simulate: no display ($DISPLAY is unset): running headless instead of --gui",
+            soft_wrap=True,
         )
         gui = False
     task = load_task(domain, problem)

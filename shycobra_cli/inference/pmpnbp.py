@@ -68,8 +68,8 @@ class PMPNBPConfig:
     min_bandwidth: float = 1e-4
     patience: int = 3
     decode_sweeps: int = 6
-    # a decoding sweep that raises the joint log weight by less than this is the last one (on
-    # cook the last three of six sweeps shortened paths by 0.26 in all and took 8.5 of 17 s)
+    # a decoding sweep that raises the joint log weight by less than this is the last one
+    # (docs/algorithm.md: late sweeps only shorten paths a little)
     decode_min_gain: float = 0.1
     # coordinate-ascent sweeps over the samples for each iteration's max-product assignment
     iteration_sweeps: int = 1
