@@ -22,6 +22,7 @@ from .geometry import (
 )
 from .robot import DOWN, Panda
 from .scene import HANDLE_STANDOFF, Scene, Station, default_scene
+from .snapshot import render, write_png
 
 VIA_POINTS = 2
 EDGE_INSET = 0.012  # m from an edge grasp's centre out to a rimless object's edge
@@ -381,37 +382,8 @@ class KitchenWorld:
         return validate(self, task, plan)
 
     def snapshot(self, path: str | Path, width: int = 640, height: int = 480) -> None:
-        """A headless picture of the scene (ER_TINY_RENDERER) written as PNG."""
-        import zlib
-
-        view = pb.computeViewMatrix(
-            [2.6, 2.4, 3.0], [0.0, 0.0, 0.6], [0, 0, 1], physicsClientId=self.client
-        )
-        proj = pb.computeProjectionMatrixFOV(
-            60, width / height, 0.1, 20, physicsClientId=self.client
-        )
-        _, _, rgba, _, _ = pb.getCameraImage(
-            width, height, view, proj, renderer=pb.ER_TINY_RENDERER, physicsClientId=self.client
-        )
-        rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
-        raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(height))
-
-        def chunk(kind: bytes, data: bytes) -> bytes:
-            return (
-                len(data).to_bytes(4, "big")
-                + kind
-                + data
-                + zlib.crc32(kind + data).to_bytes(4, "big")
-            )
-
-        header = width.to_bytes(4, "big") + height.to_bytes(4, "big") + b"\x08\x02\x00\x00\x00"
-        png = (
-            b"\x89PNG\r\n\x1a\n"
-            + chunk(b"IHDR", header)
-            + chunk(b"IDAT", zlib.compress(raw, 6))
-            + chunk(b"IEND", b"")
-        )
-        Path(path).write_bytes(png)
+        """A headless picture of the scene written as PNG (``snapshot.py``)."""
+        write_png(path, render(self.client, width, height))
 
 
 def _shutdown(client: int, workdir) -> None:
