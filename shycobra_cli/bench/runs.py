@@ -42,18 +42,9 @@ COLUMNS = (
 )
 
 
-# What identifies a run in the CSV (``--resume`` keeps a row whose key a planned run has)
-KEY = (
-    "task",
-    "problem",
-    "problem_seed",
-    "seed",
-    "algorithm",
-    "pose_noise",
-    "joint_noise",
-    "samples",
-    "iterations",
-)
+# What identifies a run in the CSV: the columns before its outcome (``--resume`` keeps a row
+# whose key a planned run has)
+KEY = COLUMNS[: COLUMNS.index("success")]
 _TYPES = {
     **dict.fromkeys(("problem", "problem_seed", "seed", "samples", "iterations"), int),
     **dict.fromkeys(("errors", "replans", "steps"), int),

@@ -52,6 +52,20 @@ class SimulationConfig:
 Event = Callable[[str, object], None]  # ("plan" | "step", record) as the run goes
 
 
+@dataclass
+class _Run:
+    """What one simulated run carries from step to step."""
+
+    config: SimulationConfig
+    executor: object  # the world's executor (the true state, physics)
+    state: BelievedState
+    belief: Belief
+    report: SimulationReport
+    notify: Event
+    assumed: dict[int, object]  # categorical -> the fact the last plan assumed
+    recheck: Callable | None  # (step, values) -> violated constraints, or None: no check
+
+
 def simulate(
     task: Task,
     config: SimulationConfig | None = None,
@@ -78,7 +92,17 @@ def simulate(
     continuous = {t.name for t in task.domain.continuous_types}
     report = SimulationReport(seed=seed)
     t_start = time.perf_counter()
-    assumed: dict[int, object] = {}  # categorical -> the fact the last plan assumed
+    assumed: dict[int, object] = {}
+    run = _Run(
+        config,
+        executor,
+        state,
+        belief,
+        report,
+        notify,
+        assumed,
+        _recheck(world, task, config, registry),
+    )
     reason = "initial plan"
     while True:
         if holds(task.problem.goal, state.facts):
@@ -119,18 +143,7 @@ def simulate(
         if plan.status == "unsolvable":
             report.reason = "infeasible: no plan reaches the goal from the believed state"
             break
-        reason = _execute(
-            plan,
-            executor,
-            state,
-            belief,
-            report,
-            config,
-            notify,
-            len(report.plans),
-            assumed,
-            _recheck(world, task, config, registry),
-        )
+        reason = _execute(run, plan, len(report.plans))
         if reason is None:  # the plan ran to its end; the goal test decides
             reason = "the plan ended before the goal held"
             continue
@@ -154,19 +167,15 @@ def _recheck(world, task: Task, config: SimulationConfig, registry: Registry):
     return check
 
 
-def _execute(
-    plan: BoundPlan,
-    executor,
-    state,
-    belief,
-    report,
-    config,
-    notify,
-    plan_no: int,
-    assumed,
-    recheck=None,
-) -> str | None:
+def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> str | None:
     """Run the plan's steps; the reason to replan, or None when every step went as expected."""
+    config, executor, state, belief, report = (
+        run.config,
+        run.executor,
+        run.state,
+        run.belief,
+        run.report,
+    )
     net, values = plan.network, plan.inference.assignment
     observed: set[str] = set()  # belief entries observations have changed since the plan
     for step, binding in zip(plan.symbolic.skeleton.steps, net.step_bindings):
@@ -175,8 +184,8 @@ def _execute(
         names = {p: _adopt(net.variables[v].name, state, plan_no) for p, v in binding.items()}
         step_values = {p: values[net.variables[v].name] for p, v in binding.items()}
         moved = {p: belief.continuous[n].mean for p, n in names.items() if n in observed}
-        if recheck is not None and moved:
-            stale = recheck(step, {**step_values, **moved})
+        if run.recheck is not None and moved:
+            stale = run.recheck(step, {**step_values, **moved})
             executor.restore()  # constraint functions move things around in the simulation
             if stale:
                 return f"the belief moved before {step}: {stale[0]}"
@@ -194,13 +203,13 @@ def _execute(
         else:
             report.errors += 1
             state.apply(step.action.effect, env, only=outcome.kept)
-        observed |= _observe(outcome, state, belief, config.noise, executor, assumed)
+        observed |= _observe(outcome, state, belief, config.noise, executor, run.assumed)
         kind = (
             "ok" if outcome.ok and outcome.expected else ("unexpected" if outcome.ok else "error")
         )
         rec = StepRecord(len(report.steps) + 1, step.name, step.args, kind, outcome.detail)
         report.steps.append(rec)
-        notify("step", rec)
+        run.notify("step", rec)
         if kind != "ok":
             return f"step {rec.index} {kind}: {outcome.detail}"
     return None
