@@ -12,7 +12,7 @@ import numpy as np
 from ...errors import InputError
 from ...plugins import constraint
 from ..via_points import dense_path, knots, path_length
-from .geometry import carried_pose, container_floor, inside_violation, surface_top
+from .geometry import carried_pose, container_floor, in_frame_of, inside_violation, surface_top
 from .robot import quaternion_angle
 from .world import KitchenWorld
 
@@ -311,9 +311,7 @@ def on_tray(world: KitchenWorld, obj: str, p, tray: str, pt) -> np.ndarray:
     load area (``Movable.load_disc``: clear of the rim and of the hand that holds it) (m)."""
     t, m = world.movable(tray), world.movable(obj)
     x, y, radius = t.load_disc()
-    c, s = np.cos(pt[:, 3]), np.sin(pt[:, 3])
-    centre = pt[:, :2] + np.stack([c * x - s * y, s * x + c * y], axis=-1)
-    off_centre = np.linalg.norm(p[:, :2] - centre, axis=-1)
+    off_centre = np.linalg.norm(p[:, :2] - in_frame_of(pt, np.array([x, y])), axis=-1)
     return np.maximum(0.0, off_centre - (radius - m.radius)) + np.abs(
         p[:, 2] - (pt[:, 2] + t.load_height)
     )

@@ -13,6 +13,7 @@ from .geometry import (
     axis_angle_matrix,
     carried_pose,
     container_floor,
+    in_frame_of,
     surface_top,
     yaw_matrix,
 )
@@ -169,17 +170,8 @@ def tray_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.nda
     x, y, radius = t.load_disc()
     r = (radius - world.movable(obj).radius) * np.sqrt(rng.uniform(0, 1, n))
     a = rng.uniform(-np.pi, np.pi, n)
-    local = np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=-1)
-    c, s = np.cos(pt[:, 3]), np.sin(pt[:, 3])
-    return np.stack(
-        [
-            pt[:, 0] + c * local[:, 0] - s * local[:, 1],
-            pt[:, 1] + s * local[:, 0] + c * local[:, 1],
-            pt[:, 2] + t.load_height,
-            rng.uniform(-np.pi, np.pi, n),
-        ],
-        axis=-1,
-    )
+    at = in_frame_of(pt, np.stack([x + r * np.cos(a), y + r * np.sin(a)], axis=-1))
+    return np.column_stack([at, pt[:, 2] + t.load_height, rng.uniform(-np.pi, np.pi, n)])
 
 
 @generator("pose", world="kitchen", via="Moved", position=0)

@@ -71,6 +71,15 @@ def axis_angle_matrix(axis, angle: float) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * cross + (1 - np.cos(angle)) * cross @ cross
 
 
+def in_frame_of(pt: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """World (x, y) of points given as (x, y) in the frames of poses pt (rows of x, y, z, yaw;
+    ``local`` one point or one a row)."""
+    local = np.broadcast_to(local, (len(pt), 2))
+    c, s = np.cos(pt[:, 3]), np.sin(pt[:, 3])
+    x, y = local[:, 0], local[:, 1]
+    return pt[:, :2] + np.stack([c * x - s * y, s * x + c * y], axis=-1)
+
+
 def carried_pose(p: np.ndarray, pt: np.ndarray, pt2: np.ndarray) -> np.ndarray:
     """Where an object at p on a tray at pt is once the tray is at pt2 (rows of x, y, z, yaw)."""
     turn = pt2[:, 3] - pt[:, 3]
