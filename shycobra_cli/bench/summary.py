@@ -56,11 +56,8 @@ def _truth(value) -> bool:
 
 
 def write_csv(path: Path, rows: list[dict], columns) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=list(columns))
-        writer.writeheader()
-        writer.writerows(rows)
+    with RowLog(path, columns, rows):
+        pass
 
 
 class RowLog:

@@ -24,7 +24,7 @@ from ..bench.summary import (
 )
 from ..binding import ALGORITHMS
 from ..errors import InputError
-from .common import noise_options, sampling_options
+from .common import budget_options, noise_options, sampling_options
 
 SWEEPABLE = {"pose-noise": "pose_noise", "joint-noise": "joint_noise"}
 
@@ -101,20 +101,7 @@ def _sweep(ctx, param, values):
     show_default=True,
     help="Seeds every problem and run (docs/benchmark.md).",
 )
-@click.option(
-    "--max-steps",
-    type=click.IntRange(min=1),
-    default=80,
-    show_default=True,
-    help="Executed steps a run may take.",
-)
-@click.option(
-    "--time-budget",
-    type=click.FloatRange(min=1),
-    default=1800.0,
-    show_default=True,
-    help="Seconds a run may take.",
-)
+@budget_options
 @click.option(
     "--jobs",
     "-j",
@@ -184,7 +171,8 @@ def bench_command(
     )
     out_path = Path(out)
     kept = _kept_rows(out_path) if resume else {}
-    todo = [s for s in specs if row_key(s) not in kept]
+    keys = [row_key(s) for s in specs]
+    todo = [s for s, key in zip(specs, keys) if key not in kept]
     err = Console(stderr=True)
     if kept:
         err.print(
@@ -193,7 +181,7 @@ def bench_command(
         )
     t0 = time.perf_counter()
     with (
-        RowLog(out_path, COLUMNS, [kept[row_key(s)] for s in specs if row_key(s) in kept]) as log,
+        RowLog(out_path, COLUMNS, [kept[key] for key in keys if key in kept]) as log,
         Progress(
             TextColumn("[bold]bench[/]"),
             BarColumn(),
@@ -216,7 +204,7 @@ def bench_command(
 
         ran = run_dask(todo, scheduler, done) if scheduler else run_local(todo, jobs, done)
     ran_by_key = {row_key(s): row for s, row in zip(todo, ran)}
-    rows = [kept.get(row_key(s)) or ran_by_key[row_key(s)] for s in specs]
+    rows = [kept.get(key) or ran_by_key[key] for key in keys]
     write_csv(out_path, rows, COLUMNS)  # in the runs' order, not the order they finished
     summary = summarize(rows)
     write_csv(summary_path(out_path), summary, SUMMARY_COLUMNS)

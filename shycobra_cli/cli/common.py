@@ -9,6 +9,7 @@ import sys
 import click
 
 from ..errors import EXIT_PLANNER_FAILURE, ShycobraError
+from ..execution.loop import SimulationConfig
 from ..execution.noise import DEFAULT_JOINT_NOISE, DEFAULT_POSE_NOISE
 
 SIMULATE_SUBSAMPLES = 4  # J when acting: every replan pays for it (docs/noise.md)
@@ -142,6 +143,29 @@ def noise_options(command):
                 default=SIMULATE_SUBSAMPLES,
                 show_default=True,
                 help="Sub-samples J of the joint noise in the inference's weights.",
+            ),
+        ),
+    )
+
+
+def budget_options(command):
+    """--max-steps and --time-budget: what one simulated run may spend (simulate, bench)."""
+    return _apply(
+        command,
+        (
+            click.option(
+                "--max-steps",
+                type=click.IntRange(min=1),
+                default=SimulationConfig.max_steps,
+                show_default=True,
+                help="Executed steps a run may take.",
+            ),
+            click.option(
+                "--time-budget",
+                type=click.FloatRange(min=1),
+                default=SimulationConfig.time_budget_s,
+                show_default=True,
+                help="Wall-time seconds a run may take.",
             ),
         ),
     )

@@ -15,7 +15,7 @@ from ..inference import PMPNBPConfig
 from ..planner import PlannerConfig
 from ..resources import domain_file, problem_file
 from ..task import load_task
-from .common import emit_json, inference_options, noise_options, remember_json
+from .common import budget_options, emit_json, inference_options, noise_options, remember_json
 
 
 @click.command("simulate")
@@ -26,22 +26,13 @@ from .common import emit_json, inference_options, noise_options, remember_json
     "problem_file_arg", metavar="PROBLEM]", required=False, type=click.Path(dir_okay=False)
 )
 @noise_options
-@click.option(
-    "--max-steps", type=click.IntRange(min=1), default=80, show_default=True, help="Step budget."
-)
+@budget_options
 @click.option(
     "--max-replans",
     type=click.IntRange(min=0),
-    default=12,
+    default=SimulationConfig.max_replans,
     show_default=True,
-    help="Replan budget.",
-)
-@click.option(
-    "--time-budget",
-    type=click.FloatRange(min=1),
-    default=1800.0,
-    show_default=True,
-    help="Wall-time budget, s.",
+    help="Replans a run may make.",
 )
 @click.option(
     "--fault",

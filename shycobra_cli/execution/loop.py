@@ -227,14 +227,13 @@ def _observe(
     """Bayes' rule for each observation: facts first, then an object's pose belief follows
     its most likely location, then pose observations; categoricals that became certain turn
     into facts of the state. The names of the pose beliefs that changed."""
-    changed = set()
+    changed, world = set(), executor.world
     for obs in outcome.observations:
         if isinstance(obs, FactObservation):
             cat = belief.categorical_of(obs.fact)
             if cat is not None:
                 cat.observe(obs.fact, obs.holds)
-    _follow_location_changes(executor.world, belief, state, assumed)
-    world = executor.world
+    _follow_location_changes(world, belief, state, assumed)
     for obs in outcome.observations:
         if isinstance(obs, PoseObservation):
             where = state.holder_of("at", obs.obj)

@@ -77,7 +77,7 @@ def in_frame_of(pt: np.ndarray, local: np.ndarray) -> np.ndarray:
     local = np.broadcast_to(local, (len(pt), 2))
     c, s = np.cos(pt[:, 3]), np.sin(pt[:, 3])
     x, y = local[:, 0], local[:, 1]
-    return pt[:, :2] + np.stack([c * x - s * y, s * x + c * y], axis=-1)
+    return np.stack([pt[:, 0] + c * x - s * y, pt[:, 1] + s * x + c * y], axis=-1)
 
 
 def carried_pose(p: np.ndarray, pt: np.ndarray, pt2: np.ndarray) -> np.ndarray:

@@ -62,7 +62,10 @@ class KitchenWorld:
     path_cache: dict = field(default_factory=dict)
     grip_cache: dict = field(default_factory=dict)  # (object, grasp bytes) -> hand-to-centre
     # the movables that take part in collision detection now (see ``solid``); all at first
-    solid_now: frozenset[str] | None = None
+    solid_now: frozenset[str] = frozenset()
+
+    def __post_init__(self) -> None:
+        self.solid_now = frozenset(self.bodies.movables)
 
     # ------------------------------------------------------------ construction
     @classmethod
@@ -237,8 +240,7 @@ class KitchenWorld:
         movable's contacts cost a check time for nothing (61 µs a check with all, 12 with
         none, the rimmed tray alone 9)."""
         names = frozenset(self.bodies.movables if names is None else names)
-        now = frozenset(self.bodies.movables) if self.solid_now is None else self.solid_now
-        for name in now ^ names:
+        for name in self.solid_now ^ names:
             on = name in names
             pb.setCollisionFilterGroupMask(
                 self.bodies.movables[name],
