@@ -240,7 +240,9 @@ class KitchenWorld:
         movable's contacts cost a check time for nothing (61 µs a check with all, 12 with
         none, the rimmed tray alone 9)."""
         names = frozenset(self.bodies.movables if names is None else names)
-        for name in self.solid_now ^ names:
+        # in the scene's order, not a set's: the order of these calls shapes Bullet's pair
+        # cache, and so the physics (a set's order changes with PYTHONHASHSEED per process)
+        for name in (n for n in self.bodies.movables if (n in names) != (n in self.solid_now)):
             on = name in names
             pb.setCollisionFilterGroupMask(
                 self.bodies.movables[name],
