@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import zlib
 
 import numpy as np
@@ -14,7 +15,7 @@ from shycobra_cli.worlds.kitchen.bullet import pb
 from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
 from shycobra_cli.worlds.kitchen.geometry import carried_pose
 from shycobra_cli.worlds.kitchen.robot import DOWN, HOME
-from shycobra_cli.worlds.kitchen.scene import PLATES
+from shycobra_cli.worlds.kitchen.scene import PLATES, default_scene
 from shycobra_cli.worlds.kitchen.world import VIA_POINTS, KitchenWorld
 
 PEAR_IN_DRAWER = np.array([1.29, 0.0, 0.77, 0.0])  # x, y, z of the bottom centre, yaw
@@ -262,16 +263,12 @@ def test_grasp_families_put_the_hand_where_their_names_say(world):
     approach = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
     np.testing.assert_allclose(pos, [0.0, 0.0, 0.95], atol=1e-9)
     np.testing.assert_allclose(approach, [-1.0, 0.0, 0.0], atol=1e-9)
-    pos, orn = world.tcp_target("tray", tray, np.array([np.pi / 2, 0.02]))  # edge, near +y
+    pos, orn = world.tcp_target("tray", tray, np.array([0.0, 0.045]))  # top, on its handle
     axes = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
-    tray_shape = world.movable("tray")
-    # over the middle of the rim's side nearest +y, the fingers closing across it
-    side = tray_shape.side_middle(np.pi / 2)
-    assert abs(side - np.pi / 2) <= np.pi / tray_shape.sides
-    across = np.array([np.cos(side), np.sin(side), 0.0])
-    np.testing.assert_allclose(pos[:2], (tray_shape.radius - tray_shape.rim / 2) * across[:2])
-    np.testing.assert_allclose(axes[:, 2], [0, 0, -1], atol=1e-9)  # pointing down
-    np.testing.assert_allclose(np.abs(axes[:, 1]), np.abs(across), atol=1e-9)
+    # over the tray's middle, pointing down, the fingers closing across the handle (its y)
+    np.testing.assert_allclose(pos, [0.0, 0.0, 0.945], atol=1e-9)
+    np.testing.assert_allclose(axes[:, 2], [0, 0, -1], atol=1e-9)
+    np.testing.assert_allclose(np.abs(axes[:, 1]), [0, 1, 0], atol=1e-9)
 
 
 def test_held_frame_inverts_the_grasp(world):
@@ -284,41 +281,88 @@ def test_held_frame_inverts_the_grasp(world):
     assert abs(np.arctan2(frame.rotation[1, 0], frame.rotation[0, 0]) - p[3]) < 0.05
 
 
-@pytest.mark.parametrize("grasp_yaw", [-0.6, -0.2, 0.0, 0.2, 0.6])
-def test_an_edge_grasp_pinches_the_tray_rim_where_planned(grasp_yaw):
-    # physics: the fingers close on the rim and the tray ends up in the hand where the grasp
-    # says (a solid tray was shoved ~2 cm by the inner finger; a hard pinch turned it)
+@pytest.mark.parametrize("turn", [-0.3, 0.0, 0.3])
+@pytest.mark.parametrize("loaded", [False, True])
+def test_the_tray_is_pinched_by_its_handle_and_lifts_level(turn, loaded):
+    # physics: the fingers close on the handle, the hand lifts and the tray (with a pear in
+    # its load area) rises level where the grasp says (pinched by its rim it tilted 6 degrees)
     world = KitchenWorld.create()
-    tray = world.object_pose("tray")
-    g = np.array([grasp_yaw, 0.025])
-    q = _grasp_conf(world, "stove", "tray", tray, g)
+    tray = world.object_pose("tray") + [0.0, 0.0, 0.0, turn]
+    world.place_object("tray", tray)
+    shape = world.movable("tray")
+    g = np.array([0.0, 0.045])
+    world.at_station("stove")
+    clear = lambda q: world.penetration_at(q) < 0.002  # noqa: E731
+    q, err = world.robot.inverse(
+        *world.tcp_target("tray", tray, g), np.random.default_rng(1), accept=clear
+    )
+    assert err < 0.004
     executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), np.random.default_rng(0), q, "stove")
+    if loaded:
+        x, y, _ = shape.load_disc()
+        on = carried_pose(np.array([[x, y, shape.load_height, 0.0]]), np.zeros((1, 4)), tray[None])
+        world.place_object("pear", on[0])
+        executor.riders["tray"] = [("pear", world.frame_on("tray", "pear"))]
     executor.restore(save=True)
-    assert executor._grasp("tray").ok
+    outcome = executor._grasp("tray")
+    assert outcome.ok, outcome.detail
     held, in_hand = executor.held
-    assert held == "tray"
     nominal = world.grasp_frame("tray", g).inverse()
-    assert np.linalg.norm(in_hand.position - nominal.position) < 0.001
-    assert np.linalg.norm(world.object_pose("tray")[:3] - tray[:3]) < 0.001
-    # and the rim is what is pinched: both fingers touch it, the floor is untouched
+    assert held == "tray"
+    assert np.linalg.norm(in_hand.position - nominal.position) < 0.002
+    turned = in_hand.rotation[:, 0] @ nominal.rotation[:, 0]
+    assert turned > np.cos(0.015)  # the pads turned it < 15 mrad (1.4 mm at its load)
+    # level in the hand: its axis where the grasp puts it, within half a degree
+    assert in_hand.rotation[:, 2] @ nominal.rotation[:, 2] > np.cos(np.radians(0.5))
+    lifted = world.object_pose("tray")
+    assert lifted[2] - tray[2] > 0.028  # rose (nearly) the hand's 3 cm
+    # the handle is what is pinched: every finger contact is on it
     contacts = pb.getContactPoints(
         world.robot.body, world.bodies.movables["tray"], physicsClientId=world.client
     )
-    assert min(c[5][2] for c in contacts) > tray[2] + world.movable("tray").floor
+    assert contacts
+    frame = world.object_frame("tray")
+    across = (np.array([c[5] for c in contacts]) - frame.position) @ frame.rotation
+    assert np.all(np.abs(across[:, 1]) < shape.handle[1] / 2 + 0.001)
+    if loaded:  # the pear came up with it and its place on the tray is what physics says
+        ((rider, on_tray),) = executor.riders["tray"]
+        assert rider == "pear" and world.object_pose("pear")[2] - tray[2] > 0.028
+        np.testing.assert_allclose(on_tray.position, world.frame_on("tray", "pear").position)
+
+
+def test_a_grip_too_weak_to_lift_the_object_is_a_grasp_miss():
+    # both fingers touch the pear, but at 0.3 N a finger it slips out when the hand lifts
+    scene = default_scene()
+    weak = dataclasses.replace(scene.movables["pear"], grip_force=0.3)
+    world = KitchenWorld.create(
+        dataclasses.replace(scene, movables={**scene.movables, "pear": weak}),
+        poses={"pear": (0.3, -1.75, 0.9, 0.0)},
+    )
+    q = _grasp_conf(world, "stove", "pear", world.object_pose("pear"), np.array([0.0, 0.06]))
+    executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), np.random.default_rng(0), q, "stove")
+    executor.restore(save=True)
+    outcome = executor._grasp("pear")
+    assert not outcome.ok and outcome.expected and executor.held is None
+    assert "pear" in outcome.detail and "rose" in outcome.detail
+    assert [o.obj for o in outcome.observations] == ["pear"]
+    strong = KitchenWorld.create(poses={"pear": (0.3, -1.75, 0.9, 0.0)})
+    executor = KitchenExecutor(strong, NoiseModel(0.0, 0.0), np.random.default_rng(0), q, "stove")
+    executor.restore(save=True)
+    assert executor._grasp("pear").ok
 
 
 def test_ontray_and_moved(world):
     pt = np.array([[-0.2, -1.9, 0.9, 0.0]])
-    on = pt + [-0.05, 0.0, world.movable("tray").load_height, 0.0]  # the back of the tray
+    on = pt + [-0.09, 0.0, world.movable("tray").load_height, 0.0]  # the back of the tray
     assert fn("OnTray")(world, "pear", on, "tray", pt)[0] == 0.0
     assert fn("OnTray")(world, "pear", on + [-0.2, 0, 0, 0], "tray", pt)[0] > 0.1  # off it
-    # the front, where the hand holds the rim, is no place for a load; turned, the back is
-    assert fn("OnTray")(world, "pear", on + [0.1, 0, 0, 0], "tray", pt)[0] > 0.02
+    # by the handle, where the hand holds it, is no place for a load; turned, the back is
+    assert fn("OnTray")(world, "pear", on + [0.09, 0, 0, 0], "tray", pt)[0] > 0.05
     turned = pt + [0, 0, 0, np.pi / 2]
-    assert fn("OnTray")(world, "pear", on + [0.05, -0.05, 0, 0], "tray", turned)[0] == 0.0
+    assert fn("OnTray")(world, "pear", on + [0.09, -0.09, 0, 0], "tray", turned)[0] == 0.0
     pt2 = np.array([[-1.9, 0.0, 0.75, np.pi / 2]])  # moved and turned a quarter
-    # 5 cm back along the tray's x before the turn is 5 cm along world -y after it
-    expected = np.array([[-1.9, -0.05, 0.75 + world.movable("tray").load_height, np.pi / 2]])
+    # 9 cm back along the tray's x before the turn is 9 cm along world -y after it
+    expected = np.array([[-1.9, -0.09, 0.75 + world.movable("tray").load_height, np.pi / 2]])
     v = fn("Moved")(
         world,
         np.vstack([expected, expected + [0.05, 0, 0, 0]]),

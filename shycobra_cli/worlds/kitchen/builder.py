@@ -173,39 +173,48 @@ def build(
 MAX_SHAPES = 16  # parts of one PyBullet compound shape: more are dropped without a word
 
 
-def rim_parts(
-    m: Movable,
-) -> list[tuple[tuple[float, float, float], tuple[float, float, float], float]]:
+Box = tuple[tuple[float, float, float], tuple[float, float, float], float]
+
+
+def carrier_boxes(m: Movable) -> list[Box]:
     """(centre relative to the body's centre, full size, yaw) of the boxes that make a
-    carrier's rim, one a side, each as wide as the rim and as high as the carrier."""
-    if not 3 <= m.sides < MAX_SHAPES:
-        raise ValueError(f"a rim has 3 to {MAX_SHAPES - 1} sides, not {m.sides}")
+    carrier's rim, one a side as wide as the rim and as high as the carrier, and its handle."""
+    parts = 1 + m.sides + (m.handle is not None)  # the floor is a cylinder
+    if m.sides < 3 or parts > MAX_SHAPES:
+        raise ValueError(
+            f"a carrier is at most {MAX_SHAPES} parts (the floor, 3 or more sides, the "
+            f"handle), not {parts}"
+        )
     r = m.radius - m.rim / 2
     chord = 2 * m.radius * np.tan(np.pi / m.sides)
-    return [
+    boxes = [
         ((r * np.cos(a), r * np.sin(a), 0.0), (m.rim, chord, m.height), float(a))
         for a in np.arange(m.sides) * 2 * np.pi / m.sides
     ]
+    if m.handle is not None:
+        length, thickness, top = m.handle
+        boxes.append(((0.0, 0.0, (top - m.height) / 2), (length, thickness, top), 0.0))
+    return boxes
 
 
 def _carrier_parts(m: Movable) -> tuple[dict, list, list]:
-    """Shape arguments, frame positions and orientations of a floor disc and a rim."""
-    ring = rim_parts(m)
+    """Shape arguments, frame positions and orientations of a floor disc, a rim and a handle."""
+    boxes = carrier_boxes(m)
     shape = {
-        "shapeTypes": [pb.GEOM_CYLINDER] + [pb.GEOM_BOX] * len(ring),
-        "radii": [m.radius - m.rim / 2] + [0.0] * len(ring),
-        "lengths": [m.floor] + [0.0] * len(ring),
-        "halfExtents": [[0.0, 0.0, 0.0]] + [[s / 2 for s in size] for _, size, _ in ring],
+        "shapeTypes": [pb.GEOM_CYLINDER] + [pb.GEOM_BOX] * len(boxes),
+        "radii": [m.radius - m.rim / 2] + [0.0] * len(boxes),
+        "lengths": [m.floor] + [0.0] * len(boxes),
+        "halfExtents": [[0.0, 0.0, 0.0]] + [[s / 2 for s in size] for _, size, _ in boxes],
     }
-    positions = [[0.0, 0.0, (m.floor - m.height) / 2]] + [list(at) for at, _, _ in ring]
-    turns = [[0.0, 0.0, 0.0, 1.0]] + [pb.getQuaternionFromEuler([0, 0, a]) for *_, a in ring]
+    positions = [[0.0, 0.0, (m.floor - m.height) / 2]] + [list(at) for at, _, _ in boxes]
+    turns = [[0.0, 0.0, 0.0, 1.0]] + [pb.getQuaternionFromEuler([0, 0, a]) for *_, a in boxes]
     return shape, positions, turns
 
 
 def _movable_shapes(client: int, m: Movable) -> tuple[int, int]:
     """Collision and visual shapes of a movable, centred at its body's centre (half its
     height above its bottom): a cylinder, or for a carrier with a rim a compound of a floor
-    disc and the rim's boxes."""
+    disc, the rim's boxes and the handle."""
     if not m.rim:
         col = pb.createCollisionShape(
             pb.GEOM_CYLINDER, radius=m.radius, height=m.height, physicsClientId=client

@@ -3,7 +3,7 @@
 The arm moves kinematically along the commanded trajectory and ends where joint noise puts
 it; what it carries moves with the hand. The effects that physics decides are decided by
 physics: a pick holds the object only if, after the fingers close under position control,
-both fingers touch it; a released object falls and settles under gravity and must end up
+both fingers touch it and it rises with the hand when the hand lifts 3 cm; a released object falls and settles under gravity and must end up
 inside its target. Effects achieved by reaching a configuration (a handle grasped and pulled,
 a button pressed, the cup under the tap or tipped over the saucepan) are checked by the
 step's own constraint functions at the configurations the arm really reached. Inspecting a
@@ -30,6 +30,10 @@ from .scene import RELEASE_HEIGHT, RELEASE_OPENING
 from .world import KitchenWorld
 
 GRASP_STEPS = 120  # physics steps while the fingers close (0.5 s)
+LIFT = 0.03  # m the closed hand rises to see that the object comes with it
+LIFT_STEPS = 120  # physics steps of the lift (0.5 s: rising, then holding still)
+LIFT_SHARE = 0.8  # of the hand's rise the object must follow (pinched by its rim the tray
+# rose 15 of 30 mm, tilting about the pinch; held objects rise 29-30)
 SETTLE_STEPS = 480  # physics steps after a release (2 s)
 COLLISION_LIMIT = 0.01  # m of penetration along an executed motion that counts as a crash
 SLACK = 0.01  # m beyond a constraint's tolerance that execution still accepts
@@ -90,23 +94,28 @@ class KitchenExecutor:
         self.world.place_object(obj, at.position, at.quaternion)
         self.world.place_load(obj, self.riders.get(obj, []))
 
-    def _physics(self, steps: int, active: set[str]) -> None:
+    def _physics(self, steps: int, active: set[str], towards: np.ndarray | None = None):
         """Step the simulation with only ``active`` movables dynamic (the rest hold still:
-        the arm's reach into drawers is kinematic, their contents do not ride along)."""
+        the arm's reach into drawers is kinematic, their contents do not ride along), the
+        arm held at its configuration — or, with ``towards``, driven there along the
+        straight line in the first half of the steps. The arm ends back where it was; the
+        configuration it reached is returned."""
         w = self.world
         w.solid()  # every movable collides in physics
         frozen = [n for n in w.bodies.movables if n not in active]
         for n in frozen:
             pb.changeDynamics(w.bodies.movables[n], -1, mass=0, physicsClientId=w.client)
-        pb.setJointMotorControlArray(
-            w.robot.body,
-            ARM,
-            pb.POSITION_CONTROL,
-            targetPositions=list(self.q),
-            forces=[500.0] * 7,
-            physicsClientId=w.client,
-        )
-        for _ in range(steps):
+        goal = self.q if towards is None else towards
+        for k in range(steps):
+            target = self.q + (goal - self.q) * min(1.0, 2 * (k + 1) / steps)
+            pb.setJointMotorControlArray(
+                w.robot.body,
+                ARM,
+                pb.POSITION_CONTROL,
+                targetPositions=list(target),
+                forces=[500.0] * 7,
+                physicsClientId=w.client,
+            )
             pb.stepSimulation(physicsClientId=w.client)
             if self.gui:
                 time.sleep(1 / 240)
@@ -114,7 +123,9 @@ class KitchenExecutor:
             pb.changeDynamics(
                 w.bodies.movables[n], -1, mass=w.scene.movables[n].mass, physicsClientId=w.client
             )
+        reached = w.robot.arm()
         w.robot.set_arm(self.q)
+        return reached
 
     # ------------------------------------------------------------ one step
     def execute(self, step, values: dict[str, np.ndarray]) -> StepOutcome:
@@ -248,6 +259,8 @@ class KitchenExecutor:
         )
 
     def _grasp(self, obj: str) -> StepOutcome:
+        """Close the fingers on the object, then lift it: held only if both fingers touch it
+        and it rises with the hand."""
         w = self.world
         self.grasps += 1
         if f"grasp:{self.grasps}" in self.faults:
@@ -255,6 +268,7 @@ class KitchenExecutor:
         w.robot.set_arm(self.q)
         w.robot.set_fingers(OPEN)
         body = w.bodies.movables[obj]
+        moving = {obj, *(r for r, _ in self.riders.get(obj, []))}
         before = w.object_frame(obj)
         off = np.linalg.norm((before.inverse() * Frame.of(*w.robot.tcp_pose(self.q))).position[:2])
         pb.setJointMotorControlArray(
@@ -265,25 +279,51 @@ class KitchenExecutor:
             forces=[w.movable(obj).grip_force] * 2,
             physicsClientId=w.client,
         )
-        self._physics(GRASP_STEPS, {obj})
+        self._physics(GRASP_STEPS, moving)
         touching = [
             bool(pb.getContactPoints(w.robot.body, body, linkIndexA=f, physicsClientId=w.client))
             for f in FINGERS
         ]
         if not all(touching):
-            self._open_fingers()
-            seen = self.noise.perceive(w.object_pose(obj), self.rng)
             fingers = "no finger" if not any(touching) else "one finger"
-            return StepOutcome(
-                False,
-                True,
-                f"grasp missed {obj} ({fingers} on it; the hand closed {1000 * off:.0f} mm off its axis)",
-                KEPT,
-                [PoseObservation(obj, seen)],
+            return self._dropped(
+                obj, f"{fingers} on it; the hand closed {1000 * off:.0f} mm off its axis"
             )
-        tcp = Frame.of(*w.robot.tcp_pose(self.q))
-        self.held = (obj, tcp.inverse() * w.object_frame(obj))
+        hand, lifted = self._lift(moving)
+        if lifted < LIFT / 2:
+            return self._dropped(obj, f"the hand rose only {1000 * lifted:.0f} mm to lift it")
+        closed = w.object_frame(obj).position[2] - before.position[2]
+        if closed < LIFT_SHARE * lifted:
+            return self._dropped(
+                obj, f"it rose {1000 * closed:.0f} of the hand's {1000 * lifted:.0f} mm"
+            )
+        self.held = (obj, hand.inverse() * w.object_frame(obj))
+        self.riders[obj] = [(r, w.frame_on(obj, r)) for r, _ in self.riders.get(obj, [])]
         return StepOutcome(detail=f"holding {obj}")
+
+    def _lift(self, moving: set[str]) -> tuple[Frame, float]:
+        """Raise the closed hand LIFT m in physics (as near as IK gets: by a joint limit it
+        may fall short): the hand's frame where it got to and how far it rose. The arm is
+        then set back where it was, the object kept in the hand: what follows starts from
+        the step's end."""
+        robot = self.world.robot
+        start = Frame.of(*robot.tcp_pose(self.q))
+        up, _ = robot.inverse(
+            start.position + [0.0, 0.0, LIFT], start.quaternion, self.rng, restarts=2, near=self.q
+        )
+        robot.set_arm(self.q)  # IK leaves the arm elsewhere
+        reached = self._physics(LIFT_STEPS, moving, towards=up)
+        hand = Frame.of(*robot.tcp_pose(reached))
+        robot.set_arm(self.q)
+        return hand, float(hand.position[2] - start.position[2])
+
+    def _dropped(self, obj: str, why: str) -> StepOutcome:
+        """A grasp that did not take: the fingers open, the object is seen where it is."""
+        self._open_fingers()
+        seen = self.noise.perceive(self.world.object_pose(obj), self.rng)
+        return StepOutcome(
+            False, True, f"grasp missed {obj} ({why})", KEPT, [PoseObservation(obj, seen)]
+        )
 
     def _open_fingers(self, width: float = OPEN) -> None:
         """Each finger at ``width`` at once, and held there."""

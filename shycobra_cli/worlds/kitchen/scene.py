@@ -70,12 +70,12 @@ class Station:
 class Movable:
     """An object the robot moves: a cylinder (pear approximated, cup, tray, plate) of radius
     and height, with its grasp family and the band of heights (from its bottom) where the
-    fingers may close. Families: ``top`` (hand pointing down over the axis), ``side`` (hand
-    horizontal, fingers closing across the body), ``edge`` (hand pointing down over the rim
-    of a flat object, the fingers pinching the rim). ``spread``: how far (rad) the direction
-    the hand comes from, about the object's axis, may turn from the object's front (its +x);
-    pi for any direction. A cup is held by its front (where a handle would be), a tray by
-    its near rim."""
+    fingers may close. Families: ``top`` (hand pointing down over the axis, the fingers
+    closing across the body, or across the handle of an object that has one), ``side`` (hand
+    horizontal, fingers closing across the body). ``spread``: how far (rad) the direction the
+    hand comes from, about the object's axis, may turn from the object's front (its +x); pi
+    for any direction. A cup is held by its front (where a handle would be), the tray by the
+    handle in its middle, the fingers across it."""
 
     radius: float
     height: float
@@ -87,33 +87,28 @@ class Movable:
     # Coulomb friction (PyBullet's default is 0.5): with 0.5 a pear on the tray slid 11-13 mm
     # when the tray was put down on the table; fruit skin, a tray's mat, rubber feet: 1.0
     friction: float = 1.0
-    # a carrier (the tray) is a floor with a raised rim: the rim's wall thickness and the
-    # floor's (m); 0 for a solid body. An edge grasp pinches the rim between the fingers (on a
-    # solid disc the inner finger has nowhere to go: it shoved the tray ~2 cm in the hand)
+    # a carrier (the tray) is a floor with a raised rim that keeps its load on it: the rim's
+    # wall thickness and the floor's (m); 0 for a solid body
     rim: float = 0.0
     floor: float = 0.0
     # the rim is a regular polygon of this many straight sides, ``radius`` to their middles
-    # (PyBullet's compound shapes hold 16 parts: the floor and at most 15 sides); an edge
-    # grasp pinches a side in its middle (at a corner the pads meet it at an angle: it
-    # turned 1-3 mrad and slid 2 mm)
-    sides: int = 15
-    # N each finger closes with. The finger pads touch a flat rim first at opposite corners:
-    # at 40 N the couple turned the tray 15-60 mrad on the counter (2-8 mm at the grasp);
-    # at 10 N it stays within 0.1 mm
+    # (PyBullet's compound shapes hold 16 parts: the floor, the sides and the handle)
+    sides: int = 14
+    # a handle standing in the middle of a carrier's floor, the hand pinching it from above:
+    # (length along x, thickness along y, top above the bottom) (m). Pinched by its rim a
+    # tray tilted about the pinch when lifted (its weight 15 cm out: 6 degrees at 10 N a
+    # finger, 1.3 at 40 N); held over its centre of mass it rises level with the hand
+    handle: tuple[float, float, float] | None = None
+    # N each finger closes with
     grip_force: float = 40.0
     # where loads stand, (x, y, radius) in the object's frame (None: anywhere on its top)
     load_area: tuple[float, float, float] | None = None
 
-    def side_middle(self, yaw: float) -> float:
-        """The direction (rad, object frame) of the middle of the rim's side nearest ``yaw``."""
-        step = 2 * np.pi / self.sides
-        return float(np.round(yaw / step) * step)
-
     @property
     def held_opening(self) -> float:
-        """Each finger's joint position (m) when the hand holds the object: across the rim
-        for a carrier, across the body otherwise."""
-        return (self.rim / 2 if self.rim else self.radius) + PAD_INSET
+        """Each finger's joint position (m) when the hand holds the object: across its
+        handle if it has one, across the body otherwise."""
+        return (self.handle[1] / 2 if self.handle else self.radius) + PAD_INSET
 
     @property
     def load_height(self) -> float:
@@ -228,22 +223,22 @@ def default_scene() -> Scene:
         movables={
             "pear": Movable(0.035, 0.09, 0.15, (0.05, 0.08), (0.75, 0.8, 0.2, 1)),
             "cup": Movable(0.035, 0.10, 0.10, (0.05, 0.08), (0.2, 0.4, 0.8, 1), "side", 0.6),
-            # the fingertips sit 7 mm below the grasp point: above the floor, on the rim
+            # the hand pinches the handle from above, the fingertips 7 mm below the grasp
+            # point (above the rim) and the palm 3.5 cm above it (above the handle)
             "tray": Movable(
                 0.15,
                 0.035,
                 0.3,
-                (0.02, 0.03),
+                (0.04, 0.05),
                 (0.65, 0.5, 0.35, 1),
-                "edge",
-                0.6,
+                "top",
+                0.0,  # the pads turn the tray to lie along its handle: the hand's yaw is fixed
                 rim=0.008,
                 floor=0.008,
-                grip_force=10.0,
-                # the back of the tray: the hand pinching the rim within 0.81 rad of the
-                # front (spread and side) reaches 10.5 cm in and 3.6 cm to each side from the
-                # rim with its palm, 6 cm above the floor, lower than a pear's top
-                load_area=(-0.065, 0.0, 0.072),
+                handle=(0.04, 0.008, 0.075),
+                # loads stand behind the handle, clear of the hand (3.6 cm either side of
+                # its fingers' plane, 21 cm across it) and of the rim
+                load_area=(-0.094, 0.0, 0.048),
             ),
             "plate1": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),
             "plate2": Movable(0.10, 0.015, 0.2, (0.005, 0.012), (0.95, 0.95, 0.95, 1)),

@@ -25,7 +25,6 @@ from .scene import HANDLE_STANDOFF, Scene, Station, default_scene
 from .snapshot import render, write_png
 
 VIA_POINTS = 2
-EDGE_INSET = 0.012  # m from an edge grasp's centre out to a rimless object's edge
 DOWN_MATRIX = matrix_from_quaternion(DOWN)
 # gripper axes in the world: x → +y, y (finger travel) → +z, z (approach) → +x
 HANDLE_GRASP = np.array(
@@ -293,22 +292,13 @@ class KitchenWorld:
     def grasp_frame(self, obj: str, g) -> Frame:
         """The grasp point and hand orientation in the object's frame for grasp g = (yaw,
         height): the hand comes from direction yaw (about the object's axis) and closes at
-        the height; the family (top, side, edge) is the object's (see ``Movable``)."""
+        the height; the family (top, side) is the object's (see ``Movable``)."""
         m = self.movable(obj)
         a, h = float(g[0]), float(g[1])
         down = DOWN_MATRIX
         out = np.array([np.cos(a), np.sin(a), 0.0])  # from the axis towards the hand
         if m.grasp == "top":  # over the axis, pointing down
             return Frame(np.array([0.0, 0.0, h]), yaw_matrix(a) @ down)
-        if m.grasp == "edge":  # over the rim, pointing down, the fingers across the rim
-            inset = EDGE_INSET  # just inside a flat object's edge, or a rim side's middle:
-            if m.rim:
-                inset, a = m.rim / 2, m.side_middle(a)
-                out = np.array([np.cos(a), np.sin(a), 0.0])
-            return Frame(
-                (m.radius - inset) * out + np.array([0.0, 0.0, h]),
-                yaw_matrix(a + np.pi / 2) @ down,
-            )
         # side: horizontal, approaching the axis, the fingers closing across the body
         approach, fingers = -out, np.array([-out[1], out[0], 0.0])
         rotation = np.stack([np.cross(fingers, approach), fingers, approach], axis=1)
