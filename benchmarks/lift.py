@@ -20,8 +20,8 @@ from shycobra_cli.worlds.kitchen.world import KitchenWorld
 
 # object, station, where it stands (bottom centre, yaw; None: the scene's start pose), grasp
 CASES = [
-    ("pear", "stove", (0.3, -1.75, 0.9, 0.0), (0.0, 0.06)),
-    ("cup", "sink", None, (0.0, 0.06)),
+    ("pear", "stove", (0.42, -1.72, 0.9, 0.0), (0.0, 0.06)),
+    ("cup", "sink", None, (0.0, 0.065)),
     ("tray", "stove", None, (0.0, 0.045)),
     ("tray+pear", "stove", None, (0.0, 0.045)),
 ]
@@ -35,7 +35,7 @@ def lift(world: KitchenWorld, obj: str, station: str, pose, g, loaded: bool) -> 
     clear = lambda q: world.penetration_at(q) < 0.002  # noqa: E731
     g = np.array(g)
     q, err = world.robot.inverse(
-        *world.tcp_target(obj, p, g), np.random.default_rng(1), accept=clear
+        *world.tcp_target(obj, p, g), np.random.default_rng(1), restarts=20, accept=clear
     )
     executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), np.random.default_rng(0), q, station)
     if loaded:

@@ -155,13 +155,37 @@ def plan_task(
     world = world if world is not None else make_world(task, registry)
     plan.network = compile_network(task.domain, task.problem, symbolic.skeleton)
     timing["compile"] = time.perf_counter() - t0
-    rng = np.random.default_rng(seed)
-    plan.inference = ALGORITHMS[algorithm](
-        plan.network, registry, world, world_name, rng, config, execution_noise(task, noise)
-    )
-    timing.update(plan.inference.seconds)
     plan.world = world
+    infer(plan, task, config, seed, noise, registry, algorithm)
     if validate and plan.inference.solved and hasattr(world, "validate"):
         plan.validation = world.validate(task, plan)
         timing["validation"] = plan.validation.seconds
+    return plan
+
+
+def infer(
+    plan: BoundPlan,
+    task: Task,
+    config: PMPNBPConfig | None = None,
+    seed: int = 0,
+    noise: dict[str, float] | None = None,
+    registry: Registry = REGISTRY,
+    algorithm: str = "shycobra",
+) -> BoundPlan:
+    """(Re)bind a compiled plan's network with ``numpy.random.default_rng(seed)``: the
+    inference's result replaces the plan's and its stage times add to the plan's timing (a
+    second attempt costs what it costs)."""
+    world_name = task.problem.world.name if task.problem.world else None
+    result = ALGORITHMS[algorithm](
+        plan.network,
+        registry,
+        plan.world,
+        world_name,
+        np.random.default_rng(seed),
+        config,
+        execution_noise(task, noise),
+    )
+    for stage, seconds in result.seconds.items():
+        plan.timing[stage] = plan.timing.get(stage, 0.0) + seconds
+    plan.inference = result
     return plan

@@ -336,7 +336,7 @@ def test_a_grip_too_weak_to_lift_the_object_is_a_grasp_miss():
     weak = dataclasses.replace(scene.movables["pear"], grip_force=0.3)
     world = KitchenWorld.create(
         dataclasses.replace(scene, movables={**scene.movables, "pear": weak}),
-        poses={"pear": (0.3, -1.75, 0.9, 0.0)},
+        poses={"pear": (0.42, -1.72, 0.9, 0.0)},
     )
     q = _grasp_conf(world, "stove", "pear", world.object_pose("pear"), np.array([0.0, 0.06]))
     executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), np.random.default_rng(0), q, "stove")
@@ -345,7 +345,7 @@ def test_a_grip_too_weak_to_lift_the_object_is_a_grasp_miss():
     assert not outcome.ok and outcome.expected and executor.held is None
     assert "pear" in outcome.detail and "rose" in outcome.detail
     assert [o.obj for o in outcome.observations] == ["pear"]
-    strong = KitchenWorld.create(poses={"pear": (0.3, -1.75, 0.9, 0.0)})
+    strong = KitchenWorld.create(poses={"pear": (0.42, -1.72, 0.9, 0.0)})
     executor = KitchenExecutor(strong, NoiseModel(0.0, 0.0), np.random.default_rng(0), q, "stove")
     executor.restore(save=True)
     assert executor._grasp("pear").ok

@@ -12,8 +12,11 @@ import pytest
 from shycobra_cli.binding import make_world
 from shycobra_cli.execution import NoiseModel, SimulationConfig, simulate
 from shycobra_cli.execution.belief import CategoricalBelief, ParticleSet
+from shycobra_cli.execution.loop import _excess, _plan
+from shycobra_cli.inference import PMPNBPConfig
 from shycobra_cli.language.syntax import Atom
 from shycobra_cli.planner.skeleton import skeleton_from_plan
+from shycobra_cli.plugins import REGISTRY
 from shycobra_cli.resources import domain_file, problem_file
 from shycobra_cli.task import load_task
 
@@ -146,3 +149,36 @@ def test_pose_observation_pulls_the_particles_towards_it():
     far = np.array([0.5, 0.5, 0.0, 0.0])
     prior.observe(far, 0.005, rng)
     assert np.linalg.norm(prior.mean[:3] - far[:3]) < 0.005
+
+
+def test_a_violated_binding_is_bound_again_and_the_least_violated_is_kept(tmp_path):
+    # the goal region is out of the planar arm's reach: every binding leaves Kin violated
+    text = problem_file("planar", "pick-place").read_text()
+    text = text.replace(
+        "(region goal :low (0.45 -0.35) :high (0.7 -0.1))",
+        "(region goal :low (1.5 1.5) :high (1.6 1.6))",
+    )
+    path = tmp_path / "far.pddl"
+    path.write_text(text)
+    task = load_task(domain_file("planar"), path)
+    world = make_world(task)
+    small = PMPNBPConfig(samples=8, iterations=2)
+    once, n_once = _plan(
+        task,
+        world,
+        SimulationConfig(inference=small, rebind_attempts=0),
+        np.random.default_rng(0),
+        REGISTRY,
+    )
+    again, n_again = _plan(
+        task,
+        world,
+        SimulationConfig(inference=small, rebind_attempts=2),
+        np.random.default_rng(0),
+        REGISTRY,
+    )
+    assert once.status == again.status == "violated"
+    assert (n_once, n_again) == (1, 3)
+    # the first binding of both is the same (same seed); the kept one is no worse
+    assert _excess(again.inference) <= _excess(once.inference)
+    assert set(once.timing) == set(again.timing)

@@ -118,9 +118,12 @@ def simulate_command(
                 )
                 if show:
                     why = "" if record.after_step == 0 else f" — {record.reason}"
+                    bound = f" (bound {record.bindings} times)" if record.bindings > 1 else ""
+                    more = " …" if len(record.violated) > 3 else ""
+                    left = f": {', '.join(record.violated[:3])}{more}" if record.violated else ""
                     out.print(
                         f"[bold]plan[/bold] {record.plan_length} steps, {record.planning_time_s:.1f} s, "
-                        f"{record.status}{why}"
+                        f"{record.status}{left}{bound}{why}"
                     )
             elif kind == "step":
                 status.update(f"step {record.index}: ({record.action} {' '.join(record.args)})")

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..binding import BoundPlan, make_world, plan_task
+from ..binding import BoundPlan, infer, make_world, plan_task
 from ..errors import InputError
 from ..inference import PMPNBPConfig
 from ..planner import PlannerConfig
@@ -47,6 +47,9 @@ class SimulationConfig:
     # the objects observed since the plan was made; beyond a tolerance plus this margin the
     # step is not executed: the robot replans from the belief (None: never check)
     recheck_margin: float | None = 0.01
+    # A plan whose binding leaves constraints violated is bound again (same skeleton and
+    # network, a fresh seed) up to this many times; the least violated binding is executed
+    rebind_attempts: int = 2
 
 
 Event = Callable[[str, object], None]  # ("plan" | "step", record) as the run goes
@@ -116,17 +119,7 @@ def simulate(
             break
         _follow_location_changes(world, belief, state, assumed)
         problem = state.to_problem(task.problem, belief, continuous)
-        plan = plan_task(
-            Task(task.domain, problem),
-            config.inference,
-            seed=int(rng.integers(2**31)),
-            planner=config.planner,
-            noise={"conf": config.noise.joint_std} if config.noise.joint_std > 0 else None,
-            registry=registry,
-            validate=False,
-            world=world,
-            algorithm=config.algorithm,
-        )
+        plan, attempts = _plan(Task(task.domain, problem), world, config, rng, registry)
         executor.restore()
         record = ReplanRecord(
             len(report.steps),
@@ -135,6 +128,7 @@ def simulate(
             sum(plan.timing.values()),
             plan.status,
             tuple(f.label for f in plan.inference.violated) if plan.inference else (),
+            attempts,
         )
         for k, v in plan.timing.items():
             report.timing[k] = report.timing.get(k, 0.0) + v
@@ -153,6 +147,45 @@ def simulate(
     report.execution_time_s = executor.seconds
     executor.restore()
     return report
+
+
+def _plan(task: Task, world, config: SimulationConfig, rng, registry: Registry):
+    """Plan from the believed problem; a binding that leaves constraints violated is bound
+    again (``rebind_attempts``), keeping the least violated. The plan and how many bindings
+    it took."""
+    noise = {"conf": config.noise.joint_std} if config.noise.joint_std > 0 else None
+    plan = plan_task(
+        task,
+        config.inference,
+        seed=int(rng.integers(2**31)),
+        planner=config.planner,
+        noise=noise,
+        registry=registry,
+        validate=False,
+        world=world,
+        algorithm=config.algorithm,
+    )
+    attempts = 1
+    while plan.status == "violated" and attempts <= config.rebind_attempts:
+        attempts += 1
+        best = plan.inference
+        infer(
+            plan,
+            task,
+            config.inference,
+            int(rng.integers(2**31)),
+            noise,
+            registry,
+            config.algorithm,
+        )
+        if _excess(plan.inference) > _excess(best):
+            plan.inference = best
+    return plan, attempts
+
+
+def _excess(result) -> float:
+    """How far a binding's violated constraints are beyond their tolerances, summed."""
+    return sum(f.violation - f.tolerance for f in result.violated)
 
 
 def _recheck(world, task: Task, config: SimulationConfig, registry: Registry):

@@ -31,10 +31,12 @@ class ReplanRecord:
     planning_time_s: float = 0.0
     status: str = ""
     violated: tuple[str, ...] = ()  # factors the inference left beyond tolerance
+    bindings: int = 1  # inferences run on this skeleton (a violated binding is bound again)
 
     def to_dict(self) -> dict:
         return {
             "violated": list(self.violated),
+            "bindings": self.bindings,
             "after_step": self.after_step,
             "reason": self.reason,
             "plan_length": self.plan_length,

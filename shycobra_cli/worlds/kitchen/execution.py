@@ -26,7 +26,7 @@ from ..via_points import dense_path
 from .bullet import pb
 from .geometry import Frame
 from .robot import ARM, FINGERS, OPEN
-from .scene import RELEASE_HEIGHT, RELEASE_OPENING
+from .scene import RELEASE_OPENING
 from .world import KitchenWorld
 
 GRASP_STEPS = 120  # physics steps while the fingers close (0.5 s)
@@ -341,8 +341,8 @@ class KitchenExecutor:
         w = self.world
         obj, _ = self.held
         self._carry()
-        frame = w.object_frame(obj)
-        w.place_object(obj, frame.position + np.array([0, 0, RELEASE_HEIGHT]), frame.quaternion)
+        frame = w.release_frame(obj, w.object_frame(obj))
+        w.place_object(obj, frame.position, frame.quaternion)
         w.place_load(obj, self.riders.get(obj, []))  # the load rises with it, not into it
         load = [r for r, _ in self.riders.get(obj, [])]
         self.held = None

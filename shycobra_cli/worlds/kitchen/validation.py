@@ -14,7 +14,7 @@ from ..via_points import dense_path
 from .bullet import pb
 from .geometry import Frame
 from .robot import OPEN
-from .scene import RELEASE_HEIGHT, RELEASE_OPENING
+from .scene import RELEASE_OPENING
 from .world import KitchenWorld
 
 FINE_STATES = 12  # states per trajectory segment in validation (inference uses 2)
@@ -129,8 +129,8 @@ def _fine_path_depth(world: KitchenWorld, q0, t, q1, held, load) -> float:
 def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p, load) -> list[Issue]:
     """Open the hand at q, let physics run, check the object (and what rides on it) settled
     at (near) where it was placed."""
-    frame = world.held_frame(obj, q, g)
-    world.place_object(obj, frame.position + np.array([0, 0, RELEASE_HEIGHT]), frame.quaternion)
+    frame = world.release_frame(obj, world.held_frame(obj, q, g))
+    world.place_object(obj, frame.position, frame.quaternion)
     world.place_load(obj, load)
     expected = {o: world.object_bottom(o) for o, _ in load}
     expected[obj] = np.asarray(p[:3])

@@ -21,7 +21,7 @@ from .geometry import (
     yaw_matrix,
 )
 from .robot import DOWN, Panda
-from .scene import HANDLE_STANDOFF, Scene, Station, default_scene
+from .scene import HANDLE_STANDOFF, RELEASE_HEIGHT, Scene, Station, default_scene
 from .snapshot import render, write_png
 
 VIA_POINTS = 2
@@ -193,6 +193,14 @@ class KitchenWorld:
     def frame_on(self, carrier: str, obj: str) -> Frame:
         """The object's frame relative to the carrier's (what it keeps while it rides)."""
         return self.object_frame(carrier).inverse() * self.object_frame(obj)
+
+    def release_frame(self, obj: str, held: Frame) -> Frame:
+        """Where the object held at ``held`` starts falling when the fingers open: its
+        lowest point RELEASE_HEIGHT above where the hand has it (a tilted object's bottom
+        edge is lower than its bottom centre by radius × sin(tilt))."""
+        tilt = np.sqrt(max(0.0, 1.0 - held.rotation[2, 2] ** 2))
+        rise = RELEASE_HEIGHT + self.movable(obj).radius * tilt
+        return Frame(held.position + np.array([0.0, 0.0, rise]), held.rotation)
 
     def place_load(self, carrier: str, load) -> None:
         """Put each (object, frame on the carrier) of ``load`` where the carrier now has it."""
