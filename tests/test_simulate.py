@@ -163,20 +163,12 @@ def test_a_violated_binding_is_bound_again_and_the_least_violated_is_kept(tmp_pa
     task = load_task(domain_file("planar"), path)
     world = make_world(task)
     small = PMPNBPConfig(samples=8, iterations=2)
-    once, n_once = _plan(
-        task,
-        world,
-        SimulationConfig(inference=small, rebind_attempts=0),
-        np.random.default_rng(0),
-        REGISTRY,
-    )
-    again, n_again = _plan(
-        task,
-        world,
-        SimulationConfig(inference=small, rebind_attempts=2),
-        np.random.default_rng(0),
-        REGISTRY,
-    )
+
+    def bind(attempts: int):
+        config = SimulationConfig(inference=small, rebind_attempts=attempts)
+        return _plan(task, world, config, np.random.default_rng(0), REGISTRY)
+
+    (once, n_once), (again, n_again) = bind(0), bind(2)
     assert once.status == again.status == "violated"
     assert (n_once, n_again) == (1, 3)
     # the first binding of both is the same (same seed); the kept one is no worse
