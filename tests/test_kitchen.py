@@ -13,6 +13,7 @@ from shycobra_cli.language.syntax import Atom
 from shycobra_cli.plugins import REGISTRY, GeneratorContext
 from shycobra_cli.worlds.kitchen.bullet import pb
 from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
+from shycobra_cli.worlds.kitchen.generators import _ik_fixed
 from shycobra_cli.worlds.kitchen.geometry import carried_pose
 from shycobra_cli.worlds.kitchen.robot import DOWN, HOME
 from shycobra_cli.worlds.kitchen.scene import PLATES, default_scene
@@ -169,6 +170,27 @@ def test_handle_and_press_generators_satisfy_their_constraints(world):
         world, rng, 4, GeneratorContext(("sink", "tap", None), 2)
     )
     assert np.median(fn("Press")(world, "sink", "tap", press)) < 0.005
+
+
+@pytest.mark.parametrize("seed", [0, 1, 17, 20])  # 1, 17, 20: the old search missed drawer2
+def test_every_drawer_handle_is_reached_closed_and_pulled_out(seed):
+    # the middle drawer pulled out is at the edge of the arm's reach (the elbow at its
+    # limit): from random rest postures IK found it in some runs only, and a miss was cached
+    # for the whole run; the pull is now followed from the closed grips
+    world = KitchenWorld.create()
+    rng = np.random.default_rng(seed)
+    gen = REGISTRY.find_generator("conf", "kitchen", "Handle").function
+    for drawer in ("drawer2", "drawer1", "drawer3"):
+        closed = gen(world, rng, 4, GeneratorContext((drawer, None, None), 1))
+        pulled = gen(world, rng, 4, GeneratorContext((drawer, closed, None), 2))
+        assert np.all(fn("Handle")(world, drawer, closed, pulled) < 0.005), drawer
+
+
+def test_an_ik_miss_on_a_fixed_target_is_not_cached(world):
+    world.at_station("cabinet")
+    far = (np.array([3.0, 0.0, 1.0]), DOWN)  # 2.3 m from the base: out of reach
+    rows = _ik_fixed(world, np.random.default_rng(0), ("test", "far"), far, 3, distinct=1)
+    assert rows.shape == (3, 7) and ("test", "far") not in world.ik_cache
 
 
 def test_grasp_generators_and_ik_satisfy_graspH_and_kin(world):

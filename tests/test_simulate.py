@@ -174,3 +174,29 @@ def test_a_violated_binding_is_bound_again_and_the_least_violated_is_kept(tmp_pa
     # the first binding of both is the same (same seed); the kept one is no worse
     assert _excess(again.inference) <= _excess(once.inference)
     assert set(once.timing) == set(again.timing)
+
+
+@pytest.mark.parametrize("recheck", [True, False])
+def test_a_step_bound_in_violation_is_not_executed(tmp_path, recheck):
+    # the arm starts 6 cm inside the cabinet: no binding of its first motion is free, and
+    # executing one is no noise's error; with the check off it is executed and hits
+    text = problem_file("kitchen", "retrieve").read_text()
+    inside = "(known q-start :value (0.0 1.2 0.0 -0.8 0.0 2.0 0.785))"
+    text = text.replace("(known q-start :value (0.0 -0.494 0.0 -1.361 0.0 0.866 0.785))", inside)
+    path = tmp_path / "stuck.pddl"
+    path.write_text(text)
+    config = SimulationConfig(
+        noise=QUIET,
+        max_replans=1,
+        algorithm="ss-replan",
+        recheck_margin=0.01 if recheck else None,
+    )
+    report = simulate(load_task(DOMAIN, path), config, seed=0)
+    first = report.plans[0]
+    assert first.status == "violated" and first.bindings == 3
+    if recheck:  # nothing runs: the run ends on its replan budget, without an error
+        assert not report.success and "replan budget" in report.reason
+        assert report.steps == [] and report.errors == 0
+        assert "not executed" in report.plans[1].reason
+    else:  # executed, it hits the cabinet: an error (after which the arm is elsewhere)
+        assert report.errors >= 1 and "hit the kitchen" in report.steps[0].detail

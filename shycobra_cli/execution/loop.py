@@ -44,8 +44,9 @@ class SimulationConfig:
     gui: bool = False
     algorithm: str = "shycobra"  # or "ss-replan" (binding.ALGORITHMS)
     # Before a step runs, its constraints are evaluated at what the robot now believes of
-    # the objects observed since the plan was made; beyond a tolerance plus this margin the
-    # step is not executed: the robot replans from the belief (None: never check)
+    # the objects observed since the plan was made — and, when the plan's binding left
+    # constraints violated, at its bound values; beyond a tolerance plus this margin the step
+    # is not executed: the robot replans from the belief (None: never check)
     recheck_margin: float | None = 0.01
     # A plan whose binding leaves constraints violated is bound again (same skeleton and
     # network, a fresh seed) up to this many times; the least violated binding is executed
@@ -211,17 +212,20 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> str | None:
     )
     net, values = plan.network, plan.inference.assignment
     observed: set[str] = set()  # belief entries observations have changed since the plan
+    unsure = not plan.inference.solved  # some step's binding leaves a constraint violated
     for step, binding in zip(plan.symbolic.skeleton.steps, net.step_bindings):
         if len(report.steps) >= config.max_steps:
             return "step budget"
         names = {p: _adopt(net.variables[v].name, state, plan_no) for p, v in binding.items()}
         step_values = {p: values[net.variables[v].name] for p, v in binding.items()}
         moved = {p: belief.continuous[n].mean for p, n in names.items() if n in observed}
-        if run.recheck is not None and moved:
+        if run.recheck is not None and (moved or unsure):
             stale = run.recheck(step, {**step_values, **moved})
             executor.restore()  # constraint functions move things around in the simulation
-            if stale:
+            if stale and moved:
                 return f"the belief moved before {step}: {stale[0]}"
+            if stale:  # a known violation is not executed (it would be no noise's error)
+                return f"{step} is bound with {stale[0]}: not executed"
         for p, v in binding.items():
             var = net.variables[v]
             state.objects.setdefault(names[p], (var.type,))

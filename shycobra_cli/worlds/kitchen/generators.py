@@ -52,25 +52,41 @@ def _ik_rows(world: KitchenWorld, rng, targets) -> np.ndarray:
 
 
 def _ik_fixed(
-    world: KitchenWorld, rng, key, target, n: int, drawer=None, distinct: int = 6
+    world: KitchenWorld,
+    rng,
+    key,
+    target,
+    n: int,
+    drawer=None,
+    distinct: int = 6,
+    starts: np.ndarray | None = None,
 ) -> np.ndarray:
     """n configurations reaching one fixed target: up to ``distinct`` different IK solutions
-    clear of the kitchen (from the home posture, then from random rest postures), computed
-    once per world and target, drawn with replacement, the first found half the time. Clear
-    means with the cabinet as ``drawer`` says (``KitchenWorld.set_open_drawer``), whatever
-    state the last check left it in."""
+    clear of the kitchen (from ``starts`` if given, then the home posture and random rest
+    postures), computed once per world and target, drawn with replacement, the first found
+    half the time. Clear means with the cabinet as ``drawer`` says
+    (``KitchenWorld.set_open_drawer``), whatever state the last check left it in. When none is
+    found the best IK is returned and *not* cached: the next call searches again (a cached
+    miss made every later plan of the run miss the handle the same way)."""
     if key not in world.ik_cache:
         robot, found, clear = world.robot, [], _clear(world)
+        rests = [] if starts is None else list(starts)
         with world.drawers(drawer):
-            for attempt in range(5 * distinct):
-                near = None if attempt == 0 else rng.uniform(robot.lower, robot.upper)
+            for attempt in range(len(rests) + 5 * distinct):
+                if attempt < len(rests):
+                    near = rests[attempt]
+                else:
+                    first = attempt == len(rests)
+                    near = None if first else rng.uniform(robot.lower, robot.upper)
                 q, err = robot.inverse(*target, rng, near=near, accept=clear)
                 new = all(np.max(np.abs(q - other)) > 0.1 for other in found)
                 if err < HANDLE_IK_TOLERANCE and new:
                     found.append(q)
                 if len(found) == distinct:
                     break
-            world.ik_cache[key] = np.array(found) if found else _ik_rows(world, rng, [target])
+            if not found:
+                return np.repeat(_ik_rows(world, rng, [target]), n, axis=0)
+            world.ik_cache[key] = np.array(found)
     solutions = world.ik_cache[key]
     # the first solution found (from the home posture, where that converges) half the time,
     # the others (elbow or wrist turned) for when its approach is blocked
@@ -92,9 +108,32 @@ def ik_for_handle(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np
     """IK to the drawer's handle, closed or pulled out."""
     drawer = ctx.args[0]
     world.at_station("cabinet")
-    which = 0 if ctx.target == 1 else 1
-    target = world.handle_targets(drawer)[which]
-    return _ik_fixed(world, rng, ("handle", drawer, which), target, n, drawer if which else None)
+    closed, pulled = world.handle_targets(drawer)
+    grip = _ik_fixed(world, rng, ("handle", drawer, 0), closed, n)
+    if ctx.target == 1:
+        return grip
+    # pulled out: IK from the closed grips, followed along the pull (the branch the arm
+    # is on while it pulls; from the home posture or random ones IK rarely finds it)
+    if ("handle", drawer, 1) not in world.ik_cache:
+        starts = [
+            _follow(world, rng, q, closed, pulled)
+            for q in world.ik_cache.get(("handle", drawer, 0), grip[:1])
+        ]
+    else:
+        starts = None
+    return _ik_fixed(world, rng, ("handle", drawer, 1), pulled, n, drawer, starts=starts)
+
+
+PULL_STEPS = 4  # IK waypoints along a drawer's pull
+
+
+def _follow(world: KitchenWorld, rng, q: np.ndarray, start, end) -> np.ndarray:
+    """IK for the hand moved from pose ``start`` to ``end`` (same orientation) in
+    PULL_STEPS steps, each from the last solution: a configuration on q's branch near end."""
+    (a, orn), (b, _) = start, end
+    for k in range(1, PULL_STEPS + 1):
+        q, _ = world.robot.inverse(a + (b - a) * k / PULL_STEPS, orn, rng, restarts=1, near=q)
+    return q
 
 
 @generator("conf", world="kitchen", via="Press")
