@@ -366,6 +366,8 @@ def test_a_grip_too_weak_to_lift_the_object_is_a_grasp_miss():
     outcome = executor._grasp("pear")
     assert not outcome.ok and outcome.expected and executor.held is None
     assert "pear" in outcome.detail and "rose" in outcome.detail
+    # it fell back and came to rest on the counter, where the robot then sees it
+    assert abs(world.object_pose("pear")[2] - 0.9) < 0.002
     assert [o.obj for o in outcome.observations] == ["pear"]
     strong = KitchenWorld.create(poses={"pear": (0.42, -1.72, 0.9, 0.0)})
     executor = KitchenExecutor(strong, NoiseModel(0.0, 0.0), np.random.default_rng(0), q, "stove")

@@ -9,7 +9,8 @@
 ;   pose  [4]   bottom centre of an object (m, world frame) and its yaw about the vertical (rad)
 ;   grasp [2]   the direction the hand comes from about the object's axis (rad, object frame)
 ;               and the height above the object's bottom where the fingers close (m); the
-;               family (top, side or edge) is the object's: pear top, cup side, tray edge
+;               family (top or side) is the object's: pear top, cup side, tray top (on its
+;               handle, the hand's direction fixed along it)
 ;   traj  [14]  two joint-space via points, as offsets from the straight line between a
 ;               motion's start and end configurations (rad)
 (define (domain kitchen)
@@ -154,7 +155,7 @@
     :effect (and (water-in-saucepan) (not (filled ?v)) (arm-at ?q) (not (arm-at ?q0))))
 
   ; --- serving: cooked food goes on the tray at the stove; the pear rides on the tray to the dining table, then onto a plate.
-  ; The tray is picked and placed like any item (edge grasp); what stands on it moves with it
+  ; The tray is picked and placed like any item (by its handle); what stands on it moves with it
   ; (Moved: its pose follows the tray's from where it was loaded to where the tray is now).
   (:action put-on-tray
     :parameters (?o - item ?c - carrier ?s - surface ?p ?pc - pose ?g - grasp ?q0 ?q - conf ?t - traj)

@@ -3,8 +3,8 @@
 The arm moves kinematically along the commanded trajectory and ends where joint noise puts
 it; what it carries moves with the hand. The effects that physics decides are decided by
 physics: a pick holds the object only if, after the fingers close under position control,
-both fingers touch it and it rises with the hand when the hand lifts 3 cm; a released object falls and settles under gravity and must end up
-inside its target. Effects achieved by reaching a configuration (a handle grasped and pulled,
+both fingers touch it and it rises with the hand when the hand lifts 3 cm; a released object
+falls and settles under gravity and must end up inside its target. Effects achieved by reaching a configuration (a handle grasped and pulled,
 a button pressed, the cup under the tap or tipped over the saucepan) are checked by the
 step's own constraint functions at the configurations the arm really reached. Inspecting a
 drawer sees whether the object is in it, and where (with pose noise).
@@ -287,15 +287,17 @@ class KitchenExecutor:
         if not all(touching):
             fingers = "no finger" if not any(touching) else "one finger"
             return self._dropped(
-                obj, f"{fingers} on it; the hand closed {1000 * off:.0f} mm off its axis"
+                obj, f"{fingers} on it; the hand closed {1000 * off:.0f} mm off its axis", moving
             )
         hand, lifted = self._lift(moving)
         if lifted < LIFT / 2:
-            return self._dropped(obj, f"the hand rose only {1000 * lifted:.0f} mm to lift it")
-        closed = w.object_frame(obj).position[2] - before.position[2]
-        if closed < LIFT_SHARE * lifted:
             return self._dropped(
-                obj, f"it rose {1000 * closed:.0f} of the hand's {1000 * lifted:.0f} mm"
+                obj, f"the hand rose only {1000 * lifted:.0f} mm to lift it", moving
+            )
+        rose = w.object_frame(obj).position[2] - before.position[2]
+        if rose < LIFT_SHARE * lifted:
+            return self._dropped(
+                obj, f"it rose {1000 * rose:.0f} of the hand's {1000 * lifted:.0f} mm", moving
             )
         self.held = (obj, hand.inverse() * w.object_frame(obj))
         self.riders[obj] = [(r, w.frame_on(obj, r)) for r, _ in self.riders.get(obj, [])]
@@ -317,9 +319,11 @@ class KitchenExecutor:
         robot.set_arm(self.q)
         return hand, float(hand.position[2] - start.position[2])
 
-    def _dropped(self, obj: str, why: str) -> StepOutcome:
-        """A grasp that did not take: the fingers open, the object is seen where it is."""
+    def _dropped(self, obj: str, why: str, moving: set[str]) -> StepOutcome:
+        """A grasp that did not take: the fingers open, what they moved settles, the robot
+        looks at the object where it came to rest."""
         self._open_fingers()
+        self._physics(SETTLE_STEPS, moving)
         seen = self.noise.perceive(self.world.object_pose(obj), self.rng)
         return StepOutcome(
             False, True, f"grasp missed {obj} ({why})", KEPT, [PoseObservation(obj, seen)]
