@@ -34,6 +34,7 @@ LIFT = 0.03  # m the closed hand rises to see that the object comes with it
 LIFT_STEPS = 120  # physics steps of the lift (0.5 s: rising, then holding still)
 LIFT_SHARE = 0.8  # of the hand's rise the object must follow (pinched by its rim the tray
 # rose 15 of 30 mm, tilting about the pinch; held objects rise 29-30)
+TILT_SHOWN = 2.0  # degrees of a held object's tilt from upright that its pick reports
 SETTLE_STEPS = 480  # physics steps after a release (2 s)
 COLLISION_LIMIT = 0.01  # m of penetration along an executed motion that counts as a crash
 SLACK = 0.01  # m beyond a constraint's tolerance that execution still accepts
@@ -299,9 +300,12 @@ class KitchenExecutor:
             return self._dropped(
                 obj, f"it rose {1000 * rose:.0f} of the hand's {1000 * lifted:.0f} mm", moving
             )
-        self.held = (obj, hand.inverse() * w.object_frame(obj))
+        frame = w.object_frame(obj)
+        self.held = (obj, hand.inverse() * frame)
         self.riders[obj] = [(r, w.frame_on(obj, r)) for r, _ in self.riders.get(obj, [])]
-        return StepOutcome(detail=f"holding {obj}")
+        tilt = np.degrees(np.arccos(np.clip(frame.rotation[2, 2], -1.0, 1.0)))
+        shown = f" (tilted {tilt:.0f}° in the hand)" if tilt >= TILT_SHOWN else ""
+        return StepOutcome(detail=f"holding {obj}{shown}")
 
     def _lift(self, moving: set[str]) -> tuple[Frame, float]:
         """Raise the closed hand LIFT m in physics (as near as IK gets: by a joint limit it
