@@ -12,7 +12,7 @@ from shycobra_cli.execution.noise import NoiseModel
 from shycobra_cli.language.syntax import Atom
 from shycobra_cli.plugins import REGISTRY, GeneratorContext
 from shycobra_cli.worlds.kitchen.bullet import pb
-from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
+from shycobra_cli.worlds.kitchen.execution import KitchenExecutor, resting_facts
 from shycobra_cli.worlds.kitchen.generators import _ik_fixed
 from shycobra_cli.worlds.kitchen.geometry import carried_pose
 from shycobra_cli.worlds.kitchen.robot import DOWN, HOME
@@ -460,3 +460,15 @@ def test_serve_meal_bound_by_sampling_replays_in_physics():
     serve = out["steps"][actions.index("serve")]
     plate = PLATES[serve["args"][1]]
     assert np.linalg.norm(np.array(serve["bindings"]["p"][:2]) - plate) < 0.05  # on its plate
+
+
+def test_a_let_go_object_is_found_where_it_rests(world):
+    # after a missed placement the world names where the object stands, so a plan can pick
+    # it from there: on the free end of the stove counter, in the saucepan, or nowhere
+    pan = world.scene.containers["saucepan"]
+    assert resting_facts(world, "pear", np.array([0.44, -1.9, 0.9, 0.0])) == (
+        Atom("on", ("pear", "stove-top")),
+    )
+    in_pan = np.array([pan.floor[0], pan.floor[1], pan.floor[2], 0.0])
+    assert resting_facts(world, "pear", in_pan) == (Atom("in-saucepan", ("pear",)),)
+    assert resting_facts(world, "pear", np.array([0.44, -1.9, 1.2, 0.0])) == ()  # in the air

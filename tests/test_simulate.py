@@ -97,6 +97,29 @@ def test_putting_down_with_an_empty_hand_is_an_error_not_an_effect():
     assert "in-basin" not in outcome.kept and "handempty" not in outcome.kept
 
 
+def test_a_missed_placement_says_where_the_object_came_to_rest():
+    # the hand lets go over the counter beside the basin, not over the basin the step names:
+    # the pear lands on the counter — an error — and the world names where it now stands
+    task = load_task(DOMAIN, problem_file("kitchen", "wash"))
+    world = make_world(task)
+    executor = world.executor(task, QUIET, np.random.default_rng(0))
+    counter, grasp = np.array([-0.3, 1.62, 0.9, 0.0]), np.array([0.0, 0.06])
+    executor.station = "sink"
+    executor.restore()
+    q, err = world.robot.inverse(
+        *world.tcp_target("pear", counter, grasp), np.random.default_rng(1)
+    )
+    assert err < 0.004
+    executor.q, executor.held = q, ("pear", world.grasp_frame("pear", grasp).inverse())
+    step = skeleton_from_plan(task.domain, [("put-in-basin", ("pear",))], 1.0).steps[0]
+    basin = np.array([0.0, 1.82, 0.8, 0.0])
+    values = {"?p": basin, "?g": grasp, "?q0": q, "?q": q, "?t": np.zeros(14)}
+    outcome = executor.execute(step, values)
+    assert not outcome.ok and "did not stay" in outcome.detail
+    assert outcome.found == (Atom("on", ("pear", "sink-top")),)
+    assert executor.held is None and "handempty" in outcome.kept
+
+
 def _timeless(d: dict) -> dict:
     d = {k: v for k, v in d.items() if not k.endswith("_s")}
     d["plans"] = [{k: v for k, v in p.items() if not k.endswith("_s")} for p in d["plans"]]

@@ -240,6 +240,8 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> str | None:
         else:
             report.errors += 1
             state.apply(step.action.effect, env, only=outcome.kept)
+            # where the world found a let-go object resting, among the problem's objects
+            state.facts.update(a for a in outcome.found if set(a.args) <= state.objects.keys())
         observed |= _observe(outcome, state, belief, config.noise, executor, run.assumed)
         kind = (
             "ok" if outcome.ok and outcome.expected else ("unexpected" if outcome.ok else "error")

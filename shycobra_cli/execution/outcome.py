@@ -29,3 +29,6 @@ class StepOutcome:
     detail: str = ""
     kept: tuple[str, ...] = ()  # predicates of the effect that still happened on an error
     observations: list[FactObservation | PoseObservation] = field(default_factory=list)
+    # facts the world found to hold after an error: where an object it let go came to rest
+    # (on a surface, in a container), so a later plan can pick it from there
+    found: tuple[Atom, ...] = ()

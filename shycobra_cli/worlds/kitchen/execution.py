@@ -22,6 +22,7 @@ from ...execution.outcome import FactObservation, PoseObservation, StepOutcome
 from ...execution.state import literals
 from ...execution.step_check import step_violations
 from ...language.syntax import Atom
+from ...plugins import REGISTRY
 from ..via_points import dense_path
 from .bullet import pb
 from .geometry import Frame
@@ -365,10 +366,32 @@ class KitchenExecutor:
         ]
         missed = self._violated(step, {**v, param: pose}, ("pose",), involving=param)
         if missed:
-            return StepOutcome(False, True, f"{obj} did not stay: {missed}", LET_GO, observations)
+            rest = resting_facts(w, obj, pose)
+            where = f"; it rests {' and '.join(map(str, rest))}" if rest else ""
+            return StepOutcome(
+                False, True, f"{obj} did not stay: {missed}{where}", LET_GO, observations, rest
+            )
         return StepOutcome(detail=f"{obj} placed", observations=observations)
 
 
 def _lets_go(effects, obj: str) -> bool:
     """The step puts ``obj`` down: its effect ends holding it."""
     return any(not pos and a.predicate == "holding" and a.args[0] == obj for pos, a in effects)
+
+
+def resting_facts(world: KitchenWorld, obj: str, pose: np.ndarray) -> tuple[Atom, ...]:
+    """Where the object at ``pose`` (settled) stands, as the domain's facts: in the basin or
+    the saucepan, on a surface — each by its placement constraint within its tolerance plus
+    the execution's slack. A missed placement's object is then where a pick can find it."""
+    p = np.asarray(pose, float)[None]
+    tests = [
+        ("InBasin", (), Atom("in-basin", (obj,))),
+        ("InSaucepan", (), Atom("in-saucepan", (obj,))),
+        *(("Stable", (s,), Atom("on", (obj, s))) for s in world.scene.surfaces),
+    ]
+    found = []
+    for name, extra, fact in tests:
+        spec = REGISTRY.find_constraint(name, "kitchen")
+        if float(spec.function(world, obj, p, *extra)[0]) <= spec.tolerance + SLACK:
+            found.append(fact)
+    return tuple(found)
