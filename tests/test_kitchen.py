@@ -472,3 +472,4 @@ def test_a_let_go_object_is_found_where_it_rests(world):
     in_pan = np.array([pan.floor[0], pan.floor[1], pan.floor[2], 0.0])
     assert resting_facts(world, "pear", in_pan) == (Atom("in-saucepan", ("pear",)),)
     assert resting_facts(world, "pear", np.array([0.44, -1.9, 1.2, 0.0])) == ()  # in the air
+    assert not world.stands_in("pear", "tray")  # the pear is in its drawer

@@ -120,6 +120,30 @@ def test_a_missed_placement_says_where_the_object_came_to_rest():
     assert executor.held is None and "handempty" in outcome.kept
 
 
+def test_a_load_put_down_outside_the_load_area_still_rides_the_tray():
+    # let go in front of the tray's handle instead of behind it: an error (OnTray's load area
+    # is missed), but the pear stands on the tray, so it is loaded and rides with it
+    task = load_task(DOMAIN, problem_file("kitchen", "serve-meal"))
+    world = make_world(task)
+    executor = world.executor(task, QUIET, np.random.default_rng(0))
+    tray = world.object_pose("tray")  # its +x (the front) along the world's +y
+    front = tray + [0.0, 0.09, world.movable("tray").load_height, 0.0]
+    back = tray + [0.0, -0.094, world.movable("tray").load_height, 0.0]
+    grasp = np.array([0.0, 0.06])
+    executor.station = "stove"
+    executor.restore()
+    q, err = world.robot.inverse(*world.tcp_target("pear", front, grasp), np.random.default_rng(1))
+    assert err < 0.004
+    executor.q, executor.held = q, ("pear", world.grasp_frame("pear", grasp).inverse())
+    step = skeleton_from_plan(task.domain, [("put-on-tray", ("pear", "tray", "stove-top"))], 1.0)
+    values = {"?p": back, "?pc": tray, "?g": grasp, "?q0": q, "?q": q, "?t": np.zeros(14)}
+    outcome = executor.execute(step.steps[0], values)
+    assert not outcome.ok and "rests on tray" in outcome.detail
+    assert "loaded" in outcome.kept and "handempty" in outcome.kept
+    assert [r for r, _ in executor.riders["tray"]] == ["pear"]
+    assert world.stands_in("pear", "tray")
+
+
 def _timeless(d: dict) -> dict:
     d = {k: v for k, v in d.items() if not k.endswith("_s")}
     d["plans"] = [{k: v for k, v in p.items() if not k.endswith("_s")} for p in d["plans"]]

@@ -366,6 +366,19 @@ class KitchenExecutor:
         ]
         missed = self._violated(step, {**v, param: pose}, ("pose",), involving=param)
         if missed:
+            carrier = next(
+                (
+                    a.args[1]
+                    for pos, a in literals(step.action.effect)
+                    if pos and a.predicate == "loaded"
+                ),
+                None,
+            )
+            carrier = step.symbolic.get(carrier, carrier)
+            if carrier is not None and w.stands_in(obj, carrier):  # on it, out of its area
+                self.riders.setdefault(carrier, []).append((obj, w.frame_on(carrier, obj)))
+                detail = f"{obj} did not stay: {missed}; it rests on {carrier}"
+                return StepOutcome(False, True, detail, (*LET_GO, "loaded"), observations)
             rest = resting_facts(w, obj, pose)
             where = f"; it rests {' and '.join(map(str, rest))}" if rest else ""
             return StepOutcome(

@@ -202,6 +202,22 @@ class KitchenWorld:
         rise = RELEASE_HEIGHT + self.movable(obj).radius * tilt
         return Frame(held.position + np.array([0.0, 0.0, rise]), held.rotation)
 
+    def stands_in(self, obj: str, carrier: str, slack: float = 0.005) -> bool:
+        """The object stands on the carrier's floor, inside its rim and clear of its handle
+        (within ``slack`` m): anywhere a load can be, the load area or not."""
+        c, m = self.movable(carrier), self.movable(obj)
+        if not c.rim:
+            return False
+        frame = self.object_frame(carrier)
+        x, y, z = frame.rotation.T @ (self.object_bottom(obj) - frame.position)
+        inside = np.hypot(x, y) + m.radius <= c.radius - c.rim + slack
+        on_floor = abs(z - c.floor) <= slack
+        clear = c.handle is None or (
+            abs(x) + slack >= c.handle[0] / 2 + m.radius
+            or abs(y) + slack >= c.handle[1] / 2 + m.radius
+        )
+        return bool(inside and on_floor and clear)
+
     def place_load(self, carrier: str, load) -> None:
         """Put each (object, frame on the carrier) of ``load`` where the carrier now has it."""
         frame = self.object_frame(carrier)
