@@ -212,14 +212,15 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> str | None:
     )
     net, values = plan.network, plan.inference.assignment
     observed: set[str] = set()  # belief entries observations have changed since the plan
-    unsure = not plan.inference.solved  # some step's binding leaves a constraint violated
-    for step, binding in zip(plan.symbolic.skeleton.steps, net.step_bindings):
+    # the (1-based) steps whose binding the inference left with a constraint violated
+    flagged = {f.step for f in plan.inference.violated}
+    for k, (step, binding) in enumerate(zip(plan.symbolic.skeleton.steps, net.step_bindings), 1):
         if len(report.steps) >= config.max_steps:
             return "step budget"
         names = {p: _adopt(net.variables[v].name, state, plan_no) for p, v in binding.items()}
         step_values = {p: values[net.variables[v].name] for p, v in binding.items()}
         moved = {p: belief.continuous[n].mean for p, n in names.items() if n in observed}
-        if run.recheck is not None and (moved or unsure):
+        if run.recheck is not None and (moved or k in flagged):
             stale = run.recheck(step, {**step_values, **moved})
             executor.restore()  # constraint functions move things around in the simulation
             if stale and moved:

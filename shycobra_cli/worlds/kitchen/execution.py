@@ -4,10 +4,11 @@ The arm moves kinematically along the commanded trajectory and ends where joint 
 it; what it carries moves with the hand. The effects that physics decides are decided by
 physics: a pick holds the object only if, after the fingers close under position control,
 both fingers touch it and it rises with the hand when the hand lifts 3 cm; a released object
-falls and settles under gravity and must end up inside its target. Effects achieved by reaching a configuration (a handle grasped and pulled,
-a button pressed, the cup under the tap or tipped over the saucepan) are checked by the
-step's own constraint functions at the configurations the arm really reached. Inspecting a
-drawer sees whether the object is in it, and where (with pose noise).
+falls and settles under gravity and must end up inside its target. Effects achieved by
+reaching a configuration (a handle grasped and pulled, a button pressed, the cup under the tap
+or tipped over the saucepan) are checked by the step's own constraint functions at the
+configurations the arm really reached. Inspecting a drawer sees whether the object is in it,
+and where (with pose noise).
 """
 
 from __future__ import annotations
@@ -189,7 +190,7 @@ class KitchenExecutor:
                     return StepOutcome(
                         False, True, f"cannot put {atom.args[0]} down: the hand holds {holds}", KEPT
                     )
-                result = self._release(step, v)
+                result = self._release(step, v, effects)
                 if not result.ok:
                     return result
                 outcome.detail = result.detail
@@ -296,12 +297,12 @@ class KitchenExecutor:
             return self._dropped(
                 obj, f"the hand rose only {1000 * lifted:.0f} mm to lift it", moving
             )
-        rose = w.object_frame(obj).position[2] - before.position[2]
+        frame = w.object_frame(obj)
+        rose = frame.position[2] - before.position[2]
         if rose < LIFT_SHARE * lifted:
             return self._dropped(
                 obj, f"it rose {1000 * rose:.0f} of the hand's {1000 * lifted:.0f} mm", moving
             )
-        frame = w.object_frame(obj)
         self.held = (obj, hand.inverse() * frame)
         self.riders[obj] = [(r, w.frame_on(obj, r)) for r, _ in self.riders.get(obj, [])]
         tilt = np.degrees(np.arccos(np.clip(frame.rotation[2, 2], -1.0, 1.0)))
@@ -346,7 +347,7 @@ class KitchenExecutor:
             physicsClientId=w.client,
         )
 
-    def _release(self, step, v) -> StepOutcome:
+    def _release(self, step, v, effects) -> StepOutcome:
         w = self.world
         obj, _ = self.held
         self._carry()
@@ -367,14 +368,8 @@ class KitchenExecutor:
         missed = self._violated(step, {**v, param: pose}, ("pose",), involving=param)
         if missed:
             carrier = next(
-                (
-                    a.args[1]
-                    for pos, a in literals(step.action.effect)
-                    if pos and a.predicate == "loaded"
-                ),
-                None,
+                (a.args[1] for pos, a in effects if pos and a.predicate == "loaded"), None
             )
-            carrier = step.symbolic.get(carrier, carrier)
             if carrier is not None and w.stands_in(obj, carrier):  # on it, out of its area
                 self.riders.setdefault(carrier, []).append((obj, w.frame_on(carrier, obj)))
                 detail = f"{obj} did not stay: {missed}; it rests on {carrier}"
