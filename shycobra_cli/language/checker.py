@@ -37,6 +37,7 @@ from .syntax import (
     Uniform,
     WeightedSamples,
     When,
+    location_of,
 )
 
 BUILTIN_TYPES = {"object", "number"}
@@ -290,12 +291,24 @@ def check_domain(domain: Domain) -> None:
 def _check_vector(
     values: tuple[float, ...], dim: int, what: str, loc: Location, allow_scalar=False
 ):
+    at = location_of(values, loc)
     if len(values) != dim and not (allow_scalar and len(values) == 1):
         raise PDDLSemanticError(
-            f"{what} has {len(values)} number(s), the type has dimension {dim}", loc
+            f"{what} has {len(values)} number(s), the type has dimension {dim}", at
         )
-    if not all(math.isfinite(v) for v in values):
-        raise PDDLSemanticError(f"{what} must be finite", loc)
+    for v in values:
+        if not math.isfinite(v):
+            raise PDDLSemanticError(f"{what} must be finite", location_of(v, at))
+
+
+def _check_std(std: tuple[float, ...], loc: Location) -> None:
+    at = location_of(std, loc)
+    for s in std:
+        if s < 0:
+            raise PDDLSemanticError(
+                f":std must not be negative (0 is exact on its axis), found {s:g}",
+                location_of(s, at),
+            )
 
 
 def check_problem(problem: Problem, domain: Domain) -> None:
@@ -338,8 +351,7 @@ def check_problem(problem: Problem, domain: Domain) -> None:
                     f"(noise {entry.type} …) must name a continuous type of the domain", entry.loc
                 )
             _check_vector(entry.std, dims[entry.type], ":std", entry.loc, allow_scalar=True)
-            if any(s < 0 for s in entry.std):
-                raise PDDLSemanticError(":std must be non-negative", entry.loc)
+            _check_std(entry.std, entry.loc)
             continue
         target = entry.target
         if target not in objects:
@@ -356,26 +368,28 @@ def check_problem(problem: Problem, domain: Domain) -> None:
         if isinstance(entry, Gaussian):
             _check_vector(entry.mean, dim, ":mean", entry.loc)
             _check_vector(entry.std, dim, ":std", entry.loc, allow_scalar=True)
-            if any(s < 0 for s in entry.std):
-                raise PDDLSemanticError(":std must be non-negative", entry.loc)
+            _check_std(entry.std, entry.loc)
         elif isinstance(entry, Uniform):
             _check_vector(entry.low, dim, ":low", entry.loc)
             _check_vector(entry.high, dim, ":high", entry.loc)
-            if any(lo > hi for lo, hi in zip(entry.low, entry.high)):
-                raise PDDLSemanticError(":low must not exceed :high", entry.loc)
+            for axis, (lo, hi) in enumerate(zip(entry.low, entry.high)):
+                if lo > hi:
+                    raise PDDLSemanticError(
+                        f":high is below :low on axis {axis} ({hi:g} < {lo:g})",
+                        location_of(hi, location_of(entry.high, entry.loc)),
+                    )
         elif isinstance(entry, Known):
             _check_vector(entry.value, dim, ":value", entry.loc)
         elif isinstance(entry, WeightedSamples):
             for row in entry.values:
                 _check_vector(row, dim, "a sample", entry.loc)
+            at = location_of(entry.weights, entry.loc)
             if len(entry.weights) != len(entry.values):
                 raise PDDLSemanticError(
-                    f"{len(entry.values)} samples but {len(entry.weights)} weights", entry.loc
+                    f"{len(entry.values)} samples but {len(entry.weights)} weights", at
                 )
             if any(w < 0 for w in entry.weights) or sum(entry.weights) <= 0:
-                raise PDDLSemanticError(
-                    "weights must be non-negative with a positive sum", entry.loc
-                )
+                raise PDDLSemanticError("weights must be non-negative with a positive sum", at)
     for o in problem.objects:
         if domain.is_continuous(o.type) and o.name not in believed:
             raise PDDLSemanticError(
