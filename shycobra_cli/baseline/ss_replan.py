@@ -28,7 +28,9 @@ import time
 
 import numpy as np
 
-from ..inference.pmpnbp import InferenceResult, PMPNBPConfig, factor_reports, refined
+from ..inference.run import factor_reports, refined
+from ..inference.pmpnbp import PMPNBPConfig
+from ..inference.result import InferenceResult
 from ..inference.sequential import SequentialConfig, SequentialSampler
 from ..network.graph import ConstraintNetwork
 from ..plugins import Registry

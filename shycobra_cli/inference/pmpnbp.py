@@ -33,24 +33,19 @@ is asked to check finely while decoding and reporting.
 
 from __future__ import annotations
 
-import time
-from contextlib import contextmanager
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError, ShycobraError
+from ..errors import ShycobraError
 from ..language.syntax import Known
-from ..network.graph import ConstraintNetwork
-from ..plugins import ConstraintSpec, GeneratorContext, Registry
-from .initialization import initial_samples
-from .priors import is_discrete, log_prior, sample_belief
-from .sequential import SequentialConfig, SequentialSampler
+from ..plugins import ConstraintSpec, GeneratorContext
+from .decoding import Decoding
+from .priors import is_discrete, log_prior
+from .sequential import SequentialConfig
 from .specs import factor_specs
-from .windowed import choice_steps, steps_of, subnetwork, windows
+from .weights import LOG_FLOOR, logsumexp, normalise, systematic
 
-LOG_FLOOR = -1e9  # log weights never go below this (no -inf, no NaN on underflow)
-FOLLOW_TOP = 12  # decoding candidates also tried with their followers moved along
 WARM_START = SequentialConfig(budget=100)  # batches the warm start may spend (of 10 samples)
 
 
@@ -85,59 +80,7 @@ class PMPNBPConfig:
     warm_start: bool = True
 
 
-@dataclass(frozen=True)
-class FactorReport:
-    constraint: str
-    label: str
-    variables: tuple[str, ...]
-    step: int
-    violation: float
-    tolerance: float
-    log_weight: float
-
-    @property
-    def weight(self) -> float:
-        return float(np.exp(self.log_weight))
-
-    @property
-    def satisfied(self) -> bool:
-        return self.violation <= self.tolerance
-
-
-@dataclass
-class InferenceResult:
-    assignment: dict[str, np.ndarray]
-    factors: list[FactorReport]
-    iterations: int
-    history: list[float] = field(default_factory=list)  # best joint log weight per iteration
-    seconds: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def violated(self) -> list[FactorReport]:
-        return [f for f in self.factors if not f.satisfied]
-
-    @property
-    def solved(self) -> bool:
-        return not self.violated
-
-
-def _logsumexp(a: np.ndarray, axis=None, keepdims=False) -> np.ndarray:
-    m = np.max(a, axis=axis, keepdims=True)
-    out = m + np.log(np.sum(np.exp(a - m), axis=axis, keepdims=True))
-    return out if keepdims else np.squeeze(out, axis=axis)
-
-
-def _normalise(logw: np.ndarray) -> np.ndarray:
-    return logw - _logsumexp(logw)
-
-
-def _systematic(rng: np.random.Generator, logw: np.ndarray, n: int) -> np.ndarray:
-    w = np.exp(_normalise(logw))
-    positions = (rng.random() + np.arange(n)) / n
-    return np.minimum(np.searchsorted(np.cumsum(w), positions), len(w) - 1)
-
-
-class _Inference:
+class _Inference(Decoding):
     def __init__(self, net, registry, world, world_name, rng, config, noise):
         self.net, self.world, self.rng, self.cfg = net, world, rng, config
         self.specs: list[ConstraintSpec] = factor_specs(net, registry, world_name)
@@ -155,7 +98,7 @@ class _Inference:
         self.noise = [noise.get(v.type) for v in net.variables]
         j = config.noise_subsamples
         self.eps = [rng.standard_normal((j, v.dimension)) for v in net.variables]
-        self.eps_logp = [_normalise(-0.5 * np.sum(np.square(e), axis=-1)) for e in self.eps]
+        self.eps_logp = [normalise(-0.5 * np.sum(np.square(e), axis=-1)) for e in self.eps]
         # generators that propose a variable from a factor's other arguments
         self.proposers = [
             [
@@ -228,8 +171,8 @@ class _Inference:
             else:
                 rows[a] = np.repeat(x, jj, axis=0)
         lw = self._call(j, rows, n * jj).reshape(n, jj)
-        logp = _normalise(sum(self.eps_logp[a] for a in noisy))
-        return np.maximum(_logsumexp(lw + logp[None], axis=1), LOG_FLOOR)
+        logp = normalise(sum(self.eps_logp[a] for a in noisy))
+        return np.maximum(logsumexp(lw + logp[None], axis=1), LOG_FLOOR)
 
     def _prior(self, i: int, x: np.ndarray) -> np.ndarray | None:
         b = self.net.variables[i].belief
@@ -284,13 +227,13 @@ class _Inference:
             return None
         if self.cfg.combine == "product":
             return np.sum(logws, axis=0)
-        normed = np.stack([_normalise(w) for w in logws])
-        return _logsumexp(normed, axis=0) - np.log(len(logws))
+        normed = np.stack([normalise(w) for w in logws])
+        return logsumexp(normed, axis=0) - np.log(len(logws))
 
     def _best_of_union(self, logws: list[np.ndarray]) -> int:
         if self.cfg.combine == "product":
             return int(np.argmax(np.sum(logws, axis=0)))
-        normed = np.stack([_normalise(w) for w in logws])
+        normed = np.stack([normalise(w) for w in logws])
         return int(np.unravel_index(np.argmax(normed), normed.shape)[1])
 
     def _propose(self, i: int, n: int, neighbours, expensive: bool = False) -> np.ndarray | None:
@@ -399,7 +342,7 @@ class _Inference:
                     continue
                 combined = self._combine(incoming)
                 current[i] = support[i][self._best_of_union(incoming)]
-                belief[i] = support[i][_systematic(self.rng, combined, cfg.samples)]
+                belief[i] = support[i][systematic(self.rng, combined, cfg.samples)]
             if cfg.iteration_sweeps:
                 current = self.decode(
                     current, support, sweeps=cfg.iteration_sweeps, refine=False, lazy=1
@@ -413,308 +356,3 @@ class _Inference:
             if stall >= cfg.patience and self.feasible(best):
                 break
         return best, history, done, [np.concatenate([s, b]) for s, b in zip(support, belief)]
-
-    def _local(self, i: int, x: np.ndarray, pool: np.ndarray) -> np.ndarray:
-        """Perturbations of x at a few scales, from a thousandth of the variable's range (or of
-        its samples' spread) up to a twentieth: the decoder's local refinement."""
-        if is_discrete(self.net.variables[i].belief):
-            return np.empty((0, x.shape[0]))
-        b = self.bounds[i]
-        span = (b[1] - b[0]) if b is not None else np.maximum(np.ptp(pool, axis=0), 1e-3)
-        per = max(1, self.cfg.samples // 8)
-        scales = np.repeat([0.001, 0.005, 0.02, 0.05], per)[:, None] * span
-        return self._clip(i, x + scales * self.rng.standard_normal((len(scales), x.shape[0])))
-
-    def feasible(self, assign: list[np.ndarray]) -> bool:
-        return all(r.satisfied for r in self.reports(assign))
-
-    def decode(
-        self,
-        start,
-        candidates,
-        sweeps: int | None = None,
-        refine: bool = True,
-        lazy: int | None = None,
-    ):
-        """Coordinate ascent over the sample sets ``candidates`` from ``start``; with ``refine``
-        also over generator proposals from the neighbours' current values and local
-        perturbations, and moving each variable's followers with it (block moves)."""
-        assign = [x.copy() for x in start]
-        for _ in range(self.cfg.decode_sweeps if sweeps is None else sweeps):
-            changed, gain = False, 0.0
-            for i in self.free:
-                parts = [assign[i][None], candidates[i]]
-                planned = None
-                if refine:
-                    parts.append(self._local(i, assign[i], candidates[i]))
-                if refine and self.net.variables[i].belief is None:
-                    proposed = self._propose(
-                        i, max(4, self.cfg.samples // 4), lambda j, a: assign[a]
-                    )
-                    if proposed is not None:
-                        parts.append(proposed)
-                    # planned proposals (e.g. collision-free paths) are always checked: the
-                    # cheap factors alone would rank their detours last
-                    planned = self._propose(
-                        i, self.cfg.lazy_top, lambda j, a: assign[a], expensive=True
-                    )
-                cand = np.concatenate([*parts, *([planned] if planned is not None else [])])
-                must = np.arange(len(cand) - (0 if planned is None else len(planned)), len(cand))
-                score, rows = self._score(
-                    i, cand, assign, self.cfg.lazy_top if lazy is None else lazy, must, refine
-                )
-                k = int(np.argmax(score))
-                if k != 0 and score[k] > score[0] + 1e-12:
-                    changed, gain = True, gain + float(score[k] - score[0])
-                    for v, values in rows.items():
-                        assign[v] = values[k].copy()
-            if not changed or (refine and gain < self.cfg.decode_min_gain):
-                break
-        return assign
-
-    def _followers(self, i: int) -> list[tuple[int, int, object]]:
-        """(factor j, variable k, generator) for each free variable k without a belief that a
-        cheap generator derives through factor j from variables including i (IK through Kin):
-        when i moves in decoding, k moves with it."""
-        out = []
-        for j in self.factors_of[i]:
-            for k in self.net.factors[j].variables:
-                if k == i or self.fixed[k] or self.net.variables[k].belief is not None:
-                    continue
-                for jj, gen in self.proposers[k]:
-                    if jj == j and not gen.expensive and all(f[1] != k for f in out):
-                        out.append((j, k, gen))
-        return out
-
-    def _follow(self, j: int, k: int, gen, i: int, cand: np.ndarray, assign) -> np.ndarray:
-        """Values of follower k for each candidate of i (row 0 keeps k's current value)."""
-        f = self.net.factors[j]
-        n = len(cand)
-        args = tuple(
-            None
-            if a == k
-            else ((cand if a == i else np.tile(assign[a], (n, 1))) if isinstance(a, int) else a)
-            for a in f.arguments
-        )
-        ctx = GeneratorContext(args, f.arguments.index(k))
-        values = self._clip(k, np.asarray(gen.function(self.world, self.rng, n, ctx), float))
-        values[0] = assign[k]
-        return values
-
-    def _score(
-        self, i: int, cand: np.ndarray, assign: list[np.ndarray], lazy: int, must=(), follow=True
-    ) -> tuple[np.ndarray, dict[int, np.ndarray]]:
-        """Joint log weight of each candidate value of variable i, the others fixed. With
-        ``follow``, the ``FOLLOW_TOP`` best candidates are tried once more with i's followers
-        moved along (block moves). Returns the scores and the scored rows of every variable
-        that changes (i, and its followers in the extra rows)."""
-        score = self._score_rows({i: cand}, assign, lazy, must)
-        followers = self._followers(i) if follow else []
-        if not followers:
-            return score, {i: cand}
-        top = np.unique(np.concatenate([[0], np.argsort(-score)[:FOLLOW_TOP]])).astype(int)
-        moved = {i: cand[top]}
-        for j, k, gen in followers:
-            moved[k] = self._follow(j, k, gen, i, cand[top], assign)
-        extra = self._score_rows(moved, assign, lazy, np.arange(len(top)))
-        rows = {i: np.concatenate([cand, cand[top]])}
-        for k in moved:
-            if k != i:
-                rows[k] = np.concatenate([np.tile(assign[k], (len(cand), 1)), moved[k]])
-        return np.concatenate([score, extra]), rows
-
-    def _score_rows(self, rows: dict[int, np.ndarray], assign, lazy: int, must=()) -> np.ndarray:
-        """Joint log weight of the factors and priors touching the variables in ``rows`` (each
-        an (n, d) array of values, row-aligned), the others at ``assign``. Expensive factors
-        are evaluated only on row 0, the ``lazy`` best rows by the cheap factors and ``must``;
-        the rest score -inf for them."""
-        n = len(next(iter(rows.values())))
-        factors = sorted({j for v in rows for j in self.factors_of[v]})
-        cheap = [j for j in factors if not self.specs[j].expensive]
-        costly = [j for j in factors if self.specs[j].expensive]
-
-        def value(a, sub=None):
-            if a in rows:
-                return rows[a] if sub is None else rows[a][sub]
-            return assign[a]
-
-        score, hard = np.zeros(n), np.zeros(n)
-        for j in cheap:
-            f = self.net.factors[j]
-            w = self._robust(j, {a: value(a) for a in f.variables}, None, n)
-            score += w
-            if not self.soft[j]:
-                hard += w
-        for v, r in rows.items():
-            p = self._prior(v, r)
-            if p is not None:
-                score += p
-                hard += p
-        if costly:
-            ranked = self._ranked(hard)[:lazy]
-            keep = np.unique(np.concatenate([[0], ranked, must])).astype(int)
-            extra = np.zeros(len(keep))
-            for j in costly:
-                f = self.net.factors[j]
-                extra += self._robust(j, {a: value(a, keep) for a in f.variables}, None, len(keep))
-            full = np.full(n, LOG_FLOOR * 4)
-            full[keep] = score[keep] + extra
-            score = full
-        return score
-
-    def reports(self, assign: list[np.ndarray]) -> list[FactorReport]:
-        out = []
-        for j, f in enumerate(self.net.factors):
-            spec = self.specs[j]
-            values = {a: assign[a] for a in f.variables}
-            args = [values[a][None] if isinstance(a, int) else a for a in f.arguments]
-            v = float(np.asarray(spec.function(self.world, *args), float)[0])
-            v = np.inf if np.isnan(v) else v
-            out.append(
-                FactorReport(
-                    spec.name,
-                    f"{spec.name}("
-                    + ", ".join(
-                        self.net.variables[a].name if isinstance(a, int) else a for a in f.arguments
-                    )
-                    + ")",
-                    tuple(self.net.variables[a].name for a in f.variables),
-                    f.step,
-                    v,
-                    spec.tolerance,
-                    float(max(spec.log_weight(np.array([v]))[0], LOG_FLOOR)),
-                )
-            )
-        return out
-
-
-def _infer_whole(net, registry, world, world_name, rng, config, noise) -> InferenceResult:
-    t0 = time.perf_counter()
-    engine = _Inference(net, registry, world, world_name, rng, config, noise)
-    init = initial_samples(net, registry, world, world_name, rng, config.samples)
-    seconds, warm = {}, None
-    if config.warm_start:
-        t = time.perf_counter()
-        with refined(world):
-            bound, complete = SequentialSampler(
-                net, registry, world, world_name, rng, WARM_START
-            ).run()
-        for i, x in bound.items():  # the elite sample of each free variable
-            if not engine.fixed[i]:
-                init[i][0] = x
-        if complete:
-            warm = [init[i][0].copy() for i in range(len(net.variables))]
-        seconds["warm_start"] = time.perf_counter() - t
-    t1 = time.perf_counter()
-    best, history, iterations, candidates = engine.run(init)
-    t2 = time.perf_counter()
-    with refined(world):
-        assign = engine.decode(best, candidates)
-        reports = engine.reports(assign)
-        if warm is not None and any(not r.satisfied for r in reports):
-            # the maximum joint weight left a factor just beyond tolerance where the warm
-            # start satisfied them all: a feasible binding beats a heavier infeasible one
-            warm_reports = engine.reports(warm)
-            if all(r.satisfied for r in warm_reports):
-                assign, reports = warm, warm_reports
-    t3 = time.perf_counter()
-    return InferenceResult(
-        {v.name: assign[i] for i, v in enumerate(net.variables)},
-        reports,
-        iterations,
-        history,
-        {
-            "generators": t1 - t0 - seconds.get("warm_start", 0.0),
-            **seconds,
-            "pmpnbp": t2 - t1,
-            "decode": t3 - t2,
-        },
-    )
-
-
-@contextmanager
-def refined(world):
-    """A world with ``refine(bool)`` (the kitchen) checks finely while decoding and reporting."""
-    refine = getattr(world, "refine", None)
-    if refine:
-        refine(True)
-    try:
-        yield
-    finally:
-        if refine:
-            refine(False)
-
-
-def factor_reports(
-    net: ConstraintNetwork, registry: Registry, world, world_name: str, assignment: dict
-) -> list[FactorReport]:
-    """Every factor of ``net`` evaluated at ``assignment`` (variable name -> value)."""
-    engine = _Inference(
-        net, registry, world, world_name, np.random.default_rng(0), PMPNBPConfig(), {}
-    )
-    return engine.reports([np.asarray(assignment[v.name], float) for v in net.variables])
-
-
-def _infer_windowed(net, registry, world, world_name, rng, config, noise) -> InferenceResult:
-    """Bind window after window (inference/windowed.py), then report on the whole network."""
-    chosen = choice_steps(net)
-    committed: dict[int, np.ndarray] = {}
-    history, iterations, seconds = [], 0, {}
-    for window in windows(steps_of(net), config.window, config.window_commit):
-        attempts = [window]
-        if window.start > 0:
-            attempts.append(replace(window, start=max(0, window.start - config.window_commit)))
-        for attempt in attempts:
-            kept = {a: x for a, x in committed.items() if chosen[a] < attempt.start}
-            sub, used = subnetwork(net, chosen, attempt, kept)
-            result = _infer_whole(sub, registry, world, world_name, rng, config, noise)
-            history.extend(result.history)
-            iterations += result.iterations
-            for key, value in result.seconds.items():
-                seconds[key] = seconds.get(key, 0.0) + value
-            if result.solved:
-                break
-        committed = kept
-        for k, a in enumerate(used):
-            if a not in committed and chosen[a] < attempt.commit:
-                committed[a] = np.asarray(result.assignment[sub.variables[k].name], float)
-    t0 = time.perf_counter()
-    engine = _Inference(net, registry, world, world_name, rng, config, noise)
-    for i, v in enumerate(net.variables):
-        if i not in committed:  # known values
-            committed[i] = sample_belief(v.belief, rng, 1, v.dimension)[0]
-    assign = [committed[i] for i in range(len(net.variables))]
-    with refined(world):
-        reports = engine.reports(assign)
-    seconds["decode"] = seconds.get("decode", 0.0) + time.perf_counter() - t0
-    return InferenceResult(
-        {v.name: assign[i] for i, v in enumerate(net.variables)},
-        reports,
-        iterations,
-        history,
-        seconds,
-    )
-
-
-def infer(
-    net: ConstraintNetwork,
-    registry: Registry,
-    world,
-    world_name: str,
-    rng: np.random.Generator,
-    config: PMPNBPConfig | None = None,
-    noise: dict[str, np.ndarray] | None = None,
-) -> InferenceResult:
-    """Bind every variable of ``net`` by max-product PMPNBP (see the module docstring); a
-    skeleton longer than ``config.window`` steps window by window (inference/windowed.py)."""
-    config = config or PMPNBPConfig()
-    if config.combine not in ("union", "product"):
-        raise InputError(f"combine must be 'union' or 'product', not {config.combine!r}")
-    if config.window and not 0 < config.window_commit <= config.window:
-        raise InputError(
-            f"window_commit must be between 1 and window ({config.window}), "
-            f"not {config.window_commit}"
-        )
-    if config.window and steps_of(net) > config.window:
-        return _infer_windowed(net, registry, world, world_name, rng, config, noise or {})
-    return _infer_whole(net, registry, world, world_name, rng, config, noise or {})

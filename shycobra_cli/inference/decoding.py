@@ -1,0 +1,194 @@
+"""Decoding (paper §IV-D, our reading): after the iterations, coordinate ascent from the best
+assignment seen over the final sample sets, generator proposals and local perturbations, with
+block moves of a variable and its generator-derived followers; and the factor reports of a
+binding. A part of the PMPNBP engine (``pmpnbp._Inference`` inherits it), split off by
+concern: these methods use the engine's factors, samples and messages."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..plugins import GeneratorContext
+from .priors import is_discrete
+from .result import FactorReport
+from .weights import LOG_FLOOR
+
+FOLLOW_TOP = 12  # decoding candidates also tried with their followers moved along
+
+
+class Decoding:
+    def _local(self, i: int, x: np.ndarray, pool: np.ndarray) -> np.ndarray:
+        """Perturbations of x at a few scales, from a thousandth of the variable's range (or of
+        its samples' spread) up to a twentieth: the decoder's local refinement."""
+        if is_discrete(self.net.variables[i].belief):
+            return np.empty((0, x.shape[0]))
+        b = self.bounds[i]
+        span = (b[1] - b[0]) if b is not None else np.maximum(np.ptp(pool, axis=0), 1e-3)
+        per = max(1, self.cfg.samples // 8)
+        scales = np.repeat([0.001, 0.005, 0.02, 0.05], per)[:, None] * span
+        return self._clip(i, x + scales * self.rng.standard_normal((len(scales), x.shape[0])))
+
+    def feasible(self, assign: list[np.ndarray]) -> bool:
+        return all(r.satisfied for r in self.reports(assign))
+
+    def decode(
+        self,
+        start,
+        candidates,
+        sweeps: int | None = None,
+        refine: bool = True,
+        lazy: int | None = None,
+    ):
+        """Coordinate ascent over the sample sets ``candidates`` from ``start``; with ``refine``
+        also over generator proposals from the neighbours' current values and local
+        perturbations, and moving each variable's followers with it (block moves)."""
+        assign = [x.copy() for x in start]
+        for _ in range(self.cfg.decode_sweeps if sweeps is None else sweeps):
+            changed, gain = False, 0.0
+            for i in self.free:
+                parts = [assign[i][None], candidates[i]]
+                planned = None
+                if refine:
+                    parts.append(self._local(i, assign[i], candidates[i]))
+                if refine and self.net.variables[i].belief is None:
+                    proposed = self._propose(
+                        i, max(4, self.cfg.samples // 4), lambda j, a: assign[a]
+                    )
+                    if proposed is not None:
+                        parts.append(proposed)
+                    # planned proposals (e.g. collision-free paths) are always checked: the
+                    # cheap factors alone would rank their detours last
+                    planned = self._propose(
+                        i, self.cfg.lazy_top, lambda j, a: assign[a], expensive=True
+                    )
+                cand = np.concatenate([*parts, *([planned] if planned is not None else [])])
+                must = np.arange(len(cand) - (0 if planned is None else len(planned)), len(cand))
+                score, rows = self._score(
+                    i, cand, assign, self.cfg.lazy_top if lazy is None else lazy, must, refine
+                )
+                k = int(np.argmax(score))
+                if k != 0 and score[k] > score[0] + 1e-12:
+                    changed, gain = True, gain + float(score[k] - score[0])
+                    for v, values in rows.items():
+                        assign[v] = values[k].copy()
+            if not changed or (refine and gain < self.cfg.decode_min_gain):
+                break
+        return assign
+
+    def _followers(self, i: int) -> list[tuple[int, int, object]]:
+        """(factor j, variable k, generator) for each free variable k without a belief that a
+        cheap generator derives through factor j from variables including i (IK through Kin):
+        when i moves in decoding, k moves with it."""
+        out = []
+        for j in self.factors_of[i]:
+            for k in self.net.factors[j].variables:
+                if k == i or self.fixed[k] or self.net.variables[k].belief is not None:
+                    continue
+                for jj, gen in self.proposers[k]:
+                    if jj == j and not gen.expensive and all(f[1] != k for f in out):
+                        out.append((j, k, gen))
+        return out
+
+    def _follow(self, j: int, k: int, gen, i: int, cand: np.ndarray, assign) -> np.ndarray:
+        """Values of follower k for each candidate of i (row 0 keeps k's current value)."""
+        f = self.net.factors[j]
+        n = len(cand)
+        args = tuple(
+            None
+            if a == k
+            else ((cand if a == i else np.tile(assign[a], (n, 1))) if isinstance(a, int) else a)
+            for a in f.arguments
+        )
+        ctx = GeneratorContext(args, f.arguments.index(k))
+        values = self._clip(k, np.asarray(gen.function(self.world, self.rng, n, ctx), float))
+        values[0] = assign[k]
+        return values
+
+    def _score(
+        self, i: int, cand: np.ndarray, assign: list[np.ndarray], lazy: int, must=(), follow=True
+    ) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+        """Joint log weight of each candidate value of variable i, the others fixed. With
+        ``follow``, the ``FOLLOW_TOP`` best candidates are tried once more with i's followers
+        moved along (block moves). Returns the scores and the scored rows of every variable
+        that changes (i, and its followers in the extra rows)."""
+        score = self._score_rows({i: cand}, assign, lazy, must)
+        followers = self._followers(i) if follow else []
+        if not followers:
+            return score, {i: cand}
+        top = np.unique(np.concatenate([[0], np.argsort(-score)[:FOLLOW_TOP]])).astype(int)
+        moved = {i: cand[top]}
+        for j, k, gen in followers:
+            moved[k] = self._follow(j, k, gen, i, cand[top], assign)
+        extra = self._score_rows(moved, assign, lazy, np.arange(len(top)))
+        rows = {i: np.concatenate([cand, cand[top]])}
+        for k in moved:
+            if k != i:
+                rows[k] = np.concatenate([np.tile(assign[k], (len(cand), 1)), moved[k]])
+        return np.concatenate([score, extra]), rows
+
+    def _score_rows(self, rows: dict[int, np.ndarray], assign, lazy: int, must=()) -> np.ndarray:
+        """Joint log weight of the factors and priors touching the variables in ``rows`` (each
+        an (n, d) array of values, row-aligned), the others at ``assign``. Expensive factors
+        are evaluated only on row 0, the ``lazy`` best rows by the cheap factors and ``must``;
+        the rest score -inf for them."""
+        n = len(next(iter(rows.values())))
+        factors = sorted({j for v in rows for j in self.factors_of[v]})
+        cheap = [j for j in factors if not self.specs[j].expensive]
+        costly = [j for j in factors if self.specs[j].expensive]
+
+        def value(a, sub=None):
+            if a in rows:
+                return rows[a] if sub is None else rows[a][sub]
+            return assign[a]
+
+        score, hard = np.zeros(n), np.zeros(n)
+        for j in cheap:
+            f = self.net.factors[j]
+            w = self._robust(j, {a: value(a) for a in f.variables}, None, n)
+            score += w
+            if not self.soft[j]:
+                hard += w
+        for v, r in rows.items():
+            p = self._prior(v, r)
+            if p is not None:
+                score += p
+                hard += p
+        if costly:
+            ranked = self._ranked(hard)[:lazy]
+            keep = np.unique(np.concatenate([[0], ranked, must])).astype(int)
+            extra = np.zeros(len(keep))
+            for j in costly:
+                f = self.net.factors[j]
+                extra += self._robust(j, {a: value(a, keep) for a in f.variables}, None, len(keep))
+            full = np.full(n, LOG_FLOOR * 4)
+            full[keep] = score[keep] + extra
+            score = full
+        return score
+
+    def reports(self, assign: list[np.ndarray]) -> list[FactorReport]:
+        out = []
+        for j, f in enumerate(self.net.factors):
+            spec = self.specs[j]
+            values = {a: assign[a] for a in f.variables}
+            args = [values[a][None] if isinstance(a, int) else a for a in f.arguments]
+            v = float(np.asarray(spec.function(self.world, *args), float)[0])
+            v = np.inf if np.isnan(v) else v
+            out.append(
+                FactorReport(
+                    spec.name,
+                    f"{spec.name}("
+                    + ", ".join(
+                        self.net.variables[a].name if isinstance(a, int) else a for a in f.arguments
+                    )
+                    + ")",
+                    tuple(self.net.variables[a].name for a in f.variables),
+                    f.step,
+                    v,
+                    spec.tolerance,
+                    float(max(spec.log_weight(np.array([v]))[0], LOG_FLOOR)),
+                )
+            )
+        return out
+
+
+__all__ = ["FOLLOW_TOP", "Decoding"]

@@ -1,0 +1,46 @@
+"""What inference returns: each factor's violation and weight at the binding, the binding."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class FactorReport:
+    constraint: str
+    label: str
+    variables: tuple[str, ...]
+    step: int
+    violation: float
+    tolerance: float
+    log_weight: float
+
+    @property
+    def weight(self) -> float:
+        return float(np.exp(self.log_weight))
+
+    @property
+    def satisfied(self) -> bool:
+        return self.violation <= self.tolerance
+
+
+@dataclass
+class InferenceResult:
+    assignment: dict[str, np.ndarray]
+    factors: list[FactorReport]
+    iterations: int
+    history: list[float] = field(default_factory=list)  # best joint log weight per iteration
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def violated(self) -> list[FactorReport]:
+        return [f for f in self.factors if not f.satisfied]
+
+    @property
+    def solved(self) -> bool:
+        return not self.violated
+
+
+__all__ = ["FactorReport", "InferenceResult"]

@@ -1,0 +1,153 @@
+"""Binding a constraint network by PMPNBP: the whole network at once (with the warm start from
+the sequential sampler, then decoding) or window after window; and the factor reports of any
+binding."""
+
+from __future__ import annotations
+
+import time
+from contextlib import contextmanager
+from dataclasses import replace
+
+import numpy as np
+
+from ..errors import InputError
+from ..network.graph import ConstraintNetwork
+from ..plugins import Registry
+from .initialization import initial_samples
+from .pmpnbp import WARM_START, PMPNBPConfig, _Inference
+from .priors import sample_belief
+from .result import FactorReport, InferenceResult
+from .sequential import SequentialSampler
+from .windowed import choice_steps, steps_of, subnetwork, windows
+
+
+def _infer_whole(net, registry, world, world_name, rng, config, noise) -> InferenceResult:
+    t0 = time.perf_counter()
+    engine = _Inference(net, registry, world, world_name, rng, config, noise)
+    init = initial_samples(net, registry, world, world_name, rng, config.samples)
+    seconds, warm = {}, None
+    if config.warm_start:
+        t = time.perf_counter()
+        with refined(world):
+            bound, complete = SequentialSampler(
+                net, registry, world, world_name, rng, WARM_START
+            ).run()
+        for i, x in bound.items():  # the elite sample of each free variable
+            if not engine.fixed[i]:
+                init[i][0] = x
+        if complete:
+            warm = [init[i][0].copy() for i in range(len(net.variables))]
+        seconds["warm_start"] = time.perf_counter() - t
+    t1 = time.perf_counter()
+    best, history, iterations, candidates = engine.run(init)
+    t2 = time.perf_counter()
+    with refined(world):
+        assign = engine.decode(best, candidates)
+        reports = engine.reports(assign)
+        if warm is not None and any(not r.satisfied for r in reports):
+            # the maximum joint weight left a factor just beyond tolerance where the warm
+            # start satisfied them all: a feasible binding beats a heavier infeasible one
+            warm_reports = engine.reports(warm)
+            if all(r.satisfied for r in warm_reports):
+                assign, reports = warm, warm_reports
+    t3 = time.perf_counter()
+    return InferenceResult(
+        {v.name: assign[i] for i, v in enumerate(net.variables)},
+        reports,
+        iterations,
+        history,
+        {
+            "generators": t1 - t0 - seconds.get("warm_start", 0.0),
+            **seconds,
+            "pmpnbp": t2 - t1,
+            "decode": t3 - t2,
+        },
+    )
+
+
+@contextmanager
+def refined(world):
+    """A world with ``refine(bool)`` (the kitchen) checks finely while decoding and reporting."""
+    refine = getattr(world, "refine", None)
+    if refine:
+        refine(True)
+    try:
+        yield
+    finally:
+        if refine:
+            refine(False)
+
+
+def factor_reports(
+    net: ConstraintNetwork, registry: Registry, world, world_name: str, assignment: dict
+) -> list[FactorReport]:
+    """Every factor of ``net`` evaluated at ``assignment`` (variable name -> value)."""
+    engine = _Inference(
+        net, registry, world, world_name, np.random.default_rng(0), PMPNBPConfig(), {}
+    )
+    return engine.reports([np.asarray(assignment[v.name], float) for v in net.variables])
+
+
+def _infer_windowed(net, registry, world, world_name, rng, config, noise) -> InferenceResult:
+    """Bind window after window (inference/windowed.py), then report on the whole network."""
+    chosen = choice_steps(net)
+    committed: dict[int, np.ndarray] = {}
+    history, iterations, seconds = [], 0, {}
+    for window in windows(steps_of(net), config.window, config.window_commit):
+        attempts = [window]
+        if window.start > 0:
+            attempts.append(replace(window, start=max(0, window.start - config.window_commit)))
+        for attempt in attempts:
+            kept = {a: x for a, x in committed.items() if chosen[a] < attempt.start}
+            sub, used = subnetwork(net, chosen, attempt, kept)
+            result = _infer_whole(sub, registry, world, world_name, rng, config, noise)
+            history.extend(result.history)
+            iterations += result.iterations
+            for key, value in result.seconds.items():
+                seconds[key] = seconds.get(key, 0.0) + value
+            if result.solved:
+                break
+        committed = kept
+        for k, a in enumerate(used):
+            if a not in committed and chosen[a] < attempt.commit:
+                committed[a] = np.asarray(result.assignment[sub.variables[k].name], float)
+    t0 = time.perf_counter()
+    engine = _Inference(net, registry, world, world_name, rng, config, noise)
+    for i, v in enumerate(net.variables):
+        if i not in committed:  # known values
+            committed[i] = sample_belief(v.belief, rng, 1, v.dimension)[0]
+    assign = [committed[i] for i in range(len(net.variables))]
+    with refined(world):
+        reports = engine.reports(assign)
+    seconds["decode"] = seconds.get("decode", 0.0) + time.perf_counter() - t0
+    return InferenceResult(
+        {v.name: assign[i] for i, v in enumerate(net.variables)},
+        reports,
+        iterations,
+        history,
+        seconds,
+    )
+
+
+def infer(
+    net: ConstraintNetwork,
+    registry: Registry,
+    world,
+    world_name: str,
+    rng: np.random.Generator,
+    config: PMPNBPConfig | None = None,
+    noise: dict[str, np.ndarray] | None = None,
+) -> InferenceResult:
+    """Bind every variable of ``net`` by max-product PMPNBP (see the module docstring); a
+    skeleton longer than ``config.window`` steps window by window (inference/windowed.py)."""
+    config = config or PMPNBPConfig()
+    if config.combine not in ("union", "product"):
+        raise InputError(f"combine must be 'union' or 'product', not {config.combine!r}")
+    if config.window and not 0 < config.window_commit <= config.window:
+        raise InputError(
+            f"window_commit must be between 1 and window ({config.window}), "
+            f"not {config.window_commit}"
+        )
+    if config.window and steps_of(net) > config.window:
+        return _infer_windowed(net, registry, world, world_name, rng, config, noise or {})
+    return _infer_whole(net, registry, world, world_name, rng, config, noise or {})
