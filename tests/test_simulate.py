@@ -199,11 +199,12 @@ def test_pose_observation_pulls_the_particles_towards_it():
 
 
 def test_a_violated_binding_is_bound_again_and_the_least_violated_is_kept(tmp_path):
-    # the goal region is out of the planar arm's reach: every binding leaves Kin violated
+    # the goal region, in a corner of the table, is out of the planar arm's reach (0.9 m):
+    # every binding leaves Kin violated
     text = problem_file("planar", "pick-place").read_text()
     text = text.replace(
         "(region goal :low (0.45 -0.35) :high (0.7 -0.1))",
-        "(region goal :low (1.5 1.5) :high (1.6 1.6))",
+        "(region goal :low (0.85 0.85) :high (0.95 0.95))",
     )
     path = tmp_path / "far.pddl"
     path.write_text(text)

@@ -7,8 +7,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...errors import InputError
-from ...language.reader import keyword_args
-from ...language.syntax import Problem, WorldSpec
+from ...language.syntax import Problem, WorldSpec, location_of
+from ..values import Entry, SpecReader, check_beliefs_inside
 
 
 @dataclass(frozen=True)
@@ -71,51 +71,84 @@ class PlanarWorld:
     # ------------------------------------------------------------ reading the spec
     @classmethod
     def from_spec(cls, spec: WorldSpec, problem: Problem) -> PlanarWorld:
+        """Build the world from ``(:world planar …)``; a value it cannot use (a size that is
+        not positive, a box with its corners out of order, joint limits the wrong way round,
+        something off the table, a name described twice, a belief outside the world's
+        bounds) is an ``InputError`` at the value."""
+        reader = SpecReader("planar", spec)
         arm = Arm(np.zeros(2), np.array([0.5, 0.4]), np.array([[-np.pi, np.pi], [-np.pi, np.pi]]))
         table = Box(np.array([-1.0, -1.0]), np.array([1.0, 1.0]))
-        discs, regions, pillars = {}, {}, {}
-        for entry in spec.entries:
-            if not isinstance(entry, list) or not entry or not isinstance(entry[0], str):
-                raise InputError(f"planar world: cannot read entry {entry!r}", spec.loc)
-            kind, rest = entry[0], entry[1:]
-            if kind == "arm":
-                kw = keyword_args(rest, kind, spec.loc)
-                arm = Arm(
-                    _vec(kw.get("base", [0.0, 0.0]), 2, "arm :base", spec),
-                    _vec(kw.get("links", [0.5, 0.4]), 2, "arm :links", spec),
-                    _vec(kw.get("limits", arm.limits.tolist()), (2, 2), "arm :limits", spec),
-                )
-            elif kind == "table":
-                kw = keyword_args(rest, kind, spec.loc)
-                table = Box(
-                    _vec(kw["low"], 2, "table :low", spec), _vec(kw["high"], 2, "table :high", spec)
-                )
-            elif kind in ("disc", "region", "pillar"):
-                if not rest or not isinstance(rest[0], str):
-                    raise InputError(f"planar world: ({kind} NAME …) needs a name", spec.loc)
-                name, kw = rest[0], keyword_args(rest[1:], kind, spec.loc)
-                if kind == "disc":
-                    discs[name] = float(_vec(kw["radius"], 1, "disc :radius", spec)[0])
-                elif kind == "region":
-                    regions[name] = Box(
-                        _vec(kw["low"], 2, ":low", spec), _vec(kw["high"], 2, ":high", spec)
-                    )
-                else:
-                    pillars[name] = Pillar(
-                        _vec(kw["center"], 2, ":center", spec),
-                        float(_vec(kw["radius"], 1, ":radius", spec)[0]),
-                    )
+        discs: dict[str, float] = {}
+        regions: dict[str, Box] = {}
+        pillars: dict[str, Pillar] = {}
+        on_table: list[tuple[Entry, str]] = []  # (entry, key): a point that must be on the table
+        for raw in spec.entries:
+            entry = reader.entry(raw, _ENTRIES)
+            if entry.kind in ("arm", "table"):
+                reader.once(raw[0], f"({entry.kind} …)", key=f"({entry.kind})")
+            if entry.kind == "arm":
+                limits = reader.vector(entry, "limits", (2, 2), arm.limits)
+                for joint, (lo, hi) in enumerate(limits):
+                    if lo > hi:
+                        raise reader.error(
+                            f"(arm …) :limits of joint {joint}: the lower {lo:g} is above "
+                            f"the upper {hi:g}",
+                            location_of(_nth(entry.values["limits"], joint), entry.at("limits")),
+                        )
+                links = reader.positive(entry, "links", reader.vector(entry, "links", 2, arm.links))
+                arm = Arm(reader.vector(entry, "base", 2, arm.base), links, limits)
+            elif entry.kind == "table":
+                table = Box(*reader.box(entry, 2))
+            elif entry.kind == "disc":
+                radius = reader.positive(entry, "radius", reader.vector(entry, "radius", 1))
+                discs[entry.name] = float(radius[0])
+            elif entry.kind == "region":
+                low, high = reader.box(entry, 2)
+                regions[entry.name] = Box(low, high)
+                on_table += [(entry, "low"), (entry, "high")]
             else:
-                raise InputError(
-                    f"planar world: unknown entry '{kind}' (arm, table, disc, region, pillar)",
-                    spec.loc,
-                )
-        return cls(arm, table, discs, regions, pillars)
+                center = reader.vector(entry, "center", 2)
+                radius = reader.positive(entry, "radius", reader.vector(entry, "radius", 1))
+                pillars[entry.name] = Pillar(center, float(radius[0]))
+                on_table.append((entry, "center"))
+        for entry, key in on_table:  # once the table is known, wherever it came
+            what = f"{entry.label} :{key}"
+            reader.inside(
+                entry.values[key], table.low, table.high, what, "the table", entry.at(key)
+            )
+        world = cls(arm, table, discs, regions, pillars)
+        world._check_objects(reader, problem)
+        return world
+
+    def _check_objects(self, reader: SpecReader, problem: Problem) -> None:
+        """Every disc and region of the problem is described; beliefs lie inside the table
+        (poses) and the joint limits (configurations)."""
+        for obj in problem.objects:
+            for kind, described in (("disc", self.discs), ("region", self.regions)):
+                if kind in obj.type and obj.name not in described:
+                    raise reader.error(
+                        f"{kind} '{obj.name}' has no ({kind} {obj.name} …) in (:world planar …)",
+                        obj.loc,
+                    )
+        check_beliefs_inside(
+            reader,
+            problem,
+            {
+                "pose": (self.table.low, self.table.high, "the table"),
+                "conf": (self.arm.limits[:, 0], self.arm.limits[:, 1], "the joint limits"),
+            },
+        )
 
 
-def _vec(value, shape, what: str, spec: WorldSpec) -> np.ndarray:
-    arr = np.asarray(value if isinstance(value, list) else [value], dtype=float)
-    want = (shape,) if isinstance(shape, int) else shape
-    if arr.shape != want:
-        raise InputError(f"planar world: {what} must have shape {want}, got {arr.shape}", spec.loc)
-    return arr
+# entry kind -> (named, required keywords, optional keywords)
+_ENTRIES: dict[str, tuple[bool, tuple[str, ...], tuple[str, ...]]] = {
+    "arm": (False, (), ("base", "links", "limits")),
+    "table": (False, ("low", "high"), ()),
+    "disc": (True, ("radius",), ()),
+    "region": (True, ("low", "high"), ()),
+    "pillar": (True, ("center", "radius"), ()),
+}
+
+
+def _nth(value, index: int):
+    return value[index] if isinstance(value, list) and index < len(value) else value
