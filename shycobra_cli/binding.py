@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import baseline
+from . import baseline, progress
 from .errors import InputError
 from .inference import InferenceResult, PMPNBPConfig, infer
 from .language.syntax import ConditionalConstraint
@@ -146,11 +146,13 @@ def plan_task(
     world_name = task.problem.world.name if task.problem.world else None
     if bind and task.has_continuous:
         check_constraints(task.domain, world_name, registry)
+    progress.stage("fast_downward")
     symbolic = plan_skeleton(task, planner)
     timing = dict(symbolic.timing)
     plan = BoundPlan(symbolic, timing=timing)
     if symbolic.status != "solved" or not bind or not task.has_continuous:
         return plan
+    progress.stage("compile")
     t0 = time.perf_counter()
     world = world if world is not None else make_world(task, registry)
     plan.network = compile_network(task.domain, task.problem, symbolic.skeleton)
@@ -158,6 +160,7 @@ def plan_task(
     plan.world = world
     infer(plan, task, config, seed, noise, registry, algorithm)
     if validate and plan.inference.solved and hasattr(world, "validate"):
+        progress.stage("validation")
         plan.validation = world.validate(task, plan)
         timing["validation"] = plan.validation.seconds
     return plan
@@ -176,6 +179,7 @@ def infer(
     inference's result replaces the plan's and its stage times add to the plan's timing (a
     second attempt costs what it costs)."""
     world_name = task.problem.world.name if task.problem.world else None
+    progress.stage("generators" if algorithm == "shycobra" else "binding")
     result = ALGORITHMS[algorithm](
         plan.network,
         registry,

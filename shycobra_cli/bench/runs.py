@@ -39,12 +39,15 @@ COLUMNS = (
     "planning_time_s",
     "execution_time_s",
     "wall_time_s",
+    "recording",  # the video of a run that failed or made an error (--record-failures)
 )
 
 
 # What identifies a run in the CSV: the columns before its outcome (``--resume`` keeps a row
 # whose key a planned run has)
 KEY = COLUMNS[: COLUMNS.index("success")]
+# columns added since the first benches: a row read from an older CSV gets these values
+LATER = {"recording": ""}
 _TYPES = {
     **dict.fromkeys(("problem", "problem_seed", "seed", "samples", "iterations"), int),
     **dict.fromkeys(("errors", "replans", "steps"), int),
@@ -55,8 +58,9 @@ _TYPES = {
 
 
 def typed_row(row: dict) -> dict:
-    """A row read back from the CSV (all strings) with the types a run returns."""
-    return {c: _TYPES.get(c, str)(row[c]) for c in COLUMNS}
+    """A row read back from the CSV (all strings) with the types a run returns; a column
+    added since the CSV was written gets its ``LATER`` value."""
+    return {c: _TYPES.get(c, str)(row[c] if c in row else LATER[c]) for c in COLUMNS}
 
 
 def row_key(row) -> tuple:
@@ -80,6 +84,13 @@ class RunSpec:
     max_steps: int = 80
     max_replans: int = 12
     time_budget_s: float = 1800.0
+    # --record-failures: a video of the run goes to this directory (kept if the run fails
+    # or makes an error) in this format and frame size
+    record_dir: str = ""
+    record_format: str = "gif"
+    record_width: int = 480
+    record_height: int = 360
+    record_fps: float = 10.0
 
     def to_json(self) -> str:
         return json.dumps(asdict(self))
@@ -134,16 +145,30 @@ def plan_runs(
     return out
 
 
+def recording_path(spec: RunSpec) -> Path | None:
+    """Where ``spec``'s video goes (--record-failures), named after its CSV key: task,
+    problem, seed, algorithm, noise."""
+    if not spec.record_dir:
+        return None
+    name = (
+        f"{spec.task}-{spec.problem}-seed{spec.seed}-{spec.algorithm}"
+        f"-pose{spec.pose_noise:g}-joint{spec.joint_noise:g}.{spec.record_format}"
+    )
+    return Path(spec.record_dir) / name
+
+
 def execute(spec: RunSpec) -> dict:
     """Run ``spec`` in this process and return its row (the worker calls this). The library
     is imported here, not at the top: the bench's own process only drives workers."""
     from ..execution import NoiseModel, SimulationConfig, simulate
+    from ..execution.watching import Recording
     from ..inference import PMPNBPConfig
     from ..resources import domain_file
     from ..task import load_task
     from .problems import generate_problem
 
     t0 = time.perf_counter()
+    video = recording_path(spec)
     generated = generate_problem(spec.task, spec.problem_seed)
     with tempfile.TemporaryDirectory(prefix="shycobra-bench-") as tmp:
         path = Path(tmp) / f"{spec.task}-{spec.problem_seed}.pddl"
@@ -158,8 +183,14 @@ def execute(spec: RunSpec) -> dict:
         max_replans=spec.max_replans,
         time_budget_s=spec.time_budget_s,
         algorithm=spec.algorithm,
+        recording=None
+        if video is None
+        else Recording(video, spec.record_width, spec.record_height, spec.record_fps),
     )
     report = simulate(task, config, seed=spec.seed)
+    kept = video is not None and (not report.success or report.errors > 0)
+    if video is not None and not kept:
+        video.unlink(missing_ok=True)
     return _row(
         spec,
         success=report.success,
@@ -170,6 +201,7 @@ def execute(spec: RunSpec) -> dict:
         planning_time_s=report.planning_time_s,
         execution_time_s=report.execution_time_s,
         wall_time_s=time.perf_counter() - t0,
+        recording=str(video) if kept else "",
     )
 
 
@@ -195,6 +227,7 @@ def run_isolated(spec_json: str) -> dict:
     if proc.returncode == 0 and proc.stdout.strip():
         return json.loads(proc.stdout.strip().splitlines()[-1])
     last = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+    video = recording_path(spec)
     return _row(
         spec,
         success=False,
@@ -205,4 +238,5 @@ def run_isolated(spec_json: str) -> dict:
         planning_time_s=0.0,
         execution_time_s=0.0,
         wall_time_s=0.0,
+        recording=str(video) if video is not None and video.exists() else "",
     )

@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 import click
+from rich import box
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
@@ -24,7 +25,8 @@ from ..bench.summary import (
 )
 from ..binding import ALGORITHMS
 from ..errors import InputError
-from .common import budget_options, noise_options, sampling_options
+from ..video import FORMATS, require_encoder
+from .common import budget_options, noise_options, record_format_options, sampling_options
 
 SWEEPABLE = {"pose-noise": "pose_noise", "joint-noise": "joint_noise"}
 
@@ -128,6 +130,21 @@ def _sweep(ctx, param, values):
     help="Keep the rows of --out that this bench would run (same flags) and run the rest.",
 )
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), help="Sweep plot (PNG).")
+@click.option(
+    "--record-failures",
+    "record_dir",
+    type=click.Path(file_okay=False),
+    help="Write a video of every run that fails or makes an error to this directory, named "
+    "after its CSV key (the CSV's recording column has the path).",
+)
+@click.option(
+    "--record-format",
+    type=click.Choice([f.lstrip(".") for f in FORMATS]),
+    default="gif",
+    show_default=True,
+    help="Format of those videos (mp4: pip install 'shycobra[video]').",
+)
+@record_format_options
 @noise_options
 @sampling_options
 def bench_command(
@@ -148,6 +165,10 @@ def bench_command(
     out,
     resume,
     plot_file,
+    record_dir,
+    record_format,
+    record_size,
+    record_fps,
 ):
     """Simulate PROBLEMS random problems of each task with each algorithm on the same
     problems, seeds and noise; write one CSV row per run and the paper's Table I (mean ± std
@@ -156,6 +177,18 @@ def bench_command(
         raise click.UsageError("--plot draws a --sweep; give one")
     if plot_file:
         pyplot()  # matplotlib is an extra: say so before the runs, not after
+    videos = {}
+    if record_dir:  # the video libraries are an extra too
+        folder = Path(record_dir).resolve()
+        folder.mkdir(parents=True, exist_ok=True)
+        require_encoder(folder / f"run.{record_format}")
+        videos = dict(
+            record_dir=str(folder),
+            record_format=record_format,
+            record_width=record_size[0],
+            record_height=record_size[1],
+            record_fps=record_fps,
+        )
     specs = plan_runs(
         tasks,
         problems,
@@ -168,6 +201,7 @@ def bench_command(
         subsamples=subsamples,
         max_steps=max_steps,
         time_budget_s=time_budget,
+        **videos,
     )
     out_path = Path(out)
     kept = _kept_rows(out_path) if resume else {}
@@ -208,17 +242,28 @@ def bench_command(
     write_csv(out_path, rows, COLUMNS)  # in the runs' order, not the order they finished
     summary = summarize(rows)
     write_csv(summary_path(out_path), summary, SUMMARY_COLUMNS)
-    table = Table(title=f"shycobra bench — {len(rows)} runs, {time.perf_counter() - t0:.0f} s")
-    for column in (
-        "task",
-        "algorithm",
-        "pose δp",
-        "joint δc",
-        "success",
-        "planning time (s)",
-        "N.E",
-    ):
-        table.add_column(column)
+    title = f"shycobra bench — {len(rows)} runs, {time.perf_counter() - t0:.0f} s"
+    Console().print(summary_table(summary, title))
+    err.print(f"wrote {out_path} and {summary_path(out_path)}", soft_wrap=True)
+    recorded = [r["recording"] for r in rows if r["recording"]]
+    if record_dir:
+        err.print(
+            f"{len(recorded)} runs that failed or made errors recorded in {record_dir}",
+            soft_wrap=True,
+        )
+    if plot_file:
+        plot_sweep(summary, next(iter(sweep)), Path(plot_file))
+        err.print(f"wrote {plot_file}", soft_wrap=True)
+
+
+def summary_table(summary: list[dict], title: str) -> Table:
+    """The summary rows as the paper's Table I: without side borders and with the padding
+    collapsed, so it fits an 80-column terminal."""
+    table = Table(
+        title=title, box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, collapse_padding=True
+    )
+    for column in ("task", "algorithm", "pose δp", "joint δc", "success", "planning (s)", "N.E"):
+        table.add_column(column, no_wrap=True)
     for s in summary:
         table.add_row(
             s["task"],
@@ -229,11 +274,7 @@ def bench_command(
             f"{s['planning_time_mean_s']:.1f} ± {s['planning_time_std_s']:.1f}",
             f"{s['errors_mean']:.2f} ± {s['errors_std']:.2f}",
         )
-    Console().print(table)
-    err.print(f"wrote {out_path} and {summary_path(out_path)}", soft_wrap=True)
-    if plot_file:
-        plot_sweep(summary, next(iter(sweep)), Path(plot_file))
-        err.print(f"wrote {plot_file}", soft_wrap=True)
+    return table
 
 
 def _kept_rows(path: Path) -> dict[tuple, dict]:

@@ -5,12 +5,15 @@ from __future__ import annotations
 import json
 import os
 import sys
+from pathlib import Path
 
 import click
 
 from ..errors import EXIT_PLANNER_FAILURE, ShycobraError
 from ..execution.loop import SimulationConfig
 from ..execution.noise import DEFAULT_JOINT_NOISE, DEFAULT_POSE_NOISE
+from ..execution.watching import Recording, Viewing
+from ..video import require_encoder
 
 SIMULATE_SUBSAMPLES = 4  # J when acting: every replan pays for it (docs/noise.md)
 
@@ -169,3 +172,98 @@ def budget_options(command):
             ),
         ),
     )
+
+
+def _frame_size(ctx, param, value: str) -> tuple[int, int]:
+    width, sep, height = value.lower().partition("x")
+    if not (sep and width.isdigit() and height.isdigit()):
+        raise click.BadParameter(f"expected WIDTHxHEIGHT, e.g. 480x360, got {value!r}")
+    w, h = int(width), int(height)
+    if not (64 <= w <= 3840 and 64 <= h <= 2160) or w % 2 or h % 2:
+        raise click.BadParameter(f"expected even sizes from 64x64 to 3840x2160, got {value!r}")
+    return w, h
+
+
+def view_options(command):
+    """--gui, --speed and --keep-open/--no-keep-open: the PyBullet window (simulate, plan)."""
+    return _apply(
+        command,
+        (
+            click.option("--gui", is_flag=True, help="Show the PyBullet window (needs a display)."),
+            click.option(
+                "--speed",
+                type=click.FloatRange(min=0.01),
+                default=Viewing.speed,
+                show_default=True,
+                help="Pace of the window: 1 is real time, 2 twice as fast.",
+            ),
+            click.option(
+                "--keep-open/--no-keep-open",
+                default=Viewing.keep_open,
+                show_default=True,
+                help="Keep the window open at the end until it is closed (or q, Esc, Ctrl-C).",
+            ),
+        ),
+    )
+
+
+def record_options(command):
+    """--record PATH, --record-size WxH, --record-fps: a video of the run (simulate)."""
+    return _apply(
+        command,
+        (
+            click.option(
+                "--record",
+                "record_file",
+                type=click.Path(dir_okay=False),
+                help="Write a video of the run: .gif (Pillow) or .mp4 (pip install "
+                "'shycobra[video]'); works headless.",
+            ),
+            record_format_options,
+        ),
+    )
+
+
+def record_format_options(command):
+    """--record-size and --record-fps: the frames of a video (simulate --record, bench
+    --record-failures)."""
+    return _apply(
+        command,
+        (
+            click.option(
+                "--record-size",
+                default=f"{Recording.width}x{Recording.height}",
+                show_default=True,
+                callback=_frame_size,
+                metavar="WxH",
+                help="Frame size of the video, in pixels.",
+            ),
+            click.option(
+                "--record-fps",
+                type=click.FloatRange(min=1, max=60),
+                default=Recording.fps,
+                show_default=True,
+                help="Frames per second of the video.",
+            ),
+        ),
+    )
+
+
+def display_available(command: str, gui: bool) -> bool:
+    """``gui`` if there is a display to open a window on; else a one-line note on stderr."""
+    if gui and not (os.environ.get("DISPLAY") or sys.platform == "darwin"):
+        click.echo(
+            f"shycobra {command}: no display ($DISPLAY is unset): running headless instead of --gui",
+            err=True,
+        )
+        return False
+    return gui
+
+
+def recording(path: str | None, size: tuple[int, int], fps: float) -> Recording | None:
+    """The video a run writes, checked before it starts (one line, exit 2, when the format's
+    libraries are missing: the ``video`` extra)."""
+    if path is None:
+        return None
+    require_encoder(path)
+    return Recording(Path(path), size[0], size[1], fps)

@@ -9,10 +9,14 @@ import click
 
 from ..binding import BoundPlan, plan_task
 from ..errors import EXIT_UNSOLVABLE, InputError
+from ..execution.replay import replay, require_replayable
+from ..execution.watching import Viewing
 from ..inference import PMPNBPConfig
+from ..native_io import python_output_only
 from ..planner import PlannerConfig
 from ..task import load_task
-from .common import emit_json, inference_options, remember_json
+from .common import display_available, emit_json, inference_options, remember_json, view_options
+from .live import live_progress
 
 
 def parse_noise(items: tuple[str, ...]) -> dict[str, float]:
@@ -185,6 +189,7 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     help="Write a headless picture (PNG) of the world at the end of the plan (kitchen).",
 )
 @click.option("--no-validate", is_flag=True, help="Skip the physics replay of the bound plan.")
+@view_options
 @click.option(
     "--skeleton-only",
     is_flag=True,
@@ -212,32 +217,40 @@ def plan_command(
     graph_file,
     snapshot_file,
     no_validate,
+    gui,
+    speed,
+    keep_open,
     skeleton_only,
     as_json,
 ):
-    """Plan PROBLEM in DOMAIN: the skeleton, then every continuous parameter bound by PMPNBP."""
+    """Plan PROBLEM in DOMAIN: the skeleton, then every continuous parameter bound by PMPNBP.
+    With --gui the bound plan is then shown executing in a window, without noise."""
     remember_json(ctx, as_json)
+    gui = display_available("plan", gui)
     t0 = time.perf_counter()
     task = load_task(domain_file, problem_file)
     t_parse = time.perf_counter() - t0
-    plan = plan_task(
-        task,
-        PMPNBPConfig(
-            samples=samples,
-            iterations=iterations,
-            combine=combine,
-            noise_subsamples=subsamples,
-            window=window,
-            window_commit=max(1, window // 2),
-            warm_start=not no_warm_start,
-        ),
-        seed=seed,
-        noise=parse_noise(noise),
-        planner=PlannerConfig(mode=mode, time_limit=time_limit, alias=alias),
-        bind=not skeleton_only,
-        validate=not no_validate,
-        algorithm=algorithm,
-    )
+    if gui:
+        require_replayable(task)
+    with live_progress():
+        plan = plan_task(
+            task,
+            PMPNBPConfig(
+                samples=samples,
+                iterations=iterations,
+                combine=combine,
+                noise_subsamples=subsamples,
+                window=window,
+                window_commit=max(1, window // 2),
+                warm_start=not no_warm_start,
+            ),
+            seed=seed,
+            noise=parse_noise(noise),
+            planner=PlannerConfig(mode=mode, time_limit=time_limit, alias=alias),
+            bind=not skeleton_only,
+            validate=not no_validate,
+            algorithm=algorithm,
+        )
     if graph_file:
         if plan.network is None:
             raise InputError(
@@ -253,5 +266,10 @@ def plan_command(
         emit_json(plan_to_dict(plan, timing))
     else:
         _print_text(plan, timing)
+    if gui and plan.inference is not None:
+        if keep_open:
+            click.echo("shycobra plan: close the window (or q, Esc) to exit", err=True)
+        with python_output_only():  # the window's console noise stays off stdout
+            replay(task, plan, Viewing(speed, keep_open))
     if plan.status != "solved":
         ctx.exit(EXIT_UNSOLVABLE)

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import os
-import sys
+from contextlib import nullcontext
 
 import click
 from rich.console import Console
@@ -11,11 +10,24 @@ from rich.table import Table
 
 from ..errors import EXIT_UNSOLVABLE, InputError
 from ..execution import NoiseModel, SimulationConfig, simulate
+from ..execution.watching import Viewing
 from ..inference import PMPNBPConfig
+from ..native_io import python_output_only
 from ..planner import PlannerConfig
 from ..resources import domain_file, problem_file
 from ..task import load_task
-from .common import budget_options, emit_json, inference_options, noise_options, remember_json
+from .common import (
+    budget_options,
+    display_available,
+    emit_json,
+    inference_options,
+    noise_options,
+    record_options,
+    recording,
+    remember_json,
+    view_options,
+)
+from .live import live_progress
 
 
 @click.command("simulate")
@@ -41,7 +53,8 @@ from .common import budget_options, emit_json, inference_options, noise_options,
     metavar="KIND:N",
     help="Inject a fault, e.g. grasp:1 (the first grasp closes 15 cm off); repeatable.",
 )
-@click.option("--gui", is_flag=True, help="Show the PyBullet window (needs a display).")
+@view_options
+@record_options
 @click.option(
     "--snapshot",
     "snapshot_file",
@@ -69,6 +82,11 @@ def simulate_command(
     time_budget,
     faults,
     gui,
+    speed,
+    keep_open,
+    record_file,
+    record_size,
+    record_fps,
     snapshot_file,
     as_json,
 ):
@@ -86,13 +104,8 @@ def simulate_command(
             raise click.BadParameter(
                 f"expected grasp:N with N >= 1, got {fault!r}", param_hint="--fault"
             )
-    err = Console(stderr=True)
-    if gui and not (os.environ.get("DISPLAY") or sys.platform == "darwin"):
-        err.print(
-            "shycobra simulate: no display ($DISPLAY is unset): running headless instead of --gui",
-            soft_wrap=True,
-        )
-        gui = False
+    gui = display_available("simulate", gui)
+    video = recording(record_file, record_size, record_fps)  # before anything runs
     task = load_task(domain, problem)
     if task.problem.world is None:
         raise InputError(f"{problem}: simulate needs a problem with a (:world …)")
@@ -106,54 +119,63 @@ def simulate_command(
         tuple(faults),
         gui,
         algorithm,
+        Viewing(speed, keep_open),
+        video,
     )
     out = Console()
-    show = not as_json
-    with err.status("planning…") as status:
+    world: list = []
 
-        def on_event(kind, record):
-            if kind == "plan":
-                status.update(
-                    f"executing plan {(record.after_step and 'after step ' + str(record.after_step)) or ''} ({record.plan_length} steps)"
-                )
-                if show:
-                    why = "" if record.after_step == 0 else f" — {record.reason}"
-                    bound = f" (bound {record.bindings} times)" if record.bindings > 1 else ""
-                    more = " …" if len(record.violated) > 3 else ""
-                    left = f": {', '.join(record.violated[:3])}{more}" if record.violated else ""
-                    out.print(
-                        f"[bold]plan[/bold] {record.plan_length} steps, {record.planning_time_s:.1f} s, "
-                        f"{record.status}{left}{bound}{why}"
-                    )
-            elif kind == "step":
-                status.update(f"step {record.index}: ({record.action} {' '.join(record.args)})")
-                if show:
-                    colour = {"ok": "green", "unexpected": "yellow", "error": "red"}[record.outcome]
-                    out.print(
-                        f"  {record.index:3d} ({record.action} {' '.join(record.args)}) "
-                        f"[{colour}]{record.outcome}[/{colour}] {record.detail}"
-                    )
-                if record.outcome != "ok":
-                    status.update("replanning…")
+    def on_event(kind, record):
+        if kind == "plan" and not as_json:
+            why = "" if record.after_step == 0 else f" — {record.reason}"
+            bound = f" (bound {record.bindings} times)" if record.bindings > 1 else ""
+            more = " …" if len(record.violated) > 3 else ""
+            left = f": {', '.join(record.violated[:3])}{more}" if record.violated else ""
+            out.print(
+                f"[bold]plan[/bold] {record.plan_length} steps, {record.planning_time_s:.1f} s, "
+                f"{record.status}{left}{bound}{why}"
+            )
+        elif kind == "step" and not as_json:
+            colour = {"ok": "green", "unexpected": "yellow", "error": "red"}[record.outcome]
+            out.print(
+                f"  {record.index:3d} ({record.action} {' '.join(record.args)}) "
+                f"[{colour}]{record.outcome}[/{colour}] {record.detail}"
+            )
+        elif kind == "end":  # before the window, if any, is held open
+            _report(out, record, as_json, world, snapshot_file, video)
+            if gui and keep_open:
+                click.echo("shycobra simulate: close the window (or q, Esc) to exit", err=True)
 
-        report = simulate(task, config, seed=seed, on_event=on_event, world_out=(world := []))
-    if snapshot_file and world:
-        world[0].snapshot(snapshot_file)
-    if as_json:
-        emit_json(report.to_dict())
-    else:
-        table = Table(title="planning time (s)", show_header=True)
-        for key in report.timing:
-            table.add_column(key)
-        table.add_column("total")
-        table.add_row(
-            *(f"{v:.2f}" for v in report.timing.values()), f"{report.planning_time_s:.2f}"
-        )
-        out.print(table)
-        verdict = "[bold green]success[/]" if report.success else "[bold red]failure[/]"
-        out.print(
-            f"{verdict}: {report.reason}; {len(report.steps)} steps, {report.errors} errors, "
-            f"{report.replans} replans, execution {report.execution_time_s:.1f} s"
-        )
+    with python_output_only() if gui else nullcontext(), live_progress():
+        report = simulate(task, config, seed=seed, on_event=on_event, world_out=world)
     if not report.success:
         ctx.exit(EXIT_UNSOLVABLE)
+
+
+def timing_table(timing: dict[str, float], total: float) -> Table:
+    """Planning time by stage, one row a stage (fits 80 columns whatever the stages)."""
+    table = Table(title="planning time", show_header=True, title_justify="left")
+    table.add_column("stage")
+    table.add_column("s", justify="right")
+    table.add_column("share", justify="right")
+    for stage, seconds in timing.items():
+        share = f"{100 * seconds / total:.0f} %" if total > 0 else ""
+        table.add_row(stage, f"{seconds:.2f}", share)
+    table.add_row("[bold]total[/]", f"[bold]{total:.2f}[/]", "")
+    return table
+
+
+def _report(out: Console, report, as_json: bool, world: list, snapshot, video) -> None:
+    if snapshot and world:
+        world[0].snapshot(snapshot)
+    if as_json:
+        emit_json(report.to_dict())
+        return
+    out.print(timing_table(report.timing, report.planning_time_s))
+    verdict = "[bold green]success[/]" if report.success else "[bold red]failure[/]"
+    out.print(
+        f"{verdict}: {report.reason}; {len(report.steps)} steps, {report.errors} errors, "
+        f"{report.replans} replans, execution {report.execution_time_s:.1f} s"
+    )
+    if video is not None:
+        out.print(f"video: {video.path} (written when the run closes)")

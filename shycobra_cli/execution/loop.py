@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import progress
 from ..binding import BoundPlan, infer, make_world, plan_task
 from ..errors import InputError
 from ..inference import PMPNBPConfig
@@ -28,6 +29,7 @@ from .outcome import FactObservation, PoseObservation, StepOutcome
 from .report import ReplanRecord, SimulationReport, StepRecord
 from .state import BelievedState, holds
 from .step_check import StepViolation, step_violations
+from .watching import Recording, Viewing, Watcher
 
 
 @dataclass(frozen=True)
@@ -43,6 +45,8 @@ class SimulationConfig:
     faults: tuple[str, ...] = ()
     gui: bool = False
     algorithm: str = "shycobra"  # or "ss-replan" (binding.ALGORITHMS)
+    viewing: Viewing = field(default_factory=Viewing)  # how the window shows it (gui)
+    recording: Recording | None = None  # a video of the run, if any
     # Before a step runs, its constraints are evaluated at what the robot now believes of
     # the objects observed since the plan was made — and, when the plan's binding left
     # constraints violated, at its bound values; beyond a tolerance plus this margin the step
@@ -53,7 +57,9 @@ class SimulationConfig:
     rebind_attempts: int = 2
 
 
-Event = Callable[[str, object], None]  # ("plan" | "step", record) as the run goes
+# ("plan", ReplanRecord) and ("step", StepRecord) as the run goes, ("end", SimulationReport)
+# when it is over (before a window held open at the end is closed)
+Event = Callable[[str, object], None]
 
 
 @dataclass
@@ -65,9 +71,23 @@ class _Run:
     state: BelievedState
     belief: Belief
     report: SimulationReport
-    notify: Event
+    on_event: Event | None
     assumed: dict[int, object]  # categorical -> the fact the last plan assumed
     recheck: Callable | None  # (step, values) -> violated constraints, or None: no check
+    watchers: list[Watcher] = field(default_factory=list)
+    watched_s: float = 0.0  # wall time the watchers took hearing the run's events
+
+    def notify(self, kind: str, record) -> None:
+        if self.on_event is not None:
+            self.on_event(kind, record)
+        t0 = time.perf_counter()
+        for watcher in self.watchers:
+            watcher.event(kind, record)
+        self.watched_s += time.perf_counter() - t0
+
+    def watching_s(self) -> float:
+        """Wall time the watchers took (a window's pacing, a video's frames): not the run's."""
+        return self.watched_s + getattr(self.executor, "watching_s", 0.0)
 
 
 def simulate(
@@ -80,9 +100,10 @@ def simulate(
 ) -> SimulationReport:
     """Run the task in the world's simulation from its true initial state; see the module
     docstring. Every random choice comes from ``numpy.random.default_rng(seed)``. The world
-    is appended to ``world_out`` when given (for a snapshot of the end)."""
+    is appended to ``world_out`` when given (for a snapshot of the end). With ``config.gui``
+    the world's window shows the run (``config.viewing``); with ``config.recording`` a video
+    of it is written when it ends (execution/watching.py) — neither changes its outcome."""
     config = config or SimulationConfig()
-    notify = on_event or (lambda kind, record: None)
     rng = np.random.default_rng(seed)
     world = make_world(task, registry, gui=config.gui)
     if world_out is not None:
@@ -91,11 +112,10 @@ def simulate(
         raise InputError(f"world '{task.problem.world.name}' cannot execute plans (no executor)")
     executor = world.executor(task, config.noise, np.random.default_rng(rng.integers(2**32)))
     executor.faults = list(config.faults)
+    watchers = _watchers(executor, config, task)
     belief = Belief.from_problem(task.problem, rng)
     state = BelievedState.from_problem(task.problem)
-    continuous = {t.name for t in task.domain.continuous_types}
     report = SimulationReport(seed=seed)
-    t_start = time.perf_counter()
     assumed: dict[int, object] = {}
     run = _Run(
         config,
@@ -103,10 +123,37 @@ def simulate(
         state,
         belief,
         report,
-        notify,
+        on_event,
         assumed,
         _recheck(world, task, config, registry),
+        watchers,
     )
+    completed = False
+    try:
+        _act(run, task, world, rng, registry, time.perf_counter())
+        completed = True
+    finally:
+        report.execution_time_s = executor.seconds
+        executor.restore()
+        try:
+            if completed:
+                run.notify("end", report)
+        finally:  # a video is written, a window closed, however the run ended
+            for watcher in watchers:
+                watcher.finish(report if completed else None)
+    return report
+
+
+def _act(run: _Run, task: Task, world, rng, registry: Registry, t_start: float) -> None:
+    """Plan, execute, observe and replan until the run ends; its outcome in the report."""
+    config, executor, state, belief, report = (
+        run.config,
+        run.executor,
+        run.state,
+        run.belief,
+        run.report,
+    )
+    continuous = {t.name for t in task.domain.continuous_types}
     reason = "initial plan"
     while True:
         if holds(task.problem.goal, state.facts):
@@ -115,10 +162,11 @@ def simulate(
         if len(report.plans) > config.max_replans:
             report.reason = f"replan budget of {config.max_replans} spent"
             break
-        if time.perf_counter() - t_start > config.time_budget_s:
+        if time.perf_counter() - t_start - run.watching_s() > config.time_budget_s:
             report.reason = f"time budget of {config.time_budget_s:g} s spent"
             break
-        _follow_location_changes(world, belief, state, assumed)
+        _follow_location_changes(world, belief, state, run.assumed)
+        progress.stage("plan", f"plan {len(report.plans) + 1}")
         problem = state.to_problem(task.problem, belief, continuous)
         plan, attempts = _plan(Task(task.domain, problem), world, config, rng, registry)
         executor.restore()
@@ -134,7 +182,7 @@ def simulate(
         for k, v in plan.timing.items():
             report.timing[k] = report.timing.get(k, 0.0) + v
         report.plans.append(record)
-        notify("plan", record)
+        run.notify("plan", record)
         if plan.status == "unsolvable":
             report.reason = "infeasible: no plan reaches the goal from the believed state"
             break
@@ -145,9 +193,16 @@ def simulate(
         if len(report.steps) >= config.max_steps:
             report.reason = f"step budget of {config.max_steps} spent"
             break
-    report.execution_time_s = executor.seconds
-    executor.restore()
-    return report
+
+
+def _watchers(executor, config: SimulationConfig, task: Task) -> list[Watcher]:
+    """The window (when ``gui``) and the video (when ``recording``) watching the run."""
+    viewing = config.viewing if config.gui else None
+    if viewing is None and config.recording is None:
+        return []
+    if not hasattr(executor, "watch"):
+        raise InputError(f"world '{task.problem.world.name}' cannot be watched or recorded")
+    return list(executor.watch(viewing, config.recording))
 
 
 def _plan(task: Task, world, config: SimulationConfig, rng, registry: Registry):
@@ -232,6 +287,7 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> str | None:
             state.objects.setdefault(names[p], (var.type,))
             if names[p] not in belief.continuous:
                 belief.continuous[names[p]] = ParticleSet(step_values[p][None].copy(), np.ones(1))
+        progress.step(len(report.steps) + 1, str(step))
         outcome: StepOutcome = executor.execute(step, step_values)
         env = {**step.symbolic, **names}
         if outcome.ok and outcome.expected:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import progress
 from ..plugins import GeneratorContext
 from .priors import is_discrete
 from .result import FactorReport
@@ -44,6 +45,7 @@ class Decoding:
         perturbations, and moving each variable's followers with it (block moves)."""
         assign = [x.copy() for x in start]
         for _ in range(self.cfg.decode_sweeps if sweeps is None else sweeps):
+            progress.decode_sweep(refine, self.cfg.decode_sweeps if sweeps is None else sweeps)
             changed, gain = False, 0.0
             for i in self.free:
                 parts = [assign[i][None], candidates[i]]

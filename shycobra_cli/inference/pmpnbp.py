@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import progress
 from ..errors import ShycobraError
 from ..language.syntax import Known
 from ..plugins import ConstraintSpec, GeneratorContext
@@ -300,6 +301,7 @@ class _Inference(Decoding):
         best_joint, history, stall, done = self.joint(best), [], 0, 0
         for it in range(1, cfg.iterations + 1):
             done = it
+            progress.iteration(it, cfg.iterations, best_joint)
             # 1. variable -> constraint: the best sample of the combined other messages
             xhat: dict[tuple[int, int], np.ndarray] = {}
             for i in self.free:

@@ -9,6 +9,10 @@ reaching a configuration (a handle grasped and pulled, a button pressed, the cup
 or tipped over the saucepan) are checked by the step's own constraint functions at the
 configurations the arm really reached. Inspecting a drawer sees whether the object is in it,
 and where (with pose noise).
+
+Watchers (``watch``: the window, a video) are told each state the executor puts the
+simulation in — every state of a motion, every physics step, the station the base moves to
+— and render it; they step nothing, so a watched run has the outcome of an unwatched one.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ from ...execution.noise import NoiseModel
 from ...execution.outcome import FactObservation, PoseObservation, StepOutcome
 from ...execution.state import literals
 from ...execution.step_check import step_violations
+from ...execution.watching import Recording, Viewing, Watcher
 from ...language.syntax import Atom
 from ...plugins import REGISTRY
 from ..via_points import dense_path
@@ -61,6 +66,9 @@ class KitchenExecutor:
     grasps: int = 0
     seconds: float = 0.0
     gui: bool = False
+    watchers: list[Watcher] = field(default_factory=list)
+    executed: int = 0  # steps executed so far
+    watching_s: float = 0.0  # wall time the watchers took (not execution's)
     _saved: int | None = None
 
     @classmethod
@@ -88,16 +96,34 @@ class KitchenExecutor:
         w.set_open_drawer(self.drawer)
         w.robot.set_arm(self.q)
 
-    def _carry(self) -> None:
+    def watch(self, viewing: Viewing | None, recording: Recording | None) -> list[Watcher]:
+        """Let the window (``viewing``, when the world has one) and a video (``recording``)
+        watch what executes from now on; the watchers."""
+        from .recorder import FrameRecorder
+        from .viewer import GuiViewer
+
+        stations, client = self.world.scene.stations, self.world.client
+        if viewing is not None and self.gui:
+            self.watchers.append(GuiViewer(client, stations, self.station, viewing, self._show))
+        if recording is not None:
+            self.watchers.append(FrameRecorder(client, stations, self.station, recording))
+        return self.watchers
+
+    def _show(self, q: np.ndarray) -> None:
+        """The arm at q with what it holds: a state drawn between two of a motion's."""
+        self.world.robot.set_arm(q)
+        self._carry(q)
+
+    def _carry(self, q: np.ndarray | None = None) -> None:
         """The held object (and what rides on it) where the hand has it."""
         if self.held is None:
             return
         obj, in_hand = self.held
-        at = Frame.of(*self.world.robot.tcp_pose(self.q)) * in_hand
+        at = Frame.of(*self.world.robot.tcp_pose(self.q if q is None else q)) * in_hand
         self.world.place_object(obj, at.position, at.quaternion)
         self.world.place_load(obj, self.riders.get(obj, []))
 
-    def _physics(self, steps: int, active: set[str], towards: np.ndarray | None = None):
+    def _physics(self, steps: int, active: set[str], phase: str, towards: np.ndarray | None = None):
         """Step the simulation with only ``active`` movables dynamic (the rest hold still:
         the arm's reach into drawers is kinematic, their contents do not ride along), the
         arm held at its configuration — or, with ``towards``, driven there along the
@@ -120,8 +146,7 @@ class KitchenExecutor:
                 physicsClientId=w.client,
             )
             pb.stepSimulation(physicsClientId=w.client)
-            if self.gui:
-                time.sleep(1 / 240)
+            self._tell("physics", phase, k, steps)
         for n in frozen:
             pb.changeDynamics(
                 w.bodies.movables[n], -1, mass=w.scene.movables[n].mass, physicsClientId=w.client
@@ -132,14 +157,26 @@ class KitchenExecutor:
 
     # ------------------------------------------------------------ one step
     def execute(self, step, values: dict[str, np.ndarray]) -> StepOutcome:
-        t0 = time.perf_counter()
+        t0, watched = time.perf_counter(), self.watching_s
+        self.executed += 1
+        self._tell("begin", self.executed, str(step))
         try:
             outcome = self._execute(step, values)
         finally:
             self._carry()
             self.restore(save=True)
-            self.seconds += time.perf_counter() - t0
+            self._tell("settled")
+            self.seconds += time.perf_counter() - t0 - (self.watching_s - watched)
         return outcome
+
+    def _tell(self, what: str, *args) -> None:
+        """Every watcher's ``what`` with ``args``; the time they take is not execution's."""
+        if not self.watchers:
+            return
+        t0 = time.perf_counter()
+        for watcher in self.watchers:
+            getattr(watcher, what)(*args)
+        self.watching_s += time.perf_counter() - t0
 
     def _drive(self, effects) -> None:
         """Move the base to the station a ``robot-at`` effect names, if any."""
@@ -147,6 +184,7 @@ class KitchenExecutor:
             if atom.predicate == "robot-at" and positive:
                 self.station = atom.args[0]
                 self.world.robot.set_station(self.world.scene.stations[self.station])
+                self._tell("station", self.station)
 
     def _execute(self, step, v: dict[str, np.ndarray]) -> StepOutcome:
         w = self.world
@@ -209,7 +247,7 @@ class KitchenExecutor:
         states = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES)[0]
         ignore = set(w.bodies.movables.values())
         deepest = 0.0
-        for q in states:
+        for k, q in enumerate(states):
             self.q = q
             w.robot.set_arm(q)
             self._carry()
@@ -217,8 +255,7 @@ class KitchenExecutor:
             if self.held is not None:
                 depth = max(depth, w.body_penetration(self.held[0]))
             deepest = max(deepest, depth)
-            if self.gui:
-                time.sleep(1 / 120)
+            self._tell("motion", q, k, len(states))
         self.q = end
         return deepest
 
@@ -282,7 +319,7 @@ class KitchenExecutor:
             forces=[w.movable(obj).grip_force] * 2,
             physicsClientId=w.client,
         )
-        self._physics(GRASP_STEPS, moving)
+        self._physics(GRASP_STEPS, moving, "grasp")
         touching = [
             bool(pb.getContactPoints(w.robot.body, body, linkIndexA=f, physicsClientId=w.client))
             for f in FINGERS
@@ -320,7 +357,7 @@ class KitchenExecutor:
             start.position + [0.0, 0.0, LIFT], start.quaternion, self.rng, restarts=2, near=self.q
         )
         robot.set_arm(self.q)  # IK leaves the arm elsewhere
-        reached = self._physics(LIFT_STEPS, moving, towards=up)
+        reached = self._physics(LIFT_STEPS, moving, "lift", towards=up)
         hand = Frame.of(*robot.tcp_pose(reached))
         robot.set_arm(self.q)
         return hand, float(hand.position[2] - start.position[2])
@@ -329,7 +366,7 @@ class KitchenExecutor:
         """A grasp that did not take: the fingers open, what they moved settles, the robot
         looks at the object where it came to rest."""
         self._open_fingers()
-        self._physics(SETTLE_STEPS, moving)
+        self._physics(SETTLE_STEPS, moving, "settle")
         seen = self.noise.perceive(self.world.object_pose(obj), self.rng)
         return StepOutcome(
             False, True, f"grasp missed {obj} ({why})", KEPT, [PoseObservation(obj, seen)]
@@ -357,7 +394,7 @@ class KitchenExecutor:
         load = [r for r, _ in self.riders.get(obj, [])]
         self.held = None
         self._open_fingers(min(OPEN, float(w.robot.fingers().max()) + RELEASE_OPENING))
-        self._physics(SETTLE_STEPS, {obj, *load})
+        self._physics(SETTLE_STEPS, {obj, *load}, "settle")
         pose = w.object_pose(obj)
         place = next(a for pos, a in literals(step.action.effect) if pos and a.predicate == "at")
         param = place.args[1]
