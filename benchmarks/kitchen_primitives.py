@@ -1,4 +1,6 @@
-"""Cost of the kitchen's primitives: a collision check, an IK solve, a motion plan.
+"""Cost of the kitchen's PyBullet primitives (the physics side: execution and validation) — a
+collision check, an IK solve — and of a motion plan on the batched model inference uses
+(``benchmarks/geometry.py`` measures that model itself).
 
 python benchmarks/kitchen_primitives.py
 """
@@ -9,9 +11,9 @@ import time
 
 import numpy as np
 
-from shycobra_cli.worlds.kitchen.generators import _state_checker
+from shycobra_cli.worlds.kitchen.arm import DOWN, HOME
+from shycobra_cli.worlds.kitchen.generators import FreeSpace
 from shycobra_cli.worlds.kitchen.motion import plan_path
-from shycobra_cli.worlds.kitchen.robot import DOWN, HOME
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
 
 
@@ -45,11 +47,13 @@ def main() -> None:
         f"IK with FK verification (up to 6 restarts): {1e3 * ik:.2f} ms a solve, {100 * ok:.0f}% within 4 mm"
     )
 
-    valid = _state_checker(world, "cabinet", "drawer2")
+    free = FreeSpace(world, "cabinet", "drawer2")
+    arm = world.arm
     t0, solved, runs = time.perf_counter(), 0, 20
+    down = np.diag([1.0, -1.0, -1.0])
     for _ in range(runs):
-        goal, _ = robot.inverse(np.array([1.27, 0.0, 0.84]), DOWN, rng)
-        solved += plan_path(HOME, goal, robot.lower, robot.upper, valid, rng) is not None
+        goal, _ = arm.inverse(np.array([[1.27, 0.0, 0.84]]), down[None], "cabinet", rng)
+        solved += plan_path(HOME, goal[0], arm.lower, arm.upper, free.states, rng) is not None
     print(
         f"motion plan HOME → into the open drawer (straight line first, RRT-Connect): "
         f"{1e3 * (time.perf_counter() - t0) / runs:.0f} ms, {solved}/{runs} found"

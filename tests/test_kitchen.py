@@ -11,11 +11,11 @@ import pytest
 from shycobra_cli.execution.noise import NoiseModel
 from shycobra_cli.language.syntax import Atom
 from shycobra_cli.plugins import REGISTRY, GeneratorContext
+from shycobra_cli.worlds.kitchen.arm import DOWN, HOME
 from shycobra_cli.worlds.kitchen.bullet import pb
 from shycobra_cli.worlds.kitchen.execution import KitchenExecutor, resting_facts
 from shycobra_cli.worlds.kitchen.generators import _ik_fixed
 from shycobra_cli.worlds.kitchen.geometry import carried_pose
-from shycobra_cli.worlds.kitchen.robot import DOWN, HOME
 from shycobra_cli.worlds.kitchen.scene import PLATES, default_scene
 from shycobra_cli.worlds.kitchen.world import VIA_POINTS, KitchenWorld
 
@@ -189,7 +189,8 @@ def test_every_drawer_handle_is_reached_closed_and_pulled_out(seed):
 def test_an_ik_miss_on_a_fixed_target_is_not_cached(world):
     world.at_station("cabinet")
     far = (np.array([3.0, 0.0, 1.0]), DOWN)  # 2.3 m from the base: out of reach
-    rows = _ik_fixed(world, np.random.default_rng(0), ("test", "far"), far, 3, distinct=1)
+    rng = np.random.default_rng(0)
+    rows = _ik_fixed(world, rng, ("test", "far"), "cabinet", far, 3, distinct=1)
     assert rows.shape == (3, 7) and ("test", "far") not in world.ik_cache
 
 

@@ -28,9 +28,9 @@ import time
 
 import numpy as np
 
-from ..inference.run import factor_reports, refined
 from ..inference.pmpnbp import PMPNBPConfig
 from ..inference.result import InferenceResult
+from ..inference.run import factor_reports, refined
 from ..inference.sequential import SequentialConfig, SequentialSampler
 from ..network.graph import ConstraintNetwork
 from ..plugins import Registry

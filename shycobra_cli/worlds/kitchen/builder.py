@@ -14,7 +14,15 @@ from pathlib import Path
 import numpy as np
 
 from .bullet import pb
-from .scene import COUNTER_HEIGHT, HANDLE_STANDOFF, Block, Container, Movable, Scene
+from .scene import (
+    Block,
+    Container,
+    Movable,
+    Scene,
+    container_parts,
+    counter_ring,
+    handle_bar,
+)
 
 
 @dataclass
@@ -34,22 +42,6 @@ def _box(client: int, block: Block, mass: float = 0.0) -> int:
         pb.GEOM_BOX, halfExtents=half, rgbaColor=block.color, physicsClientId=client
     )
     return pb.createMultiBody(mass, col, vis, basePosition=block.center, physicsClientId=client)
-
-
-def container_parts(
-    c: Container,
-) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
-    """(centre, full size) of the floor and the four walls of an open box."""
-    fx, fy, fz = c.floor
-    w, d, h = c.inner
-    t = c.wall
-    return [
-        ((fx, fy, fz - t / 2), (w + 2 * t, d + 2 * t, t)),
-        ((fx - w / 2 - t / 2, fy, fz + h / 2), (t, d + 2 * t, h)),
-        ((fx + w / 2 + t / 2, fy, fz + h / 2), (t, d + 2 * t, h)),
-        ((fx, fy - d / 2 - t / 2, fz + h / 2), (w, t, h)),
-        ((fx, fy + d / 2 + t / 2, fz + h / 2), (w, t, h)),
-    ]
 
 
 def _container(client: int, c: Container) -> int:
@@ -87,9 +79,9 @@ def _cabinet_urdf(scene: Scene) -> str:
                 f'<visual><origin xyz="{origin}"/>{geom}<material name="wood"><color rgba="{" ".join(map(str, d.color))}"/></material></visual>'
                 f'<collision><origin xyz="{origin}"/>{geom}</collision>'
             )
-        # handle: a bar standing HANDLE_STANDOFF proud of the front (-x) face
-        hx = -d.inner[0] / 2 - d.wall - HANDLE_STANDOFF / 2
-        bar = f'<origin xyz="{hx:.4f} 0 {d.inner[2] / 2:.4f}"/><geometry><box size="{HANDLE_STANDOFF} 0.10 0.02"/></geometry>'
+        (hx, hy, hz), bar_size = handle_bar(d)
+        dims = " ".join(f"{v:.4f}" for v in bar_size)
+        bar = f'<origin xyz="{hx:.4f} {hy:.4f} {hz:.4f}"/><geometry><box size="{dims}"/></geometry>'
         visuals.append(f"<visual>{bar}</visual><collision>{bar}</collision>")
         links.append(
             f'<link name="{name}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>{"".join(visuals)}</link>'
@@ -109,24 +101,6 @@ def _cabinet_urdf(scene: Scene) -> str:
     return f'<?xml version="1.0"?><robot name="grocery-cabinet">{base}{"".join(links)}{"".join(joints)}</robot>'
 
 
-def _counter_ring(scene: Scene) -> list[Block]:
-    """The sink's counter top around the basin opening."""
-    counter = scene.fixtures["sink-counter"]
-    basin = scene.containers["basin"]
-    (x0, y0), (x1, y1) = counter.xy_bounds()
-    bx, by = basin.floor[0], basin.floor[1]
-    hw, hd = basin.inner[0] / 2 + basin.wall, basin.inner[1] / 2 + basin.wall
-    t = COUNTER_HEIGHT - counter.top
-    z = counter.top + t / 2
-    color = counter.color
-    return [
-        Block(((x0 + bx - hw) / 2, (y0 + y1) / 2, z), (bx - hw - x0, y1 - y0, t), color),
-        Block(((bx + hw + x1) / 2, (y0 + y1) / 2, z), (x1 - bx - hw, y1 - y0, t), color),
-        Block((bx, (y0 + by - hd) / 2, z), (2 * hw, by - hd - y0, t), color),
-        Block((bx, (by + hd + y1) / 2, z), (2 * hw, y1 - by - hd, t), color),
-    ]
-
-
 def build(
     client: int, scene: Scene, object_poses: dict[str, tuple[float, float, float]], workdir: Path
 ) -> Bodies:
@@ -140,7 +114,7 @@ def build(
         if name.startswith("cabinet"):
             continue
         fixtures[name] = _box(client, block)
-    for i, block in enumerate(_counter_ring(scene)):
+    for i, block in enumerate(counter_ring(scene)):
         fixtures[f"sink-top-{i}"] = _box(client, block)
     fixtures["cabinet-top"] = _box(client, scene.fixtures["cabinet-top"])
     containers = {name: _container(client, c) for name, c in scene.containers.items()}
@@ -248,4 +222,4 @@ def new_workdir() -> tempfile.TemporaryDirectory:
     return tempfile.TemporaryDirectory(prefix="shycobra-kitchen-")
 
 
-__all__ = ["Bodies", "build", "container_parts", "new_workdir"]
+__all__ = ["Bodies", "build", "new_workdir"]

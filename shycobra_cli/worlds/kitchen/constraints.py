@@ -1,8 +1,10 @@
-"""Constraint functions of the kitchen world (paper §IV-C), checked in PyBullet.
+"""Constraint functions of the kitchen world (paper §IV-C), evaluated on whole arrays.
 
-Each takes (M, d) sample arrays and returns (M,) violations in metres (Motion: radians); the
-per-sample PyBullet calls happen inside one plugin call per message. Tolerances are those a
-Panda gripper with 8 cm of finger travel and a cylindrical object need.
+Each takes (M, d) sample arrays and returns (M,) violations in metres (Motion: radians), as
+array operations on the batched robot model (``arm.KitchenArm``: forward kinematics, the
+sphere model against the scene's boxes, batched IK) — no PyBullet call: physics executes and
+validates what these bind. Tolerances are those a Panda gripper with 8 cm of finger travel and
+a cylindrical object need.
 """
 
 from __future__ import annotations
@@ -11,25 +13,29 @@ import numpy as np
 
 from ...errors import InputError
 from ...plugins import constraint
+from ..robots.ik import ORIENTATION_WEIGHT
 from ..via_points import dense_path, knots, path_length
-from .geometry import carried_pose, container_floor, in_frame_of, inside_violation, surface_top
-from .robot import quaternion_angle
+from .geometry import (
+    carried_pose,
+    container_floor,
+    in_frame_of,
+    inside_violation,
+    matrix_from_quaternion,
+    surface_top,
+)
 from .world import KitchenWorld
 
-ORIENTATION_WEIGHT = 0.05  # metres per radian when pose errors are summed
 # A path already this deep in collision is not checked further: its weight is ~0 whatever the
 # rest of it does (exp(-0.5 (0.02 / 0.003)^2) < 1e-9).
 PENETRATION_CAP = 0.02
-CACHE_LIMIT = 50_000  # remembered path checks per world
 
 
-def _pose_error(
-    world: KitchenWorld, q: np.ndarray, target_pos: np.ndarray, target_orn: np.ndarray
-) -> float:
-    pos, orn = world.robot.tcp_pose(q)
-    return float(
-        np.linalg.norm(pos - target_pos) + ORIENTATION_WEIGHT * quaternion_angle(orn, target_orn)
-    )
+def _fixed_target_error(world: KitchenWorld, q, station: str, target) -> np.ndarray:
+    """Pose error (m + 0.05 m/rad) of the hand at each q from one fixed (position,
+    quaternion) target."""
+    position, quaternion = target
+    rotation = matrix_from_quaternion(quaternion)
+    return world.arm.pose_errors(q, station, position[None], rotation[None])
 
 
 @constraint(
@@ -42,11 +48,7 @@ def _pose_error(
 def kinematic(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarray:
     """At the station, the hand at q holds the object at pose p (x, y, z, yaw) with grasp g
     (pose error, m)."""
-    world.at_station(station)
-    out = np.empty(len(q))
-    for i in range(len(q)):
-        out[i] = _pose_error(world, q[i], *world.tcp_target(obj, p[i], g[i]))
-    return out
+    return world.arm.pose_errors(q, station, *world.arm.tcp_targets(obj, p, g))
 
 
 @constraint("GraspH", world="kitchen", args=("item", "grasp"), scale=0.002, tolerance=0.001)
@@ -71,13 +73,9 @@ def stable_grasp(world: KitchenWorld, obj: str, g) -> np.ndarray:
 def feasible_later(world: KitchenWorld, station: str, obj: str, g, p) -> np.ndarray:
     """The grasp chosen now stays feasible for the object at a later pose p from the station:
     the IK residual (m) of holding it there with g."""
-    world.at_station(station)
     rng = np.random.default_rng(0)  # deterministic restarts: a function of its arguments only
-    out = np.empty(len(g))
-    for i in range(len(g)):
-        target = world.tcp_target(obj, p[i], g[i])
-        _, out[i] = world.robot.inverse(*target, rng, restarts=2)
-    return out
+    _, error = world.arm.inverse(*world.arm.tcp_targets(obj, p, g), station, rng, restarts=2)
+    return error
 
 
 def _stable_on(
@@ -118,31 +116,11 @@ def in_saucepan(world: KitchenWorld, obj: str, p) -> np.ndarray:
     )
 
 
-def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:
-    """Deepest penetration along each path; ``held`` = (object, grasp samples) moves with the
-    hand."""
+def _path_penetration(world: KitchenWorld, station: str, drawer, q0, t, q1, held=None):
+    """Deepest penetration along each path at the station with the drawers as ``drawer``
+    says; ``held`` = (object, grasp samples) moves with the hand."""
     paths = dense_path(q0, t, q1, per_segment=world.path_states)
-    # knots first (the via points and ends are where collisions are likeliest), then the rest
-    order = np.r_[np.arange(0, paths.shape[1], 2), np.arange(1, paths.shape[1], 2)]
-    paths = paths[:, order]
-    out = np.zeros(len(paths))
-    context = (id(world.robot.station), world.open_drawer, world.path_states)
-    cache = world.path_cache
-    if len(cache) > CACHE_LIMIT:
-        cache.clear()
-    for i, states in enumerate(paths):
-        grip = None if held is None else (held[0], held[1][i])
-        key = (context, None if grip is None else (grip[0], grip[1].tobytes()), states.tobytes())
-        if key in cache:
-            out[i] = cache[key]
-            continue
-        deepest = 0.0
-        for q in states:
-            deepest = max(deepest, world.penetration_at(q, grip))
-            if deepest >= PENETRATION_CAP:
-                break
-        out[i] = cache[key] = deepest
-    return out
+    return world.arm.penetration(paths, station, drawer, held, cap=PENETRATION_CAP)
 
 
 @constraint(
@@ -156,9 +134,7 @@ def _path_penetration(world: KitchenWorld, q0, t, q1, held=None) -> np.ndarray:
 def collision_free(world: KitchenWorld, station: str, q0, t, q1) -> np.ndarray:
     """At the station (drawers closed), the arm moving q0 → t → q1 hits neither the kitchen
     nor itself (deepest penetration along the path, m; movable objects are not obstacles)."""
-    world.at_station(station)
-    world.set_open_drawer(None)
-    return _path_penetration(world, q0, t, q1)
+    return _path_penetration(world, station, None, q0, t, q1)
 
 
 @constraint(
@@ -171,12 +147,8 @@ def collision_free(world: KitchenWorld, station: str, q0, t, q1) -> np.ndarray:
 )
 def collision_free_drawer(world: KitchenWorld, drawer: str, q0, t, q1) -> np.ndarray:
     """As CFree at the cabinet, with this drawer pulled out."""
-    world.at_station("cabinet")
-    world.set_open_drawer(drawer)
-    try:
-        return _path_penetration(world, q0, t, q1)
-    finally:
-        world.set_open_drawer(None)
+    world.drawer(drawer)  # a known drawer, else the one-line error
+    return _path_penetration(world, "cabinet", drawer, q0, t, q1)
 
 
 @constraint(
@@ -190,10 +162,9 @@ def collision_free_drawer(world: KitchenWorld, drawer: str, q0, t, q1) -> np.nda
 def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t, q1) -> np.ndarray:
     """As CFree, with the held object (at the hand, by grasp g) checked against the kitchen
     (at the cabinet with every drawer pulled out: things are carried out of drawers)."""
-    world.at_station(station)
-    world.set_open_drawer("*" if station == "cabinet" else None)
-    with world.keeping_pose(obj):
-        return _path_penetration(world, q0, t, q1, held=(obj, g))
+    world.movable(obj)  # a known object, else the one-line error
+    drawer = "*" if station == "cabinet" else None
+    return _path_penetration(world, station, drawer, q0, t, q1, held=(obj, g))
 
 
 @constraint("Motion", world="kitchen", args=("conf", "traj", "conf"), scale=0.5, tolerance=np.inf)
@@ -208,12 +179,10 @@ def shortest_motion(world: KitchenWorld, q0, t, q1) -> np.ndarray:
 def drawer_handle(world: KitchenWorld, drawer: str, q_closed, q_open) -> np.ndarray:
     """From the cabinet, the hand holds the drawer's handle at q_closed, and the same handle
     pulled out by the drawer's travel at q_open (sum of the two pose errors, m)."""
-    world.at_station("cabinet")
     closed, opened = world.handle_targets(drawer)
-    out = np.empty(len(q_closed))
-    for i in range(len(q_closed)):
-        out[i] = _pose_error(world, q_closed[i], *closed) + _pose_error(world, q_open[i], *opened)
-    return out
+    return _fixed_target_error(world, q_closed, "cabinet", closed) + _fixed_target_error(
+        world, q_open, "cabinet", opened
+    )
 
 
 @constraint(
@@ -221,9 +190,7 @@ def drawer_handle(world: KitchenWorld, drawer: str, q_closed, q_open) -> np.ndar
 )
 def press_button(world: KitchenWorld, station: str, button: str, q) -> np.ndarray:
     """At the station, the fingertips touch the top of the button, hand pointing down."""
-    world.at_station(station)
-    target = world.button_target(button)
-    return np.array([_pose_error(world, qi, *target) for qi in q])
+    return _fixed_target_error(world, q, station, world.button_target(button))
 
 
 # --- the cup: filling under the tap, pouring into the saucepan
@@ -235,15 +202,15 @@ POUR_GAP = (0.03, 0.15)  # m from the saucepan's rim up to the cup's mouth
 POUR_MARGIN = 0.03  # m the mouth stays inside the saucepan's walls
 
 
-def _held_axis_mouth(world: KitchenWorld, obj: str, q, g) -> tuple[np.ndarray, np.ndarray]:
-    """Axis (unit, world) and mouth (centre of the top) of the object held at q with g."""
-    frame = world.held_frame(obj, q, g)
-    axis = frame.rotation[:, 2]
-    return axis, frame.position + axis * world.movable(obj).height
+def _held_axis_mouth(world: KitchenWorld, obj: str, q, g, station: str):
+    """Axes (unit, world) and mouths (centres of the tops) of the object held at q with g."""
+    position, rotation = world.arm.held_frames(obj, q, g, station)
+    axis = rotation[:, :, 2]
+    return axis, position + axis * world.movable(obj).height
 
 
-def _band(x, low: float, high: float) -> float:
-    return max(0.0, low - x) + max(0.0, x - high)
+def _band(x, low: float, high: float) -> np.ndarray:
+    return np.maximum(0.0, low - x) + np.maximum(0.0, x - high)
 
 
 @constraint(
@@ -257,18 +224,14 @@ def under_tap(world: KitchenWorld, station: str, obj: str, g, q) -> np.ndarray:
     """At the station, the object held with g at q stands upright with its mouth under the
     tap's spout: off-axis distance beyond 1.5 cm, gap to the spout outside 2-10 cm and lean
     beyond 0.15 rad (5 cm per radian), summed (m)."""
-    world.at_station(station)
     spout = np.array(world.scene.spout)
-    out = np.empty(len(q))
-    for i in range(len(q)):
-        axis, mouth = _held_axis_mouth(world, obj, q[i], g[i])
-        lean = float(np.arccos(np.clip(axis[2], -1.0, 1.0)))
-        out[i] = (
-            max(0.0, float(np.linalg.norm(mouth[:2] - spout[:2])) - FILL_RADIUS)
-            + _band(spout[2] - mouth[2], *FILL_GAP)
-            + ORIENTATION_WEIGHT * max(0.0, lean - UPRIGHT)
-        )
-    return out
+    axis, mouth = _held_axis_mouth(world, obj, q, g, station)
+    lean = np.arccos(np.clip(axis[:, 2], -1.0, 1.0))
+    return (
+        np.maximum(0.0, np.linalg.norm(mouth[:, :2] - spout[:2], axis=1) - FILL_RADIUS)
+        + _band(spout[2] - mouth[:, 2], *FILL_GAP)
+        + ORIENTATION_WEIGHT * np.maximum(0.0, lean - UPRIGHT)
+    )
 
 
 @constraint(
@@ -281,23 +244,19 @@ def under_tap(world: KitchenWorld, station: str, obj: str, g, q) -> np.ndarray:
 def pour(world: KitchenWorld, station: str, obj: str, g, q) -> np.ndarray:
     """At the station, the object held with g at q is tipped past horizontal (1.6 rad) with
     its mouth over the saucepan, inside its walls by 3 cm and 3-15 cm above its rim (m)."""
-    world.at_station(station)
     pan = world.scene.containers["saucepan"]
     low, high, floor = container_floor(pan)
     rim = floor + pan.inner[2]
-    out = np.empty(len(q))
-    for i in range(len(q)):
-        axis, mouth = _held_axis_mouth(world, obj, q[i], g[i])
-        tilt = float(np.arccos(np.clip(axis[2], -1.0, 1.0)))
-        outside = np.maximum(0.0, low + POUR_MARGIN - mouth[:2]) + np.maximum(
-            0.0, mouth[:2] - high + POUR_MARGIN
-        )
-        out[i] = (
-            float(np.linalg.norm(outside))
-            + _band(mouth[2] - rim, *POUR_GAP)
-            + ORIENTATION_WEIGHT * max(0.0, POUR_TILT - tilt)
-        )
-    return out
+    axis, mouth = _held_axis_mouth(world, obj, q, g, station)
+    tilt = np.arccos(np.clip(axis[:, 2], -1.0, 1.0))
+    outside = np.maximum(0.0, low + POUR_MARGIN - mouth[:, :2]) + np.maximum(
+        0.0, mouth[:, :2] - high + POUR_MARGIN
+    )
+    return (
+        np.linalg.norm(outside, axis=1)
+        + _band(mouth[:, 2] - rim, *POUR_GAP)
+        + ORIENTATION_WEIGHT * np.maximum(0.0, POUR_TILT - tilt)
+    )
 
 
 # --- the tray: things stand on it and travel with it

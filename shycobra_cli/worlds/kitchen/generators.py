@@ -3,17 +3,20 @@ handle and button configurations, placements in containers and on surfaces, traj
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ...plugins import GeneratorContext, generator
 from ..via_points import dense_path, straight_line
+from .arm import grasp_frames, yaw_matrices
 from .constraints import FINGER_CLEARANCE, POUR_MARGIN
 from .geometry import (
-    Frame,
     axis_angle_matrix,
     carried_pose,
     container_floor,
     in_frame_of,
+    matrix_from_quaternion,
     surface_top,
     yaw_matrix,
 )
@@ -33,28 +36,22 @@ HANDLE_IK_TOLERANCE = 0.0024  # m of penetration an IK solution may have and sti
 @generator("conf", world="kitchen")
 def near_home(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Postures around the folded home posture."""
-    return np.clip(HOME + 0.3 * rng.standard_normal((n, 7)), world.robot.lower, world.robot.upper)
+    return np.clip(HOME + 0.3 * rng.standard_normal((n, 7)), world.arm.lower, world.arm.upper)
 
 
-def _clear(world: KitchenWorld):
-    """The test IK solutions should pass: the arm clear of the kitchen as it is set now."""
-    return lambda q: world.penetration_at(q) < ARM_CLEARANCE
-
-
-def _ik_rows(world: KitchenWorld, rng, targets) -> np.ndarray:
+def _ik_rows(world: KitchenWorld, rng, station: str, target_p, target_r) -> np.ndarray:
     """One IK solution per target, preferring ones where the arm is clear of the kitchen
-    (the station's fixtures, as set now): PyBullet's IK from the home posture always lands
-    on the same solution, which may fold the arm into its base."""
-    clear = _clear(world)
-    return np.array(
-        [world.robot.inverse(pos, orn, rng, restarts=4, accept=clear)[0] for pos, orn in targets]
-    )
+    (drawers closed): IK from the home posture alone lands on one branch, which may fold the
+    arm into its base."""
+    q, _ = world.arm.inverse(target_p, target_r, station, rng, restarts=4, clear_of=None)
+    return q
 
 
 def _ik_fixed(
     world: KitchenWorld,
     rng,
     key,
+    station: str,
     target,
     n: int,
     drawer=None,
@@ -63,30 +60,32 @@ def _ik_fixed(
 ) -> np.ndarray:
     """n configurations reaching one fixed target: up to ``distinct`` different IK solutions
     clear of the kitchen (from ``starts`` if given, then the home posture and random rest
-    postures), computed once per world and target, drawn with replacement, the first found
-    half the time. Clear means with the cabinet as ``drawer`` says
-    (``KitchenWorld.set_open_drawer``), whatever state the last check left it in. When none is
-    found the best IK is returned and *not* cached: the next call searches again (a cached
-    miss made every later plan of the run miss the handle the same way)."""
+    postures, all solved at once), computed once per world and target, drawn with
+    replacement, the first found half the time. Clear means with the cabinet as ``drawer``
+    says. When none is found the best IK is returned and *not* cached: the next call searches
+    again (a cached miss made every later plan of the run miss the handle the same way)."""
     if key not in world.ik_cache:
-        robot, found, clear = world.robot, [], _clear(world)
-        rests = [] if starts is None else list(starts)
-        with world.drawers(drawer):
-            for attempt in range(len(rests) + 5 * distinct):
-                if attempt < len(rests):
-                    near = rests[attempt]
-                else:
-                    first = attempt == len(rests)
-                    near = None if first else rng.uniform(robot.lower, robot.upper)
-                q, err = robot.inverse(*target, rng, near=near, accept=clear)
-                new = all(np.max(np.abs(q - other)) > 0.1 for other in found)
-                if err < HANDLE_IK_TOLERANCE and new:
-                    found.append(q)
-                if len(found) == distinct:
-                    break
-            if not found:
-                return np.repeat(_ik_rows(world, rng, [target]), n, axis=0)
-            world.ik_cache[key] = np.array(found)
+        arm = world.arm
+        rests = np.zeros((0, 7)) if starts is None else np.asarray(starts).reshape(-1, 7)
+        tries = 5 * distinct
+        random = rng.uniform(arm.lower, arm.upper, (tries - 1, 7))
+        near = np.concatenate([rests, HOME[None], random])
+        position, quaternion = target
+        k = len(near)
+        rotation = np.broadcast_to(matrix_from_quaternion(quaternion), (k, 3, 3))
+        q, err = arm.inverse(
+            np.broadcast_to(position, (k, 3)), rotation, station, rng, near=near, restarts=1,
+            clear_of=drawer,
+        )  # fmt: skip
+        found: list[np.ndarray] = []
+        for qi in q[err < HANDLE_IK_TOLERANCE]:
+            if all(np.max(np.abs(qi - other)) > 0.1 for other in found):
+                found.append(qi)
+            if len(found) == distinct:
+                break
+        if not found:
+            return np.repeat(q[np.argmin(err)][None], n, axis=0)
+        world.ik_cache[key] = np.array(found)
     solutions = world.ik_cache[key]
     # the first solution found (from the home posture, where that converges) half the time,
     # the others (elbow or wrist turned) for when its approach is blocked
@@ -99,29 +98,26 @@ def _ik_fixed(
 def ik_for_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK to hold the object at each (pose, grasp) sample."""
     station, obj, _, p, g = ctx.args
-    world.at_station(station)
-    return _ik_rows(world, rng, [world.tcp_target(obj, p[i], g[i]) for i in range(n)])
+    return _ik_rows(world, rng, station, *world.arm.tcp_targets(obj, p, g))
 
 
 @generator("conf", world="kitchen", via="Handle", uses=(0,))
 def ik_for_handle(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK to the drawer's handle, closed or pulled out."""
     drawer = ctx.args[0]
-    world.at_station("cabinet")
     closed, pulled = world.handle_targets(drawer)
-    grip = _ik_fixed(world, rng, ("handle", drawer, 0), closed, n)
+    grip = _ik_fixed(world, rng, ("handle", drawer, 0), "cabinet", closed, n)
     if ctx.target == 1:
         return grip
     # pulled out: IK from the closed grips, followed along the pull (the branch the arm
     # is on while it pulls; from the home posture or random ones IK rarely finds it)
     if ("handle", drawer, 1) not in world.ik_cache:
-        starts = [
-            _follow(world, rng, q, closed, pulled)
-            for q in world.ik_cache.get(("handle", drawer, 0), grip[:1])
-        ]
+        starts = _follow(
+            world, rng, world.ik_cache.get(("handle", drawer, 0), grip[:1]), closed, pulled
+        )
     else:
         starts = None
-    return _ik_fixed(world, rng, ("handle", drawer, 1), pulled, n, drawer, starts=starts)
+    return _ik_fixed(world, rng, ("handle", drawer, 1), "cabinet", pulled, n, drawer, starts=starts)
 
 
 PULL_STEPS = 4  # IK waypoints along a drawer's pull
@@ -129,10 +125,13 @@ PULL_STEPS = 4  # IK waypoints along a drawer's pull
 
 def _follow(world: KitchenWorld, rng, q: np.ndarray, start, end) -> np.ndarray:
     """IK for the hand moved from pose ``start`` to ``end`` (same orientation) in
-    PULL_STEPS steps, each from the last solution: a configuration on q's branch near end."""
+    PULL_STEPS steps, each from the last solution: configurations on each q's (rows)
+    branch near end."""
     (a, orn), (b, _) = start, end
+    rotation = np.broadcast_to(matrix_from_quaternion(orn), (len(q), 3, 3))
     for k in range(1, PULL_STEPS + 1):
-        q, _ = world.robot.inverse(a + (b - a) * k / PULL_STEPS, orn, rng, restarts=1, near=q)
+        at = np.broadcast_to(a + (b - a) * k / PULL_STEPS, (len(q), 3))
+        q, _ = world.arm.inverse(at, rotation, "cabinet", rng, near=q, restarts=1)
     return q
 
 
@@ -140,8 +139,8 @@ def _follow(world: KitchenWorld, rng, q: np.ndarray, start, end) -> np.ndarray:
 def ik_for_button(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK to the top of the button."""
     station, button, _ = ctx.args
-    world.at_station(station)
-    return _ik_fixed(world, rng, ("button", station, button), world.button_target(button), n)
+    target = world.button_target(button)
+    return _ik_fixed(world, rng, ("button", station, button), station, target, n)
 
 
 @generator("grasp", world="kitchen")
@@ -220,13 +219,11 @@ def tray_moved_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> 
     return carried_pose(p, pt, pt2)
 
 
-def _held_targets(world: KitchenWorld, obj: str, g, frames) -> list:
-    """Hand targets (position, quaternion) holding the object with grasps g at object frames
-    (position, rotation)."""
-    return [
-        (Frame(pos, rot) * world.grasp_frame(obj, g[i])).position_and_quaternion()
-        for i, (pos, rot) in enumerate(frames)
-    ]
+def _held_targets(world: KitchenWorld, obj: str, g, positions, rotations):
+    """Hand targets (positions (N, 3), rotations (N, 3, 3)) holding the object with grasps g
+    at object frames (positions, rotations)."""
+    gp, gr = grasp_frames(world.movable(obj), g)
+    return positions + np.einsum("nij,nj->ni", rotations, gp), rotations @ gr
 
 
 def _facing_yaw(world: KitchenWorld, rng, station: str, obj: str, g) -> np.ndarray:
@@ -243,14 +240,12 @@ def _facing_yaw(world: KitchenWorld, rng, station: str, obj: str, g) -> np.ndarr
 def ik_under_tap(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK holding the object upright with its mouth 3-7 cm under the spout."""
     station, obj, g, _ = ctx.args
-    world.at_station(station)
     spout = np.array(world.scene.spout)
     height = world.movable(obj).height
-    frames = [
-        (spout - [0, 0, gap + height], yaw_matrix(yaw))
-        for gap, yaw in zip(rng.uniform(0.03, 0.07, n), _facing_yaw(world, rng, station, obj, g))
-    ]
-    return _ik_rows(world, rng, _held_targets(world, obj, g, frames))
+    gaps, yaws = rng.uniform(0.03, 0.07, n), _facing_yaw(world, rng, station, obj, g)
+    positions = spout - np.column_stack([np.zeros(n), np.zeros(n), gaps + height])
+    targets = _held_targets(world, obj, g, positions, yaw_matrices(yaws))
+    return _ik_rows(world, rng, station, *targets)
 
 
 @generator("conf", world="kitchen", via="Pour")
@@ -258,7 +253,6 @@ def ik_pouring(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.nd
     """IK holding the object tipped 1.7-2.1 rad about the hand's approach axis, its mouth
     over the saucepan, 5-10 cm above the rim."""
     station, obj, g, _ = ctx.args
-    world.at_station(station)
     pan = world.scene.containers["saucepan"]
     low, high, floor = container_floor(pan)
     height = world.movable(obj).height
@@ -274,7 +268,8 @@ def ik_pouring(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.nd
             floor + pan.inner[2] + rng.uniform(0.05, 0.10),
         ]
         frames.append((mouth - rotation[:, 2] * height, rotation))
-    return _ik_rows(world, rng, _held_targets(world, obj, g, frames))
+    positions, rotations = np.array([f[0] for f in frames]), np.array([f[1] for f in frames])
+    return _ik_rows(world, rng, station, *_held_targets(world, obj, g, positions, rotations))
 
 
 @generator("traj", world="kitchen")
@@ -291,19 +286,18 @@ PLANNED = 2  # RRT-Connect paths per generator call; the other samples perturb t
 RETREAT = 0.08  # m the hand backs off along its approach axis before and after a motion
 
 
-def _retreat_approach(world: KitchenWorld, rng, q0, q1, valid) -> np.ndarray | None:
+def _retreat_approach(world: KitchenWorld, rng, q0, q1, free: FreeSpace) -> np.ndarray | None:
     """Via points that back the hand out of q0 and into q1 along its approach axis (the way a
     hand leaves a handle or a drawer), if that path is collision-free."""
-    out = world.robot.backed_off(q0, RETREAT, rng)
-    into = world.robot.backed_off(q1, RETREAT, rng)
-    if out is None or into is None:
+    backs, found = world.arm.backed_off(np.stack([q0, q1]), RETREAT, free.station, rng)
+    if not found.all():
         return None
-    offsets = (np.stack([out, into]) - straight_line(q0, q1, VIA_POINTS)).reshape(-1)
+    offsets = (backs - straight_line(q0, q1, VIA_POINTS)).reshape(-1)
     states = dense_path(q0[None], offsets[None], q1[None], per_segment=8)[0]
-    return offsets if all(valid(q) for q in states) else None
+    return offsets if free.all(states) else None
 
 
-def _planned(world: KitchenWorld, rng, n: int, q0s, q1s, valid) -> np.ndarray:
+def _planned(world: KitchenWorld, rng, n: int, q0s, q1s, free: FreeSpace) -> np.ndarray:
     """Collision-free trajectories: backing out of q0 and into q1 along the hand's approach
     axis where that is free, else straight where the straight line is free, else from
     RRT-Connect; planned for a few (q0, q1) rows, the rest perturbed copies (offsets transfer
@@ -311,15 +305,15 @@ def _planned(world: KitchenWorld, rng, n: int, q0s, q1s, valid) -> np.ndarray:
     dim = 7 * VIA_POINTS
     plans = []
     for k in rng.choice(n, size=min(n, PLANNED), replace=False):
-        guided = _retreat_approach(world, rng, q0s[k], q1s[k], valid)
+        guided = _retreat_approach(world, rng, q0s[k], q1s[k], free)
         if guided is not None:
             plans.append(guided)
             continue
-        states = plan_path(q0s[k], q1s[k], world.robot.lower, world.robot.upper, valid, rng)
+        states = plan_path(q0s[k], q1s[k], world.arm.lower, world.arm.upper, free.states, rng)
         if states is not None:
             offsets = offsets_from_path(q0s[k], q1s[k], states, VIA_POINTS)
             fine = dense_path(q0s[k][None], offsets[None], q1s[k][None], per_segment=12)[0]
-            if all(valid(q) for q in fine):  # the via-point encoding may cut a corner
+            if free.all(fine):  # the via-point encoding may cut a corner
                 plans.append(offsets)
     if not plans:
         return any_traj(world, rng, n, GeneratorContext())
@@ -327,27 +321,41 @@ def _planned(world: KitchenWorld, rng, n: int, q0s, q1s, valid) -> np.ndarray:
     return base + rng.choice([0.0, 0.05], size=(n, 1)) * rng.standard_normal((n, dim))
 
 
-def _state_checker(world: KitchenWorld, station: str, drawer, held=None):
-    def valid(q) -> bool:
-        world.at_station(station)
-        world.set_open_drawer(drawer)
-        return world.penetration_at(q, held) < 0.002
+@dataclass(frozen=True)
+class FreeSpace:
+    """The configurations where the arm (holding ``held`` = (object, grasp)) is clear of the
+    kitchen at the station, the drawers as ``drawer`` says: the batched check."""
 
-    return valid
+    world: KitchenWorld
+    station: str
+    drawer: str | None
+    held: tuple[str, np.ndarray] | None = None
+
+    def states(self, qs: np.ndarray) -> np.ndarray:
+        """Which of the configurations (S, 7) are clear."""
+        return self._depth(np.asarray(qs, dtype=float)) < ARM_CLEARANCE
+
+    def all(self, qs: np.ndarray) -> bool:
+        """Whether the whole path (S, 7) is clear."""
+        return bool(self._depth(np.asarray(qs, dtype=float)[None])[0] < ARM_CLEARANCE)
+
+    def _depth(self, paths: np.ndarray) -> np.ndarray:
+        held = None if self.held is None else (self.held[0], self.held[1][None])
+        return self.world.arm.penetration(paths, self.station, self.drawer, held, ARM_CLEARANCE)
 
 
 @generator("traj", world="kitchen", via="CFree", expensive=True)
 def free_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Collision-free arm trajectories at the station (drawers closed)."""
     station, q0, _, q1 = ctx.args
-    return _planned(world, rng, n, q0, q1, _state_checker(world, station, None))
+    return _planned(world, rng, n, q0, q1, FreeSpace(world, station, None))
 
 
 @generator("traj", world="kitchen", via="CFreeDrawer", expensive=True)
 def free_drawer_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Collision-free arm trajectories at the cabinet with this drawer pulled out."""
     drawer, q0, _, q1 = ctx.args
-    return _planned(world, rng, n, q0, q1, _state_checker(world, "cabinet", drawer))
+    return _planned(world, rng, n, q0, q1, FreeSpace(world, "cabinet", drawer))
 
 
 @generator("traj", world="kitchen", via="CFreeH", expensive=True)
@@ -355,5 +363,4 @@ def free_holding_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -
     """Collision-free trajectories carrying the object with the grasp of the first row."""
     station, obj, g, q0, _, q1 = ctx.args
     drawer = "*" if station == "cabinet" else None
-    with world.keeping_pose(obj):
-        return _planned(world, rng, n, q0, q1, _state_checker(world, station, drawer, (obj, g[0])))
+    return _planned(world, rng, n, q0, q1, FreeSpace(world, station, drawer, (obj, g[0])))

@@ -64,17 +64,18 @@ def plan_path(
     q1: np.ndarray,
     lower: np.ndarray,
     upper: np.ndarray,
-    valid: Callable[[np.ndarray], bool],
+    valid: Callable[[np.ndarray], np.ndarray],
     rng: np.random.Generator,
     max_checks: int = 2500,
 ) -> np.ndarray | None:
     """States of a collision-free path q0 → q1 (None if RRT-Connect finds none within
     ``max_checks`` state validity checks — a budget in checks, not seconds, so that the same
-    seed gives the same path on any machine)."""
-    if not (valid(q0) and valid(q1)):
+    seed gives the same path on any machine). ``valid`` says which rows of an (S, dof) array
+    of configurations are collision-free; OMPL asks it one state at a time."""
+    if not valid(np.stack([q0, q1])).all():
         return None
     straight = dense_path(q0[None], np.zeros((1, 0)), q1[None], per_segment=16)[0]
-    if all(valid(q) for q in straight):
+    if valid(straight).all():
         return np.stack([q0, q1])
     ob, og, _ = _ompl()
     seed_once(rng)
@@ -90,7 +91,7 @@ def plan_path(
 
     def validity(state) -> bool:
         checks[0] += 1
-        return bool(valid(np.array([state[i] for i in range(dim)])))
+        return bool(valid(np.array([[state[i] for i in range(dim)]]))[0])
 
     setup.setStateValidityChecker(validity)
     setup.getSpaceInformation().setStateValidityCheckingResolution(0.01)

@@ -3,7 +3,8 @@
 The base stands at a station's pose (chosen per region, see the scene); a configuration is the
 7 arm joint angles. Collision checks set the joints with ``resetJointStatesMultiDof``, call
 ``performCollisionDetection`` and read the contact points: self-collision is on, with adjacent
-links, the finger pair and the hand-finger pairs filtered out.
+links, the finger pair and the hand-finger pairs filtered out. This is the physics and the
+oracle the batched model (``arm.KitchenArm``) is tested against; inference does not call it.
 """
 
 from __future__ import annotations
@@ -12,18 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .arm import ARM, FINGERS, HAND, HOME, IGNORED_PAIRS, OPEN, TCP, URDF
 from .bullet import pb
 from .scene import BASE_HEIGHT, Station
-
-ARM = list(range(7))
-FINGERS = [9, 10]
-HAND = 8
-TCP = 11  # panda_grasptarget: between the fingertips
-OPEN = 0.04  # m: each finger's joint with the hand fully open (what collision checks assume)
-# Rest posture: hand 25 cm in front of the base, 1.15 m up (above every counter), pointing down.
-HOME = np.array([0.0, -0.494, 0.0, -1.361, 0.0, 0.866, 0.785])
-# Hand pointing down (z of the gripper towards -z of the world), fingers along world y.
-DOWN = np.array([1.0, 0.0, 0.0, 0.0])  # quaternion (x, y, z, w)
 
 
 @dataclass
@@ -45,16 +37,18 @@ class Panda:
         base = pb.createMultiBody(
             0, col, vis, basePosition=[0, 0, BASE_HEIGHT / 2], physicsClientId=client
         )
-        flags = pb.URDF_USE_SELF_COLLISION | pb.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS
+        # self-collision between every pair of links but parent and child (Bullet's default)
+        # and IGNORED_PAIRS; EXCLUDE_ALL_PARENTS would exclude every pair of a serial chain
         body = pb.loadURDF(
-            "franka_panda/panda.urdf",
+            URDF,
             [0, 0, BASE_HEIGHT],
             useFixedBase=True,
-            flags=flags,
+            flags=pb.URDF_USE_SELF_COLLISION,
             physicsClientId=client,
         )
-        for a, b in ((9, 10), (8, 9), (8, 10), (7, 9), (7, 10), (6, 8)):
+        for a, b in sorted(IGNORED_PAIRS):
             pb.setCollisionFilterPair(body, body, a, b, 0, physicsClientId=client)
+        # link0 stands on the base; every other link is checked against it
         pb.setCollisionFilterPair(body, base, -1, -1, 0, physicsClientId=client)
         lower = np.array([pb.getJointInfo(body, j, physicsClientId=client)[8] for j in ARM])
         upper = np.array([pb.getJointInfo(body, j, physicsClientId=client)[9] for j in ARM])
@@ -69,8 +63,14 @@ class Panda:
         pb.resetBasePositionAndOrientation(
             self.base, [station.x, station.y, BASE_HEIGHT / 2], orn, physicsClientId=self.client
         )
+        # PyBullet places a base by its inertial frame, 5 cm above panda_link0's frame: offset
+        # it so that link0's frame — the arm's root — stands on the base's top, BASE_HEIGHT up
+        inertial = np.array(pb.getDynamicsInfo(self.body, -1, physicsClientId=self.client)[3])
+        c, s = np.cos(station.yaw), np.sin(station.yaw)
+        offset = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ inertial
+        root = np.array([station.x, station.y, BASE_HEIGHT])
         pb.resetBasePositionAndOrientation(
-            self.body, [station.x, station.y, BASE_HEIGHT], orn, physicsClientId=self.client
+            self.body, (root + offset).tolist(), orn, physicsClientId=self.client
         )
         self.station = station
 
@@ -169,13 +169,14 @@ class Panda:
 
     # ------------------------------------------------------------ collisions
     def penetration(self, ignore: set[int] = frozenset(), touchable: int | None = None) -> float:
-        """Deepest penetration (m, ≥ 0) of the robot into anything, itself included, in the
-        current state; bodies in ``ignore`` do not count, nor do the hand and fingers touching
-        the links (not the base) of ``touchable`` — the drawers the hand is allowed to handle."""
+        """Deepest penetration (m, ≥ 0) of the robot into anything, itself and its base
+        included, in the current state; bodies in ``ignore`` do not count, nor do the hand and
+        fingers touching the links (not the base) of ``touchable`` — the drawers the hand is
+        allowed to handle."""
         pb.performCollisionDetection(physicsClientId=self.client)
         deepest = 0.0
         for c in pb.getContactPoints(bodyA=self.body, physicsClientId=self.client):
-            if c[2] in ignore or c[2] == self.base:
+            if c[2] in ignore:
                 continue
             if c[2] == touchable and c[4] >= 0 and c[3] in (HAND, *FINGERS):
                 continue

@@ -23,7 +23,10 @@ RELEASE_HEIGHT = 0.003
 # flung wide open at once, the inner finger of a hand holding the tray's rim hit the load
 RELEASE_OPENING = 0.01
 PAD_INSET = 0.001  # m a finger's joint stays beyond the surface it presses (measured: 5.1 mm on a 4 mm half-rim)
-BASE_HEIGHT = 0.45  # top of the mobile base, where the Panda's link0 sits
+# top of the mobile base, where the Panda's link0 frame sits. Until session 6 the base was 0.45
+# and link0 stood 5 cm inside it (PyBullet placed the arm by its base's inertial frame, 5 cm
+# above link0's frame): the arm worked from 0.40, as it does now, standing on its base
+BASE_HEIGHT = 0.40
 HANDLE_STANDOFF = 0.06  # a drawer's handle bar reaches this far out of its front
 SPOUT = (-0.12, 1.86, COUNTER_HEIGHT + 0.28)  # the tap's mouth, over the basin's left side
 LOAD_MARGIN = 0.01  # m a load keeps from the edge of a flat (rimless) carrier
@@ -133,6 +136,50 @@ class Scene:
     movables: dict[str, Movable]
     spout: tuple[float, float, float]  # where the tap's water comes out
     start_poses: dict[str, tuple[float, ...]] = field(default_factory=dict)
+
+
+def container_parts(
+    c: Container,
+) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
+    """(centre, full size) of the floor and the four walls of an open box."""
+    fx, fy, fz = c.floor
+    w, d, h = c.inner
+    t = c.wall
+    return [
+        ((fx, fy, fz - t / 2), (w + 2 * t, d + 2 * t, t)),
+        ((fx - w / 2 - t / 2, fy, fz + h / 2), (t, d + 2 * t, h)),
+        ((fx + w / 2 + t / 2, fy, fz + h / 2), (t, d + 2 * t, h)),
+        ((fx, fy - d / 2 - t / 2, fz + h / 2), (w, t, h)),
+        ((fx, fy + d / 2 + t / 2, fz + h / 2), (w, t, h)),
+    ]
+
+
+def handle_bar(d: Container) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """(centre relative to the drawer's floor centre, full size) of a drawer's handle: a bar
+    standing HANDLE_STANDOFF proud of its front (-x) face, halfway up."""
+    return (-d.inner[0] / 2 - d.wall - HANDLE_STANDOFF / 2, 0.0, d.inner[2] / 2), (
+        HANDLE_STANDOFF,
+        0.10,
+        0.02,
+    )
+
+
+def counter_ring(scene: Scene) -> list[Block]:
+    """The sink's counter top around the basin opening."""
+    counter = scene.fixtures["sink-counter"]
+    basin = scene.containers["basin"]
+    (x0, y0), (x1, y1) = counter.xy_bounds()
+    bx, by = basin.floor[0], basin.floor[1]
+    hw, hd = basin.inner[0] / 2 + basin.wall, basin.inner[1] / 2 + basin.wall
+    t = COUNTER_HEIGHT - counter.top
+    z = counter.top + t / 2
+    color = counter.color
+    return [
+        Block(((x0 + bx - hw) / 2, (y0 + y1) / 2, z), (bx - hw - x0, y1 - y0, t), color),
+        Block(((bx + hw + x1) / 2, (y0 + y1) / 2, z), (x1 - bx - hw, y1 - y0, t), color),
+        Block((bx, (y0 + by - hd) / 2, z), (2 * hw, by - hd - y0, t), color),
+        Block((bx, (by + hd + y1) / 2, z), (2 * hw, y1 - by - hd, t), color),
+    ]
 
 
 def default_scene() -> Scene:

@@ -11,6 +11,7 @@ import numpy as np
 
 from ...errors import InputError
 from ...language.syntax import Gaussian, Known, Problem, Uniform, WeightedSamples, WorldSpec
+from .arm import DOWN, KitchenArm, grasp_frames
 from .builder import Bodies, build, new_workdir
 from .bullet import connect, pb
 from .geometry import (
@@ -20,12 +21,12 @@ from .geometry import (
     quaternion_from_matrix,
     yaw_matrix,
 )
-from .robot import DOWN, Panda
+from .robot import Panda
 from .scene import HANDLE_STANDOFF, RELEASE_HEIGHT, Scene, Station, default_scene
 from .snapshot import render, write_png
+from .spec_check import check_kitchen_spec
 
 VIA_POINTS = 2
-DOWN_MATRIX = matrix_from_quaternion(DOWN)
 # gripper axes in the world: x → +y, y (finger travel) → +z, z (approach) → +x
 HANDLE_GRASP = np.array(
     [0.5, 0.5, 0.5, 0.5]
@@ -47,7 +48,11 @@ def belief_mean(b) -> tuple[float, ...]:
 
 @dataclass
 class KitchenWorld:
+    """The kitchen: its scene, the batched robot model inference evaluates on (``arm``) and
+    the PyBullet session that executes, validates and renders (``client``, ``robot``)."""
+
     scene: Scene
+    arm: KitchenArm
     client: int
     bodies: Bodies
     robot: Panda
@@ -56,9 +61,6 @@ class KitchenWorld:
     ik_cache: dict = field(default_factory=dict)
     path_states: int = 3  # states per trajectory segment in collision checks (refine: 12)
     open_drawer: str | None = None
-    # path check results by (station, drawer state, resolution, held object, path bytes):
-    # decoding re-checks the same current values many times
-    path_cache: dict = field(default_factory=dict)
     grip_cache: dict = field(default_factory=dict)  # (object, grasp bytes) -> hand-to-centre
     # the movables that take part in collision detection now (see ``solid``); all at first
     solid_now: frozenset[str] = frozenset()
@@ -69,6 +71,7 @@ class KitchenWorld:
     # ------------------------------------------------------------ construction
     @classmethod
     def from_spec(cls, spec: WorldSpec, problem: Problem, gui: bool = False) -> KitchenWorld:
+        check_kitchen_spec(spec, problem)  # impossible values: one line at the value
         scene = default_scene()
         poses = dict(scene.start_poses)
         beliefs = problem.continuous_belief()
@@ -99,7 +102,7 @@ class KitchenWorld:
         bodies = build(client, scene, poses or dict(scene.start_poses), Path(workdir.name))
         robot = Panda.load(client)
         robot.set_station(scene.stations["start"])
-        world = cls(scene, client, bodies, robot, workdir)
+        world = cls(scene, KitchenArm.load(scene), client, bodies, robot, workdir)
         weakref.finalize(world, _shutdown, client, workdir)
         return world
 
@@ -122,11 +125,15 @@ class KitchenWorld:
         finally:
             self.set_open_drawer(before)
 
-    def at_station(self, station: str) -> None:
-        if station not in self.scene.stations:
+    def drawer(self, name: str):
+        if name not in self.scene.drawers:
             raise InputError(
-                f"kitchen world: unknown station '{station}' ({', '.join(self.scene.stations)})"
+                f"kitchen world: unknown drawer '{name}' ({', '.join(self.scene.drawers)})"
             )
+        return self.scene.drawers[name]
+
+    def at_station(self, station: str) -> None:
+        self.arm.to_root(station)  # a known station, else the one-line error
         if self.robot.station is not self.scene.stations[station]:
             self.robot.set_station(self.scene.stations[station])
 
@@ -299,34 +306,22 @@ class KitchenWorld:
 
     def bounds(self, type_name: str):
         if type_name == "conf":
-            return self.robot.lower, self.robot.upper
+            return self.arm.lower, self.arm.upper
         if type_name == "traj":
-            span = self.robot.upper - self.robot.lower
+            span = self.arm.upper - self.arm.lower
             return np.tile(-span / 4, VIA_POINTS), np.tile(span / 4, VIA_POINTS)
         return None
 
     def movable(self, name: str):
-        if name not in self.scene.movables:
-            raise InputError(
-                f"kitchen world: unknown object '{name}' ({', '.join(self.scene.movables)})"
-            )
-        return self.scene.movables[name]
+        return self.arm.movable(name)
 
     # ------------------------------------------------------------ grasps
     def grasp_frame(self, obj: str, g) -> Frame:
         """The grasp point and hand orientation in the object's frame for grasp g = (yaw,
         height): the hand comes from direction yaw (about the object's axis) and closes at
         the height; the family (top, side) is the object's (see ``Movable``)."""
-        m = self.movable(obj)
-        a, h = float(g[0]), float(g[1])
-        down = DOWN_MATRIX
-        out = np.array([np.cos(a), np.sin(a), 0.0])  # from the axis towards the hand
-        if m.grasp == "top":  # over the axis, pointing down
-            return Frame(np.array([0.0, 0.0, h]), yaw_matrix(a) @ down)
-        # side: horizontal, approaching the axis, the fingers closing across the body
-        approach, fingers = -out, np.array([-out[1], out[0], 0.0])
-        rotation = np.stack([np.cross(fingers, approach), fingers, approach], axis=1)
-        return Frame(np.array([0.0, 0.0, h]), rotation)
+        position, rotation = grasp_frames(self.movable(obj), np.asarray(g, float)[None])
+        return Frame(position[0], rotation[0])
 
     def tcp_target(self, obj: str, p: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Grasp point and hand quaternion (world) holding the object at pose p = (x, y, z,
@@ -339,11 +334,7 @@ class KitchenWorld:
     def handle_targets(self, drawer: str):
         """TCP poses grasping the drawer's handle closed and pulled open: the hand's z axis
         towards the cabinet (+x), the fingers closing vertically around the bar."""
-        if drawer not in self.scene.drawers:
-            raise InputError(
-                f"kitchen world: unknown drawer '{drawer}' ({', '.join(self.scene.drawers)})"
-            )
-        d = self.scene.drawers[drawer]
+        d = self.drawer(drawer)
         x = (
             d.floor[0] - d.inner[0] / 2 - d.wall - HANDLE_STANDOFF + 0.01
         )  # 1 cm in from the bar's end

@@ -1,0 +1,128 @@
+"""How the batched robot model agrees with PyBullet, the oracle: the same configurations (and
+paths, holding an object or not) checked by both, the disagreements counted.
+
+A configuration is *false-free* when the batched model calls it clear (below ``clear``) but
+PyBullet finds it deeper than ``deep``; *false-collision* when the batched model rejects it
+(``clear`` or deeper) and PyBullet finds no penetration at all. Used by the tests and by
+``benchmarks/geometry.py``."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..via_points import dense_path
+from .world import KitchenWorld
+
+CLEAR = 0.002  # m: what the generators and the validation accept as clear
+DEEP = 0.002  # m: PyBullet depth past which a configuration the model calls clear is wrong
+# the states the kitchen's checks use: every station, the cabinet with each drawer state
+STATES = (
+    ("start", None),
+    ("cabinet", None),
+    ("cabinet", "drawer1"),
+    ("cabinet", "drawer2"),
+    ("cabinet", "*"),
+    ("sink", None),
+    ("stove", None),
+    ("dining", None),
+)
+
+
+@dataclass(frozen=True)
+class Agreement:
+    station: str
+    drawer: str | None
+    held: str | None
+    checked: int
+    colliding: int  # PyBullet deeper than ``deep``
+    false_free: int
+    false_collision: int
+    batched_s: float
+    pybullet_s: float
+
+    @property
+    def false_free_rate(self) -> float:
+        return self.false_free / self.checked
+
+    @property
+    def false_collision_rate(self) -> float:
+        return self.false_collision / self.checked
+
+
+def compare(
+    world: KitchenWorld,
+    station: str,
+    drawer: str | None,
+    configs: np.ndarray,
+    held: tuple[str, np.ndarray] | None = None,
+) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """Depths of each configuration (N, 7) by the batched model and by PyBullet, and the
+    seconds each took; ``held`` = (object, grasps (N, 2)) for both."""
+    first = None if held is None else (held[0], held[1][:1])
+    world.arm.penetration(configs[:1], station, drawer, first)  # compiled before it is timed
+    start = time.perf_counter()
+    batched = world.arm.penetration(configs, station, drawer, held)
+    batched_s = time.perf_counter() - start
+    world.at_station(station)
+    with world.drawers(drawer):
+        start = time.perf_counter()
+        if held is None:
+            physics = np.array([world.penetration_at(q) for q in configs])
+        else:
+            with world.keeping_pose(held[0]):
+                physics = np.array(
+                    [world.penetration_at(q, (held[0], g)) for q, g in zip(configs, held[1])]
+                )
+        pybullet_s = time.perf_counter() - start
+    return batched, physics, batched_s, pybullet_s
+
+
+def measure(
+    world: KitchenWorld,
+    rng: np.random.Generator,
+    configs: int,
+    held: str | None = None,
+    path_states: int = 0,
+    clear: float = CLEAR,
+    deep: float = DEEP,
+) -> list[Agreement]:
+    """One Agreement per kitchen state: ``configs`` random configurations (uniform in the
+    joint limits), or — with ``path_states`` — the states of random straight paths between
+    random configurations, ``path_states`` a path; holding ``held`` with a random grasp of its
+    family per state, if given."""
+    out = []
+    arm = world.arm
+    for station, drawer in STATES:
+        if path_states:
+            k = max(1, configs // path_states)
+            ends = rng.uniform(arm.lower, arm.upper, (2, k, 7))
+            q = dense_path(ends[0], np.zeros((k, 0)), ends[1], path_states - 1).reshape(-1, 7)
+        else:
+            q = rng.uniform(arm.lower, arm.upper, (configs, 7))
+        grasps = None
+        if held is not None:
+            lo, hi = world.movable(held).grasp_band
+            spread = world.movable(held).spread
+            g = np.column_stack([rng.uniform(-spread, spread, len(q)), rng.uniform(lo, hi, len(q))])
+            grasps = (held, g)
+        batched, physics, batched_s, pybullet_s = compare(world, station, drawer, q, grasps)
+        out.append(
+            Agreement(
+                station,
+                drawer,
+                held,
+                len(q),
+                int(np.sum(physics > deep)),
+                int(np.sum((batched < clear) & (physics > deep))),
+                int(np.sum((batched >= clear) & (physics <= 0.0))),
+                batched_s,
+                pybullet_s,
+            )
+        )
+    return out
+
+
+__all__ = ["CLEAR", "DEEP", "STATES", "Agreement", "compare", "measure"]

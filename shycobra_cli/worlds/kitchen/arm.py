@@ -1,0 +1,255 @@
+"""The Panda on its mobile base as arrays: what inference asks of the robot, for whole batches
+of samples and without PyBullet — the hand's pose (batched forward kinematics from the URDF
+the physics loads), the deepest penetration of the arm and of what it holds into the kitchen
+and into itself (the sphere model against the scene's boxes), IK (damped least squares from
+several starts at once, preferring solutions clear of the kitchen).
+
+Configurations are the 7 arm joints; the fingers are open (OPEN) in every check, as the
+physics validation has them. Poses are world frame; the arm's root frame is the station's
+(``obstacles.root_frame``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pybullet_data  # the URDF files only (no engine: ``pybullet_data`` is a data package)
+
+from ...errors import InputError
+from ..robots.collision import Boxes, CollisionModel, Held
+from ..robots.ik import pose_error, solve
+from ..robots.kinematics import Chain
+from ..robots.spheres import DATA, SphereModel
+from ..robots.urdf import read_urdf
+from .obstacles import BASE, DRAWER, base_box, drawer_boxes, fixed_boxes, root_frame
+from .scene import Movable, Scene
+from .shapes import surface_points
+
+URDF = "franka_panda/panda.urdf"
+SPHERES = DATA / "panda_spheres.json"
+ARM = list(range(7))
+FINGERS = [9, 10]
+HAND = 8
+TCP = 11  # panda_grasptarget: between the fingertips
+OPEN = 0.04  # m: each finger's joint with the hand fully open (what collision checks assume)
+# Rest posture: hand 25 cm in front of the base, 1.15 m up (above every counter), pointing down.
+HOME = np.array([0.0, -0.494, 0.0, -1.361, 0.0, 0.866, 0.785])
+# Hand pointing down (z of the gripper towards -z of the world), fingers along world y.
+DOWN = np.array([1.0, 0.0, 0.0, 0.0])  # quaternion (x, y, z, w)
+DOWN_MATRIX = np.diag([1.0, -1.0, -1.0])
+# link groups: the root stands on the base; the hand and fingers may touch the drawers
+ARM_LINKS, HAND_LINKS, ROOT_LINK = 0, 1, 2
+# pairs PyBullet's self-collision filter leaves out (``robot.Panda.load``): the fingers with each
+# other, with the hand and with link8; panda_link7 with the hand it is bolted to
+IGNORED_PAIRS = {(9, 10), (8, 9), (8, 10), (7, 9), (7, 10), (6, 8)}
+REACH = 1.5  # m from the root beyond which no box can touch the arm or what it holds
+IK_ITERATIONS = 60  # damped least-squares steps (benchmarks/geometry.py: ik_ms, ik_success)
+RETRY_ROUNDS = 2
+
+
+def _allowed() -> np.ndarray:
+    allowed = np.zeros((3, 3), dtype=bool)
+    allowed[HAND_LINKS, DRAWER] = True
+    allowed[ROOT_LINK, BASE] = True
+    return allowed
+
+
+def grasp_frames(m: Movable, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Grasp points (N, 3) and hand rotations (N, 3, 3) in the object's frame for grasps g
+    (N, 2) = (yaw, height): the batched ``KitchenWorld.grasp_frame``."""
+    a, h = g[:, 0], g[:, 1]
+    n = len(g)
+    position = np.column_stack([np.zeros(n), np.zeros(n), h])
+    c, s = np.cos(a), np.sin(a)
+    if m.grasp == "top":  # over the axis, pointing down, turned by the yaw
+        yaw = np.zeros((n, 3, 3))
+        yaw[:, 0, 0], yaw[:, 0, 1], yaw[:, 1, 0], yaw[:, 1, 1], yaw[:, 2, 2] = c, -s, s, c, 1.0
+        return position, yaw @ DOWN_MATRIX
+    # side: horizontal, approaching the axis, the fingers closing across the body
+    approach = np.column_stack([-c, -s, np.zeros(n)])
+    fingers = np.column_stack([s, -c, np.zeros(n)])
+    return position, np.stack([np.cross(fingers, approach), fingers, approach], axis=2)
+
+
+def yaw_matrices(yaw: np.ndarray) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    out = np.zeros((len(yaw), 3, 3))
+    out[:, 0, 0], out[:, 0, 1], out[:, 1, 0], out[:, 1, 1], out[:, 2, 2] = c, -s, s, c, 1.0
+    return out
+
+
+@dataclass
+class KitchenArm:
+    scene: Scene
+    chain: Chain
+    model: CollisionModel
+    _boxes: dict = field(default_factory=dict, repr=False)  # (station, drawer) -> Boxes
+    _points: dict = field(default_factory=dict, repr=False)  # object -> surface points
+
+    @classmethod
+    def load(cls, scene: Scene, urdf: str | Path | None = None) -> KitchenArm:
+        description = read_urdf(urdf or Path(pybullet_data.getDataPath()) / URDF)
+        chain = Chain.of(description, ARM, dict.fromkeys(FINGERS, OPEN))
+        spheres = SphereModel.load(description, SPHERES)
+        groups = {-1: ROOT_LINK, HAND: HAND_LINKS, **dict.fromkeys(FINGERS, HAND_LINKS)}
+        held_ignores = {k for k in range(len(description.joints)) if k >= HAND - 1}
+        model = CollisionModel.build(
+            chain, spheres, groups, _allowed(), IGNORED_PAIRS, held_ignores
+        )
+        return cls(scene, chain, model)
+
+    @property
+    def lower(self) -> np.ndarray:
+        return self.chain.lower
+
+    @property
+    def upper(self) -> np.ndarray:
+        return self.chain.upper
+
+    # ------------------------------------------------------------ frames
+    def to_root(self, station: str) -> tuple[np.ndarray, np.ndarray]:
+        """(rotation, translation) from the world into the arm's root frame at the station."""
+        if station not in self.scene.stations:
+            raise InputError(
+                f"kitchen world: unknown station '{station}' ({', '.join(self.scene.stations)})"
+            )
+        return root_frame(self.scene.stations[station])
+
+    def movable(self, name: str) -> Movable:
+        if name not in self.scene.movables:
+            raise InputError(
+                f"kitchen world: unknown object '{name}' ({', '.join(self.scene.movables)})"
+            )
+        return self.scene.movables[name]
+
+    def tcp(self, q: np.ndarray, station: str) -> tuple[np.ndarray, np.ndarray]:
+        """World positions (N, 3) and rotations (N, 3, 3) of the grasp point at each q."""
+        rotation, position = self.chain.forward(q).link(TCP)
+        r, t = self.to_root(station)
+        return (position - t) @ r, np.einsum("ji,njk->nik", r, rotation)
+
+    def tcp_targets(self, obj: str, p: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Grasp points and hand rotations (world) holding the object at poses p (N, 4) with
+        grasps g (N, 2)."""
+        gp, gr = grasp_frames(self.movable(obj), g)
+        yaw = yaw_matrices(p[:, 3])
+        return p[:, :3] + np.einsum("nij,nj->ni", yaw, gp), yaw @ gr
+
+    def held_frames(self, obj: str, q: np.ndarray, g: np.ndarray, station: str):
+        """World frames (positions, rotations) of the object held with grasps g at q."""
+        hp, hr = self.tcp(q, station)
+        gp, gr = grasp_frames(self.movable(obj), g)
+        rot = hr @ np.swapaxes(gr, 1, 2)
+        return hp - np.einsum("nij,nj->ni", rot, gp), rot
+
+    # ------------------------------------------------------------ collisions
+    def boxes(self, station: str, drawer: str | None) -> Boxes:
+        """The kitchen's fixed parts within reach of the station, in the arm's root frame,
+        with the cabinet's drawers as ``drawer`` says, and the mobile base."""
+        key = (station, drawer)
+        if key not in self._boxes:
+            r, t = self.to_root(station)
+            world = Boxes.concat([fixed_boxes(self.scene), drawer_boxes(self.scene, drawer)])
+            near = world.transformed(r, t).near(np.zeros(3), REACH)
+            self._boxes[key] = Boxes.concat([near, base_box()])
+        return self._boxes[key]
+
+    def held_points(self, obj: str, g: np.ndarray) -> Held:
+        """The object's surface points in the grasp point's frame, one cloud per grasp."""
+        if obj not in self._points:
+            self._points[obj] = surface_points(self.movable(obj))
+        gp, gr = grasp_frames(self.movable(obj), np.atleast_2d(g))
+        local = np.einsum("nji,nsj->nsi", gr, self._points[obj][None] - gp[:, None])
+        return Held(np.ascontiguousarray(local), TCP)
+
+    def penetration(
+        self,
+        paths: np.ndarray,
+        station: str,
+        drawer: str | None = None,
+        held: tuple[str, np.ndarray] | None = None,
+        cap: float = np.inf,
+    ) -> np.ndarray:
+        """Deepest penetration (m) of the arm — and of ``held`` = (object, grasps (N, 2), one
+        a path) — into the kitchen and into itself along each path (N, S, 7), or at each
+        configuration (N, 7); movables are not obstacles, the hand may touch the drawers."""
+        points = None if held is None else self.held_points(held[0], held[1])
+        return self.model.penetration(paths, self.boxes(station, drawer), points, cap)
+
+    # ------------------------------------------------------------ inverse kinematics
+    def inverse(
+        self,
+        target_p: np.ndarray,
+        target_r: np.ndarray,
+        station: str,
+        rng: np.random.Generator,
+        near: np.ndarray | None = None,
+        restarts: int = 4,
+        tolerance: float = 0.004,
+        clear_of: str | bool | None = False,
+        clearance: float = 0.002,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """IK for targets (N, 3) / (N, 3, 3) (world) from ``restarts`` starts each: ``near``
+        (N, 7) or (7,) (else the home posture) first, then random postures. Returns each
+        target's first solution within ``tolerance`` (pose error, m + 0.05 m/rad) — clear of
+        the kitchen with its drawers as ``clear_of`` says, unless that is False — else its
+        least wrong one, a solution that is not clear counting as ``tolerance`` worse; and
+        that error (N,). Targets every start missed get RETRY_ROUNDS more rounds of
+        ``restarts`` random starts (PyBullet's IK, before, restarted until it succeeded)."""
+        target_p, target_r = np.atleast_2d(target_p), np.asarray(target_r).reshape(-1, 3, 3)
+        n = len(target_p)
+        r, t = self.to_root(station)
+        root_p, root_r = target_p @ r.T + t, np.einsum("ij,njk->nik", r, target_r)
+        first = np.broadcast_to(HOME if near is None else near, (n, 7))
+        random = rng.uniform(self.lower, self.upper, (n, max(0, restarts - 1), 7))
+        starts = np.concatenate([first[:, None], random], axis=1)
+        q, score = self._solve(root_p, root_r, starts, station, tolerance, clear_of, clearance)
+        for _ in range(RETRY_ROUNDS):  # the targets every start missed: new random starts
+            missed = np.flatnonzero(score >= tolerance)
+            if not len(missed) or restarts < 2:
+                break
+            again = rng.uniform(self.lower, self.upper, (len(missed), restarts, 7))
+            q2, s2 = self._solve(
+                root_p[missed], root_r[missed], again, station, tolerance, clear_of, clearance
+            )
+            better = s2 < score[missed]
+            q[missed[better]], score[missed[better]] = q2[better], s2[better]
+        return q, score
+
+    def _solve(self, root_p, root_r, starts, station, tolerance, clear_of, clearance):
+        """Each target's first solution (in the order of its starts) within tolerance and
+        clear, else its least wrong (not clear counting as ``tolerance`` worse)."""
+        result = solve(self.chain, TCP, root_p, root_r, starts, iterations=IK_ITERATIONS)
+        score = result.error.copy()
+        if clear_of is not False:
+            flat = result.q.reshape(-1, 7)
+            ok = result.error.reshape(-1) < tolerance
+            depth = np.zeros(len(flat))
+            depth[ok] = self.penetration(flat[ok], station, clear_of, cap=clearance)
+            score += tolerance * (depth >= clearance).reshape(score.shape)
+        good = score < tolerance
+        pick = np.where(good.any(axis=1), np.argmax(good, axis=1), np.argmin(score, axis=1))
+        rows = np.arange(len(root_p))
+        return result.q[rows, pick], score[rows, pick]
+
+    def pose_errors(
+        self, q: np.ndarray, station: str, target_p: np.ndarray, target_r: np.ndarray
+    ) -> np.ndarray:
+        """Pose error (m + 0.05 m/rad) of the hand at each q from its target."""
+        position, rotation = self.tcp(q, station)
+        return pose_error(position, rotation, target_p, target_r)
+
+    def backed_off(
+        self, q: np.ndarray, distance: float, station: str, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Configurations near each q (N, 7) with the hand ``distance`` back along its
+        approach axis (the gripper's z), same orientation — pre-grasp and retreat postures —
+        and whether each was found (within 1 cm)."""
+        position, rotation = self.tcp(q, station)
+        back = position - distance * rotation[:, :, 2]
+        out, err = self.inverse(back, rotation, station, rng, near=q, restarts=2)
+        return out, err < 0.01
+
+
+__all__ = ["DOWN", "HOME", "OPEN", "TCP", "KitchenArm", "grasp_frames", "yaw_matrices"]

@@ -1,0 +1,79 @@
+"""The movables' outer surfaces as clouds of points (their bottom centre the origin, z up), for
+the batched collision checks of a held object: a cylinder's side, bottom and top; a carrier's
+polygonal rim, floor and handle (``builder.carrier_boxes`` builds the same in PyBullet).
+Points are about SPACING apart: a box corner poking into the surface between points is missed
+by at most about half that (docs/kitchen.md: the agreement with PyBullet)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .scene import Movable
+
+SPACING = 0.01  # m between neighbouring points
+
+
+INTERIOR = 3.0  # a flat face's inside is sampled this many times coarser than its edges
+
+
+def _disc(radius: float, z: float, spacing: float) -> list[np.ndarray]:
+    """Points filling a disc: its edge ``spacing`` apart, concentric rings inside it
+    INTERIOR × coarser (a flat face meets a box's face at its edge first), the centre."""
+    out = [np.array([[0.0, 0.0, z]])]
+    inner = INTERIOR * spacing
+    for r in [*np.arange(inner, radius - spacing / 2, inner).tolist(), radius]:
+        step = spacing if r == radius else inner
+        k = max(6, int(np.ceil(2 * np.pi * r / step)))
+        a = np.arange(k) * 2 * np.pi / k
+        out.append(np.stack([r * np.cos(a), r * np.sin(a), np.full(k, z)], axis=1))
+    return out
+
+
+def _heights(height: float, spacing: float) -> np.ndarray:
+    return np.linspace(0.0, height, max(2, int(np.ceil(height / spacing)) + 1))
+
+
+def _polygon(radius: float, sides: int, spacing: float) -> np.ndarray:
+    """(x, y) points along a regular polygon whose sides' middles are ``radius`` out (a
+    side's middle at angle 0), corners included."""
+    corner = radius / np.cos(np.pi / sides)
+    angles = (np.arange(sides) + 0.5) * 2 * np.pi / sides
+    corners = corner * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    out = []
+    for a, b in zip(corners, np.roll(corners, -1, axis=0)):
+        k = max(2, int(np.ceil(np.linalg.norm(b - a) / spacing)))
+        t = np.arange(k)[:, None] / k
+        out.append(a + t * (b - a))
+    return np.concatenate(out)
+
+
+def _box_surface(centre, size, spacing: float) -> np.ndarray:
+    """Points on the surface of an axis-aligned box."""
+    axes = [np.linspace(-s / 2, s / 2, max(2, int(np.ceil(s / spacing)) + 1)) for s in size]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    half = np.asarray(size) / 2
+    on = np.any(np.isclose(np.abs(grid), half), axis=1)
+    return grid[on] + np.asarray(centre)
+
+
+def surface_points(m: Movable, spacing: float = SPACING) -> np.ndarray:
+    """(H, 3) points on the object's outer surface, in its frame (origin at its bottom
+    centre)."""
+    h = _heights(m.height, spacing)
+    if m.rim:
+        ring = _polygon(m.radius, m.sides, spacing)
+        side = [np.column_stack([ring, np.full(len(ring), z)]) for z in h]
+        parts = side + _disc(m.radius, 0.0, spacing)
+        if m.handle is not None:
+            length, thickness, top = m.handle
+            parts.append(_box_surface((0.0, 0.0, top / 2), (length, thickness, top), spacing))
+        return np.concatenate(parts)
+    k = max(8, int(np.ceil(2 * np.pi * m.radius / spacing)))
+    a = np.arange(k) * 2 * np.pi / k
+    ring = m.radius * np.stack([np.cos(a), np.sin(a)], axis=1)
+    side = [np.column_stack([ring, np.full(k, z)]) for z in h]
+    caps = _disc(m.radius, 0.0, spacing) + _disc(m.radius, m.height, spacing)
+    return np.concatenate(side + caps)
+
+
+__all__ = ["INTERIOR", "SPACING", "surface_points"]

@@ -1,0 +1,360 @@
+"""Deepest penetration of a sphere-covered robot — and of an object it holds — into a scene of
+boxes and into itself, for whole batches of paths in one call.
+
+One numba kernel does a configuration's work in a loop: forward kinematics along the chain,
+then for each link a bounding-sphere test against each box before its spheres are tested,
+self-collision between the link pairs that may touch, and the held object's surface points
+against the boxes and the arm. A path (S states) stops at its first state as deep as ``cap``:
+a path that deep is rejected whatever the rest of it does. Link index -1 (the root) is
+stored at position 0 of the kernel's link arrays, link i at i + 1.
+
+Penetration of a sphere into a box is the sphere's radius minus the signed distance of its
+centre to the box (negative inside): exact for a sphere, and the spheres cover the links'
+collision hulls (``scripts/fit_spheres.py``), so the arm's depth is never under-estimated by
+more than numerical noise. The held object is a cloud of points on its surface (radius 0):
+its depth is the deepest of those points, which misses a box corner poking in between them by
+at most the points' spacing."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numba
+import numpy as np
+
+from .kinematics import Chain
+from .spheres import SphereModel
+
+FIXED, REVOLUTE, PRISMATIC = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Boxes:
+    """Oriented boxes in the robot's root frame: ``centre`` (B, 3), ``rotation`` (B, 3, 3)
+    (box axes as columns), ``half`` (B, 3) half extents, ``group`` (B,) an integer each (which
+    parts of the robot may touch it: ``CollisionModel.allowed``)."""
+
+    centre: np.ndarray
+    rotation: np.ndarray
+    half: np.ndarray
+    group: np.ndarray
+
+    @classmethod
+    def empty(cls) -> Boxes:
+        return cls(np.zeros((0, 3)), np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros(0, np.int64))
+
+    @classmethod
+    def concat(cls, parts: list[Boxes]) -> Boxes:
+        parts = [p for p in parts if len(p.centre)] or [cls.empty()]
+        return cls(*(np.concatenate([getattr(p, f) for p in parts]) for f in
+                     ("centre", "rotation", "half", "group")))  # fmt: skip
+
+    def transformed(self, rotation: np.ndarray, translation: np.ndarray) -> Boxes:
+        """The boxes expressed in another frame: x' = rotation · x + translation."""
+        return Boxes(
+            self.centre @ rotation.T + translation,
+            np.einsum("ij,bjk->bik", rotation, self.rotation),
+            self.half,
+            self.group,
+        )
+
+    def near(self, point: np.ndarray, reach: float) -> Boxes:
+        """The boxes some part of which lies within ``reach`` of ``point``."""
+        d = np.abs(np.einsum("bji,bj->bi", self.rotation, point - self.centre)) - self.half
+        far = np.linalg.norm(np.maximum(d, 0.0), axis=1) > reach
+        keep = ~far
+        return Boxes(self.centre[keep], self.rotation[keep], self.half[keep], self.group[keep])
+
+
+@dataclass(frozen=True)
+class Held:
+    """An object the robot holds: surface points (R, H, 3) in the frame of ``link`` (one cloud
+    per row of a batch: each row's grasp), and which links it is checked against (those it is
+    not attached to)."""
+
+    points: np.ndarray
+    link: int
+
+
+@dataclass(frozen=True)
+class CollisionModel:
+    """A robot's chain and spheres as the kernel's arrays, with the collision rules: which
+    link groups may touch which box groups, which link pairs are checked for self-collision."""
+
+    chain: Chain
+    spheres: SphereModel
+    link_group: np.ndarray  # (L + 1,) group of each link (position 0: the root)
+    allowed: np.ndarray  # (link groups, box groups) bool: True = contact allowed, not counted
+    self_pairs: np.ndarray  # (P, 2) link indices (kernel positions) checked against each other
+    held_against: np.ndarray  # (L + 1,) bool: links a held object is checked against
+    # kernel arrays
+    origin_r: np.ndarray
+    origin_t: np.ndarray
+    axis: np.ndarray
+    kind: np.ndarray
+    parent: np.ndarray
+    column: np.ndarray
+    value: np.ndarray
+    first: np.ndarray  # (L + 2,) spheres of link k (position) are first[k]:first[k + 1]
+    centre: np.ndarray
+    radius: np.ndarray
+    # (S,) the radii the self-collision test uses: each sphere less its link's mean overshoot,
+    # so two links' spheres meet about where their hulls do (the boxes get the full radii)
+    self_radius: np.ndarray
+    bound_centre: np.ndarray  # (L + 1, 3) each link's bounding sphere, link frame
+    bound_radius: np.ndarray
+
+    @classmethod
+    def build(
+        cls,
+        chain: Chain,
+        spheres: SphereModel,
+        link_group: dict[int, int],
+        allowed: np.ndarray,
+        ignored_pairs: set[tuple[int, int]],
+        held_ignores: set[int],
+    ) -> CollisionModel:
+        """``link_group``: link index (-1 root) -> group, 0 where absent; ``ignored_pairs``:
+        link pairs never checked for self-collision besides parent-child ones;
+        ``held_ignores``: links a held object may touch (the hand that holds it)."""
+        joints = chain.description.joints
+        n = len(joints) + 1
+        order = np.argsort(spheres.link + 1, kind="stable")
+        s = spheres.subset(order)
+        first = np.searchsorted(s.link + 1, np.arange(n + 1))
+        bound_c, bound_r = np.zeros((n, 3)), np.zeros(n)
+        for k in range(n):
+            c, r = s.centre[first[k] : first[k + 1]], s.radius[first[k] : first[k + 1]]
+            if len(c):
+                mid = (c.max(0) + c.min(0)) / 2
+                bound_c[k] = mid
+                bound_r[k] = np.max(np.linalg.norm(c - mid, axis=1) + r)
+        parents = np.array(chain.parents)
+        pairs = []
+        has = [first[k + 1] > first[k] for k in range(n)]
+        for a in range(-1, n - 1):
+            for b in range(a + 1, n - 1):
+                adjacent = parents[b] == a or (a >= 0 and parents[a] == b)
+                if has[a + 1] and has[b + 1] and not adjacent and (a, b) not in ignored_pairs:
+                    pairs.append((a + 1, b + 1))
+        column = {j: k for k, j in enumerate(chain.active)}
+        kinds = {"fixed": FIXED, "prismatic": PRISMATIC}
+        return cls(
+            chain=chain,
+            spheres=s,
+            link_group=np.array([link_group.get(k - 1, 0) for k in range(n)], dtype=np.int64),
+            allowed=np.ascontiguousarray(allowed, dtype=np.bool_),
+            self_pairs=np.array(pairs, dtype=np.int64).reshape(-1, 2),
+            held_against=np.array([(k - 1) not in held_ignores for k in range(n)]),
+            origin_r=np.array([j.origin[:3, :3] for j in joints]),
+            origin_t=np.array([j.origin[:3, 3] for j in joints]),
+            axis=np.array([j.axis for j in joints]),
+            kind=np.array([kinds.get(j.kind, REVOLUTE) for j in joints], dtype=np.int64),
+            parent=parents.astype(np.int64),
+            column=np.array([column.get(i, -1) for i in range(len(joints))], dtype=np.int64),
+            value=np.array([chain.held.get(i, 0.0) for i in range(len(joints))]),
+            first=first.astype(np.int64),
+            centre=np.ascontiguousarray(s.centre),
+            radius=np.ascontiguousarray(s.radius),
+            self_radius=np.maximum(s.radius - s.overshoot, 0.0),
+            bound_centre=bound_c,
+            bound_radius=bound_r,
+        )
+
+    def with_values(self, values: dict[int, float]) -> CollisionModel:
+        """The same model with held joints (the fingers) at other values."""
+        value = self.value.copy()
+        for i, v in values.items():
+            value[i] = v
+        return replace(self, value=value)
+
+    def penetration(
+        self,
+        paths: np.ndarray,
+        boxes: Boxes,
+        held: Held | None = None,
+        cap: float = np.inf,
+    ) -> np.ndarray:
+        """Deepest penetration (m, ≥ 0) along each path, (N, S, dof) → (N,); (N, dof)
+        configurations → (N,). Held points are per path (row i of ``held.points``)."""
+        paths = np.asarray(paths, dtype=float)
+        if paths.ndim == 2:
+            paths = paths[:, None]
+        n = len(paths)
+        if held is None:
+            points, held_link = np.zeros((1, 0, 3)), -1
+        else:
+            points = np.ascontiguousarray(
+                np.broadcast_to(held.points, (n, *held.points.shape[-2:]))
+            )
+            held_link = held.link + 1
+        return _deepest(
+            np.ascontiguousarray(paths),
+            self.origin_r, self.origin_t, self.axis, self.kind, self.parent, self.column,
+            self.value, self.first, self.centre, self.radius, self.self_radius, self.bound_centre,
+            self.bound_radius, self.link_group, self.allowed, self.self_pairs,
+            self.held_against, np.ascontiguousarray(boxes.centre),
+            np.ascontiguousarray(boxes.rotation), np.ascontiguousarray(boxes.half),
+            np.ascontiguousarray(boxes.group, dtype=np.int64), points, held_link, float(cap),
+        )  # fmt: skip
+
+
+@numba.njit(cache=True, fastmath=False)
+def _box_depth(px, py, pz, r, c, rot, half) -> float:
+    """Radius minus the signed distance of (px, py, pz) to the box (> 0: penetrating)."""
+    dx, dy, dz = px - c[0], py - c[1], pz - c[2]
+    lx = abs(rot[0, 0] * dx + rot[1, 0] * dy + rot[2, 0] * dz) - half[0]
+    ly = abs(rot[0, 1] * dx + rot[1, 1] * dy + rot[2, 1] * dz) - half[1]
+    lz = abs(rot[0, 2] * dx + rot[1, 2] * dy + rot[2, 2] * dz) - half[2]
+    ox, oy, oz = max(lx, 0.0), max(ly, 0.0), max(lz, 0.0)
+    outside = np.sqrt(ox * ox + oy * oy + oz * oz)
+    inside = min(max(lx, max(ly, lz)), 0.0)
+    return r - (outside + inside)
+
+
+@numba.njit(cache=True)
+def _distance(a, b) -> float:
+    dx, dy, dz = a[0] - b[0], a[1] - b[1], a[2] - b[2]
+    return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@numba.njit(cache=True)
+def _place(r, p, local, out) -> None:
+    """out = r · local + p (3 × 3 by hand: numba's matmul needs SciPy's BLAS)."""
+    for a in range(3):
+        out[a] = r[a, 0] * local[0] + r[a, 1] * local[1] + r[a, 2] * local[2] + p[a]
+
+
+@numba.njit(cache=True)
+def _matmul3(a, b, out) -> None:
+    for x in range(3):
+        for y in range(3):
+            out[x, y] = a[x, 0] * b[0, y] + a[x, 1] * b[1, y] + a[x, 2] * b[2, y]
+
+
+@numba.njit(cache=True)
+def _forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m, rj) -> None:
+    """Link frames (root frame) of configuration q into lr, lp (position 0: the root)."""
+    for x in range(3):
+        for y in range(3):
+            lr[0, x, y] = 1.0 if x == y else 0.0
+        lp[0, x] = 0.0
+    for j in range(origin_r.shape[0]):
+        p = parent[j] + 1
+        _matmul3(lr[p], origin_r[j], rj)
+        _place(lr[p], lp[p], origin_t[j], lp[j + 1])
+        v = q[column[j]] if column[j] >= 0 else value[j]
+        if kind[j] == REVOLUTE:
+            a0, a1, a2 = axis[j, 0], axis[j, 1], axis[j, 2]
+            c, s = np.cos(v), np.sin(v)
+            t = 1.0 - c
+            m[0, 0], m[0, 1], m[0, 2] = c + t * a0 * a0, t * a0 * a1 - s * a2, t * a0 * a2 + s * a1
+            m[1, 0], m[1, 1], m[1, 2] = t * a0 * a1 + s * a2, c + t * a1 * a1, t * a1 * a2 - s * a0
+            m[2, 0], m[2, 1], m[2, 2] = t * a0 * a2 - s * a1, t * a1 * a2 + s * a0, c + t * a2 * a2
+            _matmul3(rj, m, lr[j + 1])
+        else:
+            lr[j + 1] = rj
+            if kind[j] == PRISMATIC:
+                for x in range(3):
+                    lp[j + 1, x] += v * (rj[x, 0] * axis[j, 0] + rj[x, 1] * axis[j, 1]
+                                         + rj[x, 2] * axis[j, 2])  # fmt: skip
+
+
+@numba.njit(cache=True)
+def _deepest(
+    paths, origin_r, origin_t, axis, kind, parent, column, value, first, centre, radius,
+    self_radius, bound_c, bound_r, link_group, allowed, self_pairs, held_against, box_c, box_r, box_h,
+    box_g, points, held_link, cap,
+):  # fmt: skip
+    n, s_states = paths.shape[0], paths.shape[1]
+    n_links = origin_r.shape[0] + 1
+    n_spheres = centre.shape[0]
+    n_boxes = box_c.shape[0]
+    n_points = points.shape[1]
+    out = np.zeros(n)
+    lr = np.empty((n_links, 3, 3))
+    lp = np.empty((n_links, 3))
+    sw = np.empty((n_spheres, 3))
+    bw = np.empty((n_links, 3))
+    hw = np.empty((n_points, 3))
+    m = np.empty((3, 3))
+    rj = np.empty((3, 3))
+    lo, hi, mid = np.empty(3), np.empty(3), np.empty(3)
+    for i in range(n):
+        deepest = 0.0
+        for st in range(s_states):
+            q = paths[i, st]
+            # forward kinematics; position 0 is the root
+            _forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m, rj)
+            for k in range(n_links):
+                _place(lr[k], lp[k], bound_c[k], bw[k])
+                for t in range(first[k], first[k + 1]):
+                    _place(lr[k], lp[k], centre[t], sw[t])
+            # links against boxes
+            for k in range(n_links):
+                if first[k + 1] == first[k]:
+                    continue
+                g = link_group[k]
+                for b in range(n_boxes):
+                    if allowed[g, box_g[b]]:
+                        continue
+                    if _box_depth(bw[k, 0], bw[k, 1], bw[k, 2], bound_r[k], box_c[b],
+                                  box_r[b], box_h[b]) <= deepest:  # fmt: skip
+                        continue
+                    for t in range(first[k], first[k + 1]):
+                        d = _box_depth(sw[t, 0], sw[t, 1], sw[t, 2], radius[t], box_c[b],
+                                       box_r[b], box_h[b])  # fmt: skip
+                        if d > deepest:
+                            deepest = d
+            # the robot against itself
+            for e in range(self_pairs.shape[0]):
+                ka, kb = self_pairs[e, 0], self_pairs[e, 1]
+                gap = _distance(bw[ka], bw[kb])
+                if bound_r[ka] + bound_r[kb] - gap <= deepest:
+                    continue
+                for ta in range(first[ka], first[ka + 1]):
+                    for tb in range(first[kb], first[kb + 1]):
+                        d = self_radius[ta] + self_radius[tb] - _distance(sw[ta], sw[tb])
+                        if d > deepest:
+                            deepest = d
+            # the held object: its surface points against the boxes and the arm
+            if held_link >= 0 and n_points > 0:
+                hr, hp = lr[held_link], lp[held_link]
+                for d3 in range(3):
+                    lo[d3], hi[d3] = np.inf, -np.inf
+                for t in range(n_points):
+                    _place(hr, hp, points[i, t], hw[t])
+                    for d3 in range(3):
+                        lo[d3] = min(lo[d3], hw[t, d3])
+                        hi[d3] = max(hi[d3], hw[t, d3])
+                for d3 in range(3):
+                    mid[d3] = (lo[d3] + hi[d3]) / 2
+                reach = _distance(lo, hi) / 2
+                for b in range(n_boxes):
+                    if _box_depth(mid[0], mid[1], mid[2], reach, box_c[b], box_r[b],
+                                  box_h[b]) <= deepest:  # fmt: skip
+                        continue
+                    for t in range(n_points):
+                        d = _box_depth(hw[t, 0], hw[t, 1], hw[t, 2], 0.0, box_c[b], box_r[b],
+                                       box_h[b])  # fmt: skip
+                        if d > deepest:
+                            deepest = d
+                for k in range(n_links):
+                    if not held_against[k] or first[k + 1] == first[k]:
+                        continue
+                    if bound_r[k] + reach - _distance(bw[k], mid) <= deepest:
+                        continue
+                    for ta in range(first[k], first[k + 1]):
+                        if radius[ta] + reach - _distance(sw[ta], mid) <= deepest:
+                            continue
+                        for t in range(n_points):
+                            d = radius[ta] - _distance(sw[ta], hw[t])
+                            if d > deepest:
+                                deepest = d
+            if deepest >= cap:
+                break
+        out[i] = deepest
+    return out
+
+
+__all__ = ["Boxes", "CollisionModel", "Held"]

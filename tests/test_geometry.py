@@ -1,0 +1,185 @@
+"""The batched robot model against PyBullet, the oracle: forward kinematics from the URDF,
+the sphere model's coverage, penetration depths at every kitchen station (random
+configurations and random paths, with and without a held object), and batched IK."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shycobra_cli.worlds.kitchen.agreement import measure
+from shycobra_cli.worlds.kitchen.arm import HOME, TCP
+from shycobra_cli.worlds.kitchen.bullet import pb
+from shycobra_cli.worlds.kitchen.robot import ARM, FINGERS, OPEN
+from shycobra_cli.worlds.kitchen.world import KitchenWorld
+from shycobra_cli.worlds.robots.collision import Boxes
+from shycobra_cli.worlds.robots.ik import rotation_log
+
+
+@pytest.fixture(scope="module")
+def world():
+    return KitchenWorld.create()
+
+
+def _pybullet_frames(world, q):
+    robot = world.robot
+    robot.set_arm(q)
+    robot.set_fingers(OPEN)
+    out = []
+    for link in range(pb.getNumJoints(robot.body, physicsClientId=world.client)):
+        state = pb.getLinkState(
+            robot.body, link, computeForwardKinematics=True, physicsClientId=world.client
+        )
+        rotation = np.array(pb.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+        out.append((np.array(state[4]), rotation))
+    return out
+
+
+def test_forward_kinematics_equals_pybullet_link_states(world):
+    rng = np.random.default_rng(0)
+    q = rng.uniform(world.arm.lower, world.arm.upper, (50, 7))
+    world.at_station("start")
+    frames = world.arm.chain.forward(q)
+    r, t = world.arm.to_root("start")
+    worst = 0.0
+    for i, qi in enumerate(q):
+        for link, (position, rotation) in enumerate(_pybullet_frames(world, qi)):
+            ours_p = (frames.position[i, link] - t) @ r
+            ours_r = r.T @ frames.rotation[i, link]
+            worst = max(worst, np.abs(ours_p - position).max(), np.abs(ours_r - rotation).max())
+    assert worst < 1e-6
+
+
+def test_hand_pose_at_every_station_equals_pybullet(world):
+    rng = np.random.default_rng(1)
+    q = rng.uniform(world.arm.lower, world.arm.upper, (20, 7))
+    for station in world.scene.stations:
+        world.at_station(station)
+        position, rotation = world.arm.tcp(q, station)
+        for i, qi in enumerate(q):
+            p, quaternion = world.robot.tcp_pose(qi)
+            r = np.array(pb.getMatrixFromQuaternion(quaternion)).reshape(3, 3)
+            assert np.allclose(position[i], p, atol=1e-6)
+            assert np.allclose(rotation[i], r, atol=1e-6)
+
+
+def test_limits_are_read_from_the_urdf(world):
+    assert np.allclose(world.arm.lower, world.robot.lower)
+    assert np.allclose(world.arm.upper, world.robot.upper)
+    assert world.arm.chain.description.joints[ARM[3]].upper == 0.0
+    assert FINGERS == [9, 10]
+
+
+def test_spheres_cover_every_collision_mesh_vertex_in_pybullet(world):
+    """Each link's collision hull vertices, placed by PyBullet, lie inside the spheres the
+    batched model places for that link (a wrong frame or a thin fit fails here)."""
+    rng = np.random.default_rng(2)
+    arm, robot = world.arm, world.robot
+    model = arm.model
+    world.at_station("start")
+    for qi in rng.uniform(arm.lower, arm.upper, (5, 7)):
+        robot.set_arm(qi)
+        robot.set_fingers(OPEN)
+        centres = model.spheres.place(arm.chain.forward(qi[None]))[0]
+        r, t = arm.to_root("start")
+        for link in range(-1, 11):
+            data = pb.getCollisionShapeData(robot.body, link, physicsClientId=world.client)
+            if not data or data[0][2] != pb.GEOM_MESH:
+                continue
+            vertices = np.array(pb.getMeshData(robot.body, link, physicsClientId=world.client)[1])
+            # PyBullet gives the vertices in the link's inertial frame (the base's pose, a
+            # link state's first two entries), not in the URDF link frame the model uses
+            if link < 0:
+                pos, orn = pb.getBasePositionAndOrientation(
+                    robot.body, physicsClientId=world.client
+                )
+            else:
+                state = pb.getLinkState(robot.body, link, physicsClientId=world.client)
+                pos, orn = state[0], state[1]
+            rot = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
+            world_v = vertices @ rot.T + pos
+            root_v = world_v @ r.T + t
+            mine = model.spheres.link == link
+            d = np.linalg.norm(root_v[:, None] - centres[mine][None], axis=-1)
+            inside = np.any(d <= model.spheres.radius[mine][None] + 1e-4, axis=1)
+            assert inside.all(), f"link {link}: {np.sum(~inside)} vertices outside"
+
+
+@pytest.mark.parametrize("held", [None, "pear", "tray"])
+def test_batched_depths_agree_with_pybullet_at_every_station(world, held):
+    """≥ 5000 random configurations per station state (every station, the cabinet's drawer
+    states): false-free (model clear, PyBullet > 2 mm) ≤ 0.5 %, false-collision ≤ 5 %. The
+    held tray is a cloud of points 1 cm apart on its rim and 3 cm apart inside its floor: a
+    drawer's 1 cm wall through the floor can pass between them (measured: up to 0.8 % at the
+    cabinet, where no task carries the tray), so for it the 0.5 % holds over all stations."""
+    rng = np.random.default_rng(3)
+    configs = 5000 if held is None else 1000
+    found = measure(world, rng, configs, held=held)
+    for a in found:
+        assert a.colliding > 0  # random postures do hit things: the check is not vacuous
+        assert a.false_free_rate <= (0.01 if held == "tray" else 0.005), a
+        assert a.false_collision_rate <= 0.05, a
+    assert sum(a.false_free for a in found) <= 0.005 * sum(a.checked for a in found)
+
+
+@pytest.mark.parametrize("held", [None, "pear", "cup"])
+def test_batched_paths_agree_with_pybullet(world, held):
+    rng = np.random.default_rng(4)
+    for a in measure(world, rng, 1200, held=held, path_states=12):
+        assert a.false_free_rate <= 0.005, a
+        assert a.false_collision_rate <= 0.05, a
+
+
+def test_a_path_is_as_deep_as_its_deepest_state(world):
+    rng = np.random.default_rng(5)
+    paths = rng.uniform(world.arm.lower, world.arm.upper, (30, 6, 7))
+    per_state = world.arm.penetration(paths.reshape(-1, 7), "stove").reshape(30, 6)
+    assert np.allclose(world.arm.penetration(paths, "stove"), per_state.max(axis=1))
+    capped = world.arm.penetration(paths, "stove", cap=1e-9)  # stops at its first hit
+    deep = per_state.max(axis=1) > 0
+    assert np.all(capped[deep] > 0) and np.all(capped[~deep] == 0)
+
+
+def test_self_collision_and_the_base_count(world):
+    """The elbow folded onto the base, and the hand folded onto the upper arm, are
+    collisions for both the model and PyBullet (session 5 found both unchecked)."""
+    rng = np.random.default_rng(6)
+    arm = world.arm
+    q = rng.uniform(arm.lower, arm.upper, (3000, 7))
+    self_only = arm.model.penetration(q, Boxes.empty())
+    assert 0.05 < np.mean(self_only > 0.002) < 0.4
+    world.at_station("start")
+    hits = [i for i in np.flatnonzero(self_only > 0.01)[:20]]
+    assert all(world.penetration_at(q[i]) > 0.0 for i in hits)
+
+
+def test_batched_ik_reaches_kitchen_targets_and_is_verified(world):
+    rng = np.random.default_rng(7)
+    arm = world.arm
+    # reachable targets: hands of random clear postures at the cabinet
+    q = rng.uniform(arm.lower, arm.upper, (400, 7))
+    q = q[arm.penetration(q, "cabinet") == 0.0][:100]
+    position, rotation = arm.tcp(q, "cabinet")
+    solution, error = arm.inverse(position, rotation, "cabinet", rng, restarts=4)
+    assert np.all((solution >= arm.lower - 1e-12) & (solution <= arm.upper + 1e-12))
+    assert np.mean(error < 0.002) >= 0.95
+    reached_p, reached_r = arm.tcp(solution, "cabinet")
+    ok = error < 0.002
+    assert np.all(np.linalg.norm(reached_p - position, axis=1)[ok] < 0.002)
+    assert np.all(
+        np.linalg.norm(rotation_log(reached_r @ np.swapaxes(rotation, 1, 2)), axis=1)[ok] < 0.04
+    )
+    world.at_station("cabinet")  # and PyBullet puts the hand where the model says
+    for i in np.flatnonzero(ok)[:10]:
+        p, _ = world.robot.tcp_pose(solution[i])
+        assert np.linalg.norm(p - position[i]) < 0.002
+
+
+def test_ik_prefers_solutions_clear_of_the_kitchen(world):
+    rng = np.random.default_rng(8)
+    arm = world.arm
+    target = arm.tcp(HOME[None], "cabinet")
+    q, err = arm.inverse(*target, "cabinet", rng, restarts=6, clear_of=None)
+    assert err[0] < 0.004
+    assert arm.penetration(q, "cabinet")[0] < 0.002
+    assert TCP == 11
