@@ -149,8 +149,11 @@ def test_self_collision_and_the_base_count(world):
     self_only = arm.model.penetration(q, Boxes.empty())
     assert 0.05 < np.mean(self_only > 0.002) < 0.4
     world.at_station("start")
-    hits = [i for i in np.flatnonzero(self_only > 0.01)[:20]]
-    assert all(world.penetration_at(q[i]) > 0.0 for i in hits)
+    deep = np.flatnonzero(self_only > 0.01)[:100]
+    confirmed = [world.penetration_at(q[i]) > 0.0 for i in deep]
+    assert len(deep) == 100 and np.mean(confirmed) >= 0.9
+    on_base = world.arm.model.penetration(q, world.arm.boxes("start", None)) > self_only
+    assert on_base.any()  # some postures reach into the base (or the floor) and not themselves
 
 
 def test_batched_ik_reaches_kitchen_targets_and_is_verified(world):

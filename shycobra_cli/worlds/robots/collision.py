@@ -22,10 +22,18 @@ from dataclasses import dataclass, replace
 import numba
 import numpy as np
 
+from .kernels import FIXED, PRISMATIC, REVOLUTE, distance, forward, place
 from .kinematics import Chain
 from .spheres import SphereModel
 
-FIXED, REVOLUTE, PRISMATIC = 0, 1, 2
+# Two links' spheres overlap by the sum of their overshoots (each 9-15 mm on the Panda's arm)
+# before their hulls touch. On 3000 random postures at the start station (PyBullet: 16 % in
+# self-contact) the share of each link's mean overshoot the self-test insets its spheres by
+# gives: 0 → false-collision 23 %; 0.6 → 4.5 %, 0.8 → 2.5 %, 1.0 → 1.2 %, false-free 0 % up
+# to 0.8 and 0.1 % at 1.0. Inference steers to the edge of what the model allows: at 1.0 it
+# bound serve-meal with the wrist 4 mm into the hand; at 0.6 the folded postures the pulled
+# middle drawer needs were refused. 0.8 it is (tests/test_geometry.py; docs/kitchen.md)
+SELF_INSET = 0.8
 
 
 @dataclass(frozen=True)
@@ -98,8 +106,8 @@ class CollisionModel:
     first: np.ndarray  # (L + 2,) spheres of link k (position) are first[k]:first[k + 1]
     centre: np.ndarray
     radius: np.ndarray
-    # (S,) the radii the self-collision test uses: each sphere less its link's mean overshoot,
-    # so two links' spheres meet about where their hulls do (the boxes get the full radii)
+    # (S,) the radii the self-collision test uses: each sphere less SELF_INSET of its link's
+    # mean overshoot (the boxes get the full radii)
     self_radius: np.ndarray
     bound_centre: np.ndarray  # (L + 1, 3) each link's bounding sphere, link frame
     bound_radius: np.ndarray
@@ -156,7 +164,7 @@ class CollisionModel:
             first=first.astype(np.int64),
             centre=np.ascontiguousarray(s.centre),
             radius=np.ascontiguousarray(s.radius),
-            self_radius=np.maximum(s.radius - s.overshoot, 0.0),
+            self_radius=np.maximum(s.radius - SELF_INSET * s.overshoot, 0.0),
             bound_centre=bound_c,
             bound_radius=bound_r,
         )
@@ -213,54 +221,6 @@ def _box_depth(px, py, pz, r, c, rot, half) -> float:
 
 
 @numba.njit(cache=True)
-def _distance(a, b) -> float:
-    dx, dy, dz = a[0] - b[0], a[1] - b[1], a[2] - b[2]
-    return np.sqrt(dx * dx + dy * dy + dz * dz)
-
-
-@numba.njit(cache=True)
-def _place(r, p, local, out) -> None:
-    """out = r · local + p (3 × 3 by hand: numba's matmul needs SciPy's BLAS)."""
-    for a in range(3):
-        out[a] = r[a, 0] * local[0] + r[a, 1] * local[1] + r[a, 2] * local[2] + p[a]
-
-
-@numba.njit(cache=True)
-def _matmul3(a, b, out) -> None:
-    for x in range(3):
-        for y in range(3):
-            out[x, y] = a[x, 0] * b[0, y] + a[x, 1] * b[1, y] + a[x, 2] * b[2, y]
-
-
-@numba.njit(cache=True)
-def _forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m, rj) -> None:
-    """Link frames (root frame) of configuration q into lr, lp (position 0: the root)."""
-    for x in range(3):
-        for y in range(3):
-            lr[0, x, y] = 1.0 if x == y else 0.0
-        lp[0, x] = 0.0
-    for j in range(origin_r.shape[0]):
-        p = parent[j] + 1
-        _matmul3(lr[p], origin_r[j], rj)
-        _place(lr[p], lp[p], origin_t[j], lp[j + 1])
-        v = q[column[j]] if column[j] >= 0 else value[j]
-        if kind[j] == REVOLUTE:
-            a0, a1, a2 = axis[j, 0], axis[j, 1], axis[j, 2]
-            c, s = np.cos(v), np.sin(v)
-            t = 1.0 - c
-            m[0, 0], m[0, 1], m[0, 2] = c + t * a0 * a0, t * a0 * a1 - s * a2, t * a0 * a2 + s * a1
-            m[1, 0], m[1, 1], m[1, 2] = t * a0 * a1 + s * a2, c + t * a1 * a1, t * a1 * a2 - s * a0
-            m[2, 0], m[2, 1], m[2, 2] = t * a0 * a2 - s * a1, t * a1 * a2 + s * a0, c + t * a2 * a2
-            _matmul3(rj, m, lr[j + 1])
-        else:
-            lr[j + 1] = rj
-            if kind[j] == PRISMATIC:
-                for x in range(3):
-                    lp[j + 1, x] += v * (rj[x, 0] * axis[j, 0] + rj[x, 1] * axis[j, 1]
-                                         + rj[x, 2] * axis[j, 2])  # fmt: skip
-
-
-@numba.njit(cache=True)
 def _deepest(
     paths, origin_r, origin_t, axis, kind, parent, column, value, first, centre, radius,
     self_radius, bound_c, bound_r, link_group, allowed, self_pairs, held_against, box_c, box_r, box_h,
@@ -285,11 +245,11 @@ def _deepest(
         for st in range(s_states):
             q = paths[i, st]
             # forward kinematics; position 0 is the root
-            _forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m, rj)
+            forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m, rj)
             for k in range(n_links):
-                _place(lr[k], lp[k], bound_c[k], bw[k])
+                place(lr[k], lp[k], bound_c[k], bw[k])
                 for t in range(first[k], first[k + 1]):
-                    _place(lr[k], lp[k], centre[t], sw[t])
+                    place(lr[k], lp[k], centre[t], sw[t])
             # links against boxes
             for k in range(n_links):
                 if first[k + 1] == first[k]:
@@ -309,12 +269,12 @@ def _deepest(
             # the robot against itself
             for e in range(self_pairs.shape[0]):
                 ka, kb = self_pairs[e, 0], self_pairs[e, 1]
-                gap = _distance(bw[ka], bw[kb])
+                gap = distance(bw[ka], bw[kb])
                 if bound_r[ka] + bound_r[kb] - gap <= deepest:
                     continue
                 for ta in range(first[ka], first[ka + 1]):
                     for tb in range(first[kb], first[kb + 1]):
-                        d = self_radius[ta] + self_radius[tb] - _distance(sw[ta], sw[tb])
+                        d = self_radius[ta] + self_radius[tb] - distance(sw[ta], sw[tb])
                         if d > deepest:
                             deepest = d
             # the held object: its surface points against the boxes and the arm
@@ -323,13 +283,13 @@ def _deepest(
                 for d3 in range(3):
                     lo[d3], hi[d3] = np.inf, -np.inf
                 for t in range(n_points):
-                    _place(hr, hp, points[i, t], hw[t])
+                    place(hr, hp, points[i, t], hw[t])
                     for d3 in range(3):
                         lo[d3] = min(lo[d3], hw[t, d3])
                         hi[d3] = max(hi[d3], hw[t, d3])
                 for d3 in range(3):
                     mid[d3] = (lo[d3] + hi[d3]) / 2
-                reach = _distance(lo, hi) / 2
+                reach = distance(lo, hi) / 2
                 for b in range(n_boxes):
                     if _box_depth(mid[0], mid[1], mid[2], reach, box_c[b], box_r[b],
                                   box_h[b]) <= deepest:  # fmt: skip
@@ -342,13 +302,13 @@ def _deepest(
                 for k in range(n_links):
                     if not held_against[k] or first[k + 1] == first[k]:
                         continue
-                    if bound_r[k] + reach - _distance(bw[k], mid) <= deepest:
+                    if bound_r[k] + reach - distance(bw[k], mid) <= deepest:
                         continue
                     for ta in range(first[k], first[k + 1]):
-                        if radius[ta] + reach - _distance(sw[ta], mid) <= deepest:
+                        if radius[ta] + reach - distance(sw[ta], mid) <= deepest:
                             continue
                         for t in range(n_points):
-                            d = radius[ta] - _distance(sw[ta], hw[t])
+                            d = radius[ta] - distance(sw[ta], hw[t])
                             if d > deepest:
                                 deepest = d
             if deepest >= cap:

@@ -9,8 +9,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
+from .kernels import FIXED, PRISMATIC, REVOLUTE, forward
 from .kinematics import Chain
 
 ORIENTATION_WEIGHT = 0.05  # m per radian
@@ -60,10 +62,21 @@ def pose_error(
     return np.linalg.norm(position - target_p, axis=-1) + orientation_weight * np.arccos(cos)
 
 
-def _step(jac: np.ndarray, err: np.ndarray, damped: np.ndarray) -> np.ndarray:
-    """Damped least squares: Jᵀ (J Jᵀ + λ² I)⁻¹ e for each row."""
-    jjt = jac @ np.swapaxes(jac, 1, 2) + damped
-    return np.einsum("nji,nj->ni", jac, np.linalg.solve(jjt, err[..., None])[..., 0])
+def chain_arrays(chain: Chain) -> tuple[np.ndarray, ...]:
+    """The chain as the kernels' arrays: origin rotations and translations, axes, kinds,
+    parents, the configuration column of each joint (-1: held at ``value``), values."""
+    joints = chain.description.joints
+    column = {j: k for k, j in enumerate(chain.active)}
+    kinds = {"fixed": FIXED, "prismatic": PRISMATIC}
+    return (
+        np.array([j.origin[:3, :3] for j in joints]),
+        np.array([j.origin[:3, 3] for j in joints]),
+        np.array([j.axis for j in joints]),
+        np.array([kinds.get(j.kind, REVOLUTE) for j in joints], dtype=np.int64),
+        np.array(chain.parents, dtype=np.int64),
+        np.array([column.get(i, -1) for i in range(len(joints))], dtype=np.int64),
+        np.array([chain.held.get(i, 0.0) for i in range(len(joints))]),
+    )
 
 
 def solve(
@@ -78,45 +91,166 @@ def solve(
     tolerance: float = 1e-4,
 ) -> IKResult:
     """Move ``link``'s origin to targets (N, 3) / (N, 3, 3) (root frame) from starts (N, K,
-    dof) or (K, dof), all N × K problems in each iteration; a problem stops moving once its
-    error is below ``tolerance``. ``step`` caps a joint's change per iteration (rad)."""
+    dof) or (K, dof): each of the N × K problems iterates until its error is below
+    ``tolerance`` (or ``iterations`` steps). ``step`` caps a joint's change per iteration
+    (rad); a joint at its limit that a step would push further out is held there and the
+    others take up its share (else the clip stalls at the limit)."""
     n = len(target_p)
     starts = np.asarray(starts, dtype=float)
     if starts.ndim == 2:
         starts = np.broadcast_to(starts, (n, *starts.shape))
-    k, dof = starts.shape[1], starts.shape[2]
-    lower, upper = chain.lower, chain.upper
-    q = np.clip(starts.reshape(n * k, dof), lower, upper)
-    tp = np.repeat(target_p, k, axis=0)
-    tr = np.repeat(target_r, k, axis=0)
-    active = np.arange(n * k)
-    eye = damping**2 * np.eye(6)
-    for _ in range(iterations):
-        frames = chain.forward(q[active])
-        rot, pos = frames.link(link)
-        err = np.concatenate(
-            [tp[active] - pos, rotation_log(tr[active] @ np.swapaxes(rot, -1, -2))], axis=1
-        )
-        done = pose_error(pos, rot, tp[active], tr[active]) < tolerance
-        if np.all(done):
-            break
-        keep = ~done
-        active, err = active[keep], err[keep]
-        jac = chain.jacobian(frames, link)[keep]
-        dq = _step(jac, err, eye)
-        # a joint at its limit that the step pushes further out is held there: its column
-        # is dropped and the others take up its share (else the clip stalls at the limit)
-        at = q[active]
-        pinned = ((at <= lower + 1e-9) & (dq < 0)) | ((at >= upper - 1e-9) & (dq > 0))
-        rows = np.flatnonzero(pinned.any(axis=1))
-        if len(rows):
-            free = jac[rows] * ~pinned[rows][:, None, :]
-            dq[rows] = _step(free, err[rows], eye)
-        dq = np.clip(dq, -step, step)
-        q[active] = np.clip(at + dq, lower, upper)
-    rot, pos = chain.forward(q).link(link)
-    error = pose_error(pos, rot, tp, tr)
-    return IKResult(q.reshape(n, k, dof), error.reshape(n, k))
+    q, error = _dls(
+        np.ascontiguousarray(target_p, dtype=float),
+        np.ascontiguousarray(target_r, dtype=float),
+        np.ascontiguousarray(starts),
+        *chain_arrays(chain),
+        np.array(chain.active, dtype=np.int64),
+        link + 1,
+        chain.lower,
+        chain.upper,
+        iterations,
+        damping,
+        step,
+        tolerance,
+        ORIENTATION_WEIGHT,
+    )
+    return IKResult(q, error)
+
+
+@numba.njit(cache=True)
+def _rotation_error(target, tip, out) -> float:
+    """Rotation vector of target · tipᵀ into out; returns its angle."""
+    r = np.empty((3, 3))
+    for x in range(3):
+        for y in range(3):
+            r[x, y] = target[x, 0] * tip[y, 0] + target[x, 1] * tip[y, 1] + target[x, 2] * tip[y, 2]
+    cos = min(1.0, max(-1.0, (r[0, 0] + r[1, 1] + r[2, 2] - 1.0) / 2.0))
+    angle = np.arccos(cos)
+    sin = np.sin(angle)
+    vx, vy, vz = r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]
+    if sin > 1e-6:
+        scale = angle / (2.0 * sin)
+        out[0], out[1], out[2] = vx * scale, vy * scale, vz * scale
+    elif cos > 0.0:
+        out[0], out[1], out[2] = vx / 2.0, vy / 2.0, vz / 2.0
+    else:  # about π: the axis from the diagonal of (R + I) / 2
+        i = 0
+        for d in range(1, 3):
+            if r[d, d] > r[i, i]:
+                i = d
+        a = np.sqrt(max(0.0, (r[i, i] + 1.0) / 2.0))
+        for d in range(3):
+            out[d] = np.pi * (a if d == i else (r[i, d] + r[d, i]) / (4.0 * a))
+    return angle
+
+
+@numba.njit(cache=True)
+def _damped_step(jac, err, damping, use, dq) -> None:
+    """dq = Jᵀ (J Jᵀ + λ² I)⁻¹ e over the joints ``use`` marks (Cholesky of the 6 × 6)."""
+    dof = jac.shape[1]
+    a = np.empty((6, 6))
+    for x in range(6):
+        for y in range(6):
+            v = damping * damping if x == y else 0.0
+            for c in range(dof):
+                if use[c]:
+                    v += jac[x, c] * jac[y, c]
+            a[x, y] = v
+    chol = np.zeros((6, 6))
+    for x in range(6):
+        for y in range(x + 1):
+            v = a[x, y]
+            for z in range(y):
+                v -= chol[x, z] * chol[y, z]
+            chol[x, y] = np.sqrt(max(v, 1e-18)) if x == y else v / chol[y, y]
+    y_ = np.empty(6)
+    for x in range(6):
+        v = err[x]
+        for z in range(x):
+            v -= chol[x, z] * y_[z]
+        y_[x] = v / chol[x, x]
+    for x in range(5, -1, -1):
+        v = y_[x]
+        for z in range(x + 1, 6):
+            v -= chol[z, x] * y_[z]
+        y_[x] = v / chol[x, x]
+    for c in range(dof):
+        v = 0.0
+        if use[c]:
+            for x in range(6):
+                v += jac[x, c] * y_[x]
+        dq[c] = v
+
+
+@numba.njit(cache=True)
+def _dls(
+    target_p, target_r, starts, origin_r, origin_t, axis, kind, parent, column, value, active,
+    tip, lower, upper, iterations, damping, step, tolerance, weight,
+):  # fmt: skip
+    n, k, dof = starts.shape
+    n_links = origin_r.shape[0] + 1
+    out_q = np.empty((n, k, dof))
+    out_e = np.empty((n, k))
+    lr = np.empty((n_links, 3, 3))
+    lp = np.empty((n_links, 3))
+    m = np.empty((3, 3))
+    rj = np.empty((3, 3))
+    jac = np.empty((6, dof))
+    err = np.empty(6)
+    dq = np.empty(dof)
+    use = np.ones(dof, dtype=np.bool_)
+    q = np.empty(dof)
+    ax = np.empty(3)
+    for i in range(n):
+        for s in range(k):
+            for c in range(dof):
+                q[c] = min(upper[c], max(lower[c], starts[i, s, c]))
+            e = np.inf
+            for it in range(iterations + 1):
+                forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m, rj)
+                for x in range(3):
+                    err[x] = target_p[i, x] - lp[tip, x]
+                angle = _rotation_error(target_r[i], lr[tip], err[3:])
+                e = np.sqrt(err[0] ** 2 + err[1] ** 2 + err[2] ** 2) + weight * angle
+                if e < tolerance or it == iterations:
+                    break
+                for c in range(dof):
+                    j = active[c]
+                    for x in range(3):
+                        ax[x] = (
+                            lr[j + 1, x, 0] * axis[j, 0]
+                            + lr[j + 1, x, 1] * axis[j, 1]
+                            + lr[j + 1, x, 2] * axis[j, 2]
+                        )
+                    if kind[j] == PRISMATIC:
+                        for x in range(3):
+                            jac[x, c], jac[x + 3, c] = ax[x], 0.0
+                    else:
+                        dx = lp[tip, 0] - lp[j + 1, 0]
+                        dy = lp[tip, 1] - lp[j + 1, 1]
+                        dz = lp[tip, 2] - lp[j + 1, 2]
+                        jac[0, c] = ax[1] * dz - ax[2] * dy
+                        jac[1, c] = ax[2] * dx - ax[0] * dz
+                        jac[2, c] = ax[0] * dy - ax[1] * dx
+                        for x in range(3):
+                            jac[x + 3, c] = ax[x]
+                for c in range(dof):
+                    use[c] = True
+                _damped_step(jac, err, damping, use, dq)
+                again = False
+                for c in range(dof):
+                    if (q[c] <= lower[c] + 1e-9 and dq[c] < 0) or (
+                        q[c] >= upper[c] - 1e-9 and dq[c] > 0
+                    ):
+                        use[c] = False
+                        again = True
+                if again:
+                    _damped_step(jac, err, damping, use, dq)
+                for c in range(dof):
+                    q[c] = min(upper[c], max(lower[c], q[c] + min(step, max(-step, dq[c]))))
+            out_q[i, s] = q
+            out_e[i, s] = e
+    return out_q, out_e
 
 
 __all__ = ["ORIENTATION_WEIGHT", "IKResult", "pose_error", "rotation_log", "solve"]
