@@ -161,20 +161,21 @@ class KitchenArm:
             self._points[obj] = surface_points(self.movable(obj))
         gp, gr = grasp_frames(self.movable(obj), np.atleast_2d(g))
         local = np.einsum("nji,nsj->nsi", gr, self._points[obj][None] - gp[:, None])
-        return Held(np.ascontiguousarray(local), TCP)
+        return Held.of(local, TCP)
 
     def penetration(
         self,
         paths: np.ndarray,
         station: str,
         drawer: str | None = None,
-        held: tuple[str, np.ndarray] | None = None,
+        held: tuple[str, np.ndarray] | Held | None = None,
         cap: float = np.inf,
     ) -> np.ndarray:
         """Deepest penetration (m) of the arm — and of ``held`` = (object, grasps (N, 2), one
-        a path) — into the kitchen and into itself along each path (N, S, 7), or at each
-        configuration (N, 7); movables are not obstacles, the hand may touch the drawers."""
-        points = None if held is None else self.held_points(held[0], held[1])
+        a path; or their ``held_points``) — into the kitchen and into itself along each path
+        (N, S, 7), or at each configuration (N, 7); movables are not obstacles, the hand may
+        touch the drawers."""
+        points = held if held is None or isinstance(held, Held) else self.held_points(*held)
         return self.model.penetration(paths, self.boxes(station, drawer), points, cap)
 
     # ------------------------------------------------------------ inverse kinematics
@@ -201,15 +202,15 @@ class KitchenArm:
         n = len(target_p)
         r, t = self.to_root(station)
         root_p, root_r = target_p @ r.T + t, np.einsum("ij,njk->nik", r, target_r)
-        first = np.broadcast_to(HOME if near is None else near, (n, 7))
-        random = rng.uniform(self.lower, self.upper, (n, max(0, restarts - 1), 7))
-        starts = np.concatenate([first[:, None], random], axis=1)
-        q, score = self._solve(root_p, root_r, starts, station, tolerance, clear_of, clearance)
-        for _ in range(RETRY_ROUNDS):  # the targets every start missed: new random starts
+        first = np.broadcast_to(HOME if near is None else near, (n, 7))[:, None]
+        q, score = self._solve(root_p, root_r, first, station, tolerance, clear_of, clearance)
+        # the targets the first start missed: the other starts, then RETRY_ROUNDS more rounds
+        for attempt in range(1 + RETRY_ROUNDS):
             missed = np.flatnonzero(score >= tolerance)
             if not len(missed) or restarts < 2:
                 break
-            again = rng.uniform(self.lower, self.upper, (len(missed), restarts, 7))
+            count = restarts - 1 if attempt == 0 else restarts
+            again = rng.uniform(self.lower, self.upper, (len(missed), count, 7))
             q2, s2 = self._solve(
                 root_p[missed], root_r[missed], again, station, tolerance, clear_of, clearance
             )

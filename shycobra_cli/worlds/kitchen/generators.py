@@ -4,10 +4,12 @@ handle and button configurations, placements in containers and on surfaces, traj
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from ...plugins import GeneratorContext, generator
+from ..robots.collision import Held
 from ..via_points import dense_path, straight_line
 from .arm import grasp_frames, yaw_matrices
 from .constraints import FINGER_CLEARANCE, POUR_MARGIN
@@ -339,9 +341,15 @@ class FreeSpace:
         """Whether the whole path (S, 7) is clear."""
         return bool(self._depth(np.asarray(qs, dtype=float)[None])[0] < ARM_CLEARANCE)
 
+    @cached_property
+    def _cloud(self) -> Held | None:
+        """The held object's points, placed once (OMPL asks one state at a time)."""
+        return None if self.held is None else self.world.arm.held_points(*self.held)
+
     def _depth(self, paths: np.ndarray) -> np.ndarray:
-        held = None if self.held is None else (self.held[0], self.held[1][None])
-        return self.world.arm.penetration(paths, self.station, self.drawer, held, ARM_CLEARANCE)
+        return self.world.arm.penetration(
+            paths, self.station, self.drawer, self._cloud, ARM_CLEARANCE
+        )
 
 
 @generator("traj", world="kitchen", via="CFree", expensive=True)

@@ -74,14 +74,34 @@ class Boxes:
         return Boxes(self.centre[keep], self.rotation[keep], self.half[keep], self.group[keep])
 
 
+CHUNK = 16  # consecutive points of a held cloud share a bounding sphere
+
+
 @dataclass(frozen=True)
 class Held:
     """An object the robot holds: surface points (R, H, 3) in the frame of ``link`` (one cloud
-    per row of a batch: each row's grasp), and which links it is checked against (those it is
-    not attached to)."""
+    per row of a batch: each row's grasp), in chunks of CHUNK consecutive points with their
+    bounding spheres (centres (R, C, 3), radii (C,)) — neighbours on the surface should be
+    neighbours in the cloud, or the chunks' spheres are large and cull nothing."""
 
     points: np.ndarray
     link: int
+    chunk_centre: np.ndarray
+    chunk_radius: np.ndarray
+
+    @classmethod
+    def of(cls, points: np.ndarray, link: int) -> Held:
+        points = np.ascontiguousarray(np.atleast_3d(points).reshape(-1, *points.shape[-2:]))
+        h = points.shape[1]
+        starts = np.arange(0, h, CHUNK)
+        sums = np.add.reduceat(points, starts, axis=1)
+        counts = np.diff(np.r_[starts, h])
+        centre = sums / counts[None, :, None]
+        owner = np.repeat(np.arange(len(starts)), counts)
+        gap = np.linalg.norm(points - centre[:, owner], axis=-1).max(axis=0)
+        radius = np.zeros(len(starts))
+        np.maximum.at(radius, owner, gap)
+        return cls(points, link, np.ascontiguousarray(centre), radius + 1e-9)
 
 
 @dataclass(frozen=True)
@@ -191,10 +211,14 @@ class CollisionModel:
         n = len(paths)
         if held is None:
             points, held_link = np.zeros((1, 0, 3)), -1
+            chunk_c, chunk_r = np.zeros((1, 0, 3)), np.zeros(0)
         else:
-            points = np.ascontiguousarray(
-                np.broadcast_to(held.points, (n, *held.points.shape[-2:]))
+            shape = held.points.shape[-2:]
+            points = np.ascontiguousarray(np.broadcast_to(held.points, (n, *shape)))
+            chunk_c = np.ascontiguousarray(
+                np.broadcast_to(held.chunk_centre, (n, *held.chunk_centre.shape[-2:]))
             )
+            chunk_r = held.chunk_radius
             held_link = held.link + 1
         return _deepest(
             np.ascontiguousarray(paths),
@@ -203,7 +227,8 @@ class CollisionModel:
             self.bound_radius, self.link_group, self.allowed, self.self_pairs,
             self.held_against, np.ascontiguousarray(boxes.centre),
             np.ascontiguousarray(boxes.rotation), np.ascontiguousarray(boxes.half),
-            np.ascontiguousarray(boxes.group, dtype=np.int64), points, held_link, float(cap),
+            np.ascontiguousarray(boxes.group, dtype=np.int64), points, chunk_c, chunk_r,
+            held_link, float(cap),
         )  # fmt: skip
 
 
@@ -221,10 +246,19 @@ def _box_depth(px, py, pz, r, c, rot, half) -> float:
 
 
 @numba.njit(cache=True)
+def _place_chunk(c, chunk, n_points, placed, hr, hp, local, out) -> None:
+    """Place chunk c's points (once a state)."""
+    if not placed[c]:
+        for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
+            place(hr, hp, local[t], out[t])
+        placed[c] = True
+
+
+@numba.njit(cache=True)
 def _deepest(
     paths, origin_r, origin_t, axis, kind, parent, column, value, first, centre, radius,
     self_radius, bound_c, bound_r, link_group, allowed, self_pairs, held_against, box_c, box_r, box_h,
-    box_g, points, held_link, cap,
+    box_g, points, chunk_c, chunk_r, held_link, cap,
 ):  # fmt: skip
     n, s_states = paths.shape[0], paths.shape[1]
     n_links = origin_r.shape[0] + 1
@@ -240,6 +274,10 @@ def _deepest(
     m = np.empty((3, 3))
     rj = np.empty((3, 3))
     lo, hi, mid = np.empty(3), np.empty(3), np.empty(3)
+    n_chunks = chunk_c.shape[1]
+    chunk = CHUNK
+    cw = np.empty((n_chunks, 3))
+    placed = np.zeros(n_chunks, dtype=np.bool_)
     for i in range(n):
         deepest = 0.0
         for st in range(s_states):
@@ -277,16 +315,18 @@ def _deepest(
                         d = self_radius[ta] + self_radius[tb] - distance(sw[ta], sw[tb])
                         if d > deepest:
                             deepest = d
-            # the held object: its surface points against the boxes and the arm
+            # the held object: its surface points, in chunks with bounding spheres, against
+            # the boxes and the arm; a chunk's points are placed only when its sphere is hit
             if held_link >= 0 and n_points > 0:
                 hr, hp = lr[held_link], lp[held_link]
                 for d3 in range(3):
                     lo[d3], hi[d3] = np.inf, -np.inf
-                for t in range(n_points):
-                    place(hr, hp, points[i, t], hw[t])
+                for c in range(n_chunks):
+                    place(hr, hp, chunk_c[i, c], cw[c])
+                    placed[c] = False
                     for d3 in range(3):
-                        lo[d3] = min(lo[d3], hw[t, d3])
-                        hi[d3] = max(hi[d3], hw[t, d3])
+                        lo[d3] = min(lo[d3], cw[c, d3] - chunk_r[c])
+                        hi[d3] = max(hi[d3], cw[c, d3] + chunk_r[c])
                 for d3 in range(3):
                     mid[d3] = (lo[d3] + hi[d3]) / 2
                 reach = distance(lo, hi) / 2
@@ -294,11 +334,16 @@ def _deepest(
                     if _box_depth(mid[0], mid[1], mid[2], reach, box_c[b], box_r[b],
                                   box_h[b]) <= deepest:  # fmt: skip
                         continue
-                    for t in range(n_points):
-                        d = _box_depth(hw[t, 0], hw[t, 1], hw[t, 2], 0.0, box_c[b], box_r[b],
-                                       box_h[b])  # fmt: skip
-                        if d > deepest:
-                            deepest = d
+                    for c in range(n_chunks):
+                        if _box_depth(cw[c, 0], cw[c, 1], cw[c, 2], chunk_r[c], box_c[b],
+                                      box_r[b], box_h[b]) <= deepest:  # fmt: skip
+                            continue
+                        _place_chunk(c, chunk, n_points, placed, hr, hp, points[i], hw)
+                        for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
+                            d = _box_depth(hw[t, 0], hw[t, 1], hw[t, 2], 0.0, box_c[b],
+                                           box_r[b], box_h[b])  # fmt: skip
+                            if d > deepest:
+                                deepest = d
                 for k in range(n_links):
                     if not held_against[k] or first[k + 1] == first[k]:
                         continue
@@ -307,10 +352,14 @@ def _deepest(
                     for ta in range(first[k], first[k + 1]):
                         if radius[ta] + reach - distance(sw[ta], mid) <= deepest:
                             continue
-                        for t in range(n_points):
-                            d = radius[ta] - distance(sw[ta], hw[t])
-                            if d > deepest:
-                                deepest = d
+                        for c in range(n_chunks):
+                            if radius[ta] + chunk_r[c] - distance(sw[ta], cw[c]) <= deepest:
+                                continue
+                            _place_chunk(c, chunk, n_points, placed, hr, hp, points[i], hw)
+                            for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
+                                d = radius[ta] - distance(sw[ta], hw[t])
+                                if d > deepest:
+                                    deepest = d
             if deepest >= cap:
                 break
         out[i] = deepest
