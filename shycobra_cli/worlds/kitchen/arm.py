@@ -85,7 +85,7 @@ class KitchenArm:
     chain: Chain
     model: CollisionModel
     _boxes: dict = field(default_factory=dict, repr=False)  # (station, drawer) -> Boxes
-    _points: dict = field(default_factory=dict, repr=False)  # object -> surface points
+    _points: dict = field(default_factory=dict, repr=False)  # object -> points, chunks
 
     @classmethod
     def load(cls, scene: Scene, urdf: str | Path | None = None) -> KitchenArm:
@@ -156,12 +156,16 @@ class KitchenArm:
         return self._boxes[key]
 
     def held_points(self, obj: str, g: np.ndarray) -> Held:
-        """The object's surface points in the grasp point's frame, one cloud per grasp."""
+        """The object's surface points (its frame, chunked once an object) and, per grasp,
+        the object's frame in the grasp point's: the inverse of the grasp frame."""
         if obj not in self._points:
-            self._points[obj] = surface_points(self.movable(obj))
+            points = surface_points(self.movable(obj))
+            self._points[obj] = (points, *Held.chunks(points))
+        points, centre, radius = self._points[obj]
         gp, gr = grasp_frames(self.movable(obj), np.atleast_2d(g))
-        local = np.einsum("nji,nsj->nsi", gr, self._points[obj][None] - gp[:, None])
-        return Held.of(local, TCP)
+        rotation = np.swapaxes(gr, 1, 2)
+        offset = -np.einsum("nij,nj->ni", rotation, gp)
+        return Held(points, centre, radius, rotation, offset, TCP)
 
     def penetration(
         self,

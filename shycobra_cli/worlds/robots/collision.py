@@ -22,7 +22,7 @@ from dataclasses import dataclass, replace
 import numba
 import numpy as np
 
-from .kernels import FIXED, PRISMATIC, REVOLUTE, distance, forward, place
+from .kernels import FIXED, PRISMATIC, REVOLUTE, distance, forward, matmul3, place
 from .kinematics import Chain
 from .spheres import SphereModel
 
@@ -79,29 +79,29 @@ CHUNK = 16  # consecutive points of a held cloud share a bounding sphere
 
 @dataclass(frozen=True)
 class Held:
-    """An object the robot holds: surface points (R, H, 3) in the frame of ``link`` (one cloud
-    per row of a batch: each row's grasp), in chunks of CHUNK consecutive points with their
-    bounding spheres (centres (R, C, 3), radii (C,)) — neighbours on the surface should be
-    neighbours in the cloud, or the chunks' spheres are large and cull nothing."""
+    """An object the robot holds: surface points (H, 3) in the object's own frame, in chunks of
+    CHUNK consecutive points with bounding spheres (centres (C, 3), radii (C,)) — neighbours on
+    the surface should be neighbours in the cloud, or the chunks' spheres cull nothing — and,
+    per row of a batch (each row's grasp), the object's frame in the frame of ``link``:
+    ``rotation`` (R, 3, 3), ``offset`` (R, 3)."""
 
     points: np.ndarray
-    link: int
     chunk_centre: np.ndarray
     chunk_radius: np.ndarray
+    rotation: np.ndarray
+    offset: np.ndarray
+    link: int
 
-    @classmethod
-    def of(cls, points: np.ndarray, link: int) -> Held:
-        points = np.ascontiguousarray(np.atleast_3d(points).reshape(-1, *points.shape[-2:]))
-        h = points.shape[1]
-        starts = np.arange(0, h, CHUNK)
-        sums = np.add.reduceat(points, starts, axis=1)
-        counts = np.diff(np.r_[starts, h])
-        centre = sums / counts[None, :, None]
-        owner = np.repeat(np.arange(len(starts)), counts)
-        gap = np.linalg.norm(points - centre[:, owner], axis=-1).max(axis=0)
-        radius = np.zeros(len(starts))
-        np.maximum.at(radius, owner, gap)
-        return cls(points, link, np.ascontiguousarray(centre), radius + 1e-9)
+    @staticmethod
+    def chunks(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Bounding spheres (centres, radii) of each CHUNK consecutive points."""
+        out_c, out_r = [], []
+        for start in range(0, len(points), CHUNK):
+            part = points[start : start + CHUNK]
+            centre = (part.max(axis=0) + part.min(axis=0)) / 2
+            out_c.append(centre)
+            out_r.append(float(np.max(np.linalg.norm(part - centre, axis=1))) + 1e-9)
+        return np.array(out_c).reshape(-1, 3), np.array(out_r)
 
 
 @dataclass(frozen=True)
@@ -204,21 +204,19 @@ class CollisionModel:
         cap: float = np.inf,
     ) -> np.ndarray:
         """Deepest penetration (m, ≥ 0) along each path, (N, S, dof) → (N,); (N, dof)
-        configurations → (N,). Held points are per path (row i of ``held.points``)."""
+        configurations → (N,). The held object's frame is per path (row i of ``held``)."""
         paths = np.asarray(paths, dtype=float)
         if paths.ndim == 2:
             paths = paths[:, None]
         n = len(paths)
         if held is None:
-            points, held_link = np.zeros((1, 0, 3)), -1
-            chunk_c, chunk_r = np.zeros((1, 0, 3)), np.zeros(0)
+            points, held_link = np.zeros((0, 3)), -1
+            chunk_c, chunk_r = np.zeros((0, 3)), np.zeros(0)
+            held_r, held_p = np.zeros((n, 3, 3)), np.zeros((n, 3))
         else:
-            shape = held.points.shape[-2:]
-            points = np.ascontiguousarray(np.broadcast_to(held.points, (n, *shape)))
-            chunk_c = np.ascontiguousarray(
-                np.broadcast_to(held.chunk_centre, (n, *held.chunk_centre.shape[-2:]))
-            )
-            chunk_r = held.chunk_radius
+            points, chunk_c, chunk_r = held.points, held.chunk_centre, held.chunk_radius
+            held_r = np.ascontiguousarray(np.broadcast_to(held.rotation, (n, 3, 3)))
+            held_p = np.ascontiguousarray(np.broadcast_to(held.offset, (n, 3)))
             held_link = held.link + 1
         return _deepest(
             np.ascontiguousarray(paths),
@@ -227,8 +225,8 @@ class CollisionModel:
             self.bound_radius, self.link_group, self.allowed, self.self_pairs,
             self.held_against, np.ascontiguousarray(boxes.centre),
             np.ascontiguousarray(boxes.rotation), np.ascontiguousarray(boxes.half),
-            np.ascontiguousarray(boxes.group, dtype=np.int64), points, chunk_c, chunk_r,
-            held_link, float(cap),
+            np.ascontiguousarray(boxes.group, dtype=np.int64), np.ascontiguousarray(points),
+            np.ascontiguousarray(chunk_c), chunk_r, held_r, held_p, held_link, float(cap),
         )  # fmt: skip
 
 
@@ -258,13 +256,13 @@ def _place_chunk(c, chunk, n_points, placed, hr, hp, local, out) -> None:
 def _deepest(
     paths, origin_r, origin_t, axis, kind, parent, column, value, first, centre, radius,
     self_radius, bound_c, bound_r, link_group, allowed, self_pairs, held_against, box_c, box_r, box_h,
-    box_g, points, chunk_c, chunk_r, held_link, cap,
+    box_g, points, chunk_c, chunk_r, held_r, held_p, held_link, cap,
 ):  # fmt: skip
     n, s_states = paths.shape[0], paths.shape[1]
     n_links = origin_r.shape[0] + 1
     n_spheres = centre.shape[0]
     n_boxes = box_c.shape[0]
-    n_points = points.shape[1]
+    n_points = points.shape[0]
     out = np.zeros(n)
     lr = np.empty((n_links, 3, 3))
     lp = np.empty((n_links, 3))
@@ -274,7 +272,9 @@ def _deepest(
     m = np.empty((3, 3))
     rj = np.empty((3, 3))
     lo, hi, mid = np.empty(3), np.empty(3), np.empty(3)
-    n_chunks = chunk_c.shape[1]
+    n_chunks = chunk_c.shape[0]
+    orot = np.empty((3, 3))
+    opos = np.empty(3)
     chunk = CHUNK
     cw = np.empty((n_chunks, 3))
     placed = np.zeros(n_chunks, dtype=np.bool_)
@@ -318,11 +318,14 @@ def _deepest(
             # the held object: its surface points, in chunks with bounding spheres, against
             # the boxes and the arm; a chunk's points are placed only when its sphere is hit
             if held_link >= 0 and n_points > 0:
-                hr, hp = lr[held_link], lp[held_link]
+                # the object's frame: the link's frame times the object's frame in it
+                matmul3(lr[held_link], held_r[i], orot)
+                place(lr[held_link], lp[held_link], held_p[i], opos)
+                hr, hp = orot, opos
                 for d3 in range(3):
                     lo[d3], hi[d3] = np.inf, -np.inf
                 for c in range(n_chunks):
-                    place(hr, hp, chunk_c[i, c], cw[c])
+                    place(hr, hp, chunk_c[c], cw[c])
                     placed[c] = False
                     for d3 in range(3):
                         lo[d3] = min(lo[d3], cw[c, d3] - chunk_r[c])
@@ -338,7 +341,7 @@ def _deepest(
                         if _box_depth(cw[c, 0], cw[c, 1], cw[c, 2], chunk_r[c], box_c[b],
                                       box_r[b], box_h[b]) <= deepest:  # fmt: skip
                             continue
-                        _place_chunk(c, chunk, n_points, placed, hr, hp, points[i], hw)
+                        _place_chunk(c, chunk, n_points, placed, hr, hp, points, hw)
                         for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
                             d = _box_depth(hw[t, 0], hw[t, 1], hw[t, 2], 0.0, box_c[b],
                                            box_r[b], box_h[b])  # fmt: skip
@@ -355,7 +358,7 @@ def _deepest(
                         for c in range(n_chunks):
                             if radius[ta] + chunk_r[c] - distance(sw[ta], cw[c]) <= deepest:
                                 continue
-                            _place_chunk(c, chunk, n_points, placed, hr, hp, points[i], hw)
+                            _place_chunk(c, chunk, n_points, placed, hr, hp, points, hw)
                             for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
                                 d = radius[ta] - distance(sw[ta], hw[t])
                                 if d > deepest:
