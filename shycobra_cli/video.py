@@ -187,5 +187,5 @@ class VideoWriter:
             append_images=frames(),
             duration=[max(20, int(round(1000 * s))) for _, _, s in self._gif],
             loop=0,
-            optimize=False,
+            optimize=True,  # each frame's palette cut to the colours it uses: half the size
         )

@@ -20,7 +20,7 @@ from shycobra_cli import progress
 from shycobra_cli.binding import plan_task
 from shycobra_cli.cli.bench import summary_table
 from shycobra_cli.cli.simulate import timing_table
-from shycobra_cli.execution.watching import Recording, spread
+from shycobra_cli.execution.watching import spread
 from shycobra_cli.resources import domain_file, problem_file
 from shycobra_cli.task import load_task
 from shycobra_cli.video import Caption, captioned
@@ -173,6 +173,7 @@ def test_a_recorded_run_is_the_gif_configured_with_the_outcome_of_the_unrecorded
 ):
     gif, end = tmp_path / "run.gif", tmp_path / "end.png"
     video = ("--record", str(gif), "--record-size", "160x120", "--record-fps", "5")
+    video += ("--record-frames", "3")
     done = _cli(*CHEAP, *video, "--snapshot", str(end))
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout)
@@ -183,9 +184,7 @@ def test_a_recorded_run_is_the_gif_configured_with_the_outcome_of_the_unrecorded
     # from the drawer a motion and two phases (the fingers closing, the lift)
     shape = {"open-drawer": (1, 0), "inspect": (0, 0), "pick-from-drawer": (1, 2)}
     per_step = [shape[s["action"]] for s in report["steps"]]
-    cfg = Recording(gif)
-    expected = len(report["plans"]) + 1
-    expected += sum(m * cfg.motion_frames + c * cfg.contact_frames + 1 for m, c in per_step)
+    expected = len(report["plans"]) + 1 + sum(3 * m + 3 * c + 1 for m, c in per_step)
     with Image.open(gif) as image:
         assert image.size == (160, 120)
         frames, durations = [], []

@@ -91,6 +91,7 @@ class RunSpec:
     record_width: int = 480
     record_height: int = 360
     record_fps: float = 10.0
+    record_frames: int = 4  # along each motion and each physics phase
 
     def to_json(self) -> str:
         return json.dumps(asdict(self))
@@ -185,7 +186,14 @@ def execute(spec: RunSpec) -> dict:
         algorithm=spec.algorithm,
         recording=None
         if video is None
-        else Recording(video, spec.record_width, spec.record_height, spec.record_fps),
+        else Recording(
+            video,
+            spec.record_width,
+            spec.record_height,
+            spec.record_fps,
+            spec.record_frames,
+            spec.record_frames,
+        ),
     )
     report = simulate(task, config, seed=spec.seed)
     kept = video is not None and (not report.success or report.errors > 0)

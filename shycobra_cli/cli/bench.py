@@ -169,6 +169,7 @@ def bench_command(
     record_format,
     record_size,
     record_fps,
+    record_frames,
 ):
     """Simulate PROBLEMS random problems of each task with each algorithm on the same
     problems, seeds and noise; write one CSV row per run and the paper's Table I (mean ± std
@@ -188,6 +189,7 @@ def bench_command(
             record_width=record_size[0],
             record_height=record_size[1],
             record_fps=record_fps,
+            record_frames=record_frames,
         )
     specs = plan_runs(
         tasks,

@@ -225,8 +225,8 @@ def record_options(command):
 
 
 def record_format_options(command):
-    """--record-size and --record-fps: the frames of a video (simulate --record, bench
-    --record-failures)."""
+    """--record-size, --record-fps and --record-frames: the frames of a video (simulate
+    --record, bench --record-failures)."""
     return _apply(
         command,
         (
@@ -245,6 +245,14 @@ def record_format_options(command):
                 show_default=True,
                 help="Frames per second of the video.",
             ),
+            click.option(
+                "--record-frames",
+                type=click.IntRange(min=1, max=60),
+                default=Recording.motion_frames,
+                show_default=True,
+                help="Frames along each arm motion and each physics phase of a pick or a "
+                "placement (fewer: a smaller file).",
+            ),
         ),
     )
 
@@ -260,10 +268,10 @@ def display_available(command: str, gui: bool) -> bool:
     return gui
 
 
-def recording(path: str | None, size: tuple[int, int], fps: float) -> Recording | None:
+def recording(path: str | None, size: tuple[int, int], fps: float, frames: int) -> Recording | None:
     """The video a run writes, checked before it starts (one line, exit 2, when the format's
     libraries are missing: the ``video`` extra)."""
     if path is None:
         return None
     require_encoder(path)
-    return Recording(Path(path), size[0], size[1], fps)
+    return Recording(Path(path), size[0], size[1], fps, frames, frames)

@@ -87,6 +87,7 @@ def simulate_command(
     record_file,
     record_size,
     record_fps,
+    record_frames,
     snapshot_file,
     as_json,
 ):
@@ -105,7 +106,7 @@ def simulate_command(
                 f"expected grasp:N with N >= 1, got {fault!r}", param_hint="--fault"
             )
     gui = display_available("simulate", gui)
-    video = recording(record_file, record_size, record_fps)  # before anything runs
+    video = recording(record_file, record_size, record_fps, record_frames)  # before anything runs
     task = load_task(domain, problem)
     if task.problem.world is None:
         raise InputError(f"{problem}: simulate needs a problem with a (:world …)")
