@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,7 +35,9 @@ from .bullet import pb
 from .geometry import Frame
 from .robot import ARM, FINGERS, OPEN
 from .scene import RELEASE_OPENING
-from .world import KitchenWorld
+
+if TYPE_CHECKING:  # the world imports its executor and validation, not the reverse
+    from .world import KitchenWorld
 
 GRASP_STEPS = 120  # physics steps while the fingers close (0.5 s)
 LIFT = 0.03  # m the closed hand rises to see that the object comes with it

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -15,7 +16,9 @@ from .bullet import pb
 from .geometry import Frame
 from .robot import OPEN
 from .scene import RELEASE_OPENING
-from .world import KitchenWorld
+
+if TYPE_CHECKING:  # the world imports its executor and validation, not the reverse
+    from .world import KitchenWorld
 
 FINE_STATES = 12  # states per trajectory segment in validation (inference uses 2)
 SETTLE_STEPS = 480  # 2 s of physics at 240 Hz after a release

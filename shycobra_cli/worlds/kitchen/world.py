@@ -14,6 +14,7 @@ from ...language.syntax import Gaussian, Known, Problem, Uniform, WeightedSample
 from .arm import DOWN, KitchenArm, grasp_frames
 from .builder import Bodies, build, new_workdir
 from .bullet import connect, pb
+from .execution import KitchenExecutor
 from .geometry import (
     Frame,
     carried_pose,
@@ -25,6 +26,7 @@ from .robot import Panda
 from .scene import HANDLE_STANDOFF, RELEASE_HEIGHT, Scene, Station, default_scene
 from .snapshot import render, write_png
 from .spec_check import check_kitchen_spec
+from .validation import validate as validate_plan
 
 VIA_POINTS = 2
 # gripper axes in the world: x → +y, y (finger travel) → +z, z (approach) → +x
@@ -352,8 +354,6 @@ class KitchenWorld:
 
     def executor(self, task, noise, rng):
         """What executes plans in this world's physics (``shycobra simulate``)."""
-        from .execution import KitchenExecutor
-
         return KitchenExecutor.start(self, task, noise, rng)
 
     def location_offset(self, before, after):
@@ -386,9 +386,7 @@ class KitchenWorld:
         return np.asarray(seen, float)
 
     def validate(self, task, plan):
-        from .validation import validate
-
-        return validate(self, task, plan)
+        return validate_plan(self, task, plan)
 
     def snapshot(self, path: str | Path, width: int = 640, height: int = 480) -> None:
         """A headless picture of the scene written as PNG (``snapshot.py``)."""
