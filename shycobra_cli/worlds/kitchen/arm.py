@@ -88,15 +88,19 @@ class KitchenArm:
     _points: dict = field(default_factory=dict, repr=False)  # object -> points, chunks
 
     @classmethod
-    def load(cls, scene: Scene, urdf: str | Path | None = None) -> KitchenArm:
+    def load(
+        cls, scene: Scene, urdf: str | Path | None = None, never_colliding: bool = True
+    ) -> KitchenArm:
+        """The Panda's model for the scene; ``never_colliding``: skip the link pairs the
+        sphere data says never touch (False: check every pair, as the script that finds them
+        must)."""
         description = read_urdf(urdf or Path(pybullet_data.getDataPath()) / URDF)
         chain = Chain.of(description, ARM, dict.fromkeys(FINGERS, OPEN))
         spheres = SphereModel.load(description, SPHERES)
         groups = {-1: ROOT_LINK, HAND: HAND_LINKS, **dict.fromkeys(FINGERS, HAND_LINKS)}
         held_ignores = {k for k in range(len(description.joints)) if k >= HAND - 1}
-        model = CollisionModel.build(
-            chain, spheres, groups, _allowed(), IGNORED_PAIRS, held_ignores
-        )
+        ignored = IGNORED_PAIRS | (spheres.never if never_colliding else frozenset())
+        model = CollisionModel.build(chain, spheres, groups, _allowed(), ignored, held_ignores)
         return cls(scene, chain, model)
 
     @property

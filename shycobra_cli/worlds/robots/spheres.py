@@ -26,6 +26,9 @@ class SphereModel:
     centre: np.ndarray
     radius: np.ndarray
     overshoot: np.ndarray
+    # link pairs (PyBullet indices) that never touch within the joint limits
+    # (``scripts/never_colliding.py``): the self-collision test skips them
+    never: frozenset[tuple[int, int]] = frozenset()
 
     @classmethod
     def load(cls, description: RobotDescription, path: str | Path) -> SphereModel:
@@ -39,16 +42,21 @@ class SphereModel:
                 centre.append((x, y, z))
                 radius.append(r)
                 overshoot.append(fit.get(name, {}).get("mean_outside_m", 0.0))
+        pairs = data.get("never_colliding", {}).get("pairs", [])
+        never = frozenset(
+            tuple(sorted((description.index(a), description.index(b)))) for a, b in pairs
+        )
         return cls(
             np.array(link),
             np.array(centre, dtype=float),
             np.array(radius, dtype=float),
             np.array(overshoot, dtype=float),
+            never,
         )
 
     def subset(self, keep: np.ndarray) -> SphereModel:
         return SphereModel(
-            self.link[keep], self.centre[keep], self.radius[keep], self.overshoot[keep]
+            self.link[keep], self.centre[keep], self.radius[keep], self.overshoot[keep], self.never
         )
 
     def on_links(self, links) -> np.ndarray:
