@@ -14,35 +14,38 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pybullet_data  # the URDF files only (no engine: ``pybullet_data`` is a data package)
 
 from ...errors import InputError
 from ..robots.collision import Boxes, CollisionModel, Held
 from ..robots.ik import pose_error, solve
 from ..robots.kinematics import Chain
-from ..robots.spheres import DATA, SphereModel
+from ..robots.spec import PANDA, joint_index
+from ..robots.spheres import SphereModel
 from ..robots.urdf import read_urdf
 from .obstacles import BASE, DRAWER, base_box, drawer_boxes, fixed_boxes, root_frame
 from .scene import Movable, Scene
 from .shapes import surface_points
 
-URDF = "franka_panda/panda.urdf"
-SPHERES = DATA / "panda_spheres.json"
-ARM = list(range(7))
-FINGERS = [9, 10]
-HAND = 8
-TCP = 11  # panda_grasptarget: between the fingertips
-OPEN = 0.04  # m: each finger's joint with the hand fully open (what collision checks assume)
-# Rest posture: hand 25 cm in front of the base, 1.15 m up (above every counter), pointing down.
-HOME = np.array([0.0, -0.494, 0.0, -1.361, 0.0, 0.866, 0.785])
+ROBOT = PANDA  # the robot a kitchen world loads (``robots/data/panda.json``)
+SPHERES = ROBOT.spheres
+_DESCRIPTION = ROBOT.description()
+# PyBullet's link and joint indices of the robot's named parts (what the physics uses too)
+ARM = [joint_index(_DESCRIPTION, j) for j in ROBOT.arm]
+FINGERS = [joint_index(_DESCRIPTION, j) for j in ROBOT.fingers]
+HAND = _DESCRIPTION.index(ROBOT.hand[0])
+TCP = _DESCRIPTION.index(ROBOT.tcp)  # between the fingertips
+OPEN = max(ROBOT.fingers.values())  # m: each finger's joint in collision checks (fully open)
+HOME = ROBOT.home
+URDF = str(ROBOT.urdf)
 # Hand pointing down (z of the gripper towards -z of the world), fingers along world y.
 DOWN = np.array([1.0, 0.0, 0.0, 0.0])  # quaternion (x, y, z, w)
 DOWN_MATRIX = np.diag([1.0, -1.0, -1.0])
 # link groups: the root stands on the base; the hand and fingers may touch the drawers
 ARM_LINKS, HAND_LINKS, ROOT_LINK = 0, 1, 2
-# pairs PyBullet's self-collision filter leaves out (``robot.Panda.load``): the fingers with each
-# other, with the hand and with link8; panda_link7 with the hand it is bolted to
-IGNORED_PAIRS = {(9, 10), (8, 9), (8, 10), (7, 9), (7, 10), (6, 8)}
+# pairs PyBullet's self-collision filter leaves out (``robot.Panda.load``), as link indices
+IGNORED_PAIRS = {
+    tuple(sorted((_DESCRIPTION.index(a), _DESCRIPTION.index(b)))) for a, b in ROBOT.ignored_pairs
+}
 REACH = 1.5  # m from the root beyond which no box can touch the arm or what it holds
 IK_ITERATIONS = 60  # damped least-squares steps (benchmarks/geometry.py: ik_ms, ik_success)
 RETRY_ROUNDS = 2
@@ -94,11 +97,12 @@ class KitchenArm:
         """The Panda's model for the scene; ``never_colliding``: skip the link pairs the
         sphere data says never touch (False: check every pair, as the script that finds them
         must)."""
-        description = read_urdf(urdf or Path(pybullet_data.getDataPath()) / URDF)
-        chain = Chain.of(description, ARM, dict.fromkeys(FINGERS, OPEN))
+        description = read_urdf(urdf) if urdf else _DESCRIPTION
+        fingers = {joint_index(description, j): v for j, v in ROBOT.fingers.items()}
+        chain = Chain.of(description, tuple(ARM), fingers)
         spheres = SphereModel.load(description, SPHERES)
-        groups = {-1: ROOT_LINK, HAND: HAND_LINKS, **dict.fromkeys(FINGERS, HAND_LINKS)}
-        held_ignores = {k for k in range(len(description.joints)) if k >= HAND - 1}
+        groups = {-1: ROOT_LINK, **{description.index(k): HAND_LINKS for k in ROBOT.hand}}
+        held_ignores = {description.index(k) for k in ROBOT.holds_with}
         ignored = IGNORED_PAIRS | (spheres.never if never_colliding else frozenset())
         model = CollisionModel.build(chain, spheres, groups, _allowed(), ignored, held_ignores)
         return cls(scene, chain, model)
