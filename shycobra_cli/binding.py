@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import baseline, progress
+from .deadline import Deadline
 from .errors import InputError
 from .inference import InferenceResult, PMPNBPConfig, infer
 from .language.syntax import ConditionalConstraint
@@ -87,11 +88,22 @@ class BoundPlan:
     timing: dict[str, float] = field(default_factory=dict)
     world: object = None
     validation: object = None  # the world's replay report, where the world can validate
+    # the deadline passed after binding, before the bound plan could be validated
+    unvalidated_at_deadline: bool = False
+
+    @property
+    def timed_out(self) -> bool:
+        """The deadline cut planning short: the binding is the best found by then."""
+        return self.unvalidated_at_deadline or (
+            self.inference is not None and self.inference.timed_out
+        )
 
     @property
     def status(self) -> str:
         if self.symbolic.status != "solved":
             return self.symbolic.status
+        if self.timed_out:
+            return "timeout"
         if self.inference is not None and not self.inference.solved:
             return "violated"
         if self.validation is not None and not self.validation.ok:
@@ -136,18 +148,24 @@ def plan_task(
     validate: bool = True,
     world=None,
     algorithm: str = "shycobra",
+    deadline: Deadline | None = None,
 ) -> BoundPlan:
     """Skeleton from Fast Downward, then (for a domain with continuous parameters) the network
     and PMPNBP (or ``algorithm="ss-replan"``: the sampling baseline) with
     ``numpy.random.default_rng(seed)``; worlds that can replay a plan (the kitchen) then
-    validate it. ``world``: an existing world to plan in (else one is built)."""
+    validate it. ``world``: an existing world to plan in (else one is built).
+
+    ``deadline`` bounds it all: Fast Downward has what remains of it (or ``planner``'s own
+    limit, if less), the inference stops at it with the best binding so far (status
+    ``timeout``), and a plan bound too late to be validated in time is not validated (status
+    ``timeout`` too). Past the deadline in Fast Downward: ``PlannerFailure``."""
     if algorithm not in ALGORITHMS:
         raise InputError(f"unknown algorithm '{algorithm}'; known: {', '.join(ALGORITHMS)}")
     world_name = task.problem.world.name if task.problem.world else None
     if bind and task.has_continuous:
         check_constraints(task.domain, world_name, registry)
     progress.stage("fast_downward")
-    symbolic = plan_skeleton(task, planner)
+    symbolic = plan_skeleton(task, planner, deadline)
     timing = dict(symbolic.timing)
     plan = BoundPlan(symbolic, timing=timing)
     if symbolic.status != "solved" or not bind or not task.has_continuous:
@@ -158,8 +176,11 @@ def plan_task(
     plan.network = compile_network(task.domain, task.problem, symbolic.skeleton)
     timing["compile"] = time.perf_counter() - t0
     plan.world = world
-    infer(plan, task, config, seed, noise, registry, algorithm)
-    if validate and plan.inference.solved and hasattr(world, "validate"):
+    infer(plan, task, config, seed, noise, registry, algorithm, deadline)
+    if validate and plan.status == "solved" and hasattr(world, "validate"):
+        if deadline is not None and deadline.expired():
+            plan.unvalidated_at_deadline = True
+            return plan
         progress.stage("validation")
         plan.validation = world.validate(task, plan)
         timing["validation"] = plan.validation.seconds
@@ -174,10 +195,11 @@ def infer(
     noise: dict[str, float] | None = None,
     registry: Registry = REGISTRY,
     algorithm: str = "shycobra",
+    deadline: Deadline | None = None,
 ) -> BoundPlan:
-    """(Re)bind a compiled plan's network with ``numpy.random.default_rng(seed)``: the
-    inference's result replaces the plan's and its stage times add to the plan's timing (a
-    second attempt costs what it costs)."""
+    """(Re)bind a compiled plan's network with ``numpy.random.default_rng(seed)``, stopping
+    at ``deadline`` with the best binding so far: the inference's result replaces the plan's
+    and its stage times add to the plan's timing (a second attempt costs what it costs)."""
     world_name = task.problem.world.name if task.problem.world else None
     progress.stage("generators" if algorithm == "shycobra" else "binding")
     result = ALGORITHMS[algorithm](
@@ -188,6 +210,7 @@ def infer(
         np.random.default_rng(seed),
         config,
         execution_noise(task, noise),
+        deadline=deadline,
     )
     for stage, seconds in result.seconds.items():
         plan.timing[stage] = plan.timing.get(stage, 0.0) + seconds

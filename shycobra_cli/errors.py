@@ -4,7 +4,9 @@ Exit codes (documented in the README and ``shycobra --help``):
     0  solved / success
     1  no plan exists: the goal is unsolvable, or the bound parameters violate a constraint
     2  bad input or usage: malformed PDDL, semantic error, unknown constraint, missing file, bad flag
-    3  planner failure: time limit, crash of Fast Downward, or no usable planner installed
+    3  planner failure: time limit, crash of Fast Downward, or no usable planner installed;
+       or the time limit (budget) ran out during planning: status ``timeout``, the best
+       binding found by then reported
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ EXIT_SOLVED = 0
 EXIT_UNSOLVABLE = 1
 EXIT_BAD_INPUT = 2
 EXIT_PLANNER_FAILURE = 3
+EXIT_TIMEOUT = 3  # the deadline cut planning short (status timeout)
 
 
 class ShycobraError(Exception):

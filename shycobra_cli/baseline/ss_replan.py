@@ -15,7 +15,9 @@ SS-Replan* here keeps exactly that on shycobra's constraint network, step by ste
    on the survivors, at the validation's fine resolution — and the first candidate that
    satisfies every one within tolerance is committed;
 4. when ``attempts`` batches bring none, the previous step's commitment is undone and
-   re-sampled (chronological backtracking), within a total budget of batches.
+   re-sampled (chronological backtracking), within a total budget of batches — and within
+   the deadline: at it the sampler stops before its next batch, and the steps not yet
+   committed keep a generator sample each (reported violated, the result ``timed_out``).
 
 What it simplifies from SS-Replan: no focused/optimistic stream evaluation and no
 re-planning of the skeleton from stream failures (the skeleton is Fast Downward's, as for
@@ -28,6 +30,7 @@ import time
 
 import numpy as np
 
+from ..deadline import Deadline
 from ..inference.pmpnbp import PMPNBPConfig
 from ..inference.result import InferenceResult
 from ..inference.run import factor_reports, refined
@@ -45,14 +48,16 @@ def bind(
     config: PMPNBPConfig | None = None,
     noise: dict[str, np.ndarray] | None = None,
     sampling: SequentialConfig | None = None,
+    deadline: Deadline | None = None,
 ) -> InferenceResult:
-    """Bind every variable of ``net`` by SS-Replan*'s sample-test-commit (module docstring).
-    ``config`` and ``noise`` are accepted for a common signature with ``infer``; the baseline
-    ignores execution noise by design."""
+    """Bind every variable of ``net`` by SS-Replan*'s sample-test-commit (module docstring),
+    stopping at ``deadline`` with the best partial binding. ``config`` and ``noise`` are
+    accepted for a common signature with ``infer``; the baseline ignores execution noise by
+    design."""
     del config, noise
     t0 = time.perf_counter()
     sampler = SequentialSampler(
-        net, registry, world, world_name, rng, sampling or SequentialConfig()
+        net, registry, world, world_name, rng, sampling or SequentialConfig(), deadline
     )
     with refined(world):
         bound, _ = sampler.run()
@@ -64,5 +69,10 @@ def bind(
         assignment = {v.name: bound[i] for i, v in enumerate(net.variables)}
         reports = factor_reports(net, registry, world, world_name, assignment)
     return InferenceResult(
-        assignment, reports, sampler.batches, [], {"sampling": time.perf_counter() - t0}
+        assignment,
+        reports,
+        sampler.batches,
+        [],
+        {"sampling": time.perf_counter() - t0},
+        timed_out=sampler.timed_out,
     )

@@ -1,6 +1,7 @@
 """The ``shycobra`` command line: a thin layer over the library.
 
-Exit codes: 0 solved, 1 no plan / constraints violated, 2 bad input or usage, 3 planner failure.
+Exit codes: 0 solved, 1 no plan / constraints violated, 2 bad input or usage, 3 planner failure
+or the time limit ran out (status timeout).
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ from .simulate import simulate_command
     cls=ShycobraGroup,
     context_settings={"help_option_names": ["-h", "--help"]},
     epilog="Exit codes: 0 solved, 1 no plan exists or constraints violated, "
-    "2 bad input or usage, 3 planner failure (time limit, crash).",
+    "2 bad input or usage, 3 planner failure (Fast Downward's time limit, a crash) or timeout "
+    "(the time limit or budget ran out: the best binding so far).",
 )
 @click.version_option(package_name="shycobra")
 def main() -> None:

@@ -168,7 +168,8 @@ def budget_options(command):
                 type=click.FloatRange(min=1),
                 default=SimulationConfig.time_budget_s,
                 show_default=True,
-                help="Wall-time seconds a run may take.",
+                help="Wall-time seconds a run may take, every plan included (a plan cut short "
+                "ends the run: status timeout, exit 3).",
             ),
         ),
     )

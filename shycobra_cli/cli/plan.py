@@ -8,7 +8,8 @@ from pathlib import Path
 import click
 
 from ..binding import BoundPlan, plan_task
-from ..errors import EXIT_UNSOLVABLE, InputError
+from ..deadline import Deadline
+from ..errors import EXIT_TIMEOUT, EXIT_UNSOLVABLE, InputError
 from ..execution.replay import replay, require_replayable
 from ..execution.watching import Viewing
 from ..inference import PMPNBPConfig
@@ -90,6 +91,8 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
                 nums = " ".join(f"{v:.4f}" for v in value)
                 click.echo(f";   {param:<4} = {name:<8} ({nums})")
         click.echo(f"; cost = {sk.cost:g}")
+    if plan.timed_out:
+        click.echo("; timeout: the time limit cut planning short; the best binding found by then:")
     if plan.inference is not None:
         inf = plan.inference
         click.echo(f"; factors after {inf.iterations} PMPNBP iterations (weight, violation):")
@@ -135,7 +138,8 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     type=click.FloatRange(min=1),
     default=60.0,
     show_default=True,
-    help="Planner time limit in seconds.",
+    help="Seconds for the whole of planning (Fast Downward, compile, generators, inference, "
+    "decoding); at the limit the best binding so far is reported, status timeout, exit 3.",
 )
 @click.option(
     "--alias",
@@ -228,6 +232,7 @@ def plan_command(
     remember_json(ctx, as_json)
     gui = display_available("plan", gui)
     t0 = time.perf_counter()
+    deadline = Deadline.after(time_limit)
     task = load_task(domain_file, problem_file)
     t_parse = time.perf_counter() - t0
     if gui:
@@ -250,6 +255,7 @@ def plan_command(
             bind=not skeleton_only,
             validate=not no_validate,
             algorithm=algorithm,
+            deadline=deadline,
         )
     if graph_file:
         if plan.network is None:
@@ -271,5 +277,7 @@ def plan_command(
             click.echo("shycobra plan: close the window (or q, Esc) to exit", err=True)
         with python_output_only():  # the window's console noise stays off stdout
             replay(task, plan, Viewing(speed, keep_open))
+    if plan.status == "timeout":
+        ctx.exit(EXIT_TIMEOUT)
     if plan.status != "solved":
         ctx.exit(EXIT_UNSOLVABLE)

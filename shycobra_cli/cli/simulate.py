@@ -8,7 +8,7 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from ..errors import EXIT_UNSOLVABLE, InputError
+from ..errors import EXIT_TIMEOUT, EXIT_UNSOLVABLE, InputError
 from ..execution import NoiseModel, SimulationConfig, simulate
 from ..execution.watching import Viewing
 from ..inference import PMPNBPConfig
@@ -93,7 +93,8 @@ def simulate_command(
 ):
     """Run PROBLEM (default: serve-meal in the packaged kitchen) in the physics simulation:
     plan, execute step by step, observe, update the belief, replan when a step's effect is not
-    the expected one. Exit 0 when the goal is reached, 1 when the run fails."""
+    the expected one. Exit 0 when the goal is reached, 1 when the run fails, 3 when its time
+    budget ran out (every plan included: a plan cut short reports status timeout)."""
     remember_json(ctx, as_json)
     if (domain_file_arg is None) != (problem_file_arg is None):
         raise click.UsageError("give both DOMAIN and PROBLEM, or neither")
@@ -149,6 +150,8 @@ def simulate_command(
 
     with python_output_only() if gui else nullcontext(), live_progress():
         report = simulate(task, config, seed=seed, on_event=on_event, world_out=world)
+    if report.timed_out:
+        ctx.exit(EXIT_TIMEOUT)
     if not report.success:
         ctx.exit(EXIT_UNSOLVABLE)
 

@@ -5,7 +5,9 @@ execute the steps one by one in the world's physics, observe, update the belief 
 rule; when a step's effect did not happen (an error) or an observation contradicts the
 expected effect, replan from the believed state. Ends in success (the goal holds in the
 believed state after the last step), or failure with the reason (step budget, replan budget,
-time budget, no plan).
+time budget, no plan). The time budget bounds the run, every plan included: each plan is made
+against the deadline of what remains of it (an inference cut short there ends the run, its
+plan recorded with status ``timeout``), and it is checked again before every step.
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ import numpy as np
 
 from .. import progress
 from ..binding import BoundPlan, infer, make_world, plan_task
-from ..errors import InputError
+from ..deadline import Deadline
+from ..errors import InputError, PlannerFailure
 from ..inference import PMPNBPConfig
 from ..planner import PlannerConfig
 from ..plugins import REGISTRY, Registry
@@ -76,6 +79,7 @@ class _Run:
     recheck: Callable | None  # (step, values) -> violated constraints, or None: no check
     watchers: list[Watcher] = field(default_factory=list)
     watched_s: float = 0.0  # wall time the watchers took hearing the run's events
+    t_start: float = field(default_factory=time.perf_counter)  # the time budget's start
 
     def notify(self, kind: str, record) -> None:
         if self.on_event is not None:
@@ -88,6 +92,16 @@ class _Run:
     def watching_s(self) -> float:
         """Wall time the watchers took (a window's pacing, a video's frames): not the run's."""
         return self.watched_s + getattr(self.executor, "watching_s", 0.0)
+
+    def deadline(self) -> Deadline:
+        """The end of the run's time budget, as of now (the watchers' time is not the run's)."""
+        spent = time.perf_counter() - self.t_start - self.watching_s()
+        return Deadline.after(self.config.time_budget_s - spent)
+
+    def out_of_time(self, where: str = "") -> None:
+        """The run ends: its time budget is spent."""
+        self.report.timed_out = True
+        self.report.reason = f"time budget of {self.config.time_budget_s:g} s spent{where}"
 
 
 def simulate(
@@ -130,7 +144,7 @@ def simulate(
     )
     completed = False
     try:
-        _act(run, task, world, rng, registry, time.perf_counter())
+        _act(run, task, world, rng, registry)
         completed = True
     finally:
         report.execution_time_s = executor.seconds
@@ -144,7 +158,7 @@ def simulate(
     return report
 
 
-def _act(run: _Run, task: Task, world, rng, registry: Registry, t_start: float) -> None:
+def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
     """Plan, execute, observe and replan until the run ends; its outcome in the report."""
     config, executor, state, belief, report = (
         run.config,
@@ -162,13 +176,23 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry, t_start: float) 
         if len(report.plans) > config.max_replans:
             report.reason = f"replan budget of {config.max_replans} spent"
             break
-        if time.perf_counter() - t_start - run.watching_s() > config.time_budget_s:
-            report.reason = f"time budget of {config.time_budget_s:g} s spent"
+        deadline = run.deadline()
+        if deadline.expired():
+            run.out_of_time()
             break
         _follow_location_changes(world, belief, state, run.assumed)
         progress.stage("plan", f"plan {len(report.plans) + 1}")
         problem = state.to_problem(task.problem, belief, continuous)
-        plan, attempts = _plan(Task(task.domain, problem), world, config, rng, registry)
+        try:
+            plan, attempts = _plan(
+                Task(task.domain, problem), world, config, rng, registry, deadline
+            )
+        except PlannerFailure:
+            if not deadline.expired():
+                raise
+            executor.restore()
+            run.out_of_time(" in Fast Downward")  # it had what remained of the budget
+            break
         executor.restore()
         record = ReplanRecord(
             len(report.steps),
@@ -183,6 +207,9 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry, t_start: float) 
             report.timing[k] = report.timing.get(k, 0.0) + v
         report.plans.append(record)
         run.notify("plan", record)
+        if plan.status == "timeout":
+            run.out_of_time(" while planning")
+            break
         if plan.status == "unsolvable":
             report.reason = "infeasible: no plan reaches the goal from the believed state"
             break
@@ -205,10 +232,18 @@ def _watchers(executor, config: SimulationConfig, task: Task) -> list[Watcher]:
     return list(executor.watch(viewing, config.recording))
 
 
-def _plan(task: Task, world, config: SimulationConfig, rng, registry: Registry):
-    """Plan from the believed problem; a binding that leaves constraints violated is bound
-    again (``rebind_attempts``), keeping the least violated. The plan and how many bindings
-    it took."""
+def _plan(
+    task: Task,
+    world,
+    config: SimulationConfig,
+    rng,
+    registry: Registry,
+    deadline: Deadline | None = None,
+):
+    """Plan from the believed problem by ``deadline``; a binding that leaves constraints
+    violated is bound again (``rebind_attempts``, while time remains), keeping the least
+    violated. The plan and how many bindings it took."""
+    deadline = deadline or Deadline()
     noise = {"conf": config.noise.joint_std} if config.noise.joint_std > 0 else None
     plan = plan_task(
         task,
@@ -220,9 +255,12 @@ def _plan(task: Task, world, config: SimulationConfig, rng, registry: Registry):
         validate=False,
         world=world,
         algorithm=config.algorithm,
+        deadline=deadline,
     )
     attempts = 1
-    while plan.status == "violated" and attempts <= config.rebind_attempts:
+    while (
+        plan.status == "violated" and attempts <= config.rebind_attempts and not deadline.expired()
+    ):
         attempts += 1
         best = plan.inference
         infer(
@@ -233,6 +271,7 @@ def _plan(task: Task, world, config: SimulationConfig, rng, registry: Registry):
             noise,
             registry,
             config.algorithm,
+            deadline,
         )
         if _excess(plan.inference) > _excess(best):
             plan.inference = best
@@ -272,6 +311,8 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> str | None:
     for k, (step, binding) in enumerate(zip(plan.symbolic.skeleton.steps, net.step_bindings), 1):
         if len(report.steps) >= config.max_steps:
             return "step budget"
+        if run.deadline().expired():
+            return "time budget"
         names = {p: _adopt(net.variables[v].name, state, plan_no) for p, v in binding.items()}
         step_values = {p: values[net.variables[v].name] for p, v in binding.items()}
         moved = {p: belief.continuous[n].mean for p, n in names.items() if n in observed}

@@ -55,6 +55,7 @@ class SimulationReport:
     timing: dict[str, float] = field(default_factory=dict)  # planning time by stage, summed
     execution_time_s: float = 0.0
     seed: int = 0
+    timed_out: bool = False  # the time budget ended the run (planning or between steps)
 
     @property
     def replans(self) -> int:
@@ -68,6 +69,7 @@ class SimulationReport:
         return {
             "success": self.success,
             "reason": self.reason,
+            "timed_out": self.timed_out,
             "errors": self.errors,
             "replans": self.replans,
             "planning_time_s": round(self.planning_time_s, 3),

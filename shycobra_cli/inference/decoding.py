@@ -45,9 +45,13 @@ class Decoding:
         perturbations, and moving each variable's followers with it (block moves)."""
         assign = [x.copy() for x in start]
         for _ in range(self.cfg.decode_sweeps if sweeps is None else sweeps):
+            if self.out_of_time():  # the deadline: the best assignment so far
+                break
             progress.decode_sweep(refine, self.cfg.decode_sweeps if sweeps is None else sweeps)
             changed, gain = False, 0.0
             for i in self.free:
+                if self.out_of_time():
+                    break
                 parts = [assign[i][None], candidates[i]]
                 planned = None
                 if refine:

@@ -29,6 +29,10 @@ coordinate ascent over the final sample sets, generator proposals and local pert
 with block moves of a variable and its generator-derived followers, starting from the best
 assignment seen; a world with a ``refine(bool)`` method (the kitchen)
 is asked to check finely while decoding and reporting.
+
+Anytime: at the ``deadline`` the iterations stop — at the top of an iteration, or between two
+variables' messages (that half-done iteration is dropped) — and the decoding at the next sweep
+or variable, each keeping the best assignment so far; ``timed_out`` then says so.
 """
 
 from __future__ import annotations
@@ -38,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import progress
+from ..deadline import Deadline
 from ..errors import ShycobraError
 from ..language.syntax import Known
 from ..plugins import ConstraintSpec, GeneratorContext
@@ -82,8 +87,12 @@ class PMPNBPConfig:
 
 
 class _Inference(Decoding):
-    def __init__(self, net, registry, world, world_name, rng, config, noise):
+    def __init__(
+        self, net, registry, world, world_name, rng, config, noise, deadline: Deadline | None = None
+    ):
         self.net, self.world, self.rng, self.cfg = net, world, rng, config
+        self.deadline = deadline or Deadline()
+        self.timed_out = False  # a loop stopped at the deadline (out_of_time)
         self.specs: list[ConstraintSpec] = factor_specs(net, registry, world_name)
         # soft factors (infinite tolerance: Motion's preference for short paths) only rank
         # candidates the hard ones leave equal; they do not pick which candidates an
@@ -116,6 +125,13 @@ class _Inference(Decoding):
             ]
             for i, v in enumerate(net.variables)
         ]
+
+    def out_of_time(self) -> bool:
+        """Whether the deadline has passed (and, once it has, ``timed_out``): the check at
+        the loop boundaries of the iterations and the decoding."""
+        if not self.timed_out and self.deadline.expired():
+            self.timed_out = True
+        return self.timed_out
 
     # ------------------------------------------------------------ evaluation
     def _clip(self, i: int, x: np.ndarray) -> np.ndarray:
@@ -300,7 +316,8 @@ class _Inference(Decoding):
         best = [s[0].copy() for s in init]
         best_joint, history, stall, done = self.joint(best), [], 0, 0
         for it in range(1, cfg.iterations + 1):
-            done = it
+            if self.out_of_time():
+                break
             progress.iteration(it, cfg.iterations, best_joint)
             # 1. variable -> constraint: the best sample of the combined other messages
             xhat: dict[tuple[int, int], np.ndarray] = {}
@@ -321,6 +338,8 @@ class _Inference(Decoding):
                 for i in range(len(net.variables))
             ]
             for i in self.free:
+                if self.out_of_time():
+                    break
                 priors[i] = self._prior(i, support[i])
                 cheap_total = np.zeros(cfg.samples) if priors[i] is None else priors[i].copy()
                 costly = []
@@ -333,6 +352,8 @@ class _Inference(Decoding):
                         cheap_total += msgs[(j, i)]
                 for j in costly:
                     msgs[(j, i)] = self._lazy_message(j, i, support, best, xhat, cheap_total)
+            if self.timed_out:  # the messages are half updated: the iteration is dropped
+                break
             # 3. beliefs: combined incoming messages, resampled
             current = [b.copy() for b in best]
             for i in self.free:
@@ -355,6 +376,7 @@ class _Inference(Decoding):
             else:
                 stall += 1
             history.append(best_joint)
+            done = it
             if stall >= cfg.patience and self.feasible(best):
                 break
         return best, history, done, [np.concatenate([s, b]) for s, b in zip(support, belief)]

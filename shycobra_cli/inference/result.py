@@ -33,6 +33,8 @@ class InferenceResult:
     iterations: int
     history: list[float] = field(default_factory=list)  # best joint log weight per iteration
     seconds: dict[str, float] = field(default_factory=dict)
+    # the deadline stopped the inference before it was done: the binding is the best so far
+    timed_out: bool = False
 
     @property
     def violated(self) -> list[FactorReport]:

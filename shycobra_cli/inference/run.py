@@ -1,6 +1,6 @@
 """Binding a constraint network by PMPNBP: the whole network at once (with the warm start from
 the sequential sampler, then decoding) or window after window; and the factor reports of any
-binding."""
+binding. Each stops at its ``Deadline`` with the best binding it has (``timed_out``)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..deadline import Deadline
 from ..errors import InputError
 from ..network.graph import ConstraintNetwork
 from ..plugins import Registry
@@ -21,16 +22,18 @@ from .sequential import SequentialSampler
 from .windowed import choice_steps, steps_of, subnetwork, windows
 
 
-def _infer_whole(net, registry, world, world_name, rng, config, noise) -> InferenceResult:
+def _infer_whole(
+    net, registry, world, world_name, rng, config, noise, deadline: Deadline
+) -> InferenceResult:
     t0 = time.perf_counter()
-    engine = _Inference(net, registry, world, world_name, rng, config, noise)
-    init = initial_samples(net, registry, world, world_name, rng, config.samples)
+    engine = _Inference(net, registry, world, world_name, rng, config, noise, deadline)
+    init = initial_samples(net, registry, world, world_name, rng, config.samples, deadline)
     seconds, warm = {}, None
     if config.warm_start:
         t = time.perf_counter()
         with refined(world):
             bound, complete = SequentialSampler(
-                net, registry, world, world_name, rng, WARM_START
+                net, registry, world, world_name, rng, WARM_START, deadline
             ).run()
         for i, x in bound.items():  # the elite sample of each free variable
             if not engine.fixed[i]:
@@ -43,6 +46,7 @@ def _infer_whole(net, registry, world, world_name, rng, config, noise) -> Infere
     t2 = time.perf_counter()
     with refined(world):
         assign = engine.decode(best, candidates)
+        timed_out = engine.timed_out  # the deadline stopped an iteration or a sweep
         reports = engine.reports(assign)
         if warm is not None and any(not r.satisfied for r in reports):
             # the maximum joint weight left a factor just beyond tolerance where the warm
@@ -62,6 +66,7 @@ def _infer_whole(net, registry, world, world_name, rng, config, noise) -> Infere
             "pmpnbp": t2 - t1,
             "decode": t3 - t2,
         },
+        timed_out=timed_out,
     )
 
 
@@ -88,34 +93,52 @@ def factor_reports(
     return engine.reports([np.asarray(assignment[v.name], float) for v in net.variables])
 
 
-def _infer_windowed(net, registry, world, world_name, rng, config, noise) -> InferenceResult:
-    """Bind window after window (inference/windowed.py), then report on the whole network."""
+def _infer_windowed(
+    net, registry, world, world_name, rng, config, noise, deadline: Deadline
+) -> InferenceResult:
+    """Bind window after window (inference/windowed.py), then report on the whole network.
+    At the deadline the window being bound keeps the best binding it has, and the variables
+    of the windows not reached get a generator sample each."""
     chosen = choice_steps(net)
     committed: dict[int, np.ndarray] = {}
-    history, iterations, seconds = [], 0, {}
+    history, iterations, seconds, timed_out = [], 0, {}, False
     for window in windows(steps_of(net), config.window, config.window_commit):
+        if deadline.expired():
+            timed_out = True
+            break
         attempts = [window]
         if window.start > 0:
             attempts.append(replace(window, start=max(0, window.start - config.window_commit)))
         for attempt in attempts:
             kept = {a: x for a, x in committed.items() if chosen[a] < attempt.start}
             sub, used = subnetwork(net, chosen, attempt, kept)
-            result = _infer_whole(sub, registry, world, world_name, rng, config, noise)
+            result = _infer_whole(sub, registry, world, world_name, rng, config, noise, deadline)
             history.extend(result.history)
             iterations += result.iterations
             for key, value in result.seconds.items():
                 seconds[key] = seconds.get(key, 0.0) + value
-            if result.solved:
+            if result.solved or result.timed_out:
                 break
         committed = kept
+        timed_out = result.timed_out
         for k, a in enumerate(used):
-            if a not in committed and chosen[a] < attempt.commit:
+            if a not in committed and (chosen[a] < attempt.commit or timed_out):
                 committed[a] = np.asarray(result.assignment[sub.variables[k].name], float)
+        if timed_out:
+            break
     t0 = time.perf_counter()
     engine = _Inference(net, registry, world, world_name, rng, config, noise)
+    sampler = None
     for i, v in enumerate(net.variables):
-        if i not in committed:  # known values
+        if i in committed:
+            continue
+        if v.belief is not None:  # known values (and, past the deadline, believed ones)
             committed[i] = sample_belief(v.belief, rng, 1, v.dimension)[0]
+        else:  # past the deadline: a window not reached
+            sampler = sampler or SequentialSampler(
+                net, registry, world, world_name, rng, WARM_START
+            )
+            committed[i] = sampler.draw([i], committed, 1)[i][0]
     assign = [committed[i] for i in range(len(net.variables))]
     with refined(world):
         reports = engine.reports(assign)
@@ -126,6 +149,7 @@ def _infer_windowed(net, registry, world, world_name, rng, config, noise) -> Inf
         iterations,
         history,
         seconds,
+        timed_out=timed_out,
     )
 
 
@@ -137,10 +161,13 @@ def infer(
     rng: np.random.Generator,
     config: PMPNBPConfig | None = None,
     noise: dict[str, np.ndarray] | None = None,
+    deadline: Deadline | None = None,
 ) -> InferenceResult:
     """Bind every variable of ``net`` by max-product PMPNBP (see the module docstring); a
-    skeleton longer than ``config.window`` steps window by window (inference/windowed.py)."""
+    skeleton longer than ``config.window`` steps window by window (inference/windowed.py).
+    At ``deadline`` it stops with the best binding so far, ``timed_out``."""
     config = config or PMPNBPConfig()
+    deadline = deadline or Deadline()
     if config.combine not in ("union", "product"):
         raise InputError(f"combine must be 'union' or 'product', not {config.combine!r}")
     if config.window and not 0 < config.window_commit <= config.window:
@@ -149,5 +176,5 @@ def infer(
             f"not {config.window_commit}"
         )
     if config.window and steps_of(net) > config.window:
-        return _infer_windowed(net, registry, world, world_name, rng, config, noise or {})
-    return _infer_whole(net, registry, world, world_name, rng, config, noise or {})
+        return _infer_windowed(net, registry, world, world_name, rng, config, noise or {}, deadline)
+    return _infer_whole(net, registry, world, world_name, rng, config, noise or {}, deadline)

@@ -7,7 +7,8 @@ step's constraints are tested on the batch (cheap ones first, expensive ones onl
 survivors), and the first candidate that satisfies every one within tolerance is committed.
 After ``attempts`` batches without one, the previous step is undone and re-sampled
 (chronological backtracking), within ``budget`` batches in all. Values the problem's belief
-describes are fixed at their most likely value.
+describes are fixed at their most likely value. At the ``deadline`` it stops before the next
+batch, with the steps committed so far (``timed_out``).
 
 It is the SS-Replan* baseline's binder (baseline/ss_replan.py) and PMPNBP's warm start
 (pmpnbp.py: its elite sample starts from this binding).
@@ -19,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..deadline import Deadline
 from ..errors import InputError
 from ..plugins import GeneratorContext
 from .priors import most_likely
@@ -36,12 +38,23 @@ class SequentialConfig:
 class SequentialSampler:
     """Sample-test-commit, step by step, with chronological backtracking."""
 
-    def __init__(self, net, registry, world, world_name, rng, config: SequentialConfig):
+    def __init__(
+        self,
+        net,
+        registry,
+        world,
+        world_name,
+        rng,
+        config: SequentialConfig,
+        deadline: Deadline | None = None,
+    ):
         self.net, self.registry, self.world, self.rng = net, registry, world, rng
         self.world_name, self.cfg = world_name, config
+        self.deadline = deadline or Deadline()
         self.specs = factor_specs(net, registry, world_name)
         self.chosen = choice_steps(net)
         self.batches = 0
+        self.timed_out = False  # run() stopped at the deadline
 
     def _clip(self, i: int, x: np.ndarray) -> np.ndarray:
         """Inside the variable's bounds, where the world gives them (as PMPNBP clips)."""
@@ -106,7 +119,8 @@ class SequentialSampler:
 
     def run(self) -> tuple[dict[int, np.ndarray], bool]:
         """Values for the variables (index -> value) and whether every step's constraints
-        were satisfied; values the belief describes are fixed at their most likely."""
+        were satisfied; values the belief describes are fixed at their most likely. At the
+        deadline: the values committed so far, and False."""
         net = self.net
         bound: dict[int, np.ndarray] = {}
         for i, v in enumerate(net.variables):
@@ -125,6 +139,9 @@ class SequentialSampler:
                 s += 1
                 continue
             if self.batches >= self.cfg.budget:
+                return bound, False
+            if self.deadline.expired():
+                self.timed_out = True
                 return bound, False
             self.batches += 1
             tries[s] += 1

@@ -30,9 +30,10 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from ..deadline import Deadline
 from ..errors import InputError, PlannerFailure
 
 DEFAULT_ALIAS = "lama-first"
@@ -301,18 +302,24 @@ def _attempts(config: PlannerConfig) -> list[_Attempt]:
     return optimal + [satisficing] if config.mode == "auto" else optimal
 
 
-def run_fast_downward(domain_pddl: str, problem_pddl: str, config: PlannerConfig) -> PlannerResult:
+def run_fast_downward(
+    domain_pddl: str, problem_pddl: str, config: PlannerConfig, deadline: Deadline | None = None
+) -> PlannerResult:
     """Plan with Fast Downward on plain PDDL text; raise on planner or input failure.
 
-    The attempts run one after the other within ``config.time_limit`` (wall clock). The
-    optimal attempts of ``auto`` mode share one deadline, ``share`` seconds after the first
-    starts (a fallback after an unsupported lmcut gets what the first left of it); the last
-    attempt has whatever remains of the limit."""
+    The attempts run one after the other within ``config.time_limit`` (wall clock), or what
+    remains of ``deadline`` if that is less (the limit of the whole of planning). The optimal
+    attempts of ``auto`` mode share one deadline, ``share`` seconds after the first starts (a
+    fallback after an unsupported lmcut gets what the first left of it); the last attempt has
+    whatever remains of the limit."""
     driver = find_driver()
+    out_of_time = PlannerFailure(f"Fast Downward hit the time limit of {config.time_limit:g}s")
+    left = math.inf if deadline is None else deadline.remaining()
+    if left < config.time_limit:
+        config = replace(config, time_limit=left)
     start = time.perf_counter()
     end = start + config.time_limit
     attempts = _attempts(config)
-    out_of_time = PlannerFailure(f"Fast Downward hit the time limit of {config.time_limit:g}s")
     with tempfile.TemporaryDirectory(prefix="shycobra-fd-") as tmp:
         workdir = Path(tmp)
         domain, problem = workdir / "domain.pddl", workdir / "problem.pddl"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+from ..deadline import Deadline
 from ..language.writer import write_domain, write_problem
 from ..task import Task
 from .fast_downward import PlannerConfig, run_fast_downward
@@ -22,8 +23,11 @@ class SymbolicPlan:
     timing: dict[str, float] = field(default_factory=dict)
 
 
-def plan_skeleton(task: Task, config: PlannerConfig | None = None) -> SymbolicPlan:
-    """Project ``task`` to plain PDDL and let Fast Downward find a plan skeleton."""
+def plan_skeleton(
+    task: Task, config: PlannerConfig | None = None, deadline: Deadline | None = None
+) -> SymbolicPlan:
+    """Project ``task`` to plain PDDL and let Fast Downward find a plan skeleton (within
+    ``config.time_limit`` and what remains of ``deadline``)."""
     config = config or PlannerConfig()
     require_classical(task.domain)
     t0 = time.perf_counter()
@@ -31,7 +35,7 @@ def plan_skeleton(task: Task, config: PlannerConfig | None = None) -> SymbolicPl
     domain_text = write_domain(projection.domain)
     problem_text = write_problem(projection.problem)
     t1 = time.perf_counter()
-    result = run_fast_downward(domain_text, problem_text, config)
+    result = run_fast_downward(domain_text, problem_text, config, deadline)
     t2 = time.perf_counter()
     timing = {"projection": t1 - t0, "fast_downward": t2 - t1}
     if result.status != "solved":
