@@ -30,9 +30,5 @@ class Deadline:
     def expired(self) -> bool:
         return time.monotonic() >= self.end
 
-    def within(self, seconds: float) -> Deadline:
-        """This deadline or the one ``seconds`` from now, whichever comes first."""
-        return Deadline(min(self.end, time.monotonic() + seconds))
-
 
 __all__ = ["Deadline"]

@@ -82,7 +82,6 @@ def test_a_deadline_is_a_point_on_the_monotonic_clock():
     assert Deadline.after(0).expired() and Deadline.after(0).remaining() == 0.0
     later = Deadline.after(100)
     assert 99 < later.remaining() <= 100 and not later.expired()
-    assert later.within(1).remaining() <= 1 and later.within(1000) == later
 
 
 def _infer(config: PMPNBPConfig, reporter: progress.Reporter, n: int = 5, deadline=None):
