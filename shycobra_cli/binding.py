@@ -20,6 +20,7 @@ from .errors import InputError
 from .inference import InferenceResult, PMPNBPConfig, infer
 from .language.syntax import ConditionalConstraint
 from .network import ConstraintNetwork, compile_network
+from .network.carry import carried_over
 from .planner import PlannerConfig
 from .planner.symbolic import SymbolicPlan, plan_skeleton
 from .plugins import REGISTRY, Registry
@@ -149,6 +150,7 @@ def plan_task(
     world=None,
     algorithm: str = "shycobra",
     deadline: Deadline | None = None,
+    earlier: dict | None = None,
 ) -> BoundPlan:
     """Skeleton from Fast Downward, then (for a domain with continuous parameters) the network
     and PMPNBP (or ``algorithm="ss-replan"``: the sampling baseline) with
@@ -158,7 +160,9 @@ def plan_task(
     ``deadline`` bounds it all: Fast Downward has what remains of it (or ``planner``'s own
     limit, if less), the inference stops at it with the best binding so far (status
     ``timeout``), and a plan bound too late to be validated in time is not validated (status
-    ``timeout`` too). Past the deadline in Fast Downward: ``PlannerFailure``."""
+    ``timeout`` too). Past the deadline in Fast Downward: ``PlannerFailure``. ``earlier``: an
+    earlier binding by step (``network.carry.keyed_values``) PMPNBP starts the steps both
+    plans share from (a replan); the sampling baseline draws afresh."""
     if algorithm not in ALGORITHMS:
         raise InputError(f"unknown algorithm '{algorithm}'; known: {', '.join(ALGORITHMS)}")
     world_name = task.problem.world.name if task.problem.world else None
@@ -176,7 +180,8 @@ def plan_task(
     plan.network = compile_network(task.domain, task.problem, symbolic.skeleton)
     timing["compile"] = time.perf_counter() - t0
     plan.world = world
-    infer(plan, task, config, seed, noise, registry, algorithm, deadline)
+    start = carried_over(plan.network, symbolic.skeleton, earlier) if earlier else None
+    infer(plan, task, config, seed, noise, registry, algorithm, deadline, start)
     if validate and plan.status == "solved" and hasattr(world, "validate"):
         if deadline is not None and deadline.expired():
             plan.unvalidated_at_deadline = True
@@ -196,6 +201,7 @@ def infer(
     registry: Registry = REGISTRY,
     algorithm: str = "shycobra",
     deadline: Deadline | None = None,
+    start: dict[int, np.ndarray] | None = None,
 ) -> BoundPlan:
     """(Re)bind a compiled plan's network with ``numpy.random.default_rng(seed)``, stopping
     at ``deadline`` with the best binding so far: the inference's result replaces the plan's
@@ -211,6 +217,7 @@ def infer(
         config,
         execution_noise(task, noise),
         deadline=deadline,
+        **({"start": start} if start and algorithm == "shycobra" else {}),
     )
     for stage, seconds in result.seconds.items():
         plan.timing[stage] = plan.timing.get(stage, 0.0) + seconds

@@ -62,6 +62,12 @@ from .live import live_progress
     help="Write a PNG of the final scene.",
 )
 @click.option(
+    "--reuse/--no-reuse",
+    default=True,
+    show_default=True,
+    help="Start a replan's steps shared with the last plan from its binding (PMPNBP).",
+)
+@click.option(
     "--json", "as_json", is_flag=True, help="Print one JSON object instead of the report."
 )
 @inference_options
@@ -89,6 +95,7 @@ def simulate_command(
     record_fps,
     record_frames,
     snapshot_file,
+    reuse,
     as_json,
 ):
     """Run PROBLEM (default: serve-meal in the packaged kitchen) in the physics simulation:
@@ -123,6 +130,7 @@ def simulate_command(
         algorithm,
         Viewing(speed, keep_open),
         video,
+        reuse_bindings=reuse,
     )
     out = Console()
     world: list = []

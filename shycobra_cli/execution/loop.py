@@ -23,6 +23,7 @@ from ..binding import BoundPlan, infer, make_world, plan_task
 from ..deadline import Deadline
 from ..errors import InputError, PlannerFailure
 from ..inference import PMPNBPConfig
+from ..network.carry import keyed_values
 from ..planner import PlannerConfig
 from ..plugins import REGISTRY, Registry
 from ..task import Task
@@ -58,6 +59,9 @@ class SimulationConfig:
     # A plan whose binding leaves constraints violated is bound again (same skeleton and
     # network, a fresh seed) up to this many times; the least violated binding is executed
     rebind_attempts: int = 2
+    # A replan starts the steps it shares with the last plan (the same action on the same
+    # objects) from that plan's binding: PMPNBP's elite samples (network/carry.py)
+    reuse_bindings: bool = True
 
 
 # ("plan", ReplanRecord) and ("step", StepRecord) as the run goes, ("end", SimulationReport)
@@ -169,6 +173,7 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
     )
     continuous = {t.name for t in task.domain.continuous_types}
     reason = "initial plan"
+    earlier = None  # the last plan's binding by step, for the next plan to start from
     while True:
         if holds(task.problem.goal, state.facts):
             report.success, report.reason = True, "goal reached"
@@ -185,7 +190,7 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
         problem = state.to_problem(task.problem, belief, continuous)
         try:
             plan, attempts = _plan(
-                Task(task.domain, problem), world, config, rng, registry, deadline
+                Task(task.domain, problem), world, config, rng, registry, deadline, earlier
             )
         except PlannerFailure:
             if not deadline.expired():
@@ -213,6 +218,8 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
         if plan.status == "unsolvable":
             report.reason = "infeasible: no plan reaches the goal from the believed state"
             break
+        if config.reuse_bindings and plan.inference is not None:
+            earlier = keyed_values(plan.network, plan.symbolic.skeleton, plan.inference.assignment)
         reason = _execute(run, plan, len(report.plans))
         if reason is None:  # the plan ran to its end; the goal test decides
             reason = "the plan ended before the goal held"
@@ -239,8 +246,10 @@ def _plan(
     rng,
     registry: Registry,
     deadline: Deadline | None = None,
+    earlier: dict | None = None,
 ):
-    """Plan from the believed problem by ``deadline``; a binding that leaves constraints
+    """Plan from the believed problem by ``deadline``, starting the steps it shares with the
+    last plan from ``earlier`` (its binding by step); a binding that leaves constraints
     violated is bound again (``rebind_attempts``, while time remains), keeping the least
     violated. The plan and how many bindings it took."""
     deadline = deadline or Deadline()
@@ -256,6 +265,7 @@ def _plan(
         world=world,
         algorithm=config.algorithm,
         deadline=deadline,
+        earlier=earlier,
     )
     attempts = 1
     while (

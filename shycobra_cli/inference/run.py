@@ -23,7 +23,7 @@ from .windowed import choice_steps, steps_of, subnetwork, windows
 
 
 def _infer_whole(
-    net, registry, world, world_name, rng, config, noise, deadline: Deadline
+    net, registry, world, world_name, rng, config, noise, deadline: Deadline, start=None
 ) -> InferenceResult:
     t0 = time.perf_counter()
     engine = _Inference(net, registry, world, world_name, rng, config, noise, deadline)
@@ -41,6 +41,11 @@ def _infer_whole(
         if complete:
             warm = [init[i][0].copy() for i in range(len(net.variables))]
         seconds["warm_start"] = time.perf_counter() - t
+    # an earlier binding's values (a replan's ``start``) join as the next elite sample
+    slot = 1 if warm is not None else 0
+    for i, x in (start or {}).items():
+        if not engine.fixed[i] and len(init[i]) > slot:
+            init[i][slot] = x
     t1 = time.perf_counter()
     best, history, iterations, candidates = engine.run(init)
     t2 = time.perf_counter()
@@ -162,10 +167,13 @@ def infer(
     config: PMPNBPConfig | None = None,
     noise: dict[str, np.ndarray] | None = None,
     deadline: Deadline | None = None,
+    start: dict[int, np.ndarray] | None = None,
 ) -> InferenceResult:
     """Bind every variable of ``net`` by max-product PMPNBP (see the module docstring); a
     skeleton longer than ``config.window`` steps window by window (inference/windowed.py).
-    At ``deadline`` it stops with the best binding so far, ``timed_out``."""
+    At ``deadline`` it stops with the best binding so far, ``timed_out``. ``start``: values
+    of some variables to start from (a replan's earlier binding, ``network/carry.py``),
+    each its variable's elite sample beside the warm start's."""
     config = config or PMPNBPConfig()
     deadline = deadline or Deadline()
     if config.combine not in ("union", "product"):
@@ -177,4 +185,4 @@ def infer(
         )
     if config.window and steps_of(net) > config.window:
         return _infer_windowed(net, registry, world, world_name, rng, config, noise or {}, deadline)
-    return _infer_whole(net, registry, world, world_name, rng, config, noise or {}, deadline)
+    return _infer_whole(net, registry, world, world_name, rng, config, noise or {}, deadline, start)

@@ -1,0 +1,57 @@
+"""A replan starts from what still holds: the steps two plans share are keyed alike, their
+values carried into the new network, and PMPNBP starts from them."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from shycobra_cli.binding import plan_task
+from shycobra_cli.inference import PMPNBPConfig
+from shycobra_cli.network.carry import carried_over, keyed_values, variable_keys
+from shycobra_cli.resources import data_root
+from shycobra_cli.task import load_task
+
+
+def _plan(problem: str, seed: int = 0, **kwargs):
+    root = data_root()
+    task = load_task(root / "domains/planar/domain.pddl", root / f"problems/planar/{problem}")
+    return task, plan_task(task, PMPNBPConfig(samples=60, iterations=6), seed=seed, **kwargs)
+
+
+def test_every_step_parameter_is_keyed_by_action_objects_and_occurrence():
+    _, plan = _plan("two-discs.pddl")
+    keys = variable_keys(plan.network, plan.symbolic.skeleton)
+    assert len(set(keys.values())) == len(keys)  # one key a variable
+    actions = {k[0] for k in keys.values()}
+    assert actions <= {s.action.name for s in plan.symbolic.skeleton.steps}
+    # a parameter shared by two steps (a motion's end is the next one's start) is keyed once
+    bound = sum(len(b) for b in plan.network.step_bindings)
+    assert len(keys) < bound
+
+
+def test_the_same_plan_carries_every_value_over_and_another_only_what_it_shares():
+    _, plan = _plan("two-discs.pddl")
+    earlier = keyed_values(plan.network, plan.symbolic.skeleton, plan.inference.assignment)
+    again = carried_over(plan.network, plan.symbolic.skeleton, earlier)
+    assert set(again) == set(variable_keys(plan.network, plan.symbolic.skeleton))
+    for var, value in again.items():
+        assert np.array_equal(value, plan.inference.assignment[plan.network.variables[var].name])
+    _, other = _plan("pick-place.pddl")
+    shared = carried_over(other.network, other.symbolic.skeleton, earlier)
+    other_keys = variable_keys(other.network, other.symbolic.skeleton)
+    assert len(shared) < len(other_keys)
+    assert all(other_keys[v] in earlier for v in shared)
+
+
+def test_pmpnbp_starts_from_an_earlier_binding():
+    """Started from its own solved binding, a replan of the same problem (another seed)
+    holds a far better joint weight from its first iteration and stops earlier (once nothing
+    improves) than the same seed from scratch."""
+    _, first = _plan("two-discs.pddl", seed=1)
+    assert first.status == "solved"
+    earlier = keyed_values(first.network, first.symbolic.skeleton, first.inference.assignment)
+    _, fresh = _plan("two-discs.pddl", seed=2)
+    _, reused = _plan("two-discs.pddl", seed=2, earlier=earlier)
+    assert reused.status == "solved"
+    assert reused.inference.iterations < fresh.inference.iterations
+    assert reused.inference.history[0] > fresh.inference.history[0] + 1.0
