@@ -42,16 +42,22 @@ class Decoding:
     ):
         """Coordinate ascent over the sample sets ``candidates`` from ``start``; with ``refine``
         also over generator proposals from the neighbours' current values and local
-        perturbations, and moving each variable's followers with it (block moves)."""
+        perturbations, and moving each variable's followers with it (block moves). After the
+        first sweep a variable is revisited only when it or a variable it shares a factor with
+        changed in the sweep before (with ``active_set``): the others' scores are what they
+        were, but for fresh proposals."""
         assign = [x.copy() for x in start]
+        dirty = set(self.free)
         for _ in range(self.cfg.decode_sweeps if sweeps is None else sweeps):
             if self.out_of_time():  # the deadline: the best assignment so far
                 break
             progress.decode_sweep(refine, self.cfg.decode_sweeps if sweeps is None else sweeps)
-            changed, gain = False, 0.0
+            changed, gain, moved = False, 0.0, set()
             for i in self.free:
                 if self.out_of_time():
                     break
+                if self.cfg.active_set and i not in dirty:
+                    continue
                 parts = [assign[i][None], candidates[i]]
                 planned = None
                 if refine:
@@ -77,9 +83,17 @@ class Decoding:
                     changed, gain = True, gain + float(score[k] - score[0])
                     for v, values in rows.items():
                         assign[v] = values[k].copy()
+                        moved.add(v)
             if not changed or (refine and gain < self.cfg.decode_min_gain):
                 break
+            if refine and gain < self.cfg.decode_settled_gain and self.feasible(assign):
+                break  # every factor within tolerance: later sweeps only polish
+            dirty = {n for v in moved for n in self._neighbours(v)}
         return assign
+
+    def _neighbours(self, i: int) -> set[int]:
+        """i and the variables it shares a factor with."""
+        return {i} | {v for j in self.factors_of[i] for v in self.net.factors[j].variables}
 
     def _followers(self, i: int) -> list[tuple[int, int, object]]:
         """(factor j, variable k, generator) for each free variable k without a belief that a

@@ -72,6 +72,12 @@ class PMPNBPConfig:
     # a decoding sweep that raises the joint log weight by less than this is the last one
     # (docs/algorithm.md: late sweeps only shorten paths a little)
     decode_min_gain: float = 0.1
+    # ... and once every factor is within tolerance, a sweep gaining less than this is the
+    # last: a gain of 1 is one factor's violation going from 1.4 scales to 0 (on the kitchen's
+    # cook, sweeps 3-5 gained 0.37, 0.18, 0.60 of 1454 and took 1.8 of the decoding's 3.0 s)
+    decode_settled_gain: float = 1.0
+    # after the first decoding sweep, revisit only the variables next to one that changed
+    active_set: bool = True
     # coordinate-ascent sweeps over the samples for each iteration's max-product assignment
     iteration_sweeps: int = 1
     proposals: float = 0.25  # share of each draw proposed by generators from the neighbours' x̂

@@ -1,8 +1,8 @@
 """The movables' outer surfaces as clouds of points (their bottom centre the origin, z up), for
 the batched collision checks of a held object: a cylinder's side, bottom and top; a carrier's
 polygonal rim, floor and handle (``builder.carrier_boxes`` builds the same in PyBullet).
-Points are about SPACING apart: a box corner poking into the surface between points is missed
-by at most about half that (docs/kitchen.md: the agreement with PyBullet)."""
+Points are about SPACING apart: a box edge or corner poking into the surface between points is
+missed by at most about half that (docs/kitchen.md: the agreement with PyBullet)."""
 
 from __future__ import annotations
 
@@ -10,10 +10,13 @@ import numpy as np
 
 from .scene import Movable
 
-SPACING = 0.01  # m between neighbouring points
+# m between neighbouring points: less than the thinnest wall a point cloud must not let slip
+# between its points (the saucepan's 8 mm; at 1 cm, with faces 3 cm apart inside, a held pear
+# passed 4.3 mm deep over the saucepan's rim where the model saw 1.1 mm)
+SPACING = 0.007
 
 
-INTERIOR = 3.0  # a flat face's inside is sampled this many times coarser than its edges
+INTERIOR = 1.0  # a flat face's inside is sampled this many times coarser than its edges
 
 
 def _disc(radius: float, z: float, spacing: float) -> list[np.ndarray]:
