@@ -109,9 +109,10 @@ def test_spheres_cover_every_collision_mesh_vertex_in_pybullet(world):
 def test_batched_depths_agree_with_pybullet_at_every_station(world, held):
     """≥ 5000 random configurations per station state (every station, the cabinet's drawer
     states): false-free (model clear, PyBullet > 2 mm) ≤ 0.5 %, false-collision ≤ 5 %. The
-    held tray is a cloud of points 1 cm apart on its rim and 3 cm apart inside its floor: a
-    drawer's 1 cm wall through the floor can pass between them (measured: up to 0.8 % at the
-    cabinet, where no task carries the tray), so for it the 0.5 % holds over all stations."""
+    held tray is a cloud of points 7 mm apart over 30 cm: a drawer's 1 cm wall through its
+    floor can pass between them (0.8 % at the cabinet, where no task carries the tray, when
+    its floor was sampled 3 cm apart), so for it 0.5 % must hold over all stations, 1 % at
+    each."""
     rng = np.random.default_rng(3)
     configs = 5000 if held is None else 1000
     found = measure(world, rng, configs, held=held)
