@@ -13,7 +13,7 @@ from shycobra_cli.worlds.kitchen.bullet import pb
 from shycobra_cli.worlds.kitchen.robot import ARM, FINGERS, OPEN
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
 from shycobra_cli.worlds.robots.collision import Boxes
-from shycobra_cli.worlds.robots.ik import rotation_log
+from shycobra_cli.worlds.robots.ik import pose_error
 
 
 @pytest.fixture(scope="module")
@@ -170,9 +170,7 @@ def test_batched_ik_reaches_kitchen_targets_and_is_verified(world):
     reached_p, reached_r = arm.tcp(solution, "cabinet")
     ok = error < 0.002
     assert np.all(np.linalg.norm(reached_p - position, axis=1)[ok] < 0.002)
-    assert np.all(
-        np.linalg.norm(rotation_log(reached_r @ np.swapaxes(rotation, 1, 2)), axis=1)[ok] < 0.04
-    )
+    assert np.all(pose_error(reached_p, reached_r, position, rotation)[ok] < 0.002)
     world.at_station("cabinet")  # and PyBullet puts the hand where the model says
     for i in np.flatnonzero(ok)[:10]:
         p, _ = world.robot.tcp_pose(solution[i])

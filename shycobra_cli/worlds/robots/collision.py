@@ -17,7 +17,7 @@ at most the points' spacing."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numba
 import numpy as np
@@ -188,13 +188,6 @@ class CollisionModel:
             bound_centre=bound_c,
             bound_radius=bound_r,
         )
-
-    def with_values(self, values: dict[int, float]) -> CollisionModel:
-        """The same model with held joints (the fingers) at other values."""
-        value = self.value.copy()
-        for i, v in values.items():
-            value[i] = v
-        return replace(self, value=value)
 
     def penetration(
         self,

@@ -26,29 +26,6 @@ class IKResult:
     error: np.ndarray
 
 
-def rotation_log(r: np.ndarray) -> np.ndarray:
-    """(…, 3) rotation vectors (axis × angle) of (…, 3, 3) rotations; exact up to π."""
-    cos = np.clip((np.trace(r, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(cos)
-    vee = np.stack(
-        [r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]],
-        axis=-1,
-    )
-    sin = np.sin(angle)
-    small = sin < 1e-6
-    scale = np.where(small, 0.5, angle / (2.0 * np.where(small, 1.0, sin)))
-    out = vee * scale[..., None]
-    near_pi = small & (cos < 0)
-    if np.any(near_pi):  # angle ≈ π: the axis from the diagonal of (R + I) / 2
-        rp = r[near_pi]
-        d = np.sqrt(np.clip((np.diagonal(rp, axis1=-2, axis2=-1) + 1.0) / 2.0, 0.0, None))
-        i = np.argmax(d, axis=-1)
-        axis = (rp[np.arange(len(rp)), :, i] + rp[np.arange(len(rp)), i, :]) / 2.0
-        axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
-        out[near_pi] = axis * np.pi
-    return out
-
-
 def pose_error(
     position: np.ndarray,
     rotation: np.ndarray,
@@ -253,4 +230,4 @@ def _dls(
     return out_q, out_e
 
 
-__all__ = ["ORIENTATION_WEIGHT", "IKResult", "pose_error", "rotation_log", "solve"]
+__all__ = ["ORIENTATION_WEIGHT", "IKResult", "pose_error", "solve"]

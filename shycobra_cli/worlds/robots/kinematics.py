@@ -92,31 +92,5 @@ class Chain:
                 position[:, i] = p_joint
         return LinkFrames(rotation, position)
 
-    def ancestors(self, link: int) -> set[int]:
-        """The joints between the root and ``link`` (``link``'s own included)."""
-        out = set()
-        while link >= 0:
-            out.add(link)
-            link = self.parents[link]
-        return out
-
-    def jacobian(self, frames: LinkFrames, link: int) -> np.ndarray:
-        """(N, 6, len(active)) geometric Jacobian of ``link``'s origin: rows of linear then
-        angular velocity (root frame) per unit rate of each active joint."""
-        joints = self.description.joints
-        tip = frames.position[:, link]
-        out = np.zeros((len(tip), 6, len(self.active)))
-        above = self.ancestors(link)
-        for k, i in enumerate(self.active):
-            if i not in above:
-                continue
-            axis = frames.rotation[:, i] @ joints[i].axis
-            if joints[i].kind == "prismatic":
-                out[:, :3, k] = axis
-            else:
-                out[:, :3, k] = np.cross(axis, tip - frames.position[:, i])
-                out[:, 3:, k] = axis
-        return out
-
 
 __all__ = ["Chain", "LinkFrames", "axis_rotations"]

@@ -59,10 +59,6 @@ class SphereModel:
             self.link[keep], self.centre[keep], self.radius[keep], self.overshoot[keep], self.never
         )
 
-    def on_links(self, links) -> np.ndarray:
-        """Mask of the spheres riding on any of ``links``."""
-        return np.isin(self.link, list(links))
-
     def place(self, frames: LinkFrames) -> np.ndarray:
         """Root-frame centres (N, S, 3) of every sphere at each configuration (the root's
         spheres, link -1, stay where they are)."""
