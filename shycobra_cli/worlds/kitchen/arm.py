@@ -203,13 +203,14 @@ class KitchenArm:
         clear_of: str | bool | None = False,
         clearance: float = 0.002,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """IK for targets (N, 3) / (N, 3, 3) (world) from ``restarts`` starts each: ``near``
-        (N, 7) or (7,) (else the home posture) first, then random postures. Returns each
-        target's first solution within ``tolerance`` (pose error, m + 0.05 m/rad) — clear of
-        the kitchen with its drawers as ``clear_of`` says, unless that is False — else its
-        least wrong one, a solution that is not clear counting as ``tolerance`` worse; and
-        that error (N,). Targets every start missed get RETRY_ROUNDS more rounds of
-        ``restarts`` random starts (PyBullet's IK, before, restarted until it succeeded)."""
+        """IK for targets (N, 3) / (N, 3, 3) (world): from ``near`` (N, 7) or (7,) (else the
+        home posture) first; the targets that start missed from ``restarts`` − 1 random
+        postures; those still missed from ``restarts`` more, up to RETRY_ROUNDS times
+        (PyBullet's IK, before, restarted until it succeeded). A solution counts when within
+        ``tolerance`` (pose error, m + 0.05 m/rad) and clear of the kitchen with its drawers
+        as ``clear_of`` says (unless that is False); one that is not clear counts as
+        ``tolerance`` worse. Returns each target's first solution that counts, else its least
+        wrong one, and that error (N,)."""
         target_p, target_r = np.atleast_2d(target_p), np.asarray(target_r).reshape(-1, 3, 3)
         n = len(target_p)
         r, t = self.to_root(station)
