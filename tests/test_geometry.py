@@ -185,3 +185,24 @@ def test_ik_prefers_solutions_clear_of_the_kitchen(world):
     assert err[0] < 0.004
     assert arm.penetration(q, "cabinet")[0] < 0.002
     assert TCP == 11
+
+
+def test_a_robot_is_a_data_file(tmp_path):
+    """The Panda is data (robots/data/panda.json): a copy elsewhere, with another rest posture,
+    loads with its URDF and spheres found the same way, and names the same joints PyBullet
+    numbers."""
+    import json
+
+    from shycobra_cli.worlds.robots.spec import PANDA, RobotSpec, joint_index
+    from shycobra_cli.worlds.robots.spheres import DATA
+
+    data = json.loads((DATA / "panda.json").read_text())
+    data["home"] = [0.1] * 7
+    data["spheres"] = str(DATA / "panda_spheres.json")  # an absolute path works too
+    (tmp_path / "other.json").write_text(json.dumps(data))
+    other = RobotSpec.load(tmp_path / "other.json")
+    assert np.allclose(other.home, 0.1) and other.urdf == PANDA.urdf
+    description = other.description()
+    assert [joint_index(description, j) for j in other.arm] == list(range(7))
+    assert description.index(other.tcp) == TCP
+    assert other.spheres.is_file()
