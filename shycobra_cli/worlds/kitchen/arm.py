@@ -24,7 +24,7 @@ from ..robots.spheres import SphereModel
 from ..robots.urdf import read_urdf
 from .obstacles import BASE, DRAWER, base_box, drawer_boxes, fixed_boxes, root_frame
 from .scene import Movable, Scene
-from .shapes import surface_points
+from .shapes import cloud
 
 ROBOT = PANDA  # the robot a kitchen world loads (``robots/data/panda.json``)
 SPHERES = ROBOT.spheres
@@ -167,13 +167,13 @@ class KitchenArm:
         """The object's surface points (its frame, chunked once an object) and, per grasp,
         the object's frame in the grasp point's: the inverse of the grasp frame."""
         if obj not in self._points:
-            points = surface_points(self.movable(obj))
-            self._points[obj] = (points, *Held.chunks(points))
-        points, centre, radius = self._points[obj]
+            points, depth = cloud(self.movable(obj))
+            self._points[obj] = (points, *Held.chunks(points), depth)
+        points, centre, radius, depth = self._points[obj]
         gp, gr = grasp_frames(self.movable(obj), np.atleast_2d(g))
         rotation = np.swapaxes(gr, 1, 2)
         offset = -np.einsum("nij,nj->ni", rotation, gp)
-        return Held(points, centre, radius, rotation, offset, TCP)
+        return Held(points, centre, radius, rotation, offset, TCP, depth)
 
     def penetration(
         self,

@@ -79,4 +79,30 @@ def surface_points(m: Movable, spacing: float = SPACING) -> np.ndarray:
     return np.concatenate(side + caps)
 
 
-__all__ = ["INTERIOR", "SPACING", "surface_points"]
+def interior_points(m: Movable, spacing: float = SPACING) -> tuple[np.ndarray, np.ndarray]:
+    """Points filling a solid cylinder (not a carrier: its parts are thin), ``spacing`` apart,
+    and each one's depth below the surface (m). A box that reaches a point is that deep into
+    the object at least: a thin wall cutting 2 cm into the pear holds none of its surface
+    points deeper than half its thickness, but interior points 2 cm deep."""
+    if m.rim:
+        return np.zeros((0, 3)), np.zeros(0)
+    axis = np.arange(-m.radius + spacing / 2, m.radius, spacing)
+    z = np.arange(spacing / 2, m.height, spacing)
+    x, y, zz = np.meshgrid(axis, axis, z, indexing="ij")
+    grid = np.stack([x.ravel(), y.ravel(), zz.ravel()], axis=1)
+    depth = np.minimum.reduce(
+        [m.radius - np.hypot(grid[:, 0], grid[:, 1]), grid[:, 2], m.height - grid[:, 2]]
+    )
+    keep = depth > 0
+    return grid[keep], depth[keep]
+
+
+def cloud(m: Movable, spacing: float = SPACING) -> tuple[np.ndarray, np.ndarray]:
+    """The object's points for collision checks — its surface, then (a solid) its inside —
+    and each one's depth below its surface (0 on it)."""
+    surface = surface_points(m, spacing)
+    inside, depth = interior_points(m, spacing)
+    return np.concatenate([surface, inside]), np.concatenate([np.zeros(len(surface)), depth])
+
+
+__all__ = ["INTERIOR", "SPACING", "cloud", "interior_points", "surface_points"]

@@ -91,6 +91,9 @@ class Held:
     rotation: np.ndarray
     offset: np.ndarray
     link: int
+    # (H,) each point's depth below the object's surface (0 on it): a box or sphere that
+    # reaches a point penetrates the object at least that deep
+    depth: np.ndarray | None = None
 
     @staticmethod
     def chunks(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -203,11 +206,12 @@ class CollisionModel:
             paths = paths[:, None]
         n = len(paths)
         if held is None:
-            points, held_link = np.zeros((0, 3)), -1
+            points, held_link, depth_in = np.zeros((0, 3)), -1, np.zeros(0)
             chunk_c, chunk_r = np.zeros((0, 3)), np.zeros(0)
             held_r, held_p = np.zeros((n, 3, 3)), np.zeros((n, 3))
         else:
             points, chunk_c, chunk_r = held.points, held.chunk_centre, held.chunk_radius
+            depth_in = np.zeros(len(points)) if held.depth is None else held.depth
             held_r = np.ascontiguousarray(np.broadcast_to(held.rotation, (n, 3, 3)))
             held_p = np.ascontiguousarray(np.broadcast_to(held.offset, (n, 3)))
             held_link = held.link + 1
@@ -219,7 +223,8 @@ class CollisionModel:
             self.held_against, np.ascontiguousarray(boxes.centre),
             np.ascontiguousarray(boxes.rotation), np.ascontiguousarray(boxes.half),
             np.ascontiguousarray(boxes.group, dtype=np.int64), np.ascontiguousarray(points),
-            np.ascontiguousarray(chunk_c), chunk_r, held_r, held_p, held_link, float(cap),
+            np.ascontiguousarray(chunk_c), chunk_r, np.ascontiguousarray(depth_in, dtype=float),
+            held_r, held_p, held_link, float(cap),
         )  # fmt: skip
 
 
@@ -249,7 +254,7 @@ def _place_chunk(c, chunk, n_points, placed, hr, hp, local, out) -> None:
 def _deepest(
     paths, origin_r, origin_t, axis, kind, parent, column, value, first, centre, radius,
     self_radius, bound_c, bound_r, link_group, allowed, self_pairs, held_against, box_c, box_r, box_h,
-    box_g, points, chunk_c, chunk_r, held_r, held_p, held_link, cap,
+    box_g, points, chunk_c, chunk_r, depth_in, held_r, held_p, held_link, cap,
 ):  # fmt: skip
     n, s_states = paths.shape[0], paths.shape[1]
     n_links = origin_r.shape[0] + 1
@@ -338,6 +343,8 @@ def _deepest(
                         for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
                             d = _box_depth(hw[t, 0], hw[t, 1], hw[t, 2], 0.0, box_c[b],
                                            box_r[b], box_h[b])  # fmt: skip
+                            if d > 0.0 and depth_in[t] > d:
+                                d = depth_in[t]
                             if d > deepest:
                                 deepest = d
                 for k in range(n_links):
@@ -354,6 +361,8 @@ def _deepest(
                             _place_chunk(c, chunk, n_points, placed, hr, hp, points, hw)
                             for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
                                 d = radius[ta] - distance(sw[ta], hw[t])
+                                if d > 0.0 and depth_in[t] > d:
+                                    d = depth_in[t]
                                 if d > deepest:
                                     deepest = d
             if deepest >= cap:
