@@ -66,9 +66,7 @@ def grasp_frames(m: Movable, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     position = np.column_stack([np.zeros(n), np.zeros(n), h])
     c, s = np.cos(a), np.sin(a)
     if m.grasp == "top":  # over the axis, pointing down, turned by the yaw
-        yaw = np.zeros((n, 3, 3))
-        yaw[:, 0, 0], yaw[:, 0, 1], yaw[:, 1, 0], yaw[:, 1, 1], yaw[:, 2, 2] = c, -s, s, c, 1.0
-        return position, yaw @ DOWN_MATRIX
+        return position, yaw_matrices(a) @ DOWN_MATRIX
     # side: horizontal, approaching the axis, the fingers closing across the body
     approach = np.column_stack([-c, -s, np.zeros(n)])
     fingers = np.column_stack([s, -c, np.zeros(n)])
@@ -140,9 +138,15 @@ class KitchenArm:
     def tcp_targets(self, obj: str, p: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Grasp points and hand rotations (world) holding the object at poses p (N, 4) with
         grasps g (N, 2)."""
+        return self.hand_targets(obj, p[:, :3], yaw_matrices(p[:, 3]), g)
+
+    def hand_targets(
+        self, obj: str, positions: np.ndarray, rotations: np.ndarray, g: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Grasp points and hand rotations (world) holding the object, its frames at
+        ``positions`` (N, 3) / ``rotations`` (N, 3, 3), with grasps g (N, 2)."""
         gp, gr = grasp_frames(self.movable(obj), g)
-        yaw = yaw_matrices(p[:, 3])
-        return p[:, :3] + np.einsum("nij,nj->ni", yaw, gp), yaw @ gr
+        return positions + np.einsum("nij,nj->ni", rotations, gp), rotations @ gr
 
     def held_frames(self, obj: str, q: np.ndarray, g: np.ndarray, station: str):
         """World frames (positions, rotations) of the object held with grasps g at q."""

@@ -11,7 +11,7 @@ import numpy as np
 from ...plugins import GeneratorContext, generator
 from ..robots.collision import Held
 from ..via_points import dense_path, straight_line
-from .arm import grasp_frames, yaw_matrices
+from .arm import yaw_matrices
 from .constraints import FINGER_CLEARANCE, POUR_MARGIN
 from .geometry import (
     axis_angle_matrix,
@@ -221,13 +221,6 @@ def tray_moved_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> 
     return carried_pose(p, pt, pt2)
 
 
-def _held_targets(world: KitchenWorld, obj: str, g, positions, rotations):
-    """Hand targets (positions (N, 3), rotations (N, 3, 3)) holding the object with grasps g
-    at object frames (positions, rotations)."""
-    gp, gr = grasp_frames(world.movable(obj), g)
-    return positions + np.einsum("nij,nj->ni", rotations, gp), rotations @ gr
-
-
 def _facing_yaw(world: KitchenWorld, rng, station: str, obj: str, g) -> np.ndarray:
     """Object yaws that put a side or edge grasp's hand in front of the base (the hand comes
     from direction g[0] about the object's axis, so it faces the station's way when the
@@ -246,7 +239,7 @@ def ik_under_tap(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.
     height = world.movable(obj).height
     gaps, yaws = rng.uniform(0.03, 0.07, n), _facing_yaw(world, rng, station, obj, g)
     positions = spout - np.column_stack([np.zeros(n), np.zeros(n), gaps + height])
-    targets = _held_targets(world, obj, g, positions, yaw_matrices(yaws))
+    targets = world.arm.hand_targets(obj, positions, yaw_matrices(yaws), g)
     return _ik_rows(world, rng, station, *targets)
 
 
@@ -271,7 +264,7 @@ def ik_pouring(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.nd
         ]
         frames.append((mouth - rotation[:, 2] * height, rotation))
     positions, rotations = np.array([f[0] for f in frames]), np.array([f[1] for f in frames])
-    return _ik_rows(world, rng, station, *_held_targets(world, obj, g, positions, rotations))
+    return _ik_rows(world, rng, station, *world.arm.hand_targets(obj, positions, rotations, g))
 
 
 @generator("traj", world="kitchen")
