@@ -11,11 +11,15 @@ from shycobra_cli.network.carry import carried_over, keyed_values, variable_keys
 from shycobra_cli.resources import data_root
 from shycobra_cli.task import load_task
 
+# the discs' believed poses inferred with the rest (robust_beliefs off): held at their most
+# likely values the problem is solved from the first iteration, with or without a start
+CONFIG = PMPNBPConfig(samples=60, iterations=6, robust_beliefs=False)
+
 
 def _plan(problem: str, seed: int = 0, **kwargs):
     root = data_root()
     task = load_task(root / "domains/planar/domain.pddl", root / f"problems/planar/{problem}")
-    return task, plan_task(task, PMPNBPConfig(samples=60, iterations=6), seed=seed, **kwargs)
+    return task, plan_task(task, CONFIG, seed=seed, **kwargs)
 
 
 def test_every_step_parameter_is_keyed_by_action_objects_and_occurrence():

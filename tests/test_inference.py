@@ -90,7 +90,8 @@ def test_map_of_gaussian_network_matches_linear_solve(loop):
             world,
             "line",
             np.random.default_rng(seed),
-            PMPNBPConfig(samples=100, iterations=15),
+            # estimation: the priors are inferred with the rest, not held at their means
+            PMPNBPConfig(samples=100, iterations=15, robust_beliefs=False),
         )
         got = np.array([res.assignment[f"x{k}"][0] for k in range(n)])
         errors.append(np.max(np.abs(got - exact)))
@@ -105,7 +106,12 @@ def test_loop_with_inconsistent_offsets_spreads_the_error():
     n, offsets = 5, [0.5, 1.0, -0.3, 1.2]
     net, world = _chain(n, offsets, 2.6, prior_std=0.1)
     res = infer(
-        net, line_registry(), world, "line", np.random.default_rng(1), PMPNBPConfig(iterations=15)
+        net,
+        line_registry(),
+        world,
+        "line",
+        np.random.default_rng(1),
+        PMPNBPConfig(iterations=15, robust_beliefs=False),
     )
     residuals = [f.violation for f in res.factors]
     assert all(0.01 < r < 0.08 for r in residuals), residuals
@@ -156,13 +162,21 @@ def _band_network():
 def test_execution_noise_moves_the_map_away_from_the_edge():
     net, reg = _band_network()
     world = LineWorld({})
+    # x is a choice with a preference (its prior), not a believed value: robust_beliefs off
+    config = PMPNBPConfig(robust_beliefs=False)
     plain = [
-        infer(net, reg, world, "band", np.random.default_rng(s)).assignment["x"][0]
+        infer(net, reg, world, "band", np.random.default_rng(s), config).assignment["x"][0]
         for s in range(5)
     ]
     robust = [
         infer(
-            net, reg, world, "band", np.random.default_rng(s), noise={"x": np.array([0.08])}
+            net,
+            reg,
+            world,
+            "band",
+            np.random.default_rng(s),
+            config,
+            noise={"x": np.array([0.08])},
         ).assignment["x"][0]
         for s in range(5)
     ]

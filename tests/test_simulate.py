@@ -72,7 +72,7 @@ def test_a_step_the_observed_belief_moved_away_from_is_replanned_not_executed(tm
     if recheck:
         assert picks == ["ok"] and report.errors == 0
         assert report.plans[1].reason.startswith("the belief moved before (pick-from-drawer")
-        assert "Kin(cabinet, pear" in report.plans[1].reason
+        assert "Grip(cabinet, pear" in report.plans[1].reason
     else:
         assert picks == ["error", "ok"] and report.errors == 1
 

@@ -78,7 +78,7 @@
 
   (:action pick-from-drawer
     :parameters (?o - item ?d - drawer ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFreeDrawer ?d ?q0 ?t ?q) (GraspH ?o ?g) (Kin cabinet ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeDrawer ?d ?q0 ?t ?q) (GraspH ?o ?g) (Grip cabinet ?o ?q ?p ?g))
     :precondition (and (robot-at cabinet) (open ?d) (in-drawer ?o ?d) (located ?o)
                        (at ?o ?p) (arm-at ?q0) (handempty))
     :effect (and (holding ?o ?g) (in-hand ?o) (not (in-drawer ?o ?d)) (not (at ?o ?p)) (not (handempty))
@@ -100,7 +100,7 @@
 
   (:action pick-from-basin
     :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFree sink ?q0 ?t ?q) (GraspH ?o ?g) (Kin sink ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFree sink ?q0 ?t ?q) (GraspH ?o ?g) (Grip sink ?o ?q ?p ?g))
     :precondition (and (robot-at sink) (arm-at ?q0) (handempty) (in-basin ?o) (at ?o ?p))
     :effect (and (holding ?o ?g) (in-hand ?o) (not (in-basin ?o)) (not (at ?o ?p)) (not (handempty))
                  (arm-at ?q) (not (arm-at ?q0))))
@@ -121,7 +121,7 @@
 
   (:action pick-from-saucepan
     :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFree stove ?q0 ?t ?q) (GraspH ?o ?g) (Kin stove ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFree stove ?q0 ?t ?q) (GraspH ?o ?g) (Grip stove ?o ?q ?p ?g))
     :precondition (and (robot-at stove) (arm-at ?q0) (handempty) (in-saucepan ?o) (at ?o ?p))
     :effect (and (holding ?o ?g) (in-hand ?o) (not (in-saucepan ?o)) (not (at ?o ?p)) (not (handempty))
                  (arm-at ?q) (not (arm-at ?q0))))
@@ -136,7 +136,7 @@
 
   (:action pick
     :parameters (?o - item ?s - surface ?st - station ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFree ?st ?q0 ?t ?q) (GraspH ?o ?g) (Kin ?st ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFree ?st ?q0 ?t ?q) (GraspH ?o ?g) (Grip ?st ?o ?q ?p ?g))
     :precondition (and (robot-at ?st) (surface-at ?s ?st) (on ?o ?s) (at ?o ?p) (arm-at ?q0) (handempty))
     :effect (and (holding ?o ?g) (in-hand ?o) (not (on ?o ?s)) (not (at ?o ?p)) (not (handempty))
                  (arm-at ?q) (not (arm-at ?q0))))
@@ -169,7 +169,7 @@
     :parameters (?o - item ?c - carrier ?s - surface ?st - station ?p ?pc ?pc2 ?p2 - pose ?g - grasp
                  ?q0 ?q - conf ?t - traj)
     :constraints (and (Motion ?q0 ?t ?q) (CFree ?st ?q0 ?t ?q) (GraspH ?o ?g) (Moved ?p2 ?p ?pc ?pc2)
-                      (Kin ?st ?o ?q ?p2 ?g))
+                      (Grip ?st ?o ?q ?p2 ?g))
     :precondition (and (robot-at ?st) (surface-at ?s ?st) (on ?c ?s) (at ?c ?pc2) (loaded ?o ?c ?pc)
                        (at ?o ?p) (arm-at ?q0) (handempty))
     :effect (and (holding ?o ?g) (in-hand ?o) (unloaded ?o ?st) (not (loaded ?o ?c ?pc)) (not (at ?o ?p))

@@ -18,7 +18,10 @@ One iteration:
    (M, d) array; an *expensive* one (a collision check along a path) only on the samples the
    cheap messages rank highest plus a few at random. For a variable with execution noise δ, the
    weight of a sample φ is Σ_j p̂(φ^j) σ_f(φ^j, x̂…) over J sub-samples φ^j = φ + δ ε_j, p̂ the
-   normalised Gaussian density of the sub-samples (paper §IV-F).
+   normalised Gaussian density of the sub-samples (paper §IV-F). A variable whose value the
+   problem's belief describes (an object's perceived pose; ``robust_beliefs``) is no choice of
+   the plan: it is held at its most likely value and its J sub-samples are drawn from the
+   belief itself, in the same weights — every noise source the problem declares at once.
 3. **belief.** bel(x) is the normalised product (or union) of all incoming messages, resampled.
 
 After each iteration the max-product assignment (one coordinate-ascent sweep over the current
@@ -47,7 +50,7 @@ from ..errors import ShycobraError
 from ..language.syntax import Known
 from ..plugins import ConstraintSpec, GeneratorContext
 from .decoding import Decoding
-from .priors import is_discrete, log_prior
+from .priors import is_discrete, log_prior, most_likely, sample_belief
 from .sequential import SequentialConfig
 from .specs import factor_specs
 from .weights import LOG_FLOOR, logsumexp, normalise, systematic
@@ -61,6 +64,10 @@ class PMPNBPConfig:
     iterations: int = 10  # K
     combine: str = "product"  # product (PMPNBP belief on the shared support) | union
     noise_subsamples: int = 16  # J
+    # values a belief describes (not Known) are nature's, not the plan's: held at their most
+    # likely value, their J sub-samples drawn from the belief enter the robust weights (False:
+    # inferred jointly with the rest, the belief a prior — estimation rather than planning)
+    robust_beliefs: bool = True
     bandwidth: float = 0.5  # kernel width relative to the belief's spread (× M^(-1/(d+4)))
     # kernel width floor, relative to the variable's range: explore * decay**(iteration - 1),
     # never below min_bandwidth — coarse to fine, so a collapsed belief can still move
@@ -92,6 +99,22 @@ class PMPNBPConfig:
     warm_start: bool = True
 
 
+def _believed_draws(belief, rng, j: int, dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """A believed value's most likely value and its J sub-samples: that value first, then
+    J - 1 draws of the belief."""
+    mode = most_likely(belief, dim)
+    return mode, np.concatenate([mode[None], sample_belief(belief, rng, j - 1, dim)])
+
+
+def _density(mode: np.ndarray, draws: np.ndarray) -> np.ndarray:
+    """Log density (up to a constant) of each draw under a normal of the draws' spread per
+    dimension around the mode; dimensions the belief does not spread do not count."""
+    var = np.var(draws, axis=0)
+    spread = var > 1e-18
+    z2 = np.square(draws[:, spread] - mode[spread]) / var[spread]
+    return -0.5 * np.sum(z2, axis=1)
+
+
 class _Inference(Decoding):
     def __init__(
         self, net, registry, world, world_name, rng, config, noise, deadline: Deadline | None = None
@@ -106,13 +129,22 @@ class _Inference(Decoding):
         self.soft = [bool(np.isinf(spec.tolerance)) for spec in self.specs]
         n = len(net.variables)
         self.fixed = [isinstance(v.belief, Known) for v in net.variables]
+        j = config.noise_subsamples
+        # believed values (robust_beliefs): their most likely value and J draws of the belief
+        self.believed: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self.believed_logp: dict[int, np.ndarray] = {}
+        if config.robust_beliefs:
+            for i, v in enumerate(net.variables):
+                if v.belief is not None and not self.fixed[i]:
+                    self.fixed[i] = True
+                    self.believed[i] = _believed_draws(v.belief, rng, j, v.dimension)
+                    self.believed_logp[i] = _density(*self.believed[i])
         self.free = [i for i in range(n) if not self.fixed[i]]
         self.factors_of = [net.factors_of(i) for i in range(n)]
         self.bounds = [
             world.bounds(v.type) if hasattr(world, "bounds") else None for v in net.variables
         ]
         self.noise = [noise.get(v.type) for v in net.variables]
-        j = config.noise_subsamples
         self.eps = [rng.standard_normal((j, v.dimension)) for v in net.variables]
         self.eps_logp = [normalise(-0.5 * np.sum(np.square(e), axis=-1)) for e in self.eps]
         # generators that propose a variable from a factor's other arguments
@@ -178,7 +210,8 @@ class _Inference(Decoding):
             for a in f.variables
             if self.noise[a] is not None and (target is None or a == target) and not self.fixed[a]
         ]
-        if not noisy:
+        believed = [a for a in f.variables if a in self.believed]
+        if not noisy and not believed:
             return self._call(j, values, n)
         jj = self.cfg.noise_subsamples
         rows = {}
@@ -191,10 +224,17 @@ class _Inference(Decoding):
             if a in noisy:
                 sub = x[:, None, :] + self.noise[a] * self.eps[a][None]
                 rows[a] = self._clip(a, sub.reshape(n * jj, -1))
+            elif a in believed:  # the same J draws of the belief under every sample
+                rows[a] = np.tile(self.believed[a][1], (n, 1))
             else:
                 rows[a] = np.repeat(x, jj, axis=0)
         lw = self._call(j, rows, n * jj).reshape(n, jj)
-        logp = normalise(sum(self.eps_logp[a] for a in noisy))
+        # every sub-sample weighted by its normalised density, jointly over the sources
+        # (paper §IV-F: p̂(φ^j))
+        logp = normalise(
+            sum((self.eps_logp[a] for a in noisy), np.zeros(jj))
+            + sum((self.believed_logp[a] for a in believed), np.zeros(jj))
+        )
         return np.maximum(logsumexp(lw + logp[None], axis=1), LOG_FLOOR)
 
     def _prior(self, i: int, x: np.ndarray) -> np.ndarray | None:

@@ -28,6 +28,8 @@ def _infer_whole(
     t0 = time.perf_counter()
     engine = _Inference(net, registry, world, world_name, rng, config, noise, deadline)
     init = initial_samples(net, registry, world, world_name, rng, config.samples, deadline)
+    for i, (value, _) in engine.believed.items():  # held at its most likely value
+        init[i][0] = value
     seconds, warm = {}, None
     if config.warm_start:
         t = time.perf_counter()

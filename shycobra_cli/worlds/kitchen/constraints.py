@@ -13,8 +13,9 @@ import numpy as np
 
 from ...errors import InputError
 from ...plugins import constraint
-from ..robots.ik import ORIENTATION_WEIGHT
+from ..robots.ik import ORIENTATION_WEIGHT, pose_error
 from ..via_points import dense_path, knots, path_length
+from .capture import Capture
 from .geometry import (
     carried_pose,
     container_floor,
@@ -49,6 +50,36 @@ def kinematic(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarra
     """At the station, the hand at q holds the object at pose p (x, y, z, yaw) with grasp g
     (pose error, m)."""
     return world.arm.pose_errors(q, station, *world.arm.tcp_targets(obj, p, g))
+
+
+# Grip: inside the capture region its value runs from 0 (centred: the most margin a pick of
+# the object can have) to GRIP_EDGE at the region's edge, in proportion to the margin used;
+# outside, GRIP_EDGE plus the distance beyond the edge. GRIP_EDGE is the pear's margin on the
+# closing axis rounded (4 mm: capture.py), so the value reads in millimetres of it.
+GRIP_EDGE = 0.004
+
+
+@constraint(
+    "Grip",
+    world="kitchen",
+    args=("station", "item", "conf", "pose", "grasp"),
+    scale=0.002,
+    tolerance=GRIP_EDGE,
+)
+def grip(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarray:
+    """At the station, the open hand at q has the object at pose p between its fingers, as
+    grasp g has it, with margin to spare: how much of the capture region (capture.py) the
+    hand's offset from the grasp uses, 0 centred to 4 mm at the edge where a pad lands on
+    the object or the pads let it go; beyond it, 4 mm plus the distance outside (m); plus
+    the hand's turn from the grasp at 5 cm a radian."""
+    target_p, target_r = world.arm.tcp_targets(obj, p, g)
+    position, rotation = world.arm.tcp(q, station)
+    capture = Capture.of(world.movable(obj))
+    margin = capture.margin(position - target_p, target_r[:, :, 1], g[:, 1])
+    used = GRIP_EDGE * (1.0 - margin / capture.centred)
+    value = np.where(margin >= 0.0, used, GRIP_EDGE - margin)
+    turn = pose_error(np.zeros((len(q), 3)), rotation, np.zeros((len(q), 3)), target_r)
+    return np.maximum(value, 0.0) + turn
 
 
 @constraint("GraspH", world="kitchen", args=("item", "grasp"), scale=0.002, tolerance=0.001)

@@ -97,6 +97,7 @@ def _ik_fixed(
 
 
 @generator("conf", world="kitchen", via="Kin")
+@generator("conf", world="kitchen", via="Grip")
 def ik_for_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK to hold the object at each (pose, grasp) sample."""
     station, obj, _, p, g = ctx.args
