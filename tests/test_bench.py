@@ -191,22 +191,26 @@ def test_summary_groups_by_task_algorithm_and_noise():
             "algorithm": a,
             "pose_noise": n,
             "joint_noise": 0.0,
+            "ray_ratio": 1.0,
+            "subsamples": j,
             "success": s,
             "planning_time_s": t,
             "errors": e,
         }
-        for a, n, s, t, e in [
-            ("shycobra", 0.01, True, 2.0, 0),
-            ("shycobra", 0.01, False, 4.0, 2),
-            ("ss-replan", 0.01, True, 1.0, 1),
-            ("shycobra", 0.02, True, 3.0, 0),
+        for a, n, j, s, t, e in [
+            ("shycobra", 0.01, 4, True, 2.0, 0),
+            ("shycobra", 0.01, 4, False, 4.0, 2),
+            ("ss-replan", 0.01, 4, True, 1.0, 1),
+            ("shycobra", 0.02, 4, True, 3.0, 0),
+            ("shycobra", 0.01, 16, True, 5.0, 0),  # another J: a row of its own
         ]
     ]
     table = summarize(rows)
-    assert [(r["algorithm"], r["pose_noise"], r["runs"]) for r in table] == [
-        ("shycobra", 0.01, 2),
-        ("ss-replan", 0.01, 1),
-        ("shycobra", 0.02, 1),
+    assert [(r["algorithm"], r["pose_noise"], r["subsamples"], r["runs"]) for r in table] == [
+        ("shycobra", 0.01, 4, 2),
+        ("ss-replan", 0.01, 4, 1),
+        ("shycobra", 0.02, 4, 1),
+        ("shycobra", 0.01, 16, 1),
     ]
     first = table[0]
     assert first["successes"] == 1 and first["planning_time_mean_s"] == 3.0

@@ -24,7 +24,8 @@ def pyplot():
 
 
 def plot_sweep(summary: list[dict], key: str, path: Path) -> None:
-    """Draw the sweep over ``key`` (``pose_noise`` or ``joint_noise``) into the PNG ``path``."""
+    """Draw the sweep over ``key`` (``pose_noise``, ``joint_noise``, ``ray_ratio`` or
+    ``subsamples``) into the PNG ``path``."""
     plt = pyplot()
     fig, (ax_time, ax_err) = plt.subplots(1, 2, figsize=(10, 4))
     lines: dict[tuple[str, str], list[dict]] = {}
@@ -50,7 +51,12 @@ def plot_sweep(summary: list[dict], key: str, path: Path) -> None:
             yerr=[float(r["errors_std"]) for r in rows],
             **style,
         )
-    label = {"pose_noise": "pose noise δp (m)", "joint_noise": "joint noise δc (rad)"}[key]
+    label = {
+        "pose_noise": "pose noise δp (m)",
+        "joint_noise": "joint noise δc (rad)",
+        "ray_ratio": "perception std along the ray / across it",
+        "subsamples": "sub-samples J",
+    }[key]
     ax_time.set(xlabel=label, ylabel="planning time (s)", title="Planning time")
     ax_err.set(xlabel=label, ylabel="execution errors (N.E)", title="Execution errors")
     ax_err.legend(fontsize="small")

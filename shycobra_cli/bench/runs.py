@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..execution.noise import DEFAULT_CAMERA
 from .problems import TASKS
 
 # The CSV's columns, in order. Timing columns end in _s; the others are what a run decides.
@@ -29,6 +30,9 @@ COLUMNS = (
     "algorithm",
     "pose_noise",
     "joint_noise",
+    "ray_ratio",  # std of perception along the camera's ray over pose_noise (1: isotropic)
+    "camera",  # x,y,z (m) in the robot base's frame
+    "subsamples",  # J: sub-samples of every noise source in the robust weights
     "samples",
     "iterations",
     "success",
@@ -47,14 +51,28 @@ COLUMNS = (
 # whose key a planned run has)
 KEY = COLUMNS[: COLUMNS.index("success")]
 # columns added since the first benches: a row read from an older CSV gets these values
-LATER = {"recording": ""}
+LATER = {
+    "recording": "",
+    "ray_ratio": "1",
+    "camera": ",".join(f"{v:g}" for v in DEFAULT_CAMERA),
+    "subsamples": "4",
+}
 _TYPES = {
-    **dict.fromkeys(("problem", "problem_seed", "seed", "samples", "iterations"), int),
+    **dict.fromkeys(
+        ("problem", "problem_seed", "seed", "samples", "iterations", "subsamples"), int
+    ),
     **dict.fromkeys(("errors", "replans", "steps"), int),
-    **dict.fromkeys(("pose_noise", "joint_noise"), float),
+    **dict.fromkeys(("pose_noise", "joint_noise", "ray_ratio"), float),
     **dict.fromkeys(("planning_time_s", "execution_time_s", "wall_time_s"), float),
     "success": lambda v: str(v).lower() == "true",
+    "camera": lambda v: camera_text(v),
 }
+
+
+def camera_text(camera) -> str:
+    """A camera position as the CSV has it: "x,y,z" (from that text or from numbers)."""
+    values = camera.split(",") if isinstance(camera, str) else camera
+    return ",".join(f"{float(v):g}" for v in values)
 
 
 def typed_row(row: dict) -> dict:
@@ -81,6 +99,8 @@ class RunSpec:
     samples: int
     iterations: int
     subsamples: int = 4
+    ray_ratio: float = 1.0
+    camera: tuple[float, float, float] = DEFAULT_CAMERA  # in the robot base's frame
     max_steps: int = 80
     max_replans: int = 12
     time_budget_s: float = 1800.0
@@ -119,31 +139,46 @@ def plan_runs(
     samples: int,
     iterations: int,
     seed: int,
+    subsamples=(4,),
+    ray_ratios=(1.0,),
     **limits,
 ) -> list[RunSpec]:
-    """The grid of runs, in a fixed order: task, noise, problem, algorithm."""
+    """The grid of runs, in a fixed order: task, noise level (pose, joint, ray ratio, J),
+    problem, algorithm."""
     out = []
+    levels = [
+        (float(pose), float(joint), float(ratio), int(j))
+        for pose in pose_noises
+        for joint in joint_noises
+        for ratio in _levels(ray_ratios)
+        for j in _levels(subsamples)
+    ]
     for task in tasks:
-        for pose in pose_noises:
-            for joint in joint_noises:
-                for k in range(1, problems + 1):
-                    problem_seed, run_seed = run_seeds(seed, task, k)
-                    for algorithm in algorithms:
-                        out.append(
-                            RunSpec(
-                                task,
-                                k,
-                                problem_seed,
-                                run_seed,
-                                algorithm,
-                                float(pose),
-                                float(joint),
-                                samples,
-                                iterations,
-                                **limits,
-                            )
+        for pose, joint, ratio, j in levels:
+            for k in range(1, problems + 1):
+                problem_seed, run_seed = run_seeds(seed, task, k)
+                for algorithm in algorithms:
+                    out.append(
+                        RunSpec(
+                            task,
+                            k,
+                            problem_seed,
+                            run_seed,
+                            algorithm,
+                            pose,
+                            joint,
+                            samples,
+                            iterations,
+                            subsamples=j,
+                            ray_ratio=ratio,
+                            **limits,
                         )
+                    )
     return out
+
+
+def _levels(value) -> list:
+    return list(value) if isinstance(value, (list, tuple)) else [value]
 
 
 def recording_path(spec: RunSpec) -> Path | None:
@@ -153,7 +188,8 @@ def recording_path(spec: RunSpec) -> Path | None:
         return None
     name = (
         f"{spec.task}-{spec.problem}-seed{spec.seed}-{spec.algorithm}"
-        f"-pose{spec.pose_noise:g}-joint{spec.joint_noise:g}.{spec.record_format}"
+        f"-pose{spec.pose_noise:g}-joint{spec.joint_noise:g}-ray{spec.ray_ratio:g}"
+        f"-j{spec.subsamples}.{spec.record_format}"
     )
     return Path(spec.record_dir) / name
 
@@ -179,7 +215,7 @@ def execute(spec: RunSpec) -> dict:
         PMPNBPConfig(
             samples=spec.samples, iterations=spec.iterations, noise_subsamples=spec.subsamples
         ),
-        NoiseModel(spec.pose_noise, spec.joint_noise),
+        NoiseModel(spec.pose_noise, spec.joint_noise, spec.ray_ratio, tuple(spec.camera)),
         max_steps=spec.max_steps,
         max_replans=spec.max_replans,
         time_budget_s=spec.time_budget_s,
@@ -215,6 +251,7 @@ def execute(spec: RunSpec) -> dict:
 
 def _row(spec: RunSpec, **outcome) -> dict:
     row = {k: v for k, v in asdict(spec).items() if k in COLUMNS}
+    row["camera"] = camera_text(spec.camera)
     row.update(outcome)
     for key in ("planning_time_s", "execution_time_s", "wall_time_s"):
         row[key] = round(float(row[key]), 3)

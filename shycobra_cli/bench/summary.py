@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-GROUP = ("task", "algorithm", "pose_noise", "joint_noise")
+GROUP = ("task", "algorithm", "pose_noise", "joint_noise", "ray_ratio", "subsamples")
 SUMMARY_COLUMNS = (
     *GROUP,
     "runs",
@@ -23,7 +23,7 @@ SUMMARY_COLUMNS = (
 
 
 def summarize(rows: list[dict]) -> list[dict]:
-    """One summary row per (task, algorithm, pose noise, joint noise), in first-seen order.
+    """One summary row per (task, algorithm, noise level, J), in first-seen order.
     Standard deviations are the sample's (ddof 0 for a single run: 0)."""
     groups: dict[tuple, list[dict]] = {}
     for row in rows:

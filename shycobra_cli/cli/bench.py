@@ -28,7 +28,12 @@ from ..errors import InputError
 from ..video import FORMATS, require_encoder
 from .common import budget_options, noise_options, record_format_options, sampling_options
 
-SWEEPABLE = {"pose-noise": "pose_noise", "joint-noise": "joint_noise"}
+SWEEPABLE = {
+    "pose-noise": "pose_noise",
+    "joint-noise": "joint_noise",
+    "ray-ratio": "ray_ratio",
+    "subsamples": "subsamples",
+}
 
 
 def _names(allowed, option: str):
@@ -51,18 +56,26 @@ def _sweep(ctx, param, values):
         name, _, numbers = value.partition("=")
         if name not in SWEEPABLE:
             raise click.BadParameter(
-                f"expected pose-noise=V1,V2,… or joint-noise=…, got {value!r}", param_hint="--sweep"
+                f"expected {'=V1,V2,… or '.join(SWEEPABLE)}=…, got {value!r}",
+                param_hint="--sweep",
             )
         try:
             levels = [float(v) for v in numbers.split(",") if v.strip()]
         except ValueError:
             levels = []
-        if not levels or any(v < 0 for v in levels):
+        if name == "subsamples":
+            good = all(v >= 1 and v == int(v) for v in levels)
+            want = "whole numbers >= 1"
+        elif name == "ray-ratio":
+            good, want = all(v > 0 for v in levels), "numbers > 0"
+        else:
+            good, want = all(v >= 0 for v in levels), "non-negative numbers"
+        if not levels or not good:
             raise click.BadParameter(
-                f"{name}: expected non-negative numbers separated by commas, got {numbers!r}",
+                f"{name}: expected {want} separated by commas, got {numbers!r}",
                 param_hint="--sweep",
             )
-        grid[SWEEPABLE[name]] = levels
+        grid[SWEEPABLE[name]] = [int(v) for v in levels] if name == "subsamples" else levels
     return grid
 
 
@@ -94,7 +107,8 @@ def _sweep(ctx, param, values):
     multiple=True,
     callback=_sweep,
     metavar="NOISE=V1,V2,…",
-    help="Run every level of pose-noise or joint-noise (overrides the flag); repeatable.",
+    help="Run every level of pose-noise, joint-noise, ray-ratio or subsamples (overrides "
+    "the flag); repeatable.",
 )
 @click.option(
     "--seed",
@@ -153,6 +167,8 @@ def bench_command(
     algorithms,
     pose_noise,
     joint_noise,
+    ray_ratio,
+    camera,
     sweep,
     samples,
     iterations,
@@ -200,7 +216,9 @@ def bench_command(
         samples,
         iterations,
         seed,
-        subsamples=subsamples,
+        subsamples=sweep.get("subsamples", [subsamples]),
+        ray_ratios=sweep.get("ray_ratio", [ray_ratio]),
+        camera=camera,
         max_steps=max_steps,
         time_budget_s=time_budget,
         **videos,
@@ -264,14 +282,18 @@ def summary_table(summary: list[dict], title: str) -> Table:
     table = Table(
         title=title, box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, collapse_padding=True
     )
-    for column in ("task", "algorithm", "pose δp", "joint δc", "success", "planning (s)", "N.E"):
+    rayed = any(float(s["ray_ratio"]) != 1.0 for s in summary)  # a column when not isotropic
+    columns = ("task", "algorithm", "pose δp", *(("ray",) if rayed else ()), "joint δc", "J")
+    for column in (*columns, "success", "planning (s)", "N.E"):
         table.add_column(column, no_wrap=True)
     for s in summary:
         table.add_row(
             s["task"],
             s["algorithm"],
             f"{s['pose_noise']:g}",
+            *((f"{s['ray_ratio']:g}",) if rayed else ()),
             f"{s['joint_noise']:g}",
+            str(s["subsamples"]),
             f"{s['successes']}/{s['runs']}",
             f"{s['planning_time_mean_s']:.1f} ± {s['planning_time_std_s']:.1f}",
             f"{s['errors_mean']:.2f} ± {s['errors_std']:.2f}",

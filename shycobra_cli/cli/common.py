@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -11,7 +12,7 @@ import click
 
 from ..errors import EXIT_PLANNER_FAILURE, ShycobraError
 from ..execution.loop import SimulationConfig
-from ..execution.noise import DEFAULT_JOINT_NOISE, DEFAULT_POSE_NOISE
+from ..execution.noise import DEFAULT_CAMERA, DEFAULT_JOINT_NOISE, DEFAULT_POSE_NOISE
 from ..execution.watching import Recording, Viewing
 from ..video import require_encoder
 
@@ -121,6 +122,16 @@ def inference_options(command):
     )
 
 
+def _camera(ctx, param, value: str) -> tuple[float, float, float]:
+    try:
+        xyz = tuple(float(v) for v in value.split(","))
+    except ValueError:
+        xyz = ()
+    if len(xyz) != 3 or not all(math.isfinite(v) for v in xyz):
+        raise click.BadParameter(f"expected three numbers X,Y,Z, got {value!r}")
+    return xyz
+
+
 def noise_options(command):
     """--pose-noise (δp), --joint-noise (δc) and --subsamples (J): simulate and bench."""
     return _apply(
@@ -141,11 +152,28 @@ def noise_options(command):
                 help="Std of reached joint angles, rad per joint, per motion (δc).",
             ),
             click.option(
+                "--ray-ratio",
+                type=click.FloatRange(min=0, min_open=True),
+                default=1.0,
+                show_default=True,
+                help="Std of perceived positions along the camera's viewing ray over "
+                "--pose-noise, which is then the std across it (1: isotropic).",
+            ),
+            click.option(
+                "--camera",
+                callback=_camera,
+                default=",".join(f"{v:g}" for v in DEFAULT_CAMERA),
+                show_default=True,
+                metavar="X,Y,Z",
+                help="Where the camera is in the robot base's frame (m; x forward, z up).",
+            ),
+            click.option(
                 "--subsamples",
                 type=click.IntRange(min=1),
                 default=SIMULATE_SUBSAMPLES,
                 show_default=True,
-                help="Sub-samples J of the joint noise in the inference's weights.",
+                help="Sub-samples J of every noise source (joint noise, believed poses) in "
+                "the inference's weights.",
             ),
         ),
     )

@@ -78,6 +78,8 @@ def simulate_command(
     problem_file_arg,
     pose_noise,
     joint_noise,
+    ray_ratio,
+    camera,
     samples,
     iterations,
     algorithm,
@@ -120,7 +122,7 @@ def simulate_command(
         raise InputError(f"{problem}: simulate needs a problem with a (:world …)")
     config = SimulationConfig(
         PMPNBPConfig(samples=samples, iterations=iterations, noise_subsamples=subsamples),
-        NoiseModel(pose_noise, joint_noise),
+        NoiseModel(pose_noise, joint_noise, ray_ratio, camera),
         PlannerConfig(),
         max_steps,
         max_replans,

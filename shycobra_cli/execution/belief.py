@@ -40,25 +40,30 @@ class ParticleSet:
             return cls(np.array(entry.values, float), w / w.sum())
         raise TypeError(entry)
 
-    def observe(self, z: np.ndarray, std: float, rng: np.random.Generator) -> None:
-        """Bayes' rule for a position observation z ~ N(x, std²) per axis (x, y, z; yaw read
-        as is), then systematic resampling with a little jitter."""
+    def observe(self, z: np.ndarray, noise, rng: np.random.Generator) -> None:
+        """Bayes' rule for a position observation z ~ N(x, Σ) (x, y, z; yaw read as is), Σ
+        the (3, 3) ``noise`` covariance or a std per axis, then systematic resampling with a
+        jitter of half the noise's std."""
         n = max(len(self.values), PARTICLES)
-        if std <= 0:
+        cov = np.asarray(noise, float)
+        cov = cov if cov.ndim == 2 else np.eye(3) * float(noise) ** 2
+        if not np.any(cov > 0):
             self.values, self.weights = np.array([z], float), np.ones(1)
             return
-        d2 = np.sum(np.square(self.values[:, :3] - z[:3]), axis=-1) / std**2
+        root = np.linalg.cholesky(cov)
+        e = np.linalg.solve(root, (self.values[:, :3] - z[:3]).T)  # whitened residuals
+        d2 = np.sum(np.square(e), axis=0)
         logw = np.log(np.maximum(self.weights, 1e-300)) - 0.5 * d2
         w = np.exp(logw - logw.max())
         w /= w.sum()
         if 1.0 / np.sum(w**2) < MIN_EFFECTIVE:
             values = np.tile(np.asarray(z, float), (n, 1))
-            values[:, :3] += std * rng.standard_normal((n, 3))
+            values[:, :3] += rng.standard_normal((n, 3)) @ root.T
         else:
             positions = (rng.uniform() + np.arange(n)) / n
             values = self.values[np.minimum(np.searchsorted(np.cumsum(w), positions), len(w) - 1)]
             values = values.copy()
-            values[:, :3] += 0.5 * std * rng.standard_normal((n, 3))
+            values[:, :3] += 0.5 * rng.standard_normal((n, 3)) @ root.T
         values[:, 3:] = z[3:]
         self.values, self.weights = values, np.full(n, 1 / n)
 

@@ -390,7 +390,8 @@ def _observe(
                     seen = world.perceived_as(
                         obs.obj, seen, state.facts, lambda name: belief.continuous[name].mean
                     )
-                belief.continuous[where].observe(seen, noise.pose_std, executor.rng)
+                spread = noise.pose_std if obs.covariance is None else obs.covariance
+                belief.continuous[where].observe(seen, spread, executor.rng)
                 changed.add(where)
     state.facts.update(belief.settle())
     return changed

@@ -20,6 +20,7 @@ class FactObservation:
 class PoseObservation:
     obj: str
     value: np.ndarray  # a noisy perception of its pose
+    covariance: np.ndarray | None = None  # (3, 3) of its position, as the sensor has it
 
 
 @dataclass

@@ -364,6 +364,14 @@ class KitchenWorld:
         a, b = self.scene.drawers[before.args[1]], self.scene.drawers[after.args[1]]
         return np.r_[np.subtract(b.floor, a.floor), 0.0]
 
+    def camera_at(self, station: str, camera) -> np.ndarray:
+        """World position of a camera at ``camera`` (x forward, y left, z up from the floor)
+        in the frame of the robot's base standing at the station."""
+        st = self.scene.stations[station]
+        c, s = np.cos(st.yaw), np.sin(st.yaw)
+        x, y, z = camera
+        return np.array([st.x + c * x - s * y, st.y + s * x + c * y, z])
+
     def perceived_as(self, obj: str, seen: np.ndarray, facts, believed) -> np.ndarray:
         """What a perception ``seen`` of the object's pose says about the pose its
         ``(at obj ?p)`` names: that pose itself — except for a load, ``(loaded obj carrier

@@ -1,0 +1,64 @@
+"""The noise model: a depth camera's perception noise, larger along its viewing ray, and the
+belief's Bayes update with that shape."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shycobra_cli.errors import InputError
+from shycobra_cli.execution.belief import ParticleSet
+from shycobra_cli.execution.noise import NoiseModel
+
+CAMERA = np.array([0.72, 0.0, 1.2])  # the head camera at the cabinet
+PEAR = np.array([1.29, 0.0, 0.77, 0.0])  # in drawer 2, pulled out
+
+
+def _ray() -> np.ndarray:
+    ray = PEAR[:3] - CAMERA
+    return ray / np.linalg.norm(ray)
+
+
+def test_perception_noise_is_ratio_times_larger_along_the_viewing_ray():
+    noise = NoiseModel(0.005, 0.0, ray_ratio=3.0)
+    rng = np.random.default_rng(0)
+    seen = np.array([noise.perceive(PEAR, rng, CAMERA) for _ in range(20000)])
+    offsets = seen[:, :3] - PEAR[:3]
+    assert np.std(offsets @ _ray()) == pytest.approx(0.015, rel=0.03)
+    across = np.cross(_ray(), [0.0, 1.0, 0.0])
+    assert np.std(offsets @ across) == pytest.approx(0.005, rel=0.03)
+    assert np.std(offsets[:, 1]) == pytest.approx(0.005, rel=0.03)
+    assert np.all(seen[:, 3] == PEAR[3])  # the yaw is read exactly
+
+
+def test_without_a_ratio_or_a_camera_the_noise_is_isotropic_as_before():
+    iso = NoiseModel(0.005, 0.0)
+    np.testing.assert_allclose(iso.covariance(PEAR, CAMERA), 0.005**2 * np.eye(3))
+    np.testing.assert_allclose(
+        NoiseModel(0.005, 0.0, 3.0).covariance(PEAR, None), 0.005**2 * np.eye(3)
+    )
+    # the same draws as the isotropic model always made: std times a standard normal
+    a = iso.perceive(PEAR, np.random.default_rng(4))
+    b = PEAR.copy()
+    b[:3] += 0.005 * np.random.default_rng(4).standard_normal(3)
+    np.testing.assert_allclose(a, b)
+
+
+@pytest.mark.parametrize("ratio", [0.0, -1.0, float("nan")])
+def test_a_ray_ratio_that_is_not_positive_is_refused(ratio):
+    with pytest.raises(InputError, match="ray ratio"):
+        NoiseModel(0.005, 0.0, ray_ratio=ratio)
+
+
+def test_bayes_with_the_ray_shaped_noise_leaves_the_belief_longest_along_the_ray():
+    rng = np.random.default_rng(1)
+    noise = NoiseModel(0.005, 0.0, ray_ratio=3.0)
+    spread = np.column_stack([0.02 * rng.standard_normal((2000, 3)), np.zeros(2000)])
+    prior = ParticleSet(PEAR + spread, np.full(2000, 1 / 2000))  # 2 cm every way
+    z = noise.perceive(PEAR, rng, CAMERA)
+    prior.observe(z, noise.covariance(z, CAMERA), rng)
+    offsets = prior.values[:, :3] - prior.mean[:3]
+    along, across = np.std(offsets @ _ray()), np.std(offsets[:, 1])
+    assert along > 2.0 * across
+    # the posterior sits within its own spread of the truth on every axis
+    assert np.all(np.abs(prior.mean[:3] - PEAR[:3]) < 3 * np.array([along, across, along]))
