@@ -64,6 +64,10 @@ class PMPNBPConfig:
     iterations: int = 10  # K
     combine: str = "product"  # product (PMPNBP belief on the shared support) | union
     noise_subsamples: int = 16  # J
+    # J of an expensive factor (collision along a path: its cost is J paths a sample) is at
+    # most this: at J = 100 the paths took 4.0 of a retrieve iteration's 0.56 s
+    # (benchmarks/inference.py); the cheap factors that decide a pick (Grip) get all J
+    expensive_subsamples: int = 8
     # values a belief describes (not Known) are nature's, not the plan's: held at their most
     # likely value, their J sub-samples drawn from the belief enter the robust weights (False:
     # inferred jointly with the rest, the belief a prior — estimation rather than planning)
@@ -203,7 +207,9 @@ class _Inference(Decoding):
         self, j: int, values: dict[int, np.ndarray], target: int | None, n: int
     ) -> np.ndarray:
         """Log weights of factor j; noisy variables (the target only, or all when target is
-        None) are replaced by their J sub-samples and the weights mixed by p̂ (paper §IV-F)."""
+        None) and believed ones are replaced by their J sub-samples and the weights mixed by
+        p̂ (paper §IV-F) — the first ``expensive_subsamples`` of them for an expensive
+        factor."""
         f = self.net.factors[j]
         noisy = [
             a
@@ -214,6 +220,8 @@ class _Inference(Decoding):
         if not noisy and not believed:
             return self._call(j, values, n)
         jj = self.cfg.noise_subsamples
+        if self.specs[j].expensive:
+            jj = min(jj, self.cfg.expensive_subsamples)
         rows = {}
         for a in f.variables:
             x = (
@@ -222,18 +230,18 @@ class _Inference(Decoding):
                 else np.broadcast_to(values[a], (n, values[a].shape[0]))
             )
             if a in noisy:
-                sub = x[:, None, :] + self.noise[a] * self.eps[a][None]
+                sub = x[:, None, :] + self.noise[a] * self.eps[a][None, :jj]
                 rows[a] = self._clip(a, sub.reshape(n * jj, -1))
             elif a in believed:  # the same J draws of the belief under every sample
-                rows[a] = np.tile(self.believed[a][1], (n, 1))
+                rows[a] = np.tile(self.believed[a][1][:jj], (n, 1))
             else:
                 rows[a] = np.repeat(x, jj, axis=0)
         lw = self._call(j, rows, n * jj).reshape(n, jj)
         # every sub-sample weighted by its normalised density, jointly over the sources
         # (paper §IV-F: p̂(φ^j))
         logp = normalise(
-            sum((self.eps_logp[a] for a in noisy), np.zeros(jj))
-            + sum((self.believed_logp[a] for a in believed), np.zeros(jj))
+            sum((self.eps_logp[a][:jj] for a in noisy), np.zeros(jj))
+            + sum((self.believed_logp[a][:jj] for a in believed), np.zeros(jj))
         )
         return np.maximum(logsumexp(lw + logp[None], axis=1), LOG_FLOOR)
 

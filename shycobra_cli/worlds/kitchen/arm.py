@@ -11,6 +11,7 @@ physics validation has them. Poses are world frame; the arm's root frame is the 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,7 @@ import numpy as np
 from ...errors import InputError
 from ..robots.collision import Boxes, CollisionModel, Held
 from ..robots.ik import pose_error, solve
+from ..robots.kernels import chain_arrays, link_frame
 from ..robots.kinematics import Chain
 from ..robots.spec import PANDA, joint_index
 from ..robots.spheres import SphereModel
@@ -88,6 +90,11 @@ class KitchenArm:
     _boxes: dict = field(default_factory=dict, repr=False)  # (station, drawer) -> Boxes
     _points: dict = field(default_factory=dict, repr=False)  # object -> points, chunks
 
+    @cached_property
+    def _arrays(self) -> tuple[np.ndarray, ...]:
+        """The chain as the kernels' arrays (``link_frame``)."""
+        return chain_arrays(self.chain)
+
     @classmethod
     def load(
         cls, scene: Scene, urdf: str | Path | None = None, never_colliding: bool = True
@@ -131,7 +138,7 @@ class KitchenArm:
 
     def tcp(self, q: np.ndarray, station: str) -> tuple[np.ndarray, np.ndarray]:
         """World positions (N, 3) and rotations (N, 3, 3) of the grasp point at each q."""
-        rotation, position = self.chain.forward(q).link(TCP)
+        rotation, position = link_frame(self.chain, self._arrays, TCP, q)
         r, t = self.to_root(station)
         return (position - t) @ r, np.einsum("ji,njk->nik", r, rotation)
 

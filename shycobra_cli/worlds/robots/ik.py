@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .kernels import FIXED, PRISMATIC, REVOLUTE, forward
+from .kernels import PRISMATIC, chain_arrays, forward
 from .kinematics import Chain
 
 ORIENTATION_WEIGHT = 0.05  # m per radian
@@ -37,23 +37,6 @@ def pose_error(
     rel = np.einsum("...ji,...jk->...ik", rotation, target_r)
     cos = np.clip((np.trace(rel, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
     return np.linalg.norm(position - target_p, axis=-1) + orientation_weight * np.arccos(cos)
-
-
-def chain_arrays(chain: Chain) -> tuple[np.ndarray, ...]:
-    """The chain as the kernels' arrays: origin rotations and translations, axes, kinds,
-    parents, the configuration column of each joint (-1: held at ``value``), values."""
-    joints = chain.description.joints
-    column = {j: k for k, j in enumerate(chain.active)}
-    kinds = {"fixed": FIXED, "prismatic": PRISMATIC}
-    return (
-        np.array([j.origin[:3, :3] for j in joints]),
-        np.array([j.origin[:3, 3] for j in joints]),
-        np.array([j.axis for j in joints]),
-        np.array([kinds.get(j.kind, REVOLUTE) for j in joints], dtype=np.int64),
-        np.array(chain.parents, dtype=np.int64),
-        np.array([column.get(i, -1) for i in range(len(joints))], dtype=np.int64),
-        np.array([chain.held.get(i, 0.0) for i in range(len(joints))]),
-    )
 
 
 def solve(

@@ -1,11 +1,14 @@
-"""The numba kernels' shared pieces: 3-vector and 3 × 3 arithmetic by hand (numba's matmul
-needs SciPy's BLAS, which shycobra does not depend on) and forward kinematics of one
-configuration along a chain's arrays (``collision.CollisionModel`` holds them)."""
+"""The numba kernels' shared pieces: a chain as the kernels' arrays, 3-vector and 3 × 3
+arithmetic by hand (numba's matmul needs SciPy's BLAS, which shycobra does not depend on),
+forward kinematics of one configuration along a chain's arrays (``collision.CollisionModel``
+holds them), and one link's frame for a whole batch (what the constraints score a hand by)."""
 
 from __future__ import annotations
 
 import numba
 import numpy as np
+
+from .kinematics import Chain
 
 FIXED, REVOLUTE, PRISMATIC = 0, 1, 2
 
@@ -58,4 +61,51 @@ def forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m,
                                          + rj[x, 2] * axis[j, 2])  # fmt: skip
 
 
-__all__ = ["FIXED", "PRISMATIC", "REVOLUTE", "distance", "forward", "matmul3", "place"]
+def chain_arrays(chain: Chain) -> tuple[np.ndarray, ...]:
+    """The chain as the kernels' arrays: origin rotations and translations, axes, kinds,
+    parents, the configuration column of each joint (-1: held at ``value``), values."""
+    joints = chain.description.joints
+    column = {j: k for k, j in enumerate(chain.active)}
+    kinds = {"fixed": FIXED, "prismatic": PRISMATIC}
+    return (
+        np.array([j.origin[:3, :3] for j in joints]),
+        np.array([j.origin[:3, 3] for j in joints]),
+        np.array([j.axis for j in joints]),
+        np.array([kinds.get(j.kind, REVOLUTE) for j in joints], dtype=np.int64),
+        np.array(chain.parents, dtype=np.int64),
+        np.array([column.get(i, -1) for i in range(len(joints))], dtype=np.int64),
+        np.array([chain.held.get(i, 0.0) for i in range(len(joints))]),
+    )
+
+
+def link_frame(chain: Chain, arrays, link: int, q: np.ndarray):
+    """Rotations (N, 3, 3) and positions (N, 3) of ``link`` (root frame) at each row of q
+    (N, dof): ``Chain.forward(q).link(link)`` for one link, in a numba loop (``arrays``:
+    ``chain_arrays(chain)``, computed once)."""
+    q = np.ascontiguousarray(np.atleast_2d(q), dtype=float)
+    rotation, position = np.empty((len(q), 3, 3)), np.empty((len(q), 3))
+    _link_frames(q, *arrays, link + 1, rotation, position)
+    return rotation, position
+
+
+@numba.njit(cache=True)
+def _link_frames(qs, origin_r, origin_t, axis, kind, parent, column, value, link, out_r, out_p):
+    lr, lp = np.empty((origin_r.shape[0] + 1, 3, 3)), np.empty((origin_r.shape[0] + 1, 3))
+    m, rj = np.empty((3, 3)), np.empty((3, 3))
+    for i in range(qs.shape[0]):
+        forward(qs[i], origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m, rj)
+        out_r[i] = lr[link]
+        out_p[i] = lp[link]
+
+
+__all__ = [
+    "FIXED",
+    "PRISMATIC",
+    "REVOLUTE",
+    "chain_arrays",
+    "distance",
+    "forward",
+    "link_frame",
+    "matmul3",
+    "place",
+]
