@@ -212,6 +212,34 @@ PLANAR = [
 
 KITCHEN = [
     Case(
+        "perception ray ratio zero",
+        "  (:belief\n",
+        "  (:belief (perception pose :std 0.005 :ray-ratio 0.0)\n",
+        "0.0)",
+        ":ray-ratio must be a number > 0",
+    ),
+    Case(
+        "perception std negative",
+        "  (:belief\n",
+        "  (:belief (perception pose :std -0.005)\n",
+        "-0.005",
+        ":std must be a number >= 0",
+    ),
+    Case(
+        "perception camera of two numbers",
+        "  (:belief\n",
+        "  (:belief (perception pose :std 0.005 :camera (0 1.2))\n",
+        "(0 1.2)",
+        ":camera must be three numbers",
+    ),
+    Case(
+        "perception of a type the domain does not have",
+        "  (:belief\n",
+        "  (:belief (perception colour :std 0.005)\n",
+        "perception colour",
+        "must name a continuous type",
+    ),
+    Case(
         "unknown object",
         "(:world kitchen)",
         "(:world kitchen (object banana :at (1.29 0.0 0.77 0.0)))",

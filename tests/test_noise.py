@@ -62,3 +62,26 @@ def test_bayes_with_the_ray_shaped_noise_leaves_the_belief_longest_along_the_ray
     assert along > 2.0 * across
     # the posterior sits within its own spread of the truth on every axis
     assert np.all(np.abs(prior.mean[:3] - PEAR[:3]) < 3 * np.array([along, across, along]))
+
+
+def test_a_problem_declares_its_camera_and_a_replan_keeps_the_declaration(tmp_path):
+    from shycobra_cli.execution.belief import Belief
+    from shycobra_cli.execution.state import BelievedState
+    from shycobra_cli.resources import data_root
+    from shycobra_cli.task import load_task
+
+    root = data_root()
+    text = (root / "problems/kitchen/retrieve.pddl").read_text()
+    text = text.replace(
+        "(:belief", "(:belief (perception pose :std 0.01 :ray-ratio 3 :camera (0.1 0 1.3))", 1
+    )
+    path = tmp_path / "retrieve.pddl"
+    path.write_text(text)
+    task = load_task(root / "domains/kitchen/domain.pddl", path)
+    declared = task.problem.perception()
+    assert (declared.type, declared.std, declared.ray_ratio) == ("pose", 0.01, 3.0)
+    assert tuple(declared.camera) == (0.1, 0.0, 1.3)
+    continuous = {t.name for t in task.domain.continuous_types}
+    belief = Belief.from_problem(task.problem, np.random.default_rng(0))
+    again = BelievedState.from_problem(task.problem).to_problem(task.problem, belief, continuous)
+    assert again.perception() == declared

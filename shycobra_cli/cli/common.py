@@ -9,10 +9,16 @@ import sys
 from pathlib import Path
 
 import click
+from click.core import ParameterSource
 
 from ..errors import EXIT_PLANNER_FAILURE, ShycobraError
 from ..execution.loop import SimulationConfig
-from ..execution.noise import DEFAULT_CAMERA, DEFAULT_JOINT_NOISE, DEFAULT_POSE_NOISE
+from ..execution.noise import (
+    DEFAULT_CAMERA,
+    DEFAULT_JOINT_NOISE,
+    DEFAULT_POSE_NOISE,
+    NoiseModel,
+)
 from ..execution.watching import Recording, Viewing
 from ..video import require_encoder
 
@@ -130,6 +136,22 @@ def _camera(ctx, param, value: str) -> tuple[float, float, float]:
     if len(xyz) != 3 or not all(math.isfinite(v) for v in xyz):
         raise click.BadParameter(f"expected three numbers X,Y,Z, got {value!r}")
     return xyz
+
+
+def perception_noise(ctx, problem, pose_noise, joint_noise, ray_ratio, camera) -> NoiseModel:
+    """The run's noise: what the flags say, and for a perception flag left at its default
+    what the problem's ``(perception …)`` declares, if it does."""
+    declared = problem.perception()
+    if declared is not None:
+
+        def unset(name: str) -> bool:
+            return ctx.get_parameter_source(name) in (None, ParameterSource.DEFAULT)
+
+        pose_noise = declared.std if unset("pose_noise") else pose_noise
+        ray_ratio = declared.ray_ratio if unset("ray_ratio") else ray_ratio
+        if declared.camera is not None and unset("camera"):
+            camera = tuple(declared.camera)
+    return NoiseModel(pose_noise, joint_noise, ray_ratio, camera)
 
 
 def noise_options(command):

@@ -9,7 +9,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..errors import EXIT_TIMEOUT, EXIT_UNSOLVABLE, InputError
-from ..execution import NoiseModel, SimulationConfig, simulate
+from ..execution import SimulationConfig, simulate
 from ..execution.watching import Viewing
 from ..inference import PMPNBPConfig
 from ..native_io import python_output_only
@@ -22,6 +22,7 @@ from .common import (
     emit_json,
     inference_options,
     noise_options,
+    perception_noise,
     record_options,
     recording,
     remember_json,
@@ -122,7 +123,7 @@ def simulate_command(
         raise InputError(f"{problem}: simulate needs a problem with a (:world …)")
     config = SimulationConfig(
         PMPNBPConfig(samples=samples, iterations=iterations, noise_subsamples=subsamples),
-        NoiseModel(pose_noise, joint_noise, ray_ratio, camera),
+        perception_noise(ctx, task.problem, pose_noise, joint_noise, ray_ratio, camera),
         PlannerConfig(),
         max_steps,
         max_replans,

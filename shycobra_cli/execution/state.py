@@ -73,5 +73,6 @@ class BelievedState:
             belief.continuous[o.name].as_entry(o.name) for o in objects if set(o.type) & continuous
         ]
         beliefs += list(original.execution_noise().values())
+        beliefs += [p for p in (original.perception(),) if p is not None]
         init = tuple(sorted(self.facts, key=str))
         return dataclasses.replace(original, objects=objects, init=init, belief=tuple(beliefs))

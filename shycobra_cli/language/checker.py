@@ -32,6 +32,7 @@ from .syntax import (
     NumericEffect,
     OneOf,
     Or,
+    Perception,
     Problem,
     TypedName,
     Uniform,
@@ -311,6 +312,27 @@ def _check_std(std: tuple[float, ...], loc: Location) -> None:
             )
 
 
+def _check_perception(entry: Perception, dims: dict[str, int]) -> None:
+    if entry.type not in dims:
+        raise PDDLSemanticError(
+            f"(perception {entry.type} …) must name a continuous type of the domain", entry.loc
+        )
+    if not math.isfinite(entry.std) or entry.std < 0:
+        raise PDDLSemanticError(
+            f":std must be a number >= 0, found {entry.std:g}", location_of(entry.std, entry.loc)
+        )
+    if not math.isfinite(entry.ray_ratio) or entry.ray_ratio <= 0:
+        raise PDDLSemanticError(
+            f":ray-ratio must be a number > 0, found {entry.ray_ratio:g}",
+            location_of(entry.ray_ratio, entry.loc),
+        )
+    if entry.camera is not None and len(entry.camera) != 3:
+        raise PDDLSemanticError(
+            f":camera must be three numbers (x y z), found {len(entry.camera)}",
+            location_of(entry.camera, entry.loc),
+        )
+
+
 def check_problem(problem: Problem, domain: Domain) -> None:
     """Raise ``PDDLSemanticError`` at the first inconsistency of ``problem`` against ``domain``."""
     if problem.domain_name != domain.name:
@@ -344,6 +366,9 @@ def check_problem(problem: Problem, domain: Domain) -> None:
                     f"(they sum to {sum(entry.probabilities):g})",
                     entry.loc,
                 )
+            continue
+        if isinstance(entry, Perception):
+            _check_perception(entry, dims)
             continue
         if isinstance(entry, ExecutionNoise):
             if entry.type not in dims:

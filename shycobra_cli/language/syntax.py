@@ -390,8 +390,24 @@ class ExecutionNoise:
     loc: Location = field(default=NOWHERE, compare=False)
 
 
+@dataclass(frozen=True)
+class Perception:
+    """``(perception pose :std 0.005 :ray-ratio 3 :camera (0 0 1.2))``: how the robot's
+    camera perceives values of this continuous type (an object's pose): zero-mean normal
+    noise of std ``std`` across the viewing ray and ``ray_ratio`` × ``std`` along it, the
+    camera at ``camera`` in the robot base's frame (execution/noise.py)."""
+
+    type: str
+    std: float
+    ray_ratio: float = 1.0
+    camera: tuple[float, ...] | None = None
+    loc: Location = field(default=NOWHERE, compare=False)
+
+
 ContinuousBelief = Union[Gaussian, Uniform, WeightedSamples, Known]
-BeliefEntry = Union[Gaussian, Uniform, WeightedSamples, Known, Categorical, ExecutionNoise]
+BeliefEntry = Union[
+    Gaussian, Uniform, WeightedSamples, Known, Categorical, ExecutionNoise, Perception
+]
 
 # S-expression payload of a ``:world`` section: names and keywords as str, numbers as float,
 # lists as list — as read, a ``Name``, ``Real`` and ``SList`` that know their ``location_of``.
@@ -425,11 +441,16 @@ class Problem:
 
     def continuous_belief(self) -> dict[str, ContinuousBelief]:
         return {
-            b.target: b for b in self.belief if not isinstance(b, (Categorical, ExecutionNoise))
+            b.target: b
+            for b in self.belief
+            if not isinstance(b, (Categorical, ExecutionNoise, Perception))
         }
 
     def execution_noise(self) -> dict[str, ExecutionNoise]:
         return {b.type: b for b in self.belief if isinstance(b, ExecutionNoise)}
+
+    def perception(self) -> Perception | None:
+        return next((b for b in self.belief if isinstance(b, Perception)), None)
 
     def categoricals(self) -> tuple[Categorical, ...]:
         return tuple(b for b in self.belief if isinstance(b, Categorical))

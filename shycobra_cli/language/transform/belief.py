@@ -19,6 +19,7 @@ from ..syntax import (
     Gaussian,
     Known,
     Location,
+    Perception,
     Real,
     SList,
     Uniform,
@@ -29,7 +30,15 @@ from ..syntax import (
 )
 from .base import Part, TreeBuilder
 
-BELIEF_KINDS = ("gaussian", "uniform", "samples", "known", "categorical", "noise")
+BELIEF_KINDS = (
+    "gaussian",
+    "uniform",
+    "samples",
+    "known",
+    "categorical",
+    "noise",
+    "perception",
+)
 # keywords each belief needs, and the optional ones it also takes
 _REQUIRED = {
     "gaussian": ("mean", "std"),
@@ -37,8 +46,9 @@ _REQUIRED = {
     "samples": ("values",),
     "known": ("value",),
     "noise": ("std",),
+    "perception": ("std",),
 }
-_OPTIONAL = {"samples": ("weights",)}
+_OPTIONAL = {"samples": ("weights",), "perception": ("ray-ratio", "camera")}
 
 
 def keyword_args(
@@ -106,7 +116,7 @@ class BeliefBuilder(TreeBuilder):
         if kind not in BELIEF_KINDS:
             raise PDDLSyntaxError(f"unknown belief '{kind}'; known: {', '.join(BELIEF_KINDS)}", loc)
         if not args or not isinstance(args[0], str) or args[0].startswith(":"):
-            what = "continuous type" if kind == "noise" else "continuous object"
+            what = "continuous type" if kind in ("noise", "perception") else "continuous object"
             raise PDDLSyntaxError(f"({kind} …) must name the {what} first", loc)
         target = args[0]
         kw = keyword_args(
@@ -122,6 +132,8 @@ class BeliefBuilder(TreeBuilder):
             )
         if kind == "noise":
             return ExecutionNoise(target, floats(kw["std"], ":std", loc), loc)
+        if kind == "perception":
+            return self._perception(target, kw, loc)
         if kind == "known":
             return Known(target, floats(kw["value"], ":value", loc), loc)
         values = kw["values"]
@@ -134,6 +146,18 @@ class BeliefBuilder(TreeBuilder):
             else Vector((1.0,) * len(rows), loc)
         )
         return WeightedSamples(target, rows, weights, loc)
+
+    def _perception(self, target: str, kw: dict, loc) -> Perception:
+        def number(key: str, value) -> float:
+            if not isinstance(value, float):
+                raise PDDLSyntaxError(f":{key} must be one number", location_of(value, loc))
+            return value
+
+        camera = None
+        if "camera" in kw:
+            camera = floats(kw["camera"], ":camera", loc)
+        ratio = number("ray-ratio", kw["ray-ratio"]) if "ray-ratio" in kw else 1.0
+        return Perception(target, number("std", kw["std"]), ratio, camera, loc)
 
     def _categorical(self, args, loc) -> Categorical:
         facts, probs = [], []
