@@ -213,7 +213,26 @@ def test_placement_generators_land_inside(world):
         p = REGISTRY.find_generator("pose", "kitchen", via).function(
             world, rng, 20, GeneratorContext(("pear", None), 1)
         )
-        assert np.all(fn(name)(world, "pear", p) == 0.0)
+        assert np.all(fn(name)(world, "pear", p) <= 0.002)  # inside: within tolerance
+
+
+def test_a_placement_in_the_middle_scores_better_than_one_at_the_edge(world):
+    """Stable (and the containers' placements) keep a margin: 0 two centimetres from every
+    edge, the tolerance at an edge, beyond it more."""
+    table = world.scene.surfaces["table-top"]
+    low, high = table.xy_bounds()
+    r = world.movable("pear").radius
+    centre = [(low[0] + high[0]) / 2, (low[1] + high[1]) / 2]
+    poses = np.array(
+        [
+            [*centre, table.top, 0.0],
+            [low[0] + r + 0.01, centre[1], table.top, 0.0],  # 1 cm from the edge
+            [low[0] + r, centre[1], table.top, 0.0],  # the footprint at the edge
+            [low[0] + r - 0.01, centre[1], table.top, 0.0],  # 1 cm over it
+        ]
+    )
+    v = fn("Stable")(world, "pear", poses, "table-top")
+    np.testing.assert_allclose(v, [0.0, 0.001, 0.002, 0.012], atol=1e-9)
 
 
 def test_grasp_feasible_later(world):
@@ -379,12 +398,12 @@ def test_a_grip_too_weak_to_lift_the_object_is_a_grasp_miss():
 def test_ontray_and_moved(world):
     pt = np.array([[-0.2, -1.9, 0.9, 0.0]])
     on = pt + [-0.09, 0.0, world.movable("tray").load_height, 0.0]  # the back of the tray
-    assert fn("OnTray")(world, "pear", on, "tray", pt)[0] == 0.0
+    assert fn("OnTray")(world, "pear", on, "tray", pt)[0] <= 0.002  # inside: accepted
     assert fn("OnTray")(world, "pear", on + [-0.2, 0, 0, 0], "tray", pt)[0] > 0.1  # off it
     # by the handle, where the hand holds it, is no place for a load; turned, the back is
     assert fn("OnTray")(world, "pear", on + [0.09, 0, 0, 0], "tray", pt)[0] > 0.05
     turned = pt + [0, 0, 0, np.pi / 2]
-    assert fn("OnTray")(world, "pear", on + [0.09, -0.09, 0, 0], "tray", turned)[0] == 0.0
+    assert fn("OnTray")(world, "pear", on + [0.09, -0.09, 0, 0], "tray", turned)[0] <= 0.002
     pt2 = np.array([[-1.9, 0.0, 0.75, np.pi / 2]])  # moved and turned a quarter
     # 9 cm back along the tray's x before the turn is 9 cm along world -y after it
     expected = np.array([[-1.9, -0.09, 0.75 + world.movable("tray").load_height, np.pi / 2]])

@@ -19,9 +19,10 @@ from .capture import Capture
 from .geometry import (
     carried_pose,
     container_floor,
+    disc_placement_value,
     in_frame_of,
-    inside_violation,
     matrix_from_quaternion,
+    placement_value,
     surface_top,
 )
 from .world import KitchenWorld
@@ -109,10 +110,19 @@ def feasible_later(world: KitchenWorld, station: str, obj: str, g, p) -> np.ndar
     return error
 
 
+# A placement's value: 0 with the footprint PLACE_MARGIN from every edge of its region (or as
+# far as the region allows), PLACE_EDGE at an edge, then PLACE_EDGE plus the distance outside.
+# 2 cm is the 95th percentile of how far joint noise of 10 mrad (the sweep's top level) moves
+# the hand (random postures, KitchenArm.tcp): more room than that buys nothing
+PLACE_MARGIN = 0.02
+PLACE_EDGE = 0.002  # the placements' tolerance: every placement inside its region is accepted
+
+
 def _stable_on(
     world: KitchenWorld, obj: str, p, low, high, z, clearance: float = 0.0
 ) -> np.ndarray:
-    return inside_violation(p, low, high, z, world.movable(obj).radius + clearance)
+    radius = world.movable(obj).radius + clearance
+    return placement_value(p, low, high, z, radius, PLACE_EDGE, PLACE_MARGIN)
 
 
 # The open fingers reach this far beyond the object's side: room a container must leave them.
@@ -302,9 +312,8 @@ def on_tray(world: KitchenWorld, obj: str, p, tray: str, pt) -> np.ndarray:
     t, m = world.movable(tray), world.movable(obj)
     x, y, radius = t.load_disc()
     off_centre = np.linalg.norm(p[:, :2] - in_frame_of(pt, np.array([x, y])), axis=-1)
-    return np.maximum(0.0, off_centre - (radius - m.radius)) + np.abs(
-        p[:, 2] - (pt[:, 2] + t.load_height)
-    )
+    inside = disc_placement_value(off_centre, radius - m.radius, PLACE_EDGE, PLACE_MARGIN)
+    return inside + np.abs(p[:, 2] - (pt[:, 2] + t.load_height))
 
 
 @constraint(

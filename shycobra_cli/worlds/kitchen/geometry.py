@@ -19,6 +19,39 @@ def inside_violation(
     return np.linalg.norm(out, axis=-1) + np.abs(p[:, 2] - z)
 
 
+def placement_value(
+    p: np.ndarray,
+    low: np.ndarray,
+    high: np.ndarray,
+    z: float,
+    radius: float,
+    edge: float,
+    saturation: float,
+) -> np.ndarray:
+    """``inside_violation`` with the margin a placement keeps: inside the box, from 0 for a
+    footprint at least ``saturation`` (or as far as the box allows) from every side to
+    ``edge`` at a side; outside, ``edge`` plus the distance beyond (m)."""
+    lo, hi = low + radius, np.maximum(high - radius, low + radius)
+    room = min(saturation, float(np.min(hi - lo)) / 2)
+    margin = np.min(np.minimum(p[:, :2] - lo, hi - p[:, :2]), axis=-1)
+    beyond = np.linalg.norm(
+        np.maximum(0.0, lo - p[:, :2]) + np.maximum(0.0, p[:, :2] - hi), axis=-1
+    )
+    return _margin_value(margin, room, edge, beyond) + np.abs(p[:, 2] - z)
+
+
+def disc_placement_value(off_centre: np.ndarray, room: float, edge: float, saturation: float):
+    """The same for a footprint whose centre must stay within ``room`` of a disc's centre."""
+    margin = room - off_centre
+    return _margin_value(margin, min(saturation, room), edge, np.maximum(0.0, -margin))
+
+
+def _margin_value(margin, room: float, edge: float, beyond) -> np.ndarray:
+    room = max(room, 1e-9)
+    used = edge * (1.0 - np.minimum(np.maximum(margin, 0.0), room) / room)
+    return np.where(margin >= 0.0, used, edge + beyond)
+
+
 def container_floor(c: Container) -> tuple[np.ndarray, np.ndarray, float]:
     x, y, z = c.floor
     w, d, _ = c.inner
