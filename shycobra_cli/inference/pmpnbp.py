@@ -26,8 +26,8 @@ One iteration:
 
 After each iteration the max-product assignment (one coordinate-ascent sweep over the current
 samples) is scored by its joint log weight Σ_f log σ_f (+ log priors) and the best is kept;
-inference stops after K iterations, or once that maximum joint belief has not improved for
-``patience`` iterations and satisfies every factor. The final assignment is decoded by
+inference stops after K iterations, or once that maximum joint belief has not improved (by
+``min_gain``) for ``patience`` iterations and satisfies every factor. The final assignment is decoded by
 coordinate ascent over the final sample sets, generator proposals and local perturbations,
 with block moves of a variable and its generator-derived followers, starting from the best
 assignment seen; a world with a ``refine(bool)`` method (the kitchen)
@@ -79,6 +79,9 @@ class PMPNBPConfig:
     decay: float = 0.6
     min_bandwidth: float = 1e-4
     patience: int = 3
+    # an iteration raising the best joint log weight by less than this (a factor's weight by
+    # 10 %) counts as not improving: margins (Grip, placements) keep improving by crumbs
+    min_gain: float = 0.1
     decode_sweeps: int = 6
     # a decoding sweep that raises the joint log weight by less than this is the last one
     # (docs/algorithm.md: late sweeps only shorten paths a little)
@@ -127,6 +130,13 @@ class _Inference(Decoding):
         self.deadline = deadline or Deadline()
         self.timed_out = False  # a loop stopped at the deadline (out_of_time)
         self.specs: list[ConstraintSpec] = factor_specs(net, registry, world_name)
+        # each factor's log weight at its tolerance (-inf for a soft one)
+        self.edges = [
+            float(spec.log_weight(np.array([spec.tolerance]))[0])
+            if np.isfinite(spec.tolerance)
+            else -np.inf
+            for spec in self.specs
+        ]
         # soft factors (infinite tolerance: Motion's preference for short paths) only rank
         # candidates the hard ones leave equal; they do not pick which candidates an
         # expensive factor is evaluated on (else the closest perturbations always win)
@@ -149,7 +159,10 @@ class _Inference(Decoding):
             world.bounds(v.type) if hasattr(world, "bounds") else None for v in net.variables
         ]
         self.noise = [noise.get(v.type) for v in net.variables]
+        # sub-sample 0 is the value itself: the binding as planned is one of its J outcomes
         self.eps = [rng.standard_normal((j, v.dimension)) for v in net.variables]
+        for e in self.eps:
+            e[0] = 0.0
         self.eps_logp = [normalise(-0.5 * np.sum(np.square(e), axis=-1)) for e in self.eps]
         # generators that propose a variable from a factor's other arguments
         self.proposers = [
@@ -243,7 +256,12 @@ class _Inference(Decoding):
             sum((self.eps_logp[a][:jj] for a in noisy), np.zeros(jj))
             + sum((self.believed_logp[a][:jj] for a in believed), np.zeros(jj))
         )
-        return np.maximum(logsumexp(lw + logp[None], axis=1), LOG_FLOOR)
+        robust = logsumexp(lw + logp[None], axis=1)
+        # ... and it must hold as planned: sub-sample 0 (the value itself, a believed one at
+        # its most likely) beyond the tolerance costs what it is beyond it — the robust
+        # weights rank the bindings that hold, they do not trade holding for robustness
+        edge = self.edges[j]
+        return np.maximum(robust + np.minimum(0.0, lw[:, 0] - edge), LOG_FLOOR)
 
     def _prior(self, i: int, x: np.ndarray) -> np.ndarray | None:
         b = self.net.variables[i].belief
@@ -426,7 +444,9 @@ class _Inference(Decoding):
                 )
             joint = self.joint(current)
             if joint > best_joint + 1e-9:
-                best_joint, best, stall = joint, current, 0
+                # kept; a gain below min_gain counts towards patience as none would
+                stall = 0 if joint > best_joint + cfg.min_gain else stall + 1
+                best_joint, best = joint, current
             else:
                 stall += 1
             history.append(best_joint)
