@@ -1,8 +1,10 @@
 """Executing bound plan steps in the kitchen's physics (``shycobra simulate``).
 
 The arm moves kinematically along the commanded trajectory and ends where joint noise puts
-it; what it carries moves with the hand. The effects that physics decides are decided by
-physics: a pick holds the object only if, after the fingers close under position control,
+it; what it carries moves with the hand — but for a pick's last APPROACH m of hand travel,
+which is driven in physics (a guarded move, the fingers open, the object dynamic): a finger
+that lands on the object pushes it or stops the arm. The effects that physics decides are
+decided by physics: a pick holds the object only if, after the fingers close under position control,
 both fingers touch it and it rises with the hand when the hand lifts 3 cm; a released object
 falls and settles under gravity and must end up inside its target. Effects achieved by
 reaching a configuration (a handle grasped and pulled, a button pressed, the cup under the tap
@@ -49,6 +51,22 @@ SETTLE_STEPS = 480  # physics steps after a release (2 s)
 COLLISION_LIMIT = 0.01  # m of penetration along an executed motion that counts as a crash
 SLACK = 0.01  # m beyond a constraint's tolerance that execution still accepts
 MOTION_STATES = 8  # states per trajectory segment when executing
+APPROACH = 0.08  # m of hand travel into a pick or a placement driven in physics (the
+# generators back the hand this far along its approach axis into the final configuration:
+# generators.RETREAT); the rest of the trajectory is followed kinematically
+APPROACH_SPEED = 0.1  # m/s of the hand along the driven approach
+APPROACH_HOLD = 60  # physics steps held at the approach's end (0.25 s) before the fingers act
+FINE = 8  # the dense path's states per executed state where the approach is cut from it
+FINGER_HOLD = 70.0  # N a finger holding the fingers open along a pick's approach (the Panda
+# hand's continuous force)
+PLACE_HOLD = 200.0  # N of the fixed constraint that holds an object in the hand along a
+# placement's descent
+GUARD = 20.0  # N of contact force that stops an approach: a collision reflex (libfranka's
+# examples set the Panda's Cartesian collision threshold to 20 N). Unguarded, the arm's
+# 500 N·m motors pressed a finger that landed on the pear's top 11 mm into it (the finger's
+# contact is soft, 30 kN/m in the URDF) until Bullet resolved the overlap sideways and shoved
+# the pear between the fingers: picks 15 mm off held
+TIMESTEP = 1 / 240  # s: PyBullet's default physics step
 FAULT_OFFSET = 0.25  # rad on the first joint: a forced grasp miss puts the hand ~15 cm off
 KEPT = ("arm-at", "robot-at")  # what still happens when a step fails: the robot moved
 # a placement that went wrong still let go: the hand is empty, the object where it was seen
@@ -126,20 +144,36 @@ class KitchenExecutor:
         self.world.place_object(obj, at.position, at.quaternion)
         self.world.place_load(obj, self.riders.get(obj, []))
 
-    def _physics(self, steps: int, active: set[str], phase: str, towards: np.ndarray | None = None):
+    def _physics(
+        self,
+        steps: int,
+        active: set[str],
+        phase: str,
+        towards: np.ndarray | None = None,
+        moving: int | None = None,
+        guard: set[int] | None = None,
+    ):
         """Step the simulation with only ``active`` movables dynamic (the rest hold still:
         the arm's reach into drawers is kinematic, their contents do not ride along), the
-        arm held at its configuration — or, with ``towards``, driven there along the
-        straight line in the first half of the steps. The arm ends back where it was; the
-        configuration it reached is returned."""
+        arm held at its configuration — or, with ``towards`` (a configuration, or a path of
+        them from the arm's), driven there along the line (the path, at an even pace in joint
+        space) in the first ``moving`` steps (half of them unless given). With ``guard`` (the
+        bodies whose contacts count), a guarded move: once those bodies' contacts with the
+        rest of the world push with more than GUARD N, the arm stops and holds where it is (a
+        collision reflex). The arm ends back where it was; the configuration it reached is
+        returned."""
         w = self.world
         w.solid()  # every movable collides in physics
         frozen = [n for n in w.bodies.movables if n not in active]
         for n in frozen:
             pb.changeDynamics(w.bodies.movables[n], -1, mass=0, physicsClientId=w.client)
-        goal = self.q if towards is None else towards
+        path = np.atleast_2d(self.q if towards is None else towards)
+        if len(path) == 1:
+            path = np.vstack([self.q, path])
+        moving = max(1, steps // 2 if moving is None else moving)
+        stopped = None
         for k in range(steps):
-            target = self.q + (goal - self.q) * min(1.0, 2 * (k + 1) / steps)
+            target = _along(path, min(1.0, (k + 1) / moving)) if stopped is None else stopped
             pb.setJointMotorControlArray(
                 w.robot.body,
                 ARM,
@@ -149,6 +183,8 @@ class KitchenExecutor:
                 physicsClientId=w.client,
             )
             pb.stepSimulation(physicsClientId=w.client)
+            if guard and stopped is None and self._pushing(guard) > GUARD:
+                stopped = w.robot.arm()
             self._tell("physics", phase, k, steps)
         for n in frozen:
             pb.changeDynamics(
@@ -157,6 +193,29 @@ class KitchenExecutor:
         reached = w.robot.arm()
         w.robot.set_arm(self.q)
         return reached
+
+    def _pushing(self, bodies: set[int]) -> float:
+        """The total normal force (N) of the contacts between ``bodies`` and the rest of the
+        world, as the last physics step left them."""
+        w = self.world
+        return sum(
+            c[9]
+            for b in sorted(bodies)
+            for c in pb.getContactPoints(bodyA=b, physicsClientId=w.client)
+            if c[2] not in bodies
+        )
+
+    def _approach(self, path: np.ndarray, active: set[str], phase: str, guard: set[int]) -> None:
+        """Drive the arm along ``path`` (from where it is) in physics, at APPROACH_SPEED of
+        the hand, a guarded move (``guard``: the bodies whose contacts stop it), then hold it
+        APPROACH_HOLD steps; the arm stays where physics left it (stopped short, maybe) and
+        that is where it is from now on (``self.q``)."""
+        hand, _ = self.world.arm.tcp(path, self.station)
+        length = float(np.sum(np.linalg.norm(np.diff(hand, axis=0), axis=1)))
+        moving = int(np.ceil(length / APPROACH_SPEED / TIMESTEP))
+        reached = self._physics(moving + APPROACH_HOLD, active, phase, path, moving, guard)
+        self.q = reached
+        self.world.robot.set_arm(reached)
 
     # ------------------------------------------------------------ one step
     def execute(self, step, values: dict[str, np.ndarray]) -> StepOutcome:
@@ -197,11 +256,13 @@ class KitchenExecutor:
             for pos, a in literals(step.action.effect)
         ]
         reached = {"?q0": self.q}
+        approach = None  # the last part of the motion, driven in physics by a pick or placement
         if {"?q0", "?t", "?q"} <= v.keys():
             end = self.noise.reach(v["?q"], self.rng)
-            depth = self._move(v["?t"], end)
+            depth, approach = self._move(v["?t"], end, driven=self._drives(effects))
             reached["?q"] = end
             if depth > COLLISION_LIMIT:
+                self.q = end
                 self._drive(effects)  # the base still went where it was going (KEPT)
                 return StepOutcome(
                     False, True, f"the arm hit the kitchen ({1000 * depth:.0f} mm deep)", KEPT
@@ -212,6 +273,8 @@ class KitchenExecutor:
         self._drive(effects)
         missed = self._violated(step, {**v, **reached}, ("conf",))
         if missed:
+            if approach is not None:  # not picking nor placing: the motion ends as commanded
+                self._follow(approach)
             return StepOutcome(False, True, f"missed: {missed}", KEPT)
         outcome = StepOutcome()
         for positive, atom in effects:
@@ -221,7 +284,7 @@ class KitchenExecutor:
             elif atom.predicate == "located" and positive:
                 return self._inspect(atom.args[0])
             elif atom.predicate == "holding" and positive:
-                result = self._grasp(atom.args[0])
+                result = self._grasp(atom.args[0], approach)
                 if not result.ok:
                     return result
                 outcome.detail = result.detail
@@ -231,7 +294,7 @@ class KitchenExecutor:
                     return StepOutcome(
                         False, True, f"cannot put {atom.args[0]} down: the hand holds {holds}", KEPT
                     )
-                result = self._release(step, v, effects)
+                result = self._release(step, v, effects, approach)
                 if not result.ok:
                     return result
                 outcome.detail = result.detail
@@ -244,10 +307,29 @@ class KitchenExecutor:
                 self.riders[atom.args[1]] = keep
         return outcome
 
-    def _move(self, t: np.ndarray, end: np.ndarray) -> float:
-        """Follow the trajectory from where the arm is to ``end``; deepest penetration."""
+    def _drives(self, effects) -> bool:
+        """The step picks something up: its motion's approach is driven in physics."""
+        return any(positive and atom.predicate == "holding" for positive, atom in effects)
+
+    def _move(self, t: np.ndarray, end: np.ndarray, driven: bool = False):
+        """Follow the trajectory from where the arm is to ``end``: the deepest penetration,
+        and (``driven``) the approach — the path of the last APPROACH m of the hand's travel,
+        cut from the dense path (FINE times as dense as the executed states), which is not
+        followed here but left to physics (None unless ``driven``)."""
+        if not driven:
+            states = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES)[0]
+            return self._follow(states), None
+        fine = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES * FINE)[0]
+        cut = approach_start(self.world.arm.tcp(fine, self.station)[0], APPROACH)
+        states = fine[: cut + 1 : FINE]
+        if cut % FINE:
+            states = np.vstack([states, fine[cut]])
+        return self._follow(states), fine[cut:]
+
+    def _follow(self, states: np.ndarray) -> float:
+        """Set the arm (and what it holds) at each of the states in turn; the deepest
+        penetration of the arm or the held object into the kitchen on the way."""
         w = self.world
-        states = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES)[0]
         ignore = set(w.bodies.movables.values())
         deepest = 0.0
         for k, q in enumerate(states):
@@ -259,7 +341,7 @@ class KitchenExecutor:
                 depth = max(depth, w.body_penetration(self.held[0]))
             deepest = max(deepest, depth)
             self._tell("motion", q, k, len(states))
-        self.q = end
+        self.q = np.array(states[-1], dtype=float)
         return deepest
 
     def _violated(self, step, values, kinds: tuple[str, ...], involving: str | None = None):
@@ -301,19 +383,34 @@ class KitchenExecutor:
             [FactObservation(fact, True), PoseObservation(obj, seen)],
         )
 
-    def _grasp(self, obj: str) -> StepOutcome:
-        """Close the fingers on the object, then lift it: held only if both fingers touch it
-        and it rises with the hand."""
+    def _grasp(self, obj: str, approach: np.ndarray | None = None) -> StepOutcome:
+        """Drive the hand along ``approach`` (a path from where the arm is, if given) into
+        place in physics, the fingers held open and the object dynamic — a finger that lands
+        on it pushes it or stops the arm — then close the fingers where the arm got to and
+        lift: held only if both fingers touch the object and it rises with the hand."""
         w = self.world
         self.grasps += 1
         if f"grasp:{self.grasps}" in self.faults:
-            self.q = self.q + np.r_[FAULT_OFFSET, np.zeros(6)]
+            fault = np.r_[FAULT_OFFSET, np.zeros(6)]
+            self.q = self.q + fault
+            approach = None if approach is None else approach + fault
         w.robot.set_arm(self.q)
         w.robot.set_fingers(OPEN)
         body = w.bodies.movables[obj]
         moving = {obj, *(r for r, _ in self.riders.get(obj, []))}
         before = w.object_frame(obj)
+        if approach is not None:
+            pb.setJointMotorControlArray(
+                w.robot.body,
+                FINGERS,
+                pb.POSITION_CONTROL,
+                targetPositions=[OPEN] * 2,
+                forces=[FINGER_HOLD] * 2,
+                physicsClientId=w.client,
+            )
+            self._approach(approach, moving, "approach", {w.robot.body})
         off = np.linalg.norm((before.inverse() * Frame.of(*w.robot.tcp_pose(self.q))).position[:2])
+        closing = w.object_frame(obj)
         pb.setJointMotorControlArray(
             w.robot.body,
             FINGERS,
@@ -338,7 +435,7 @@ class KitchenExecutor:
                 obj, f"the hand rose only {1000 * lifted:.0f} mm to lift it", moving
             )
         frame = w.object_frame(obj)
-        rose = frame.position[2] - before.position[2]
+        rose = frame.position[2] - closing.position[2]
         if rose < LIFT_SHARE * lifted:
             return self._dropped(
                 obj, f"it rose {1000 * rose:.0f} of the hand's {1000 * lifted:.0f} mm", moving
@@ -387,7 +484,7 @@ class KitchenExecutor:
             physicsClientId=w.client,
         )
 
-    def _release(self, step, v, effects) -> StepOutcome:
+    def _release(self, step, v, effects, approach: np.ndarray | None = None) -> StepOutcome:
         w = self.world
         obj, _ = self.held
         self._carry()
@@ -420,6 +517,22 @@ class KitchenExecutor:
                 False, True, f"{obj} did not stay: {missed}{where}", LET_GO, observations, rest
             )
         return StepOutcome(detail=f"{obj} placed", observations=observations)
+
+
+def approach_start(hand: np.ndarray, distance: float) -> int:
+    """The index of the last of the hand's positions (S, 3) along a path from which the hand
+    still travels at least ``distance`` to the path's end (0 if it never does)."""
+    travel = np.linalg.norm(np.diff(hand, axis=0), axis=1)
+    to_end = np.r_[np.cumsum(travel[::-1])[::-1], 0.0]
+    return int(np.flatnonzero(to_end >= distance)[-1]) if to_end[0] >= distance else 0
+
+
+def _along(path: np.ndarray, f: float) -> np.ndarray:
+    """The configuration the fraction ``f`` of the way along the path (S, d), by length."""
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))]
+    if s[-1] <= 0.0:
+        return path[-1]
+    return np.array([np.interp(f * s[-1], s, path[:, j]) for j in range(path.shape[1])])
 
 
 def _lets_go(effects, obj: str) -> bool:
