@@ -65,16 +65,22 @@ def test_a_step_the_observed_belief_moved_away_from_is_replanned_not_executed(tm
     # inspection reaches for the prior. Checked against the belief after the inspection, it
     # is replanned first; unchecked, it is executed and misses.
     task = load_task(DOMAIN, _retrieve_with_pear_at(tmp_path, 0.06))
-    config = SimulationConfig(noise=QUIET, recheck_margin=0.01 if recheck else None)
+    config = SimulationConfig(
+        noise=QUIET, recheck_margin=0.01 if recheck else None, max_replans=12 if recheck else 2
+    )
     report = simulate(task, config, seed=0)
     picks = [s.outcome for s in report.steps if s.action == "pick-from-drawer"]
-    assert report.success and report.replans == 1
     if recheck:
+        assert report.success and report.replans == 1
         assert picks == ["ok"] and report.errors == 0
         assert report.plans[1].reason.startswith("the belief moved before (pick-from-drawer")
         assert "Grip(cabinet, pear" in report.plans[1].reason
     else:
-        assert picks == ["error", "ok"] and report.errors == 1
+        # executed, the stale pick is an error: the hand comes down 6 cm off, a finger lands
+        # on the pear (with the approach driven in physics it knocks the pear over, and a
+        # pear on its side is in no place the domain picks from: docs/noise.md)
+        assert picks[0] == "error" and report.errors >= 1
+        assert "finger" in next(s for s in report.steps if s.action == "pick-from-drawer").detail
 
 
 def test_putting_down_with_an_empty_hand_is_an_error_not_an_effect():

@@ -134,7 +134,8 @@ def test_timing_and_bench_tables_fit_80_columns():
     console = Console(width=80, record=True, file=open(os.devnull, "w"))  # noqa: SIM115
     console.print(timing_table(timing, sum(timing.values())))
     row = {"task": "serve-meal", "algorithm": "ss-replan", "pose_noise": 0.005}
-    row |= {"joint_noise": 0.001, "successes": 10, "runs": 12, "planning_time_mean_s": 1291.5}
+    row |= {"joint_noise": 0.001, "ray_ratio": 3.0, "subsamples": 100}
+    row |= {"successes": 10, "runs": 12, "planning_time_mean_s": 1291.5}
     row |= {"planning_time_std_s": 195.9, "errors_mean": 10.5, "errors_std": 11.0}
     console.print(summary_table([row], "bench"))
     text = console.export_text()
@@ -181,8 +182,9 @@ def test_a_recorded_run_is_the_gif_configured_with_the_outcome_of_the_unrecorded
     assert end.read_bytes() == unrecorded.end  # every body where the unrecorded run left it
     # frames: one a plan; per step its motions' and physics phases' frames, and its end; the
     # end of the run. In retrieve: opening a drawer is one motion, inspecting none, a pick
-    # from the drawer a motion and two phases (the fingers closing, the lift)
-    shape = {"open-drawer": (1, 0), "inspect": (0, 0), "pick-from-drawer": (1, 2)}
+    # from the drawer a motion and three phases (the approach driven in, the fingers
+    # closing, the lift)
+    shape = {"open-drawer": (1, 0), "inspect": (0, 0), "pick-from-drawer": (1, 3)}
     per_step = [shape[s["action"]] for s in report["steps"]]
     expected = len(report["plans"]) + 1 + sum(3 * m + 3 * c + 1 for m, c in per_step)
     with Image.open(gif) as image:
@@ -236,7 +238,7 @@ def test_bench_records_the_runs_that_fail_and_resumes_an_older_csv(tmp_path):
     with out.open(newline="") as handle:
         (row,) = list(csv.DictReader(handle))
     assert row["success"] == "False" and row["steps"] == "1"
-    name = f"retrieve-1-seed{row['seed']}-ss-replan-pose0.005-joint0.001.gif"
+    name = f"retrieve-1-seed{row['seed']}-ss-replan-pose0.005-joint0.001-ray1-j4.gif"
     assert row["recording"] == str(videos.resolve() / name)
     with Image.open(row["recording"]) as image:
         assert image.size == (96, 72) and image.n_frames > 3

@@ -282,16 +282,15 @@ def summary_table(summary: list[dict], title: str) -> Table:
     table = Table(
         title=title, box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, collapse_padding=True
     )
-    rayed = any(float(s["ray_ratio"]) != 1.0 for s in summary)  # a column when not isotropic
-    columns = ("task", "algorithm", "pose δp", *(("ray",) if rayed else ()), "joint δc", "J")
-    for column in (*columns, "success", "planning (s)", "N.E"):
+    # δp with the ray ratio beside it where one is not 1 ("0.01×3": 3 times that along the ray)
+    for column in ("task", "algorithm", "δp", "δc", "J", "ok", "planning (s)", "N.E"):
         table.add_column(column, no_wrap=True)
     for s in summary:
+        ratio = float(s["ray_ratio"])
         table.add_row(
             s["task"],
             s["algorithm"],
-            f"{s['pose_noise']:g}",
-            *((f"{s['ray_ratio']:g}",) if rayed else ()),
+            f"{s['pose_noise']:g}" + (f"×{ratio:g}" if ratio != 1.0 else ""),
             f"{s['joint_noise']:g}",
             str(s["subsamples"]),
             f"{s['successes']}/{s['runs']}",

@@ -313,12 +313,22 @@ class KitchenExecutor:
 
     def _move(self, t: np.ndarray, end: np.ndarray, driven: bool = False):
         """Follow the trajectory from where the arm is to ``end``: the deepest penetration,
-        and (``driven``) the approach — the path of the last APPROACH m of the hand's travel,
-        cut from the dense path (FINE times as dense as the executed states), which is not
-        followed here but left to physics (None unless ``driven``)."""
+        and (``driven``) the approach, which is not followed here but left to physics (None
+        unless ``driven``): the trajectory ends at the pre-grasp posture, the hand APPROACH
+        back along its approach axis from ``end`` (IK), and the approach is the straight
+        line from there in — as a real pick is planned: to a pre-grasp, then along the
+        gripper's axis. Where no pre-grasp posture is found, the approach is the path of
+        the last APPROACH m of the hand's travel, cut from the dense path (FINE times as
+        dense as the executed states)."""
         if not driven:
             states = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES)[0]
             return self._follow(states), None
+        # a pick's standard approach: the trajectory (its via points) to the pre-grasp posture
+        # APPROACH back along the hand's approach axis, then straight in along that axis
+        pre, found = self.world.arm.backed_off(end[None], APPROACH, self.station, self.rng)
+        if found[0]:
+            states = dense_path(self.q[None], t[None], pre, per_segment=MOTION_STATES)[0]
+            return self._follow(states), np.linspace(pre[0], end, MOTION_STATES * FINE)
         fine = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES * FINE)[0]
         cut = approach_start(self.world.arm.tcp(fine, self.station)[0], APPROACH)
         states = fine[: cut + 1 : FINE]
