@@ -216,3 +216,21 @@ def test_summary_groups_by_task_algorithm_and_noise():
     assert first["successes"] == 1 and first["planning_time_mean_s"] == 3.0
     assert first["planning_time_std_s"] == pytest.approx(np.std([2.0, 4.0], ddof=1), abs=1e-3)
     assert first["errors_mean"] == 1.0 and table[1]["planning_time_std_s"] == 0.0
+
+
+def test_a_rows_errors_are_counted_by_action_and_kind():
+    from shycobra_cli.bench.runs import error_kinds
+    from shycobra_cli.execution.report import StepRecord
+
+    steps = [
+        StepRecord(1, "open-drawer", ("drawer2",), "error", "missed: Handle off by 14 mm"),
+        StepRecord(2, "pick", ("pear",), "error", "grasp missed pear (one finger on it; …)"),
+        StepRecord(3, "pick", ("pear",), "ok", "holding pear"),
+        StepRecord(4, "pick", ("pear",), "error", "grasp missed pear (no finger on it)"),
+        StepRecord(5, "move-base", (), "error", "the arm hit the kitchen (12 mm deep)"),
+        StepRecord(6, "place", ("pear",), "error", "pear did not stay: Stable off by 30 mm"),
+    ]
+    assert error_kinds(steps) == (
+        "open-drawer/Handle:1 pick/grasp:2 move-base/hit:1 place/placement:1"
+    )
+    assert error_kinds(steps[2:3]) == ""

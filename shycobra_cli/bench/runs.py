@@ -40,6 +40,7 @@ COLUMNS = (
     "errors",
     "replans",
     "steps",
+    "error_steps",  # errors by action and kind: "pick-from-drawer/grasp:2 open-drawer/Handle:1"
     "planning_time_s",
     "execution_time_s",
     "wall_time_s",
@@ -53,6 +54,7 @@ KEY = COLUMNS[: COLUMNS.index("success")]
 # columns added since the first benches: a row read from an older CSV gets these values
 LATER = {
     "recording": "",
+    "error_steps": "",
     "ray_ratio": "1",
     "camera": ",".join(f"{v:g}" for v in DEFAULT_CAMERA),
     "subsamples": "4",
@@ -242,11 +244,36 @@ def execute(spec: RunSpec) -> dict:
         errors=report.errors,
         replans=report.replans,
         steps=len(report.steps),
+        error_steps=error_kinds(report.steps),
         planning_time_s=report.planning_time_s,
         execution_time_s=report.execution_time_s,
         wall_time_s=time.perf_counter() - t0,
         recording=str(video) if kept else "",
     )
+
+
+def error_kinds(steps) -> str:
+    """The run's errors counted by action and kind (what physics or a check said): a grasp
+    that did not hold, a constraint the reached configuration missed (Handle, Press…), a
+    motion that hit the kitchen, a placement that did not stay."""
+    counts: dict[str, int] = {}
+    for step in steps:
+        if step.outcome != "error":
+            continue
+        detail = step.detail
+        if detail.startswith("grasp missed"):
+            kind = "grasp"
+        elif detail.startswith("missed: "):
+            kind = detail[len("missed: ") :].split(" ")[0]
+        elif "hit the kitchen" in detail:
+            kind = "hit"
+        elif "did not stay" in detail:
+            kind = "placement"
+        else:
+            kind = detail.split(" ")[0] if detail else "error"
+        key = f"{step.action}/{kind}"
+        counts[key] = counts.get(key, 0) + 1
+    return " ".join(f"{k}:{n}" for k, n in counts.items())
 
 
 def _row(spec: RunSpec, **outcome) -> dict:
@@ -280,6 +307,7 @@ def run_isolated(spec_json: str) -> dict:
         errors=0,
         replans=0,
         steps=0,
+        error_steps="",
         planning_time_s=0.0,
         execution_time_s=0.0,
         wall_time_s=0.0,
