@@ -8,9 +8,9 @@ from the gripper's and the object's geometry (docs/noise.md, "Capture region"):
   open pad's distance from the centre (``OPEN`` less ``PAD_INSET``) minus the object's
   half-width there: 40 - 1 - 35 = 4 mm each way for the pear and the cup;
 * across it (the other horizontal axis), the pads meet a round body off its centre line and
-  squeeze it out sideways once their contact normal leans past the friction angle:
-  r sin(atan mu) = r / sqrt(2) for mu = 1, 24.7 mm for the pear; along a handle, its half
-  length;
+  squeeze it out sideways once the contact normal at the pad's edge leans past the friction
+  angle: r sin(atan mu) + the pad's half-width, 24.7 + 8.5 = 33 mm for the pear with mu = 1
+  (measured: 32, benchmarks/capture.py); along a handle, its half length;
 * vertically, the fingers must close within the object's graspable band of heights.
 
 The margin of a pick is the distance from the hand's offset to the nearest edge of that
@@ -26,6 +26,8 @@ import numpy as np
 from .arm import OPEN
 from .scene import PAD_INSET, Movable
 
+PAD_HALF_WIDTH = 0.0085  # m: a Panda finger's pad is 17 mm wide at its tip (its mesh)
+
 
 @dataclass(frozen=True)
 class Capture:
@@ -36,7 +38,11 @@ class Capture:
     @classmethod
     def of(cls, m: Movable) -> Capture:
         half = m.handle[1] / 2 if m.handle else m.radius
-        across = m.handle[0] / 2 if m.handle else m.radius * np.sin(np.arctan(m.friction))
+        across = (
+            m.handle[0] / 2
+            if m.handle
+            else m.radius * np.sin(np.arctan(m.friction)) + PAD_HALF_WIDTH
+        )
         return cls(OPEN - PAD_INSET - half, float(across), m.grasp_band)
 
     @property
