@@ -34,8 +34,8 @@ from ...language.syntax import Atom
 from ...plugins import REGISTRY
 from ..via_points import dense_path
 from .bullet import pb
-from .geometry import Frame
-from .robot import ARM, FINGERS, OPEN
+from .geometry import Frame, matrix_from_quaternion
+from .robot import ARM, FINGERS, OPEN, TCP
 from .scene import RELEASE_OPENING
 
 if TYPE_CHECKING:  # the world imports its executor and validation, not the reverse
@@ -217,6 +217,18 @@ class KitchenExecutor:
         self.q = reached
         self.world.robot.set_arm(reached)
 
+    def _descend(self, obj: str, load: list[str], approach: np.ndarray) -> None:
+        """A placement's descent driven in physics, the object fixed to the hand and its
+        load riding on it: guarded by the contacts of the robot, the object and its load
+        with the rest of the world."""
+        w = self.world
+        cid = _fixed_to_hand(w, obj)
+        bodies = {w.robot.body, w.bodies.movables[obj], *(w.bodies.movables[r] for r in load)}
+        try:
+            self._approach(approach, {obj, *load}, "descend", bodies)
+        finally:
+            pb.removeConstraint(cid, physicsClientId=w.client)
+
     # ------------------------------------------------------------ one step
     def execute(self, step, values: dict[str, np.ndarray]) -> StepOutcome:
         t0, watched = time.perf_counter(), self.watching_s
@@ -308,8 +320,13 @@ class KitchenExecutor:
         return outcome
 
     def _drives(self, effects) -> bool:
-        """The step picks something up: its motion's approach is driven in physics."""
-        return any(positive and atom.predicate == "holding" for positive, atom in effects)
+        """The step picks something up or puts what it holds down: its motion's approach (a
+        placement's descent) is driven in physics."""
+        return any(
+            (positive and atom.predicate == "holding")
+            or (positive and atom.predicate == "at" and _lets_go(effects, atom.args[0]))
+            for positive, atom in effects
+        )
 
     def _move(self, t: np.ndarray, end: np.ndarray, driven: bool = False):
         """Follow the trajectory from where the arm is to ``end``: the deepest penetration,
@@ -384,14 +401,16 @@ class KitchenExecutor:
             return StepOutcome(
                 True, False, f"{obj} is not in {drawer}", (), [FactObservation(fact, False)]
             )
-        seen = self.noise.perceive(pose, self.rng)
         return StepOutcome(
-            True,
-            True,
-            f"{obj} found in {drawer}",
-            (),
-            [FactObservation(fact, True), PoseObservation(obj, seen)],
+            True, True, f"{obj} found in {drawer}", (), [FactObservation(fact, True), self._seen(obj)]
         )
+
+    def _seen(self, obj: str) -> PoseObservation:
+        """A perception of the object from the robot's camera where it stands: its noise
+        longer along the viewing ray by the noise model's ratio, and that covariance."""
+        camera = self.world.camera_at(self.station, self.noise.camera)
+        value = self.noise.perceive(self.world.object_pose(obj), self.rng, camera)
+        return PoseObservation(obj, value, self.noise.covariance(value, camera))
 
     def _grasp(self, obj: str, approach: np.ndarray | None = None) -> StepOutcome:
         """Drive the hand along ``approach`` (a path from where the arm is, if given) into
@@ -477,10 +496,7 @@ class KitchenExecutor:
         looks at the object where it came to rest."""
         self._open_fingers()
         self._physics(SETTLE_STEPS, moving, "settle")
-        seen = self.noise.perceive(self.world.object_pose(obj), self.rng)
-        return StepOutcome(
-            False, True, f"grasp missed {obj} ({why})", KEPT, [PoseObservation(obj, seen)]
-        )
+        return StepOutcome(False, True, f"grasp missed {obj} ({why})", KEPT, [self._seen(obj)])
 
     def _open_fingers(self, width: float = OPEN) -> None:
         """Each finger at ``width`` at once, and held there."""
@@ -495,23 +511,27 @@ class KitchenExecutor:
         )
 
     def _release(self, step, v, effects, approach: np.ndarray | None = None) -> StepOutcome:
+        """Put the held object down: with ``approach`` (the descent from the pre-place
+        posture), driven there in physics with the object fixed to the hand — a guarded
+        move, so an object that meets a surface or a wall stops there or is pushed — else
+        from 3 mm above where the hand has it; then the fingers open and it settles."""
         w = self.world
         obj, _ = self.held
         self._carry()
-        frame = w.release_frame(obj, w.object_frame(obj))
-        w.place_object(obj, frame.position, frame.quaternion)
-        w.place_load(obj, self.riders.get(obj, []))  # the load rises with it, not into it
         load = [r for r, _ in self.riders.get(obj, [])]
+        if approach is not None:
+            self._descend(obj, load, approach)
+        else:
+            frame = w.release_frame(obj, w.object_frame(obj))
+            w.place_object(obj, frame.position, frame.quaternion)
+            w.place_load(obj, self.riders.get(obj, []))  # the load rises with it, not into it
         self.held = None
         self._open_fingers(min(OPEN, float(w.robot.fingers().max()) + RELEASE_OPENING))
         self._physics(SETTLE_STEPS, {obj, *load}, "settle")
         pose = w.object_pose(obj)
         place = next(a for pos, a in literals(step.action.effect) if pos and a.predicate == "at")
         param = place.args[1]
-        observations = [
-            PoseObservation(o, self.noise.perceive(w.object_pose(o), self.rng))
-            for o in (obj, *load)
-        ]
+        observations = [self._seen(o) for o in (obj, *load)]
         missed = self._violated(step, {**v, param: pose}, ("pose",), involving=param)
         if missed:
             carrier = next(
@@ -527,6 +547,32 @@ class KitchenExecutor:
                 False, True, f"{obj} did not stay: {missed}{where}", LET_GO, observations, rest
             )
         return StepOutcome(detail=f"{obj} placed", observations=observations)
+
+
+def _fixed_to_hand(world, obj: str) -> int:
+    """A fixed constraint holding the object where it is relative to the hand's grasp
+    point (PyBullet's constraint frames are the links' inertial frames)."""
+    robot, body = world.robot.body, world.bodies.movables[obj]
+    link = pb.getLinkState(robot, TCP, computeForwardKinematics=True, physicsClientId=world.client)
+    hand = Frame(np.array(link[0]), matrix_from_quaternion(np.array(link[1])))
+    # a base's position and orientation in PyBullet are its inertial frame's already
+    position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=world.client)
+    rel = hand.inverse() * Frame.of(np.array(position), np.array(orientation))
+    cid = pb.createConstraint(
+        robot,
+        TCP,
+        body,
+        -1,
+        pb.JOINT_FIXED,
+        [0.0, 0.0, 0.0],
+        rel.position.tolist(),
+        [0.0, 0.0, 0.0],
+        rel.quaternion.tolist(),
+        [0.0, 0.0, 0.0, 1.0],
+        physicsClientId=world.client,
+    )
+    pb.changeConstraint(cid, maxForce=PLACE_HOLD, physicsClientId=world.client)
+    return cid
 
 
 def approach_start(hand: np.ndarray, distance: float) -> int:
