@@ -345,13 +345,38 @@ class KitchenExecutor:
         pre, found = self.world.arm.backed_off(end[None], APPROACH, self.station, self.rng)
         if found[0]:
             states = dense_path(self.q[None], t[None], pre, per_segment=MOTION_STATES)[0]
-            return self._follow(states), np.linspace(pre[0], end, MOTION_STATES * FINE)
+            return self._follow(states), self._straight_in(pre[0], end)
         fine = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES * FINE)[0]
         cut = approach_start(self.world.arm.tcp(fine, self.station)[0], APPROACH)
         states = fine[: cut + 1 : FINE]
         if cut % FINE:
             states = np.vstack([states, fine[cut]])
         return self._follow(states), fine[cut:]
+
+    def _straight_in(self, pre: np.ndarray, end: np.ndarray) -> np.ndarray:
+        """Configurations (K, 7) taking the hand from its pose at ``pre`` to its pose at
+        ``end`` along the straight line, its orientation that at ``end`` (IK at each of
+        K = MOTION_STATES × FINE points, from the joint-space line's configurations): the
+        joint-space line itself bows the hand 2-4 mm off the line over 8 cm, as much as a
+        finger's clearance on the pear. Where IK misses a point by more than a millimetre,
+        the joint-space line."""
+        arm, k = self.world.arm, MOTION_STATES * FINE
+        line = np.linspace(pre, end, k)
+        positions, rotations = arm.tcp(np.stack([pre, end]), self.station)
+        targets = np.linspace(positions[0], positions[1], k)
+        q, error = arm.inverse(
+            targets,
+            np.repeat(rotations[1:], k, axis=0),
+            self.station,
+            self.rng,
+            near=line,
+            restarts=1,
+            tolerance=0.001,
+        )
+        if np.max(error) > 0.001:
+            return line
+        q[0], q[-1] = pre, end
+        return q
 
     def _follow(self, states: np.ndarray) -> float:
         """Set the arm (and what it holds) at each of the states in turn; the deepest
