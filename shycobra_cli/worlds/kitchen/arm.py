@@ -24,7 +24,7 @@ from ..robots.kinematics import Chain
 from ..robots.spec import PANDA, joint_index
 from ..robots.spheres import SphereModel
 from ..robots.urdf import read_urdf
-from .obstacles import BASE, DRAWER, base_box, drawer_boxes, fixed_boxes, root_frame
+from .obstacles import BASE, HANDLE, base_box, drawer_boxes, fixed_boxes, root_frame
 from .scene import Movable, Scene
 from .shapes import cloud
 
@@ -42,7 +42,7 @@ URDF = str(ROBOT.urdf)
 # Hand pointing down (z of the gripper towards -z of the world), fingers along world y.
 DOWN = np.array([1.0, 0.0, 0.0, 0.0])  # quaternion (x, y, z, w)
 DOWN_MATRIX = np.diag([1.0, -1.0, -1.0])
-# link groups: the root stands on the base; the hand and fingers may touch the drawers
+# link groups: the root stands on the base; the hand and fingers may touch the handle bars
 ARM_LINKS, HAND_LINKS, ROOT_LINK = 0, 1, 2
 # pairs PyBullet's self-collision filter leaves out (``robot.Panda.load``), as link indices
 IGNORED_PAIRS = {
@@ -54,8 +54,8 @@ RETRY_ROUNDS = 2
 
 
 def _allowed() -> np.ndarray:
-    allowed = np.zeros((3, 3), dtype=bool)
-    allowed[HAND_LINKS, DRAWER] = True
+    allowed = np.zeros((3, 4), dtype=bool)
+    allowed[HAND_LINKS, HANDLE] = True  # the hand grasps handles; drawers' walls are walls
     allowed[ROOT_LINK, BASE] = True
     return allowed
 
@@ -197,7 +197,7 @@ class KitchenArm:
         """Deepest penetration (m) of the arm — and of ``held`` = (object, grasps (N, 2), one
         a path; or their ``held_points``) — into the kitchen and into itself along each path
         (N, S, 7), or at each configuration (N, 7); movables are not obstacles, the hand may
-        touch the drawers."""
+        touch the drawers' handle bars."""
         points = held if held is None or isinstance(held, Held) else self.held_points(*held)
         return self.model.penetration(paths, self.boxes(station, drawer), points, cap)
 

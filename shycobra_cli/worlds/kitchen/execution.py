@@ -388,7 +388,7 @@ class KitchenExecutor:
             self.q = q
             w.robot.set_arm(q)
             self._carry()
-            depth = w.robot.penetration(ignore, w.bodies.cabinet)
+            depth = w.robot.penetration(ignore, w.bodies.cabinet, w.handle_zones())
             if self.held is not None:
                 depth = max(depth, w.body_penetration(self.held[0]))
             deepest = max(deepest, depth)
@@ -427,7 +427,11 @@ class KitchenExecutor:
                 True, False, f"{obj} is not in {drawer}", (), [FactObservation(fact, False)]
             )
         return StepOutcome(
-            True, True, f"{obj} found in {drawer}", (), [FactObservation(fact, True), self._seen(obj)]
+            True,
+            True,
+            f"{obj} found in {drawer}",
+            (),
+            [FactObservation(fact, True), self._seen(obj)],
         )
 
     def _seen(self, obj: str) -> PoseObservation:

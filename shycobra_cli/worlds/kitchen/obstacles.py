@@ -10,8 +10,9 @@ import numpy as np
 from ..robots.collision import Boxes
 from .scene import BASE_HEIGHT, Block, Scene, Station, container_parts, counter_ring, handle_bar
 
-# box groups: which parts of the robot may touch what (``arm.KitchenArm``)
-FIXED, DRAWER, BASE = 0, 1, 2
+# box groups: which parts of the robot may touch what (``arm.KitchenArm``): the hand may
+# touch a drawer's handle bar (it grasps it), not the drawer's floor and walls
+FIXED, DRAWER, BASE, HANDLE = 0, 1, 2, 3
 FLOOR_DEPTH = 0.1  # the floor as a box this thick below z = 0
 BASE_HALF = (0.25, 0.25, BASE_HEIGHT / 2)  # the mobile base (``robot.Panda.load``)
 
@@ -43,16 +44,26 @@ def fixed_boxes(scene: Scene) -> Boxes:
 
 
 def drawer_boxes(scene: Scene, drawer: str | None) -> Boxes:
-    """The drawers' floors, walls and handle bars, world frame, with ``drawer`` pulled out by
-    the travel (None: all closed; "*": all out) — as ``KitchenWorld.set_open_drawer``."""
+    """The drawers' floors, walls (group DRAWER) and handle bars (HANDLE), world frame, with
+    ``drawer`` pulled out by the travel (None: all closed; "*": all out) — as
+    ``KitchenWorld.set_open_drawer``."""
+    parts = []
+    for name, d in scene.drawers.items():
+        out = scene.drawer_travel if drawer in (name, "*") else 0.0
+        for (x, y, z), size in container_parts(d):
+            parts.append(((x - out, y, z), size))
+    return Boxes.concat([_boxes(parts, DRAWER), handle_boxes(scene, drawer)])
+
+
+def handle_boxes(scene: Scene, drawer: str | None) -> Boxes:
+    """The drawers' handle bars, as ``drawer_boxes`` places them."""
     parts = []
     for name, d in scene.drawers.items():
         out = scene.drawer_travel if drawer in (name, "*") else 0.0
         offset, bar = handle_bar(d)
-        handle = (tuple(np.add(d.floor, offset)), bar)
-        for (x, y, z), size in [*container_parts(d), handle]:
-            parts.append(((x - out, y, z), size))
-    return _boxes(parts, DRAWER)
+        x, y, z = np.add(d.floor, offset)
+        parts.append(((x - out, y, z), bar))
+    return _boxes(parts, HANDLE)
 
 
 def base_box() -> Boxes:
@@ -69,4 +80,14 @@ def root_frame(station: Station) -> tuple[np.ndarray, np.ndarray]:
     return to_world.T, -to_world.T @ origin
 
 
-__all__ = ["BASE", "DRAWER", "FIXED", "base_box", "drawer_boxes", "fixed_boxes", "root_frame"]
+__all__ = [
+    "BASE",
+    "DRAWER",
+    "FIXED",
+    "HANDLE",
+    "base_box",
+    "drawer_boxes",
+    "fixed_boxes",
+    "handle_boxes",
+    "root_frame",
+]

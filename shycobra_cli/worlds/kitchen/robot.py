@@ -168,18 +168,26 @@ class Panda:
         return back if err < 0.01 else None
 
     # ------------------------------------------------------------ collisions
-    def penetration(self, ignore: set[int] = frozenset(), touchable: int | None = None) -> float:
+    def penetration(
+        self,
+        ignore: set[int] = frozenset(),
+        touchable: int | None = None,
+        zones: np.ndarray | None = None,
+    ) -> float:
         """Deepest penetration (m, ≥ 0) of the robot into anything, itself and its base
         included, in the current state; bodies in ``ignore`` do not count, nor do the hand and
-        fingers touching the links (not the base) of ``touchable`` — the drawers the hand is
-        allowed to handle."""
+        fingers touching the links (not the base) of ``touchable`` inside one of ``zones``
+        (K, 2, 3: low and high corners, world) — the handle bars the hand grasps; elsewhere
+        a drawer's floor and walls are walls."""
         pb.performCollisionDetection(physicsClientId=self.client)
         deepest = 0.0
         for c in pb.getContactPoints(bodyA=self.body, physicsClientId=self.client):
             if c[2] in ignore:
                 continue
             if c[2] == touchable and c[4] >= 0 and c[3] in (HAND, *FINGERS):
-                continue
+                at = np.asarray(c[6])
+                if zones is None or np.any(np.all((zones[:, 0] <= at) & (at <= zones[:, 1]), 1)):
+                    continue
             deepest = max(deepest, -c[8])
         return deepest
 

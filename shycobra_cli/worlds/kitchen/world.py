@@ -22,6 +22,7 @@ from .geometry import (
     quaternion_from_matrix,
     yaw_matrix,
 )
+from .obstacles import handle_boxes
 from .robot import Panda
 from .scene import HANDLE_STANDOFF, RELEASE_HEIGHT, Scene, Station, default_scene
 from .snapshot import render, write_png
@@ -29,6 +30,9 @@ from .spec_check import check_kitchen_spec
 from .validation import validate as validate_plan
 
 VIA_POINTS = 2
+# m beyond a handle bar's faces where the hand's contacts with it do not count (PyBullet
+# reports a contact's point on the surface, to within its few-millimetre contact margin)
+HANDLE_ZONE = 0.005
 # gripper axes in the world: x → +y, y (finger travel) → +z, z (approach) → +x
 HANDLE_GRASP = np.array(
     [0.5, 0.5, 0.5, 0.5]
@@ -116,6 +120,13 @@ class KitchenWorld:
         for name, j in self.bodies.drawer_joints.items():
             travel = self.scene.drawer_travel if drawer in (name, "*") else 0.0
             pb.resetJointState(self.bodies.cabinet, j, travel, physicsClientId=self.client)
+
+    def handle_zones(self) -> np.ndarray:
+        """Where the hand may touch the cabinet: around each handle bar (as the drawers are
+        now), HANDLE_ZONE beyond its faces — (K, 2, 3) low and high corners, world."""
+        bars = handle_boxes(self.scene, self.open_drawer)
+        half = bars.half + HANDLE_ZONE
+        return np.stack([bars.centre - half, bars.centre + half], axis=1)
 
     @contextlib.contextmanager
     def drawers(self, drawer: str | None):
@@ -293,7 +304,7 @@ class KitchenWorld:
         self.solid(() if held is None else (held[0],))
         self.robot.set_arm(q)
         body = self.place_held(held[0], q, held[1], arm_set=True) if held is not None else None
-        depth = self.robot.penetration(ignore, self.bodies.cabinet)
+        depth = self.robot.penetration(ignore, self.bodies.cabinet, self.handle_zones())
         if body is not None:
             depth = max(depth, self.robot.body_penetration(body, ignore | {body}))
         return depth
