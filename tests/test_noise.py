@@ -85,3 +85,41 @@ def test_a_problem_declares_its_camera_and_a_replan_keeps_the_declaration(tmp_pa
     belief = Belief.from_problem(task.problem, np.random.default_rng(0))
     again = BelievedState.from_problem(task.problem).to_problem(task.problem, belief, continuous)
     assert again.perception() == declared
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["simulate", "--camera", "1,2"], "expected three numbers X,Y,Z"),
+        (["simulate", "--camera", "0,0,nan"], "expected three numbers X,Y,Z"),
+        (["simulate", "--ray-ratio", "0"], "not in the range x>0"),
+        (["bench", "--sweep", "subsamples=0.5"], "whole numbers >= 1"),
+        (["bench", "--sweep", "ray-ratio=0"], "numbers > 0"),
+    ],
+)
+def test_bad_perception_flags_are_usage_errors(args, fragment):
+    from click.testing import CliRunner
+
+    from shycobra_cli.cli import main
+
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 2 and fragment in result.output
+    assert "Traceback" not in result.output
+
+
+def test_a_sweep_over_j_and_the_ray_ratio_is_a_grid_of_runs_with_both_in_every_row():
+    from shycobra_cli.bench.runs import plan_runs
+
+    specs = plan_runs(
+        ["retrieve"], 2, ["shycobra"], [0.002], [0.001], 100, 10, 0,
+        subsamples=[1, 16], ray_ratios=[1.0, 3.0],
+    )  # fmt: skip
+    assert len(specs) == 2 * 2 * 2
+    assert {(s.subsamples, s.ray_ratio) for s in specs} == {
+        (1, 1.0),
+        (1, 3.0),
+        (16, 1.0),
+        (16, 3.0),
+    }
+    # the same problems and seeds at every level
+    assert len({(s.problem, s.problem_seed, s.seed) for s in specs}) == 2
