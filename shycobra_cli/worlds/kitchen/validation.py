@@ -13,7 +13,8 @@ import numpy as np
 from ...language.syntax import effect_literals
 from ..via_points import dense_path
 from .bullet import pb
-from .geometry import Frame
+from .capture import Capture
+from .geometry import Frame, matrix_from_quaternion
 from .robot import OPEN
 from .scene import RELEASE_OPENING
 
@@ -23,7 +24,9 @@ if TYPE_CHECKING:  # the world imports its executor and validation, not the reve
 FINE_STATES = 12  # states per trajectory segment in validation (inference uses 2)
 SETTLE_STEPS = 480  # 2 s of physics at 240 Hz after a release
 COLLISION_TOLERANCE = 0.004  # m
-GRASP_TOLERANCE = 0.01  # m between where the hand closes and where it should
+# m the hand may close outside the pick's capture region (capture.py: the region physics holds
+# the object in, its edge measured to within 1-2 mm; benchmarks/capture.py)
+GRASP_TOLERANCE = 0.002
 PLACE_TOLERANCE = 0.02  # m the object may move while it settles
 
 
@@ -97,12 +100,18 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
                 report.checks += 1
                 obj, g = args
                 pos, _ = world.robot.tcp_pose(env["?q"])
-                target, _ = world.tcp_target(obj, world.object_pose(obj), g)
-                miss = float(np.linalg.norm(pos - target))
-                if miss > GRASP_TOLERANCE:
+                target, quaternion = world.tcp_target(obj, world.object_pose(obj), g)
+                closing = matrix_from_quaternion(quaternion)[:, 1]
+                capture = Capture.of(world.movable(obj))
+                margin = capture.margin((pos - target)[None], closing[None], np.array([g[1]]))
+                if margin[0] < -GRASP_TOLERANCE:
+                    miss = float(np.linalg.norm(pos - target))
                     report.issues.append(
                         Issue(
-                            k, name, f"the hand closes {1000 * miss:.0f} mm from the grasp on {obj}"
+                            k,
+                            name,
+                            f"the hand closes {1000 * miss:.0f} mm from the grasp on {obj}, "
+                            f"{-1000 * margin[0]:.0f} mm outside its capture region",
                         )
                     )
                 held = (obj, g)
