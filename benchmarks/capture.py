@@ -5,7 +5,8 @@ The pear stands on the stove's counter; the nominal grasp closes on its axis at 
 its grasp band (yaw 0, 65 mm up). The hand's target is moved along one axis of the hand — the
 fingers' closing axis, the pads' width (horizontal, across the closing axis), the vertical —
 solved by IK, and the executor's pick (``KitchenExecutor._grasp``) runs from the hand backed
-off RETREAT (8 cm) up its approach axis, driven into place in physics, with no joint noise.
+off 8 cm up its approach axis, driven into place along the executor's straight line
+(``approach.approach_into``) in physics, with no joint noise.
 For each axis and sign, the largest offset up to which every pick in the sweep held (and the
 first that did not, with the executor's reason).
 
@@ -20,14 +21,14 @@ import json
 import numpy as np
 
 from shycobra_cli.execution.noise import NoiseModel
+from shycobra_cli.worlds.kitchen.approach import approach_into
 from shycobra_cli.worlds.kitchen.bullet import pb
-from shycobra_cli.worlds.kitchen.execution import APPROACH, KitchenExecutor
+from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
 
 POSE = (0.42, -1.72, 0.9, 0.0)  # the pear's bottom centre on the stove's counter, yaw
 STATION = "stove"
 GRASP = (0.0, 0.065)  # yaw, height from the bottom: the middle of the band (0.05, 0.08)
-APPROACH_STATES = 33  # the joint-space line from the backed-off configuration
 # axis name, column of the hand's rotation (sign: + is that column, "vertical" + is up),
 # step and largest offset swept (m)
 AXES = [
@@ -60,12 +61,13 @@ class Sweep:
         pb.restoreState(self.start, physicsClientId=w.client)
         target = (self.position + offset)[None]
         q, err = w.arm.inverse(target, self.rotation[None], STATION, rng, near=self.nominal)
-        back, found = w.arm.backed_off(q, APPROACH, STATION, rng)
-        if not found[0]:
+        into = approach_into(w.arm, STATION, rng, q[0])  # as the executor approaches
+        if into is None:
             return False, "no backed-off configuration", float(err[0])
-        executor = KitchenExecutor(w, NoiseModel(0.0, 0.0), rng, back[0].copy(), STATION)
+        back, path = into
+        executor = KitchenExecutor(w, NoiseModel(0.0, 0.0), rng, back.copy(), STATION)
         executor.restore(save=True)
-        outcome = executor._grasp("pear", np.linspace(back[0], q[0], APPROACH_STATES))
+        outcome = executor._grasp("pear", path)
         pb.removeState(executor._saved, physicsClientId=w.client)
         return outcome.ok, outcome.detail, float(err[0])
 

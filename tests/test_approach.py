@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from shycobra_cli.execution.noise import NoiseModel
-from shycobra_cli.worlds.kitchen.execution import APPROACH, KitchenExecutor, approach_start
+from shycobra_cli.worlds.kitchen.approach import approach_into, approach_start
+from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
 
 PEAR = (0.42, -1.72, 0.9, 0.0)  # on the stove's counter
@@ -24,11 +25,12 @@ def _pick(off: float):
     target = position + off * rotation[:, :, 1]  # the fingers close along the hand's y
     rng = np.random.default_rng(1)
     q, err = world.arm.inverse(target, rotation, "stove", rng, restarts=8)
-    back, found = world.arm.backed_off(q, APPROACH, "stove", rng)
-    assert err[0] < 0.004 and found[0]
-    executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), rng, back[0].copy(), "stove")
+    into = approach_into(world.arm, "stove", rng, q[0])
+    assert err[0] < 0.004 and into is not None
+    back, path = into
+    executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), rng, back.copy(), "stove")
     executor.restore(save=True)
-    outcome = executor._grasp("pear", np.linspace(back[0], q[0], 33))
+    outcome = executor._grasp("pear", path)
     return outcome, world, target[0], executor
 
 

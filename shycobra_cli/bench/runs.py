@@ -59,6 +59,14 @@ LATER = {
     "camera": ",".join(f"{v:g}" for v in DEFAULT_CAMERA),
     "subsamples": "4",
 }
+
+
+def camera_text(camera) -> str:
+    """A camera position as the CSV has it: "x,y,z" (from that text or from numbers)."""
+    values = camera.split(",") if isinstance(camera, str) else camera
+    return ",".join(f"{float(v):g}" for v in values)
+
+
 _TYPES = {
     **dict.fromkeys(
         ("problem", "problem_seed", "seed", "samples", "iterations", "subsamples"), int
@@ -67,14 +75,8 @@ _TYPES = {
     **dict.fromkeys(("pose_noise", "joint_noise", "ray_ratio"), float),
     **dict.fromkeys(("planning_time_s", "execution_time_s", "wall_time_s"), float),
     "success": lambda v: str(v).lower() == "true",
-    "camera": lambda v: camera_text(v),
+    "camera": camera_text,
 }
-
-
-def camera_text(camera) -> str:
-    """A camera position as the CSV has it: "x,y,z" (from that text or from numbers)."""
-    values = camera.split(",") if isinstance(camera, str) else camera
-    return ",".join(f"{float(v):g}" for v in values)
 
 
 def typed_row(row: dict) -> dict:
@@ -152,8 +154,8 @@ def plan_runs(
         (float(pose), float(joint), float(ratio), int(j))
         for pose in pose_noises
         for joint in joint_noises
-        for ratio in _levels(ray_ratios)
-        for j in _levels(subsamples)
+        for ratio in ray_ratios
+        for j in subsamples
     ]
     for task in tasks:
         for pose, joint, ratio, j in levels:
@@ -177,10 +179,6 @@ def plan_runs(
                         )
                     )
     return out
-
-
-def _levels(value) -> list:
-    return list(value) if isinstance(value, (list, tuple)) else [value]
 
 
 def recording_path(spec: RunSpec) -> Path | None:

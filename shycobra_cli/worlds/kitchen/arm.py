@@ -138,7 +138,7 @@ class KitchenArm:
 
     def tcp(self, q: np.ndarray, station: str) -> tuple[np.ndarray, np.ndarray]:
         """World positions (N, 3) and rotations (N, 3, 3) of the grasp point at each q."""
-        rotation, position = link_frame(self.chain, self._arrays, TCP, q)
+        rotation, position = link_frame(self._arrays, TCP, q)
         r, t = self.to_root(station)
         return (position - t) @ r, np.einsum("ji,njk->nik", r, rotation)
 

@@ -33,9 +33,22 @@ from ...execution.watching import Recording, Viewing, Watcher
 from ...language.syntax import Atom
 from ...plugins import REGISTRY
 from ..via_points import dense_path
+from .approach import (
+    APPROACH,
+    APPROACH_HOLD,
+    APPROACH_SPEED,
+    FINGER_HOLD,
+    GUARD,
+    TIMESTEP,
+    along,
+    approach_into,
+    approach_start,
+    fixed_to_hand,
+    pushing,
+)
 from .bullet import pb
-from .geometry import Frame, matrix_from_quaternion
-from .robot import ARM, FINGERS, OPEN, TCP
+from .geometry import Frame
+from .robot import ARM, FINGERS, OPEN
 from .scene import RELEASE_OPENING
 
 if TYPE_CHECKING:  # the world imports its executor and validation, not the reverse
@@ -51,22 +64,7 @@ SETTLE_STEPS = 480  # physics steps after a release (2 s)
 COLLISION_LIMIT = 0.01  # m of penetration along an executed motion that counts as a crash
 SLACK = 0.01  # m beyond a constraint's tolerance that execution still accepts
 MOTION_STATES = 8  # states per trajectory segment when executing
-APPROACH = 0.08  # m of hand travel into a pick or a placement driven in physics (the
-# generators back the hand this far along its approach axis into the final configuration:
-# generators.RETREAT); the rest of the trajectory is followed kinematically
-APPROACH_SPEED = 0.1  # m/s of the hand along the driven approach
-APPROACH_HOLD = 60  # physics steps held at the approach's end (0.25 s) before the fingers act
 FINE = 8  # the dense path's states per executed state where the approach is cut from it
-FINGER_HOLD = 70.0  # N a finger holding the fingers open along a pick's approach (the Panda
-# hand's continuous force)
-PLACE_HOLD = 200.0  # N of the fixed constraint that holds an object in the hand along a
-# placement's descent
-GUARD = 20.0  # N of contact force that stops an approach: a collision reflex (libfranka's
-# examples set the Panda's Cartesian collision threshold to 20 N). Unguarded, the arm's
-# 500 N·m motors pressed a finger that landed on the pear's top 11 mm into it (the finger's
-# contact is soft, 30 kN/m in the URDF) until Bullet resolved the overlap sideways and shoved
-# the pear between the fingers: picks 15 mm off held
-TIMESTEP = 1 / 240  # s: PyBullet's default physics step
 FAULT_OFFSET = 0.25  # rad on the first joint: a forced grasp miss puts the hand ~15 cm off
 KEPT = ("arm-at", "robot-at")  # what still happens when a step fails: the robot moved
 # a placement that went wrong still let go: the hand is empty, the object where it was seen
@@ -173,7 +171,7 @@ class KitchenExecutor:
         moving = max(1, steps // 2 if moving is None else moving)
         stopped = None
         for k in range(steps):
-            target = _along(path, min(1.0, (k + 1) / moving)) if stopped is None else stopped
+            target = along(path, min(1.0, (k + 1) / moving)) if stopped is None else stopped
             pb.setJointMotorControlArray(
                 w.robot.body,
                 ARM,
@@ -183,7 +181,7 @@ class KitchenExecutor:
                 physicsClientId=w.client,
             )
             pb.stepSimulation(physicsClientId=w.client)
-            if guard and stopped is None and self._pushing(guard) > GUARD:
+            if guard and stopped is None and pushing(w.client, guard) > GUARD:
                 stopped = w.robot.arm()
             self._tell("physics", phase, k, steps)
         for n in frozen:
@@ -193,17 +191,6 @@ class KitchenExecutor:
         reached = w.robot.arm()
         w.robot.set_arm(self.q)
         return reached
-
-    def _pushing(self, bodies: set[int]) -> float:
-        """The total normal force (N) of the contacts between ``bodies`` and the rest of the
-        world, as the last physics step left them."""
-        w = self.world
-        return sum(
-            c[9]
-            for b in sorted(bodies)
-            for c in pb.getContactPoints(bodyA=b, physicsClientId=w.client)
-            if c[2] not in bodies
-        )
 
     def _approach(self, path: np.ndarray, active: set[str], phase: str, guard: set[int]) -> None:
         """Drive the arm along ``path`` (from where it is) in physics, at APPROACH_SPEED of
@@ -222,7 +209,7 @@ class KitchenExecutor:
         load riding on it: guarded by the contacts of the robot, the object and its load
         with the rest of the world."""
         w = self.world
-        cid = _fixed_to_hand(w, obj)
+        cid = fixed_to_hand(w, obj)
         bodies = {w.robot.body, w.bodies.movables[obj], *(w.bodies.movables[r] for r in load)}
         try:
             self._approach(approach, {obj, *load}, "descend", bodies)
@@ -342,41 +329,17 @@ class KitchenExecutor:
             return self._follow(states), None
         # a pick's standard approach: the trajectory (its via points) to the pre-grasp posture
         # APPROACH back along the hand's approach axis, then straight in along that axis
-        pre, found = self.world.arm.backed_off(end[None], APPROACH, self.station, self.rng)
-        if found[0]:
-            states = dense_path(self.q[None], t[None], pre, per_segment=MOTION_STATES)[0]
-            return self._follow(states), self._straight_in(pre[0], end)
+        into = approach_into(self.world.arm, self.station, self.rng, end)
+        if into is not None:
+            pre, path = into
+            states = dense_path(self.q[None], t[None], pre[None], per_segment=MOTION_STATES)[0]
+            return self._follow(states), path
         fine = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES * FINE)[0]
         cut = approach_start(self.world.arm.tcp(fine, self.station)[0], APPROACH)
         states = fine[: cut + 1 : FINE]
         if cut % FINE:
             states = np.vstack([states, fine[cut]])
         return self._follow(states), fine[cut:]
-
-    def _straight_in(self, pre: np.ndarray, end: np.ndarray) -> np.ndarray:
-        """Configurations (K, 7) taking the hand from its pose at ``pre`` to its pose at
-        ``end`` along the straight line, its orientation that at ``end`` (IK at each of
-        K = MOTION_STATES × FINE points, from the joint-space line's configurations): the
-        joint-space line itself bows the hand 2-4 mm off the line over 8 cm, as much as a
-        finger's clearance on the pear. Where IK misses a point by more than a millimetre,
-        the joint-space line."""
-        arm, k = self.world.arm, MOTION_STATES * FINE
-        line = np.linspace(pre, end, k)
-        positions, rotations = arm.tcp(np.stack([pre, end]), self.station)
-        targets = np.linspace(positions[0], positions[1], k)
-        q, error = arm.inverse(
-            targets,
-            np.repeat(rotations[1:], k, axis=0),
-            self.station,
-            self.rng,
-            near=line,
-            restarts=1,
-            tolerance=0.001,
-        )
-        if np.max(error) > 0.001:
-            return line
-        q[0], q[-1] = pre, end
-        return q
 
     def _follow(self, states: np.ndarray) -> float:
         """Set the arm (and what it holds) at each of the states in turn; the deepest
@@ -576,48 +539,6 @@ class KitchenExecutor:
                 False, True, f"{obj} did not stay: {missed}{where}", LET_GO, observations, rest
             )
         return StepOutcome(detail=f"{obj} placed", observations=observations)
-
-
-def _fixed_to_hand(world, obj: str) -> int:
-    """A fixed constraint holding the object where it is relative to the hand's grasp
-    point (PyBullet's constraint frames are the links' inertial frames)."""
-    robot, body = world.robot.body, world.bodies.movables[obj]
-    link = pb.getLinkState(robot, TCP, computeForwardKinematics=True, physicsClientId=world.client)
-    hand = Frame(np.array(link[0]), matrix_from_quaternion(np.array(link[1])))
-    # a base's position and orientation in PyBullet are its inertial frame's already
-    position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=world.client)
-    rel = hand.inverse() * Frame.of(np.array(position), np.array(orientation))
-    cid = pb.createConstraint(
-        robot,
-        TCP,
-        body,
-        -1,
-        pb.JOINT_FIXED,
-        [0.0, 0.0, 0.0],
-        rel.position.tolist(),
-        [0.0, 0.0, 0.0],
-        rel.quaternion.tolist(),
-        [0.0, 0.0, 0.0, 1.0],
-        physicsClientId=world.client,
-    )
-    pb.changeConstraint(cid, maxForce=PLACE_HOLD, physicsClientId=world.client)
-    return cid
-
-
-def approach_start(hand: np.ndarray, distance: float) -> int:
-    """The index of the last of the hand's positions (S, 3) along a path from which the hand
-    still travels at least ``distance`` to the path's end (0 if it never does)."""
-    travel = np.linalg.norm(np.diff(hand, axis=0), axis=1)
-    to_end = np.r_[np.cumsum(travel[::-1])[::-1], 0.0]
-    return int(np.flatnonzero(to_end >= distance)[-1]) if to_end[0] >= distance else 0
-
-
-def _along(path: np.ndarray, f: float) -> np.ndarray:
-    """The configuration the fraction ``f`` of the way along the path (S, d), by length."""
-    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))]
-    if s[-1] <= 0.0:
-        return path[-1]
-    return np.array([np.interp(f * s[-1], s, path[:, j]) for j in range(path.shape[1])])
 
 
 def _lets_go(effects, obj: str) -> bool:

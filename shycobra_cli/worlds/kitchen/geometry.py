@@ -9,16 +9,6 @@ import numpy as np
 from .scene import Block, Container
 
 
-def inside_violation(
-    p: np.ndarray, low: np.ndarray, high: np.ndarray, z: float, radius: float
-) -> np.ndarray:
-    """Distance (m) of bottom-centre poses ``p`` (M, 3) from resting at height z with the
-    whole footprint inside the box [low, high] shrunk by the radius."""
-    lo, hi = low + radius, np.maximum(high - radius, low + radius)
-    out = np.maximum(0.0, lo - p[:, :2]) + np.maximum(0.0, p[:, :2] - hi)
-    return np.linalg.norm(out, axis=-1) + np.abs(p[:, 2] - z)
-
-
 def placement_value(
     p: np.ndarray,
     low: np.ndarray,
@@ -28,9 +18,10 @@ def placement_value(
     edge: float,
     saturation: float,
 ) -> np.ndarray:
-    """``inside_violation`` with the margin a placement keeps: inside the box, from 0 for a
-    footprint at least ``saturation`` (or as far as the box allows) from every side to
-    ``edge`` at a side; outside, ``edge`` plus the distance beyond (m)."""
+    """How well bottom-centre poses ``p`` (M, 3+) rest at height z with the whole footprint
+    (``radius``) inside the box [low, high], keeping a margin: inside, from 0 for a footprint
+    at least ``saturation`` (or as far as the box allows) from every side to ``edge`` at a
+    side; outside, ``edge`` plus the distance beyond; plus the height error (m)."""
     lo, hi = low + radius, np.maximum(high - radius, low + radius)
     room = min(saturation, float(np.min(hi - lo)) / 2)
     margin = np.min(np.minimum(p[:, :2] - lo, hi - p[:, :2]), axis=-1)

@@ -78,7 +78,7 @@ def chain_arrays(chain: Chain) -> tuple[np.ndarray, ...]:
     )
 
 
-def link_frame(chain: Chain, arrays, link: int, q: np.ndarray):
+def link_frame(arrays, link: int, q: np.ndarray):
     """Rotations (N, 3, 3) and positions (N, 3) of ``link`` (root frame) at each row of q
     (N, dof): ``Chain.forward(q).link(link)`` for one link, in a numba loop (``arrays``:
     ``chain_arrays(chain)``, computed once)."""
