@@ -10,6 +10,8 @@ process share OMPL's stream (documented in docs/kitchen.md).
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cache
 
 import numpy as np
 
@@ -33,6 +35,79 @@ def seed_once(rng: np.random.Generator) -> None:
         ou.setLogLevel(ou.LogLevel.LOG_NONE)
         ou.RNG.setSeed(int(rng.integers(1, 2**31 - 1)))
         _SEEDED = True
+
+
+@cache
+def bisection_order(segments: int) -> np.ndarray:
+    """The interior states 1 … segments − 1 of a motion in the order OMPL's
+    DiscreteMotionValidator checks them: the middle first, then the middles of the halves,
+    breadth first."""
+    order, queue = [], [(1, segments - 1)] if segments >= 2 else []
+    while queue:
+        first, last = queue.pop(0)
+        mid = (first + last) // 2
+        order.append(mid)
+        if first < mid:
+            queue.append((first, mid - 1))
+        if last > mid:
+            queue.append((mid + 1, last))
+    return np.array(order, dtype=int)
+
+
+@dataclass
+class MotionChecks:
+    """OMPL's discrete motion check (the end state, then the interior states at the space's
+    resolution in bisection order, stopping at the first invalid one) with the states of a
+    motion checked in a few batched calls instead of one Python callback each. It counts the
+    state checks OMPL's own validator would have made (``checks``), so the budget ends a
+    search where it did and the same seed gives the same path."""
+
+    valid: Callable[[np.ndarray], np.ndarray]
+    dim: int
+    first_batch: int = 4  # states checked before the rest: most invalid motions end early
+    checks: int = 0
+    space: object = field(default=None, repr=False)  # the OMPL state space (segment counts)
+
+    def state(self, state) -> bool:
+        self.checks += 1
+        return bool(self.valid(self.array(state)[None])[0])
+
+    def array(self, state) -> np.ndarray:
+        return np.array([state[i] for i in range(self.dim)])
+
+    def motion(self, s1, s2) -> bool:
+        a, b = self.array(s1), self.array(s2)
+        order = bisection_order(int(self.space.validSegmentCount(s1, s2)))
+        nd = len(order) + 1
+        # RealVectorStateSpace::interpolate: from + (to - from) * t, t = mid / nd
+        states = np.concatenate([b[None], a + (b - a) * (order / nd)[:, None]])
+        done = 0
+        for end in (min(self.first_batch, len(states)), len(states)):
+            if end <= done:
+                continue
+            ok = self.valid(states[done:end])
+            bad = np.flatnonzero(~ok)
+            if len(bad):
+                self.checks += int(bad[0]) + 1
+                return False
+            self.checks += end - done
+            done = end
+        return True
+
+
+@cache
+def _validator_class(ob):
+    """An ``ob.MotionValidator`` that asks ``MotionChecks`` (defined once OMPL is imported)."""
+
+    class BatchedMotionValidator(ob.MotionValidator):
+        def __init__(self, si, checks: MotionChecks):
+            super().__init__(si)
+            self.checks = checks
+
+        def checkMotion(self, s1, s2) -> bool:  # OMPL's name
+            return self.checks.motion(s1, s2)
+
+    return BatchedMotionValidator
 
 
 def offsets_from_path(q0: np.ndarray, q1: np.ndarray, states: np.ndarray, via: int) -> np.ndarray:
@@ -71,7 +146,8 @@ def plan_path(
     """States of a collision-free path q0 → q1 (None if RRT-Connect finds none within
     ``max_checks`` state validity checks — a budget in checks, not seconds, so that the same
     seed gives the same path on any machine). ``valid`` says which rows of an (S, dof) array
-    of configurations are collision-free; OMPL asks it one state at a time."""
+    of configurations are collision-free; OMPL asks it a single state (start, goal, tree
+    growth) or a whole motion's states, in two batches (``MotionChecks``)."""
     if not valid(np.stack([q0, q1])).all():
         return None
     straight = dense_path(q0[None], np.zeros((1, 0)), q1[None], per_segment=16)[0]
@@ -87,14 +163,11 @@ def plan_path(
         bounds.setHigh(i, float(upper[i]))
     space.setBounds(bounds)
     setup = og.SimpleSetup(space)
-    checks = [0]
-
-    def validity(state) -> bool:
-        checks[0] += 1
-        return bool(valid(np.array([[state[i] for i in range(dim)]]))[0])
-
-    setup.setStateValidityChecker(validity)
-    setup.getSpaceInformation().setStateValidityCheckingResolution(0.01)
+    checks = MotionChecks(valid, dim, space=space)
+    setup.setStateValidityChecker(checks.state)
+    info = setup.getSpaceInformation()
+    info.setStateValidityCheckingResolution(0.01)
+    info.setMotionValidator(_validator_class(ob)(info, checks))
     start, goal = space.allocState(), space.allocState()
     for i in range(dim):
         start[i], goal[i] = float(q0[i]), float(q1[i])
@@ -104,7 +177,7 @@ def plan_path(
 
     def spent() -> bool:
         polls[0] += 1
-        return checks[0] >= max_checks or polls[0] >= 50 * max_checks
+        return checks.checks >= max_checks or polls[0] >= 50 * max_checks
 
     budget = ob.PlannerTerminationCondition(spent)
     if not setup.solve(budget) or not setup.haveExactSolutionPath():
