@@ -187,6 +187,68 @@ def test_ik_prefers_solutions_clear_of_the_kitchen(world):
     assert TCP == 11
 
 
+def test_a_stuck_ik_start_stops_where_sixty_iterations_leave_it(world):
+    """Starts that sit at a fixed point (out of reach, at a limit) stop early (``stall``):
+    the same successes as iterating to the end, the failures' errors all but equal."""
+    from shycobra_cli.worlds.robots.ik import solve
+
+    rng = np.random.default_rng(9)
+    arm = world.arm
+    q = rng.uniform(arm.lower, arm.upper, (60, 7))
+    position, rotation = arm.tcp(q, "start")
+    position = position + rng.uniform(-0.6, 0.6, position.shape)  # many out of reach
+    r, t = arm.to_root("start")
+    root_p, root_r = position @ r.T + t, np.einsum("ij,njk->nik", r, rotation)
+    starts = rng.uniform(arm.lower, arm.upper, (60, 3, 7))
+    full = solve(arm.chain, TCP, root_p, root_r, starts, stall=0.0)
+    early = solve(arm.chain, TCP, root_p, root_r, starts)
+    assert np.mean(full.error > 0.004) > 0.3  # the out-of-reach targets are there
+    assert np.array_equal(full.error < 0.004, early.error < 0.004)
+    assert np.max(np.abs(full.error - early.error)) < 1e-5
+
+
+def test_batched_motion_checks_count_as_ompls_own_validator():
+    """``MotionChecks`` answers every motion as OMPL's discrete validator does and counts the
+    same state checks (the RRT-Connect budget is in checks): a disc obstacle in 2-D."""
+    from ompl import base as ob
+
+    from shycobra_cli.worlds.kitchen.motion import MotionChecks, bisection_order
+
+    assert list(bisection_order(8)) == [4, 2, 6, 1, 3, 5, 7]
+
+    def valid(qs: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(np.asarray(qs) - 0.5, axis=1) > 0.2
+
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0.0)
+    bounds.setHigh(1.0)
+    space.setBounds(bounds)
+    info = ob.SpaceInformation(space)
+    ompl_checks = [0]
+
+    def counted(state) -> bool:
+        ompl_checks[0] += 1
+        return bool(valid(np.array([[state[0], state[1]]]))[0])
+
+    info.setStateValidityChecker(counted)
+    info.setStateValidityCheckingResolution(0.01)
+    info.setup()
+    ours = MotionChecks(valid, 2, space=space)
+    rng = np.random.default_rng(3)
+    a, b = space.allocState(), space.allocState()
+    answers = set()
+    for _ in range(200):
+        for state, value in ((a, rng.uniform(0, 1, 2)), (b, rng.uniform(0, 1, 2))):
+            state[0], state[1] = float(value[0]), float(value[1])
+        before_ompl, before_ours = ompl_checks[0], ours.checks
+        answer = info.checkMotion(a, b)
+        assert ours.motion(a, b) == answer
+        assert ours.checks - before_ours == ompl_checks[0] - before_ompl
+        answers.add(answer)
+    assert answers == {True, False}
+
+
 def test_a_robot_is_a_data_file(tmp_path):
     """The Panda is data (robots/data/panda.json): a copy elsewhere, with another rest posture,
     loads with its URDF and spheres found the same way, and names the same joints PyBullet

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .kernels import FIXED, PRISMATIC, REVOLUTE, distance, forward, matmul3, place
+from .kernels import FIXED, PRISMATIC, REVOLUTE, distance, forward, kernel_array, matmul3, place
 from .kinematics import Chain
 from .spheres import SphereModel
 
@@ -212,11 +212,11 @@ class CollisionModel:
         else:
             points, chunk_c, chunk_r = held.points, held.chunk_centre, held.chunk_radius
             depth_in = np.zeros(len(points)) if held.depth is None else held.depth
-            held_r = np.ascontiguousarray(np.broadcast_to(held.rotation, (n, 3, 3)))
-            held_p = np.ascontiguousarray(np.broadcast_to(held.offset, (n, 3)))
+            held_r = kernel_array(np.broadcast_to(held.rotation, (n, 3, 3)))
+            held_p = kernel_array(np.broadcast_to(held.offset, (n, 3)))
             held_link = held.link + 1
         return _deepest(
-            np.ascontiguousarray(paths),
+            kernel_array(paths),
             self.origin_r, self.origin_t, self.axis, self.kind, self.parent, self.column,
             self.value, self.first, self.centre, self.radius, self.self_radius, self.bound_centre,
             self.bound_radius, self.link_group, self.allowed, self.self_pairs,

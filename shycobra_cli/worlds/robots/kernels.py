@@ -61,6 +61,13 @@ def forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m,
                                          + rj[x, 2] * axis[j, 2])  # fmt: skip
 
 
+def kernel_array(x, dtype=float) -> np.ndarray:
+    """``x`` as a kernel argument: C-contiguous and writable. A read-only array (a
+    ``broadcast_to`` view) is another numba signature, compiled and loaded from the cache
+    apart (10-25 ms each in a fresh process)."""
+    return np.require(x, dtype=dtype, requirements=["C", "W"])
+
+
 def chain_arrays(chain: Chain) -> tuple[np.ndarray, ...]:
     """The chain as the kernels' arrays: origin rotations and translations, axes, kinds,
     parents, the configuration column of each joint (-1: held at ``value``), values."""
@@ -82,7 +89,7 @@ def link_frame(arrays, link: int, q: np.ndarray):
     """Rotations (N, 3, 3) and positions (N, 3) of ``link`` (root frame) at each row of q
     (N, dof): ``Chain.forward(q).link(link)`` for one link, in a numba loop (``arrays``:
     ``chain_arrays(chain)``, computed once)."""
-    q = np.ascontiguousarray(np.atleast_2d(q), dtype=float)
+    q = kernel_array(np.atleast_2d(q))
     rotation, position = np.empty((len(q), 3, 3)), np.empty((len(q), 3))
     _link_frames(q, *arrays, link + 1, rotation, position)
     return rotation, position
@@ -105,6 +112,7 @@ __all__ = [
     "chain_arrays",
     "distance",
     "forward",
+    "kernel_array",
     "link_frame",
     "matmul3",
     "place",
