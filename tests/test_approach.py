@@ -1,5 +1,6 @@
 """A pick's approach is driven in physics: a hand that lands off the object's axis by more
-than the fingers' clearance puts a finger on it, and the pick fails."""
+than the fingers' clearance puts a finger on it, and the pick fails. So are a handle's grip
+and a button's press: the fingers must close on the bar, a fingertip must touch the top."""
 
 from __future__ import annotations
 
@@ -8,7 +9,9 @@ import pytest
 
 from shycobra_cli.execution.noise import NoiseModel
 from shycobra_cli.worlds.kitchen.approach import approach_into, approach_start
+from shycobra_cli.worlds.kitchen.capture import HandRegion
 from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
+from shycobra_cli.worlds.kitchen.geometry import matrix_from_quaternion
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
 
 PEAR = (0.42, -1.72, 0.9, 0.0)  # on the stove's counter
@@ -57,3 +60,78 @@ def test_the_approach_is_the_last_8_cm_of_the_hands_travel():
     hand = np.column_stack([np.zeros(11), np.zeros(11), np.linspace(0.3, 0.0, 11)])  # 3 cm steps
     assert approach_start(hand, 0.08) == 7  # 9 cm from the end; the next state is 6 cm away
     assert approach_start(hand, 0.5) == 0  # a path shorter than the approach: all of it
+
+
+def _reach(world: KitchenWorld, station: str, target, offset, step):
+    """The executor's ``step`` (a method name) run with the hand sent to ``target`` (a fixed
+    (position, quaternion)) moved by ``offset`` (m, in the hand's frame), approaching from
+    8 cm back along its approach axis; the outcome and the executor."""
+    world.at_station(station)
+    position, quaternion = target
+    rotation = matrix_from_quaternion(quaternion)
+    rng = np.random.default_rng(1)
+    goal = (position + rotation @ np.asarray(offset))[None]
+    q, err = world.arm.inverse(goal, rotation[None], station, rng, restarts=8)
+    into = approach_into(world.arm, station, rng, q[0])
+    assert err[0] < 0.002 and into is not None
+    back, path = into
+    executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), rng, back.copy(), station)
+    executor.restore(save=True)
+    return step(executor, path), executor
+
+
+def _grip(off):
+    world = KitchenWorld.create()
+    closed, _ = world.handle_targets("drawer2")
+    return _reach(world, "cabinet", closed, off, lambda ex, p: ex._grip_handle("drawer2", p))
+
+
+def test_a_handle_gripped_where_it_was_sent_takes_with_both_fingers_on_the_bar():
+    outcome, executor = _grip((0.0, 0.0, 0.0))
+    assert outcome.ok and all(executor._fingers_on_bar("drawer2"))
+
+
+@pytest.mark.parametrize("off", [(0.0, 0.016, 0.0), (0.0, -0.016, 0.0), (0.0, 0.0, -0.022)])
+def test_a_hand_off_the_bar_misses_the_handle(off):
+    # 16 mm along the closing axis: the fingers close to a line above (below) the 2 cm bar,
+    # which does not move, so one finger only reaches it; 22 mm out along the approach:
+    # the fingertips (9.5 mm beyond the grasp point, sent 10 mm into the bar) close in front
+    outcome, executor = _grip(off)
+    assert not outcome.ok and outcome.expected and "missed the handle of drawer2" in outcome.detail
+    assert not all(executor._fingers_on_bar("drawer2"))
+
+
+def test_a_hand_far_along_the_bar_or_deep_still_grips_it():
+    # along the bar the pads hold to its ends (5 cm each way); further in, the palm meets the
+    # bar's end and the guarded move stops there with the bar between the fingers
+    for off in [(0.04, 0.0, 0.0), (-0.04, 0.0, 0.0), (0.0, 0.0, 0.03)]:
+        outcome, _ = _grip(off)
+        assert outcome.ok, off
+
+
+def _press(off):
+    world = KitchenWorld.create()
+    target = world.button_target("tap")
+    return _reach(world, "sink", target, off, lambda ex, p: ex._press("tap", p))
+
+
+def test_a_press_sent_to_the_buttons_top_touches_it_and_a_high_one_does_not():
+    outcome, _ = _press((0.0, 0.0, 0.0))
+    assert outcome.ok
+    # the hand points down: its z is the world's -z; 14 mm short, the fingertips stop above
+    outcome, _ = _press((0.0, 0.0, -0.014))
+    assert not outcome.ok and "pressed nothing" in outcome.detail
+    # beside the 4 cm button by 4 cm: nothing under the fingertips
+    outcome, _ = _press((0.04, 0.0, 0.0))
+    assert not outcome.ok
+
+
+def test_the_fixture_regions_follow_the_bar_and_the_button():
+    region = HandRegion.of_handle((0.06, 0.10, 0.02))
+    # the closing axis is the bar's half-thickness, the tightest: the centred margin
+    assert region.centred == pytest.approx(0.01)
+    m = region.margin(np.array([[0.0, 0.0, 0.0], [0.0, 0.012, 0.0], [0.05, 0.0, 0.0]]))
+    assert m[0] == pytest.approx(0.01) and m[1] == pytest.approx(-0.002)
+    assert m[2] == pytest.approx(0.0085)  # the pad's edge 8.5 mm from the bar's end
+    button = HandRegion.of_button(KitchenWorld.create().scene.buttons["tap"])
+    assert button.margin(np.array([[0.0, 0.0, -0.0095]]))[0] == pytest.approx(0.0)

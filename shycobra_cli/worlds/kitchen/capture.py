@@ -15,6 +15,26 @@ from the gripper's and the object's geometry (docs/noise.md, "Capture region"):
 
 The margin of a pick is the distance from the hand's offset to the nearest edge of that
 region (m, negative outside).
+
+A drawer's handle bar and a button have regions of the same kind, a box in the hand's own
+frame around the grasp point it was sent to (``HandRegion``; measured against physics by
+``benchmarks/capture.py --target handle|tap|cook``, docs/noise.md):
+
+* a handle, gripped with the hand's z towards the cabinet and the fingers closing vertically
+  around the bar. The bar does not move, and the fingers close to the hand's centre line:
+  on the closing axis (y) that line must cross the bar, its half-thickness each way (10 mm;
+  measured 12) — the pear, pushed by the first finger to touch it, allows the whole
+  clearance instead. Along the bar (x) its half length plus the pad's half-width, the
+  pads' edges still on it (58.5 mm; measured 60). Along the approach (z): outwards until
+  only half the fingertips' reach beyond the grasp point is over the bar, which the hand is
+  sent HANDLE_DEPTH = 10 mm into (10 + 4.75 = 14.75 mm; measured 18); inwards until the palm
+  meets the bar's end (PALM_DEPTH - 10 = 25 mm; further in, the guarded move stops there
+  and the grip still takes);
+* a button, pressed with the fingers closed and the hand pointing down, the grasp point sent
+  to its top face (PRESS_HEIGHT = 0): the fingertips, which reach FINGERTIP beyond it, are
+  sent that far into the button and the guarded move stops them on contact. Across, the
+  fingertips' pad (its half-width) still on the top face; upwards, the fingertips' reach
+  (a hand that ends higher never touches it); downwards, the whole driven approach.
 """
 
 from __future__ import annotations
@@ -23,10 +43,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .approach import APPROACH
 from .arm import OPEN
-from .scene import PAD_INSET, Movable
+from .scene import HANDLE_DEPTH, PAD_INSET, PRESS_HEIGHT, Block, Movable
 
 PAD_HALF_WIDTH = 0.0085  # m: a Panda finger's pad is 17 mm wide at its tip (its mesh)
+# the Panda hand's geometry along its z from the grasp point: the fingertips reach 9.5 mm
+# beyond it (a press sent 9 mm short of a button's top touches it, 10 mm short does not:
+# benchmarks/capture.py --target tap; the finger meshes' bounding boxes, with Bullet's
+# margin, say 11.2), the palm stands 35 mm back (the hand mesh's bounding box)
+FINGERTIP = 0.0095
+PALM_DEPTH = 0.035
 
 
 @dataclass(frozen=True)
@@ -67,4 +94,43 @@ class Capture:
         )
 
 
-__all__ = ["Capture"]
+@dataclass(frozen=True)
+class HandRegion:
+    """A capture region as a box in the hand's frame around the grasp point it was sent to:
+    how far (m) the hand may land off it along its x (across the closing axis), y (the
+    closing axis) and z (the approach) and the grip still take — ``low`` (negative) and
+    ``high`` per axis."""
+
+    low: tuple[float, float, float]
+    high: tuple[float, float, float]
+
+    @classmethod
+    def of_handle(cls, bar: tuple[float, float, float]) -> HandRegion:
+        """A drawer's handle bar of full size ``bar`` (standoff, length, thickness; x, y, z
+        of the world as the cabinet faces +x), gripped as ``KitchenWorld.handle_targets``
+        sends the hand."""
+        standoff, length, thickness = bar
+        along = length / 2 + PAD_HALF_WIDTH
+        out = HANDLE_DEPTH + FINGERTIP / 2
+        deep = min(PALM_DEPTH, standoff) - HANDLE_DEPTH
+        return cls((-along, -thickness / 2, -out), (along, thickness / 2, deep))
+
+    @classmethod
+    def of_button(cls, button: Block) -> HandRegion:
+        """A button pressed from above with the fingers closed (``button_target``)."""
+        hx, hy = button.size[0] / 2 + PAD_HALF_WIDTH, button.size[1] / 2 + PAD_HALF_WIDTH
+        return cls((-hx, -hy, -(FINGERTIP - PRESS_HEIGHT)), (hx, hy, APPROACH))
+
+    @property
+    def centred(self) -> float:
+        """The margin of the hand exactly where it was sent."""
+        return float(min(min(-lo, hi) for lo, hi in zip(self.low, self.high)))
+
+    def margin(self, offset: np.ndarray) -> np.ndarray:
+        """Margins (N,) of hands offset by ``offset`` (N, 3, in the hand's frame): the
+        distance to the nearest face of the box, negative outside it."""
+        low, high = np.asarray(self.low), np.asarray(self.high)
+        return np.min(np.minimum(offset - low, high - offset), axis=1)
+
+
+__all__ = ["FINGERTIP", "PALM_DEPTH", "Capture", "HandRegion"]

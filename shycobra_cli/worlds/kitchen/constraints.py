@@ -15,7 +15,7 @@ from ...errors import InputError
 from ...plugins import constraint
 from ..robots.ik import ORIENTATION_WEIGHT, pose_error
 from ..via_points import dense_path, knots, path_length
-from .capture import Capture
+from .capture import Capture, HandRegion
 from .geometry import (
     carried_pose,
     container_floor,
@@ -25,6 +25,7 @@ from .geometry import (
     placement_value,
     surface_top,
 )
+from .scene import handle_bar
 from .world import KitchenWorld
 
 # A path already this deep in collision is not checked further: its weight is ~0 whatever the
@@ -77,10 +78,31 @@ def grip(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarray:
     position, rotation = world.arm.tcp(q, station)
     capture = Capture.of(world.movable(obj))
     margin = capture.margin(position - target_p, target_r[:, :, 1], g[:, 1])
-    used = GRIP_EDGE * (1.0 - margin / capture.centred)
-    value = np.where(margin >= 0.0, used, GRIP_EDGE - margin)
-    turn = pose_error(np.zeros((len(q), 3)), rotation, np.zeros((len(q), 3)), target_r)
-    return np.maximum(value, 0.0) + turn
+    return _margin_used(margin, capture.centred) + _turn(rotation, target_r)
+
+
+def _margin_used(margin: np.ndarray, centred: float) -> np.ndarray:
+    """A capture region's value: 0 with the margin of a hand exactly where it was sent, up
+    to GRIP_EDGE at the region's edge in proportion to the margin used; beyond it,
+    GRIP_EDGE plus the distance outside (m)."""
+    used = GRIP_EDGE * (1.0 - margin / centred)
+    return np.maximum(np.where(margin >= 0.0, used, GRIP_EDGE - margin), 0.0)
+
+
+def _turn(rotation: np.ndarray, target_r: np.ndarray) -> np.ndarray:
+    """The hand's turn from its target orientation at 5 cm a radian (m)."""
+    zero = np.zeros((len(rotation), 3))
+    return pose_error(zero, rotation, zero, np.broadcast_to(target_r, rotation.shape))
+
+
+def _region_value(world: KitchenWorld, q, station: str, target, region: HandRegion):
+    """How much of ``region`` (a box in the hand's frame around the fixed (position,
+    quaternion) target) the hand at each q uses, as ``_margin_used``, plus its turn."""
+    target_p, quaternion = target
+    target_r = matrix_from_quaternion(quaternion)
+    position, rotation = world.arm.tcp(q, station)
+    offset = (position - target_p) @ target_r  # in the target hand's frame
+    return _margin_used(region.margin(offset), region.centred) + _turn(rotation, target_r)
 
 
 @constraint("GraspH", world="kitchen", args=("item", "grasp"), scale=0.002, tolerance=0.001)
@@ -215,11 +237,32 @@ def shortest_motion(world: KitchenWorld, q0, t, q1) -> np.ndarray:
 
 
 @constraint(
-    "Handle", world="kitchen", args=("drawer", "conf", "conf"), scale=0.003, tolerance=0.005
+    "Handle", world="kitchen", args=("drawer", "conf", "conf"), scale=0.002, tolerance=GRIP_EDGE
 )
 def drawer_handle(world: KitchenWorld, drawer: str, q_closed, q_open) -> np.ndarray:
-    """From the cabinet, the hand holds the drawer's handle at q_closed, and the same handle
-    pulled out by the drawer's travel at q_open (sum of the two pose errors, m)."""
+    """From the cabinet, the open hand at q_closed has the drawer's handle bar between its
+    fingers with margin to spare, and at q_open the same bar pulled out by the drawer's
+    travel: the larger of the two grips' use of the bar's capture region (capture.py,
+    ``HandRegion.of_handle``: 0 where the hand was sent, 4 mm at the region's edge, then 4 mm
+    plus the distance outside; m), plus the hand's turn at 5 cm a radian."""
+    closed, opened = world.handle_targets(drawer)
+    region = HandRegion.of_handle(handle_bar(world.drawer(drawer))[1])
+    return np.maximum(
+        _region_value(world, q_closed, "cabinet", closed, region),
+        _region_value(world, q_open, "cabinet", opened, region),
+    )
+
+
+@constraint(
+    "HandlePose",
+    world="kitchen",
+    args=("drawer", "conf", "conf"),
+    scale=0.003,
+    tolerance=0.005,
+)
+def drawer_handle_pose(world: KitchenWorld, drawer: str, q_closed, q_open) -> np.ndarray:
+    """The exact-match variant of Handle: the sum of the hand's pose errors (m + 0.05 m/rad)
+    from the handle's grip closed and pulled out."""
     closed, opened = world.handle_targets(drawer)
     return _fixed_target_error(world, q_closed, "cabinet", closed) + _fixed_target_error(
         world, q_open, "cabinet", opened
@@ -227,10 +270,21 @@ def drawer_handle(world: KitchenWorld, drawer: str, q_closed, q_open) -> np.ndar
 
 
 @constraint(
-    "Press", world="kitchen", args=("station", "button", "conf"), scale=0.003, tolerance=0.005
+    "Press", world="kitchen", args=("station", "button", "conf"), scale=0.002, tolerance=GRIP_EDGE
 )
 def press_button(world: KitchenWorld, station: str, button: str, q) -> np.ndarray:
-    """At the station, the fingertips touch the top of the button, hand pointing down."""
+    """At the station, the hand pointing down over the button, its closed fingertips on the
+    top face and sent PRESS_HEIGHT above it: the use of the press's capture region
+    (capture.py, ``HandRegion.of_button``; m, as Handle's), plus the hand's turn."""
+    region = HandRegion.of_button(world.scene.buttons[button])
+    return _region_value(world, q, station, world.button_target(button), region)
+
+
+@constraint(
+    "PressPose", world="kitchen", args=("station", "button", "conf"), scale=0.003, tolerance=0.005
+)
+def press_button_pose(world: KitchenWorld, station: str, button: str, q) -> np.ndarray:
+    """The exact-match variant of Press: the hand's pose error from the press (m)."""
     return _fixed_target_error(world, q, station, world.button_target(button))
 
 

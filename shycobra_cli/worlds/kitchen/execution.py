@@ -47,6 +47,7 @@ from .approach import (
     pushing,
 )
 from .bullet import pb
+from .fixture_steps import KEPT, FixtureSteps
 from .geometry import Frame
 from .robot import ARM, FINGERS, OPEN
 from .scene import RELEASE_OPENING
@@ -66,13 +67,12 @@ SLACK = 0.01  # m beyond a constraint's tolerance that execution still accepts
 MOTION_STATES = 8  # states per trajectory segment when executing
 FINE = 8  # the dense path's states per executed state where the approach is cut from it
 FAULT_OFFSET = 0.25  # rad on the first joint: a forced grasp miss puts the hand ~15 cm off
-KEPT = ("arm-at", "robot-at")  # what still happens when a step fails: the robot moved
 # a placement that went wrong still let go: the hand is empty, the object where it was seen
 LET_GO = (*KEPT, "handempty", "holding", "in-hand", "at")
 
 
 @dataclass
-class KitchenExecutor:
+class KitchenExecutor(FixtureSteps):
     world: KitchenWorld
     noise: NoiseModel
     rng: np.random.Generator
@@ -256,9 +256,11 @@ class KitchenExecutor:
         ]
         reached = {"?q0": self.q}
         approach = None  # the last part of the motion, driven in physics by a pick or placement
+        fixture = _fixture(step)  # a handle gripped or a button pressed: (constraint, name)
         if {"?q0", "?t", "?q"} <= v.keys():
             end = self.noise.reach(v["?q"], self.rng)
-            depth, approach = self._move(v["?t"], end, driven=self._drives(effects))
+            driven = self._drives(effects) or fixture is not None
+            depth, approach = self._move(v["?t"], end, driven=driven)
             reached["?q"] = end
             if depth > COLLISION_LIMIT:
                 self.q = end
@@ -266,9 +268,23 @@ class KitchenExecutor:
                 return StepOutcome(
                     False, True, f"the arm hit the kitchen ({1000 * depth:.0f} mm deep)", KEPT
                 )
+        if fixture is not None:  # the approach into the handle or onto the button, in physics
+            kind, name = fixture
+            took = (
+                self._grip_handle(name, approach)
+                if kind == "Handle"
+                else self._press(name, approach)
+            )
+            reached["?q"] = self.q
+            if not took.ok:
+                self._drive(effects)
+                return took
+            approach = None
         if "?q2" in v:  # pulled or pushed a handle: the arm ends at the second configuration
             self.q = reached["?q2"] = self.noise.reach(v["?q2"], self.rng)
             w.robot.set_arm(self.q)
+        if fixture is not None:
+            self._open_fingers()  # let go of the bar
         self._drive(effects)
         missed = self._violated(step, {**v, **reached}, ("conf",))
         if missed:
@@ -539,6 +555,17 @@ class KitchenExecutor:
                 False, True, f"{obj} did not stay: {missed}{where}", LET_GO, observations, rest
             )
         return StepOutcome(detail=f"{obj} placed", observations=observations)
+
+
+def _fixture(step) -> tuple[str, str] | None:
+    """("Handle", drawer) or ("Press", button) when the step grips a drawer's handle or
+    presses a button at the end of its motion (its constraint over the motion's ``?q``)."""
+    for item in step.action.constraints:
+        atom = getattr(item, "constraint", item)
+        if atom.name in ("Handle", "Press") and "?q" in atom.args:
+            name = atom.args[0] if atom.name == "Handle" else atom.args[1]
+            return atom.name, str(step.symbolic.get(name, name))
+    return None
 
 
 def _lets_go(effects, obj: str) -> bool:

@@ -105,6 +105,7 @@ def ik_for_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.
 
 
 @generator("conf", world="kitchen", via="Handle", uses=(0,))
+@generator("conf", world="kitchen", via="HandlePose", uses=(0,))
 def ik_for_handle(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK to the drawer's handle, closed or pulled out."""
     drawer = ctx.args[0]
@@ -139,6 +140,7 @@ def _follow(world: KitchenWorld, rng, q: np.ndarray, start, end) -> np.ndarray:
 
 
 @generator("conf", world="kitchen", via="Press")
+@generator("conf", world="kitchen", via="PressPose")
 def ik_for_button(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK to the top of the button."""
     station, button, _ = ctx.args

@@ -28,6 +28,10 @@ PAD_INSET = 0.001  # m a finger's joint stays beyond the surface it presses (mea
 # above link0's frame): the arm worked from 0.40, as it does now, standing on its base
 BASE_HEIGHT = 0.40
 HANDLE_STANDOFF = 0.06  # a drawer's handle bar reaches this far out of its front
+HANDLE_DEPTH = 0.01  # m the hand's grasp point is sent in from a handle bar's end
+# m above a button's top the hand's grasp point is sent to press it: at the top, so the
+# fingertips (9.5 mm beyond it) are sent that far in and the guarded move stops them on contact
+PRESS_HEIGHT = 0.0
 SPOUT = (-0.12, 1.86, COUNTER_HEIGHT + 0.28)  # the tap's mouth, over the basin's left side
 LOAD_MARGIN = 0.01  # m a load keeps from the edge of a flat (rimless) carrier
 PLATES = {"plate1": (-1.8, 0.34), "plate2": (-1.8, -0.34)}  # 4 cm clear of the tray

@@ -24,7 +24,15 @@ from .geometry import (
 )
 from .obstacles import handle_boxes
 from .robot import Panda
-from .scene import HANDLE_STANDOFF, RELEASE_HEIGHT, Scene, Station, default_scene
+from .scene import (
+    HANDLE_DEPTH,
+    HANDLE_STANDOFF,
+    PRESS_HEIGHT,
+    RELEASE_HEIGHT,
+    Scene,
+    Station,
+    default_scene,
+)
 from .snapshot import render, write_png
 from .spec_check import check_kitchen_spec
 from .validation import validate as validate_plan
@@ -348,9 +356,7 @@ class KitchenWorld:
         """TCP poses grasping the drawer's handle closed and pulled open: the hand's z axis
         towards the cabinet (+x), the fingers closing vertically around the bar."""
         d = self.drawer(drawer)
-        x = (
-            d.floor[0] - d.inner[0] / 2 - d.wall - HANDLE_STANDOFF + 0.01
-        )  # 1 cm in from the bar's end
+        x = d.floor[0] - d.inner[0] / 2 - d.wall - HANDLE_STANDOFF + HANDLE_DEPTH
         pos = np.array([x, d.floor[1], d.floor[2] + d.inner[2] / 2])
         orn = HANDLE_GRASP.copy()
         return (pos, orn), (pos - np.array([self.scene.drawer_travel, 0, 0]), orn)
@@ -361,7 +367,7 @@ class KitchenWorld:
                 f"kitchen world: unknown button '{button}' ({', '.join(self.scene.buttons)})"
             )
         b = self.scene.buttons[button]
-        return np.array([b.center[0], b.center[1], b.top + 0.005]), DOWN.copy()
+        return np.array([b.center[0], b.center[1], b.top + PRESS_HEIGHT]), DOWN.copy()
 
     def executor(self, task, noise, rng):
         """What executes plans in this world's physics (``shycobra simulate``)."""

@@ -1,0 +1,130 @@
+"""Gripping a drawer's handle and pressing a button, in physics (docs/noise.md).
+
+A part of the kitchen's executor (``KitchenExecutor`` inherits it), split off by concern:
+these steps reach a fixture rather than move an object. Each ends, as a pick does, with the
+last APPROACH m of the hand's travel driven in physics as a guarded move
+(``KitchenExecutor._approach``): into a handle with the fingers held open, then the fingers
+close on the bar and both must touch it; down onto a button with the fingers closed, and a
+fingertip must touch its top. The pull (or push) that follows is kinematic: the drawer slides
+with the hand, which must still have the bar between its fingers where it ends (the step's
+Handle constraint, checked at the configuration reached)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ...execution.outcome import StepOutcome
+from .approach import FINGER_HOLD
+from .bullet import pb
+from .capture import FINGERTIP
+from .geometry import Frame
+from .obstacles import handle_boxes
+from .robot import FINGERS, OPEN
+
+if TYPE_CHECKING:
+    from .world import KitchenWorld
+
+CLOSE_STEPS = 120  # physics steps while the fingers close on a handle bar (0.5 s)
+# m beyond a handle bar's faces where a finger's contact still counts as on the bar
+# (PyBullet reports a contact's point to within its few-millimetre contact margin)
+ON_BAR = 0.005
+KEPT = ("arm-at", "robot-at")  # what still happens when a step fails: the robot moved
+
+
+class FixtureSteps:
+    world: KitchenWorld
+    q: np.ndarray
+    station: str
+
+    def _grip_handle(self, drawer: str, approach: np.ndarray | None) -> StepOutcome:
+        """Drive the open hand along ``approach`` into the drawer's handle (guarded), close
+        the fingers on the bar with the hand's continuous force: gripped if both fingers
+        touch the bar; they stay closed for the pull. A miss opens them and leaves the
+        drawer as it was."""
+        w = self.world
+        w.robot.set_arm(self.q)
+        self._hold_fingers(OPEN, FINGER_HOLD)
+        if approach is not None:
+            self._approach(approach, set(), "approach", {w.robot.body})
+        self._hold_fingers(0.0, FINGER_HOLD)
+        self._physics(CLOSE_STEPS, set(), "grasp")
+        on = self._fingers_on_bar(drawer)
+        if all(on):
+            return StepOutcome()  # the fingers stay closed on the bar for the pull
+        self._open_fingers()
+        fingers = "no finger" if not any(on) else "one finger"
+        target, _ = w.handle_targets(drawer)[0 if w.open_drawer != drawer else 1]
+        off = np.linalg.norm(Frame.of(*w.robot.tcp_pose(self.q)).position - target)
+        return StepOutcome(
+            False,
+            True,
+            f"missed the handle of {drawer} ({fingers} on the bar; the hand "
+            f"{1000 * off:.0f} mm from the grip)",
+            KEPT,
+        )
+
+    def _fingers_on_bar(self, drawer: str) -> list[bool]:
+        """Whether each finger touches the drawer's handle bar (as the drawers are now)."""
+        w = self.world
+        k = list(w.scene.drawers).index(drawer)
+        bars = handle_boxes(w.scene, w.open_drawer)
+        low, high = bars.centre[k] - bars.half[k] - ON_BAR, bars.centre[k] + bars.half[k] + ON_BAR
+        link = w.bodies.drawer_joints[drawer]
+        return [
+            any(
+                np.all((low <= np.asarray(c[6])) & (np.asarray(c[6]) <= high))
+                for c in pb.getContactPoints(
+                    w.robot.body,
+                    w.bodies.cabinet,
+                    linkIndexA=f,
+                    linkIndexB=link,
+                    physicsClientId=w.client,
+                )
+            )
+            for f in FINGERS
+        ]
+
+    def _press(self, button: str, approach: np.ndarray | None) -> StepOutcome:
+        """Close the fingers and drive the hand along ``approach`` down onto the button
+        (guarded: it stops on the contact's push): pressed if a fingertip touches it."""
+        w = self.world
+        body = w.bodies.buttons[button]
+        w.robot.set_arm(self.q)
+        w.robot.set_fingers(0.0)
+        self._hold_fingers(0.0, FINGER_HOLD)
+        if approach is not None:
+            self._approach(approach, set(), "approach", {w.robot.body})
+        pb.performCollisionDetection(physicsClientId=w.client)
+        touched = any(
+            pb.getContactPoints(w.robot.body, body, linkIndexA=f, physicsClientId=w.client)
+            for f in FINGERS
+        )
+        self._open_fingers()
+        if touched:
+            return StepOutcome()
+        tips = w.robot.tcp_pose(self.q)[0][2] - FINGERTIP  # the hand points down
+        top = w.scene.buttons[button].top
+        return StepOutcome(
+            False,
+            True,
+            f"pressed nothing: the fingers stopped {1000 * (tips - top):.0f} mm from the "
+            f"{button} button's top",
+            KEPT,
+        )
+
+    def _hold_fingers(self, width: float, force: float) -> None:
+        """The fingers' motors driving each finger to ``width`` with ``force`` N."""
+        w = self.world
+        pb.setJointMotorControlArray(
+            w.robot.body,
+            FINGERS,
+            pb.POSITION_CONTROL,
+            targetPositions=[width] * 2,
+            forces=[force] * 2,
+            physicsClientId=w.client,
+        )
+
+
+__all__ = ["FixtureSteps"]
