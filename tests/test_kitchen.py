@@ -493,3 +493,24 @@ def test_a_let_go_object_is_found_where_it_rests(world):
     assert resting_facts(world, "pear", in_pan) == (Atom("in-saucepan", ("pear",)),)
     assert resting_facts(world, "pear", np.array([0.44, -1.9, 1.2, 0.0])) == ()  # in the air
     assert not world.stands_in("pear", "tray")  # the pear is in its drawer
+
+
+def test_a_motion_plan_depends_on_its_generator_not_on_the_plans_before_it():
+    # OMPL's generators are made from a process-wide seed generator: seeded once per
+    # process, a path depended on what the process had planned before (tests passed or
+    # failed with their order)
+    from shycobra_cli.worlds.kitchen.motion import plan_path
+
+    lower, upper = -3 * np.ones(7), 3 * np.ones(7)
+
+    def valid(q):  # a wall across the first two joints: the straight line is blocked
+        return ~np.all(np.abs(np.atleast_2d(q)[:, :2]) < 1.0, axis=1)
+
+    q0, q1 = np.r_[-2.0, np.zeros(6)], np.r_[2.0, np.zeros(6)]
+    first = plan_path(q0, q1, lower, upper, valid, np.random.default_rng(5))
+    plan_path(q1, q0, lower, upper, valid, np.random.default_rng(6))  # another plan between
+    again = plan_path(q0, q1, lower, upper, valid, np.random.default_rng(5))
+    other = plan_path(q0, q1, lower, upper, valid, np.random.default_rng(7))
+    assert first is not None and len(first) > 2 and valid(first).all()
+    assert np.array_equal(first, again)
+    assert not np.array_equal(first, other)

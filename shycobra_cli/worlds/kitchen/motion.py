@@ -2,9 +2,12 @@
 straight line first, shortcut by OMPL's path simplifier, and reduced to the via points of a
 kitchen trajectory.
 
-OMPL draws from its own random generator. shycobra seeds it once per process from the run's
-numpy Generator (``ompl.util.RNG.setSeed``), so a CLI run is reproducible; two plans in one
-process share OMPL's stream (documented in docs/kitchen.md).
+OMPL draws from its own random generators, each seeded when it is made from a process-wide
+seed generator. Every planning call reseeds that generator from the caller's numpy Generator
+(``ompl.util.RNG.setSeed``) before it makes its planner and simplifier, so a path is a
+function of its inputs and that Generator's state — not of what the process planned before
+(seeded once per process, a test's paths depended on the tests run before it, and a bench
+run's on the runs its worker had done).
 """
 
 from __future__ import annotations
@@ -15,8 +18,6 @@ import numpy as np
 
 from ..via_points import dense_path, straight_line
 
-_SEEDED = False
-
 
 def _ompl():
     from ompl import base as ob
@@ -26,13 +27,13 @@ def _ompl():
     return ob, og, ou
 
 
-def seed_once(rng: np.random.Generator) -> None:
-    global _SEEDED
-    if not _SEEDED:
-        _, _, ou = _ompl()
-        ou.setLogLevel(ou.LogLevel.LOG_NONE)
-        ou.RNG.setSeed(int(rng.integers(1, 2**31 - 1)))
-        _SEEDED = True
+def seed_from(rng: np.random.Generator) -> None:
+    """Reseed OMPL's seed generator from ``rng``: the random generators OMPL makes from now
+    on (a planner's sampler, a path simplifier's) draw a stream fixed by ``rng``'s state.
+    OMPL logs an error when reseeded after its first draw; its log is off."""
+    _, _, ou = _ompl()
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    ou.RNG.setSeed(int(rng.integers(1, 2**31 - 1)))
 
 
 def offsets_from_path(q0: np.ndarray, q1: np.ndarray, states: np.ndarray, via: int) -> np.ndarray:
@@ -78,7 +79,7 @@ def plan_path(
     if valid(straight).all():
         return np.stack([q0, q1])
     ob, og, _ = _ompl()
-    seed_once(rng)
+    seed_from(rng)
     dim = len(q0)
     space = ob.RealVectorStateSpace(dim)
     bounds = ob.RealVectorBounds(dim)
