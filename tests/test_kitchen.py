@@ -13,9 +13,10 @@ from shycobra_cli.language.syntax import Atom
 from shycobra_cli.plugins import REGISTRY, GeneratorContext
 from shycobra_cli.worlds.kitchen.arm import DOWN, HOME
 from shycobra_cli.worlds.kitchen.bullet import pb
-from shycobra_cli.worlds.kitchen.execution import KitchenExecutor, resting_facts
+from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
 from shycobra_cli.worlds.kitchen.generators import _ik_fixed
 from shycobra_cli.worlds.kitchen.geometry import carried_pose
+from shycobra_cli.worlds.kitchen.object_steps import resting_facts
 from shycobra_cli.worlds.kitchen.scene import PLATES, default_scene
 from shycobra_cli.worlds.kitchen.world import VIA_POINTS, KitchenWorld
 

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ...execution.outcome import StepOutcome
+from .acceptance import KEPT
 from .approach import FINGER_HOLD
 from .bullet import pb
 from .capture import FINGERTIP
@@ -30,7 +31,6 @@ CLOSE_STEPS = 120  # physics steps while the fingers close on a handle bar (0.5 
 # m beyond a handle bar's faces where a finger's contact still counts as on the bar
 # (PyBullet reports a contact's point to within its few-millimetre contact margin)
 ON_BAR = 0.005
-KEPT = ("arm-at", "robot-at")  # what still happens when a step fails: the robot moved
 
 
 class FixtureSteps:
@@ -112,18 +112,6 @@ class FixtureSteps:
             f"pressed nothing: the fingers stopped {1000 * (tips - top):.0f} mm from the "
             f"{button} button's top",
             KEPT,
-        )
-
-    def _hold_fingers(self, width: float, force: float) -> None:
-        """The fingers' motors driving each finger to ``width`` with ``force`` N."""
-        w = self.world
-        pb.setJointMotorControlArray(
-            w.robot.body,
-            FINGERS,
-            pb.POSITION_CONTROL,
-            targetPositions=[width] * 2,
-            forces=[force] * 2,
-            physicsClientId=w.client,
         )
 
 

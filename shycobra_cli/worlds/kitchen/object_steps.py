@@ -1,0 +1,188 @@
+"""Picking an object up and putting it down, in physics (docs/noise.md).
+
+A part of the kitchen's executor (``KitchenExecutor`` inherits it), split off by concern:
+these steps move an object. A pick drives the hand into place (``KitchenExecutor._approach``)
+with the fingers held open and the object dynamic, closes the fingers where the arm got to
+and lifts: held only if both fingers touch the object and it rises with the hand. A placement
+drives its descent with the object fixed to the hand, lets go and lets it settle; it must
+end inside its target, or the world says where it came to rest (``resting_facts``)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ...execution.outcome import StepOutcome
+from ...execution.state import literals
+from ...language.syntax import Atom
+from ...plugins import REGISTRY
+from .acceptance import KEPT, LET_GO, SLACK
+from .approach import FINGER_HOLD, fixed_to_hand
+from .bullet import pb
+from .geometry import Frame
+from .robot import FINGERS, OPEN
+from .scene import RELEASE_OPENING
+
+if TYPE_CHECKING:
+    from .world import KitchenWorld
+
+GRASP_STEPS = 120  # physics steps while the fingers close (0.5 s)
+LIFT = 0.03  # m the closed hand rises to see that the object comes with it
+LIFT_STEPS = 120  # physics steps of the lift (0.5 s: rising, then holding still)
+LIFT_SHARE = 0.8  # of the hand's rise the object must follow (pinched by its rim the tray
+# rose 15 of 30 mm, tilting about the pinch; held objects rise 29-30)
+TILT_SHOWN = 2.0  # degrees of a held object's tilt from upright that its pick reports
+SETTLE_STEPS = 480  # physics steps after a release (2 s)
+FAULT_OFFSET = 0.25  # rad on the first joint: a forced grasp miss puts the hand ~15 cm off
+
+
+class ObjectSteps:
+    world: KitchenWorld
+    q: np.ndarray
+    station: str
+
+    def _descend(self, obj: str, load: list[str], approach: np.ndarray) -> None:
+        """A placement's descent driven in physics, the object fixed to the hand and its
+        load riding on it: guarded by the contacts of the robot, the object and its load
+        with the rest of the world."""
+        w = self.world
+        cid = fixed_to_hand(w, obj)
+        bodies = {w.robot.body, w.bodies.movables[obj], *(w.bodies.movables[r] for r in load)}
+        try:
+            self._approach(approach, {obj, *load}, "descend", bodies)
+        finally:
+            pb.removeConstraint(cid, physicsClientId=w.client)
+
+    def _grasp(self, obj: str, approach: np.ndarray | None = None) -> StepOutcome:
+        """Drive the hand along ``approach`` (a path from where the arm is, if given) into
+        place in physics, the fingers held open and the object dynamic — a finger that lands
+        on it pushes it or stops the arm — then close the fingers where the arm got to and
+        lift: held only if both fingers touch the object and it rises with the hand."""
+        w = self.world
+        self.grasps += 1
+        if f"grasp:{self.grasps}" in self.faults:
+            fault = np.r_[FAULT_OFFSET, np.zeros(6)]
+            self.q = self.q + fault
+            approach = None if approach is None else approach + fault
+        w.robot.set_arm(self.q)
+        w.robot.set_fingers(OPEN)
+        body = w.bodies.movables[obj]
+        moving = {obj, *(r for r, _ in self.riders.get(obj, []))}
+        before = w.object_frame(obj)
+        if approach is not None:
+            self._hold_fingers(OPEN, FINGER_HOLD)
+            self._approach(approach, moving, "approach", {w.robot.body})
+        off = np.linalg.norm((before.inverse() * Frame.of(*w.robot.tcp_pose(self.q))).position[:2])
+        closing = w.object_frame(obj)
+        self._hold_fingers(0.0, w.movable(obj).grip_force)
+        self._physics(GRASP_STEPS, moving, "grasp")
+        touching = [
+            bool(pb.getContactPoints(w.robot.body, body, linkIndexA=f, physicsClientId=w.client))
+            for f in FINGERS
+        ]
+        if not all(touching):
+            fingers = "no finger" if not any(touching) else "one finger"
+            return self._dropped(
+                obj, f"{fingers} on it; the hand closed {1000 * off:.0f} mm off its axis", moving
+            )
+        hand, lifted = self._lift(moving)
+        if lifted < LIFT / 2:
+            return self._dropped(
+                obj, f"the hand rose only {1000 * lifted:.0f} mm to lift it", moving
+            )
+        frame = w.object_frame(obj)
+        rose = frame.position[2] - closing.position[2]
+        if rose < LIFT_SHARE * lifted:
+            return self._dropped(
+                obj, f"it rose {1000 * rose:.0f} of the hand's {1000 * lifted:.0f} mm", moving
+            )
+        self.held = (obj, hand.inverse() * frame)
+        self.riders[obj] = [(r, w.frame_on(obj, r)) for r, _ in self.riders.get(obj, [])]
+        tilt = np.degrees(np.arccos(np.clip(frame.rotation[2, 2], -1.0, 1.0)))
+        shown = f" (tilted {tilt:.0f}° in the hand)" if tilt >= TILT_SHOWN else ""
+        return StepOutcome(detail=f"holding {obj}{shown}")
+
+    def _lift(self, moving: set[str]) -> tuple[Frame, float]:
+        """Raise the closed hand LIFT m in physics (as near as IK gets: by a joint limit it
+        may fall short): the hand's frame where it got to and how far it rose. The arm is
+        then set back where it was, the object kept in the hand: what follows starts from
+        the step's end."""
+        robot = self.world.robot
+        start = Frame.of(*robot.tcp_pose(self.q))
+        up, _ = robot.inverse(
+            start.position + [0.0, 0.0, LIFT], start.quaternion, self.rng, restarts=2, near=self.q
+        )
+        robot.set_arm(self.q)  # IK leaves the arm elsewhere
+        reached = self._physics(LIFT_STEPS, moving, "lift", towards=up)
+        hand = Frame.of(*robot.tcp_pose(reached))
+        robot.set_arm(self.q)
+        return hand, float(hand.position[2] - start.position[2])
+
+    def _dropped(self, obj: str, why: str, moving: set[str]) -> StepOutcome:
+        """A grasp that did not take: the fingers open, what they moved settles, the robot
+        looks at the object where it came to rest."""
+        self._open_fingers()
+        self._physics(SETTLE_STEPS, moving, "settle")
+        return StepOutcome(False, True, f"grasp missed {obj} ({why})", KEPT, [self._seen(obj)])
+
+    def _release(self, step, v, effects, approach: np.ndarray | None = None) -> StepOutcome:
+        """Put the held object down: with ``approach`` (the descent from the pre-place
+        posture), driven there in physics with the object fixed to the hand — a guarded
+        move, so an object that meets a surface or a wall stops there or is pushed — else
+        from 3 mm above where the hand has it; then the fingers open and it settles."""
+        w = self.world
+        obj, _ = self.held
+        self._carry()
+        load = [r for r, _ in self.riders.get(obj, [])]
+        if approach is not None:
+            self._descend(obj, load, approach)
+        else:
+            frame = w.release_frame(obj, w.object_frame(obj))
+            w.place_object(obj, frame.position, frame.quaternion)
+            w.place_load(obj, self.riders.get(obj, []))  # the load rises with it, not into it
+        self.held = None
+        self._open_fingers(min(OPEN, float(w.robot.fingers().max()) + RELEASE_OPENING))
+        self._physics(SETTLE_STEPS, {obj, *load}, "settle")
+        pose = w.object_pose(obj)
+        place = next(a for pos, a in literals(step.action.effect) if pos and a.predicate == "at")
+        param = place.args[1]
+        observations = [self._seen(o) for o in (obj, *load)]
+        missed = self._violated(step, {**v, param: pose}, ("pose",), involving=param)
+        if missed:
+            carrier = next(
+                (a.args[1] for pos, a in effects if pos and a.predicate == "loaded"), None
+            )
+            if carrier is not None and w.stands_in(obj, carrier):  # on it, out of its area
+                self.riders.setdefault(carrier, []).append((obj, w.frame_on(carrier, obj)))
+                detail = f"{obj} did not stay: {missed}; it rests on {carrier}"
+                return StepOutcome(False, True, detail, (*LET_GO, "loaded"), observations)
+            rest = resting_facts(w, obj, pose)
+            where = f"; it rests {' and '.join(map(str, rest))}" if rest else ""
+            return StepOutcome(
+                False, True, f"{obj} did not stay: {missed}{where}", LET_GO, observations, rest
+            )
+        return StepOutcome(detail=f"{obj} placed", observations=observations)
+
+
+def lets_go(effects, obj: str) -> bool:
+    """The step puts ``obj`` down: its effect ends holding it."""
+    return any(not pos and a.predicate == "holding" and a.args[0] == obj for pos, a in effects)
+
+
+def resting_facts(world: KitchenWorld, obj: str, pose: np.ndarray) -> tuple[Atom, ...]:
+    """Where the object at ``pose`` (settled) stands, as the domain's facts: in the basin or
+    the saucepan, on a surface — each by its placement constraint within its tolerance plus
+    the execution's slack. A missed placement's object is then where a pick can find it."""
+    p = np.asarray(pose, float)[None]
+    tests = [
+        ("InBasin", (), Atom("in-basin", (obj,))),
+        ("InSaucepan", (), Atom("in-saucepan", (obj,))),
+        *(("Stable", (s,), Atom("on", (obj, s))) for s in world.scene.surfaces),
+    ]
+    found = []
+    for name, extra, fact in tests:
+        spec = REGISTRY.find_constraint(name, "kitchen")
+        if float(spec.function(world, obj, p, *extra)[0]) <= spec.tolerance + SLACK:
+            found.append(fact)
+    return tuple(found)
