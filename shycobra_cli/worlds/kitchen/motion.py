@@ -6,8 +6,8 @@ OMPL draws from its own random generators, each seeded when it is made from a pr
 seed generator. Every planning call reseeds that generator from the caller's numpy Generator
 (``ompl.util.RNG.setSeed``) before it makes its planner and simplifier, so a path is a
 function of its inputs and that Generator's state — not of what the process planned before
-(seeded once per process, a test's paths depended on the tests run before it, and a bench
-run's on the runs its worker had done).
+(seeded once per process, a test's paths depended on the tests run before it in the same
+process).
 """
 
 from __future__ import annotations
