@@ -102,7 +102,7 @@ class RunSpec:
     joint_noise: float
     samples: int
     iterations: int
-    subsamples: int = 4
+    subsamples: int = 16  # J, as simulate's default
     ray_ratio: float = 1.0
     camera: tuple[float, float, float] = DEFAULT_CAMERA  # in the robot base's frame
     max_steps: int = 80

@@ -20,9 +20,8 @@ from ..execution.noise import (
     NoiseModel,
 )
 from ..execution.watching import Recording, Viewing
+from ..inference.pmpnbp import PMPNBPConfig
 from ..video import require_encoder
-
-SIMULATE_SUBSAMPLES = 4  # J when acting: every replan pays for it (docs/noise.md)
 
 
 def emit_json(obj: dict) -> None:
@@ -192,7 +191,7 @@ def noise_options(command):
             click.option(
                 "--subsamples",
                 type=click.IntRange(min=1),
-                default=SIMULATE_SUBSAMPLES,
+                default=PMPNBPConfig.noise_subsamples,
                 show_default=True,
                 help="Sub-samples J of every noise source (joint noise, believed poses) in "
                 "the inference's weights.",

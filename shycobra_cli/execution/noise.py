@@ -19,10 +19,14 @@ import numpy as np
 
 from ..errors import InputError
 
-# Defaults for the Panda: 5 mm of pose noise is what a depth camera a metre away gives; 3 mrad
-# per joint puts the hand ~5 mm off at full reach, about the joint-offset calibration error of
-# a Panda (its repeatability is 0.1 mm). The paper's δc = 0.25 rad was for a different robot.
-DEFAULT_POSE_NOISE = 0.005
+# Defaults for the Panda and a head-mounted depth camera (docs/noise.md). Pose noise: a
+# RealSense D435 looking into a drawer from 0.7 m has a depth RMS error of 3-5 mm along its
+# ray and 1.7 mm a pixel across it; isotropic (the default shape: no ray ratio given), the
+# std with the same total variance is sqrt((2 * 1.7^2 + 4^2) / 3) = 2.7 mm, rounded to 3.
+# 1 mrad per joint puts the hand 2-4 mm off at the kitchen's reach, about the joint-offset
+# calibration error of a Panda (its repeatability is 0.1 mm). The paper's δc = 0.25 rad was
+# for a different robot.
+DEFAULT_POSE_NOISE = 0.003
 DEFAULT_JOINT_NOISE = 0.001
 # A head camera 1.2 m above the floor over the base's centre (a Fetch's is at 1.1 m, a
 # TIAGo's 1.0-1.4 m): it looks down into a pulled-out drawer from about 0.7 m.
