@@ -37,6 +37,7 @@ from shycobra_cli.worlds.kitchen.world import KitchenWorld
 POSE = (0.42, -1.72, 0.9, 0.0)  # the pear's bottom centre on the stove's counter, yaw
 GRASP = (0.0, 0.065)  # yaw, height from the bottom: the middle of the band (0.05, 0.08)
 DRAWER = "drawer2"
+NO_PRE_GRASP = "no backed-off configuration"
 # the old behaviour (the hand set kinematically at the grasp, a finger inside the pear pushed
 # out; a handle or button judged by the hand's pose error within 5 + 10 mm): docs/noise.md
 # before the approaches were driven in physics
@@ -69,6 +70,7 @@ class Target:
     rotation: np.ndarray
     run: Callable[[KitchenExecutor, np.ndarray], object]
     axes: tuple[Axis, ...]
+    tilt: float  # rad the region allows off the approach axis
 
 
 def pear_target() -> Target:
@@ -82,7 +84,13 @@ def pear_target() -> Target:
         Axis("vertical", 2, -1.0, 0.002, 0.07, (GRASP[1] - low, high - GRASP[1])),
     )
     return Target(
-        world, "stove", position[0], rotation[0], lambda ex, path: ex._grasp("pear", path), axes
+        world,
+        "stove",
+        position[0],
+        rotation[0],
+        lambda ex, path: ex._grasp("pear", path),
+        axes,
+        c.tilt,
     )
 
 
@@ -101,7 +109,9 @@ def handle_target() -> Target:
         ("bar", "closing", "depth"), region, (0.005, 0.002, 0.002), (0.07, 0.04, 0.04)
     )
     run = lambda ex, path: ex._grip_handle(DRAWER, path)  # noqa: E731
-    return Target(world, "cabinet", position, matrix_from_quaternion(quaternion), run, axes)
+    return Target(
+        world, "cabinet", position, matrix_from_quaternion(quaternion), run, axes, region.tilt
+    )
 
 
 def button_target(button: str) -> Target:
@@ -111,7 +121,9 @@ def button_target(button: str) -> Target:
     region = HandRegion.of_button(world.scene.buttons[button])
     axes = _hand_axes(("x", "y", "depth"), region, (0.002, 0.002, 0.001), (0.04, 0.04, 0.012))
     run = lambda ex, path: ex._press(button, path)  # noqa: E731
-    return Target(world, station, position, matrix_from_quaternion(quaternion), run, axes)
+    return Target(
+        world, station, position, matrix_from_quaternion(quaternion), run, axes, region.tilt
+    )
 
 
 class Sweep:
@@ -127,16 +139,20 @@ class Sweep:
         assert err[0] < 0.004, f"no IK for the nominal target ({1000 * err[0]:.1f} mm)"
         self.nominal = q[0]
 
-    def attempt(self, offset: np.ndarray) -> tuple[bool, str, float]:
-        """The step with the hand's target moved by ``offset`` (world, m): whether it took,
+    def attempt(
+        self, offset: np.ndarray, turn: np.ndarray | None = None
+    ) -> tuple[bool, str, float]:
+        """The step with the hand's target moved by ``offset`` (world, m) and turned by
+        ``turn`` (a rotation in the hand's frame, about the grasp point): whether it took,
         the outcome, the IK's error (m)."""
         w, t, rng = self.world, self.target, np.random.default_rng(0)
         pb.restoreState(self.start, physicsClientId=w.client)
         goal = (t.position + offset)[None]
-        q, err = w.arm.inverse(goal, t.rotation[None], t.station, rng, near=self.nominal)
+        rotation = t.rotation if turn is None else t.rotation @ turn
+        q, err = w.arm.inverse(goal, rotation[None], t.station, rng, near=self.nominal)
         into = approach_into(w.arm, t.station, rng, q[0])  # as the executor approaches
         if into is None:
-            return False, "no backed-off configuration", float(err[0])
+            return False, NO_PRE_GRASP, float(err[0])
         back, path = into
         executor = KitchenExecutor(w, NoiseModel(0.0, 0.0), rng, back.copy(), t.station)
         executor.restore(save=True)
@@ -167,6 +183,35 @@ class Sweep:
             }
         return out
 
+    def turns(self, limit: float = 0.4, step: float = 0.05) -> dict:
+        """For each of the hand's axes and sign, the largest turn about it (rad, at the
+        grasp point) up to which every try took (a turn IK misses, for the grasp or its
+        pre-grasp, is skipped), and the first that did not."""
+        out = {}
+        for k, name in enumerate("xyz"):
+            for side in (1, -1):
+                held, first = 0.0, None
+                for n in range(1, int(round(limit / step)) + 1):
+                    a = side * n * step
+                    ok, detail, err = self.attempt(np.zeros(3), _about(k, a))
+                    if err > 0.002 or detail == NO_PRE_GRASP:
+                        continue  # an IK miss, not the step's
+                    if ok and first is None:
+                        held = abs(a)
+                    elif not ok and first is None:
+                        first = {"rad": a, "outcome": detail}
+                out[f"{name}{'+' if side > 0 else '-'}"] = {"held_rad": held, "first_miss": first}
+        return out
+
+
+def _about(axis: int, angle: float) -> np.ndarray:
+    """The rotation by ``angle`` about the ``axis``-th unit axis."""
+    c, s = np.cos(angle), np.sin(angle)
+    i, j = [a for a in range(3) if a != axis]
+    r = np.eye(3)
+    r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
+    return r
+
 
 TARGETS = {
     "pear": pear_target,
@@ -188,6 +233,8 @@ def main() -> None:
         "target": args.target,
         "nominal": detail,
         "axes": {a.name: sweep.axis(a) for a in target.axes},
+        "turns": sweep.turns(),
+        "tilt_model_rad": target.tilt,
         "old": OLD[args.target],
     }
     if args.json:
@@ -210,6 +257,11 @@ def main() -> None:
             f"{sides['-']['held_mm']:9.0f} {sides['-']['model_mm']:8.0f}  "
             f"{OLD[args.target][name]:<13} {' / '.join(misses)}"
         )
+    print(f"turns about the hand's axes at the grasp point (the model: tilt {target.tilt} rad)")
+    for name, turn in result["turns"].items():
+        miss = turn["first_miss"]
+        shown = "-" if miss is None else f"{miss['rad']:+.2f}: {miss['outcome']}"
+        print(f"{name:<3} took to {turn['held_rad']:.2f} rad; first miss {shown}")
 
 
 if __name__ == "__main__":

@@ -135,3 +135,36 @@ def test_the_fixture_regions_follow_the_bar_and_the_button():
     assert m[2] == pytest.approx(0.0085)  # the pad's edge 8.5 mm from the bar's end
     button = HandRegion.of_button(KitchenWorld.create().scene.buttons["tap"])
     assert button.margin(np.array([[0.0, 0.0, -0.0095]]))[0] == pytest.approx(0.0)
+
+
+def _about(axis: int, angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    i, j = [a for a in range(3) if a != axis]
+    r = np.eye(3)
+    r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
+    return r
+
+
+def test_grip_lets_the_hand_twist_about_its_approach_axis_and_tilt_a_little():
+    # physics holds the pear with the hand turned 0.4 rad about its approach axis and tilted
+    # 0.1 rad (benchmarks/capture.py): Grip scores the twist nothing, the tilt by its share
+    # of 0.1 rad, and a tilt past it as outside the region
+    from shycobra_cli.plugins import REGISTRY
+
+    world = KitchenWorld.create(poses={"pear": PEAR})
+    world.at_station("stove")
+    grip = REGISTRY.find_constraint("Grip", "kitchen")
+    position, rotation = world.arm.tcp_targets("pear", np.array([PEAR]), GRASP)
+    rng = np.random.default_rng(3)
+    values = {}
+    for name, turn in [
+        ("twist", _about(2, 0.3)),
+        ("tilt", _about(0, 0.05)),
+        ("far", _about(0, 0.15)),
+    ]:
+        q, err = world.arm.inverse(position, rotation @ turn, "stove", rng, restarts=8)
+        assert err[0] < 0.001, name
+        values[name] = float(grip.function(world, "stove", "pear", q, np.array([PEAR]), GRASP)[0])
+    assert values["twist"] < 0.0005
+    assert values["tilt"] == pytest.approx(0.002, abs=0.0005)  # half the allowance: 2 of 4 mm
+    assert values["far"] > grip.tolerance

@@ -238,7 +238,8 @@ def test_bench_records_the_runs_that_fail_and_resumes_an_older_csv(tmp_path):
     with out.open(newline="") as handle:
         (row,) = list(csv.DictReader(handle))
     assert row["success"] == "False" and row["steps"] == "1"
-    name = f"retrieve-1-seed{row['seed']}-ss-replan-pose0.005-joint0.001-ray1-j4.gif"
+    noise = f"pose{float(row['pose_noise']):g}-joint{float(row['joint_noise']):g}"
+    name = f"retrieve-1-seed{row['seed']}-ss-replan-{noise}-ray1-j{row['subsamples']}.gif"
     assert row["recording"] == str(videos.resolve() / name)
     with Image.open(row["recording"]) as image:
         assert image.size == (96, 72) and image.n_frames > 3

@@ -14,7 +14,11 @@ from the gripper's and the object's geometry (docs/noise.md, "Capture region"):
 * vertically, the fingers must close within the object's graspable band of heights.
 
 The margin of a pick is the distance from the hand's offset to the nearest edge of that
-region (m, negative outside).
+region (m, negative outside). The hand may also land turned: about its approach axis any
+amount (the fingers close on a round body, or turn a carrier's handle into the pads); tilted
+off that axis up to ``tilt`` (0.1 rad for a pick: every pick held turned ±0.1 rad about the
+hand's x and y, and further up to where IK reached, 0.15-0.4; the one miss at 0.3 about x;
+benchmarks/capture.py).
 
 A drawer's handle bar and a button have regions of the same kind, a box in the hand's own
 frame around the grasp point it was sent to (``HandRegion``; measured against physics by
@@ -35,6 +39,9 @@ frame around the grasp point it was sent to (``HandRegion``; measured against ph
   sent that far into the button and the guarded move stops them on contact. Across, the
   fingertips' pad (its half-width) still on the top face; upwards, the fingertips' reach
   (a hand that ends higher never touches it); downwards, the whole driven approach.
+
+A handle's grip took with the hand turned 0.4 rad about any of its axes (0.3 is the region's);
+a press up to where IK reached, 0.1-0.4 rad (0.1 is the region's).
 """
 
 from __future__ import annotations
@@ -48,6 +55,10 @@ from .arm import OPEN
 from .scene import HANDLE_DEPTH, PAD_INSET, PRESS_HEIGHT, Block, Movable
 
 PAD_HALF_WIDTH = 0.0085  # m: a Panda finger's pad is 17 mm wide at its tip (its mesh)
+# rad the hand may tilt off its approach axis and the step still take (measured, above)
+PICK_TILT = 0.1
+HANDLE_TILT = 0.3
+PRESS_TILT = 0.1
 # the Panda hand's geometry along its z from the grasp point: the fingertips reach 9.5 mm
 # beyond it (a press sent 9 mm short of a button's top touches it, 10 mm short does not:
 # benchmarks/capture.py --target tap; the finger meshes' bounding boxes, with Bullet's
@@ -61,6 +72,7 @@ class Capture:
     closing: float  # m each way along the closing axis before a pad lands on the object
     across: float  # m each way across it before the pads squeeze the object out
     band: tuple[float, float]  # heights (m, from the object's bottom) the fingers may close at
+    tilt: float = PICK_TILT  # rad off the approach axis
 
     @classmethod
     def of(cls, m: Movable) -> Capture:
@@ -103,6 +115,7 @@ class HandRegion:
 
     low: tuple[float, float, float]
     high: tuple[float, float, float]
+    tilt: float  # rad the hand may tilt off its approach axis
 
     @classmethod
     def of_handle(cls, bar: tuple[float, float, float]) -> HandRegion:
@@ -113,13 +126,13 @@ class HandRegion:
         along = length / 2 + PAD_HALF_WIDTH
         out = HANDLE_DEPTH + FINGERTIP / 2
         deep = min(PALM_DEPTH, standoff) - HANDLE_DEPTH
-        return cls((-along, -thickness / 2, -out), (along, thickness / 2, deep))
+        return cls((-along, -thickness / 2, -out), (along, thickness / 2, deep), HANDLE_TILT)
 
     @classmethod
     def of_button(cls, button: Block) -> HandRegion:
         """A button pressed from above with the fingers closed (``button_target``)."""
         hx, hy = button.size[0] / 2 + PAD_HALF_WIDTH, button.size[1] / 2 + PAD_HALF_WIDTH
-        return cls((-hx, -hy, -(FINGERTIP - PRESS_HEIGHT)), (hx, hy, APPROACH))
+        return cls((-hx, -hy, -(FINGERTIP - PRESS_HEIGHT)), (hx, hy, APPROACH), PRESS_TILT)
 
     @property
     def centred(self) -> float:
@@ -133,4 +146,12 @@ class HandRegion:
         return np.min(np.minimum(offset - low, high - offset), axis=1)
 
 
-__all__ = ["FINGERTIP", "PALM_DEPTH", "Capture", "HandRegion"]
+def tilt(rotation: np.ndarray, target_r: np.ndarray) -> np.ndarray:
+    """The angles (N,) between the hands' approach axes (the z columns of ``rotation``,
+    (N, 3, 3)) and their targets' (``target_r``, (N, 3, 3) or (3, 3)); the turn about the
+    axis does not count."""
+    target_z = np.broadcast_to(target_r, rotation.shape)[:, :, 2]
+    return np.arccos(np.clip(np.einsum("ni,ni->n", rotation[:, :, 2], target_z), -1.0, 1.0))
+
+
+__all__ = ["FINGERTIP", "PALM_DEPTH", "Capture", "HandRegion", "tilt"]

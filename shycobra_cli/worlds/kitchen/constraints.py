@@ -13,9 +13,9 @@ import numpy as np
 
 from ...errors import InputError
 from ...plugins import constraint
-from ..robots.ik import ORIENTATION_WEIGHT, pose_error
+from ..robots.ik import ORIENTATION_WEIGHT
 from ..via_points import dense_path, knots, path_length
-from .capture import Capture, HandRegion
+from .capture import Capture, HandRegion, tilt
 from .geometry import (
     carried_pose,
     container_floor,
@@ -55,9 +55,10 @@ def kinematic(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarra
 
 
 # Grip: inside the capture region its value runs from 0 (centred: the most margin a pick of
-# the object can have) to GRIP_EDGE at the region's edge, in proportion to the margin used;
-# outside, GRIP_EDGE plus the distance beyond the edge. GRIP_EDGE is the pear's margin on the
-# closing axis rounded (4 mm: capture.py), so the value reads in millimetres of it.
+# the object can have) to GRIP_EDGE at the region's edge, in proportion to the margin (or the
+# tilt allowance) used; outside, GRIP_EDGE plus the distance beyond the edge. GRIP_EDGE is the
+# pear's margin on the closing axis rounded (4 mm: capture.py), so the value reads in
+# millimetres of it.
 GRIP_EDGE = 0.004
 
 
@@ -71,38 +72,36 @@ GRIP_EDGE = 0.004
 def grip(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarray:
     """At the station, the open hand at q has the object at pose p between its fingers, as
     grasp g has it, with margin to spare: how much of the capture region (capture.py) the
-    hand's offset from the grasp uses, 0 centred to 4 mm at the edge where a pad lands on
-    the object or the pads let it go; beyond it, 4 mm plus the distance outside (m); plus
-    the hand's turn from the grasp at 5 cm a radian."""
+    hand's offset from the grasp uses (along the hand's own closing axis), or of the 0.1 rad
+    it may tilt, 0 centred to 4 mm at the edge where a pad lands on the object or the pads
+    let it go; beyond it, 4 mm plus the distance outside (m)."""
     target_p, target_r = world.arm.tcp_targets(obj, p, g)
     position, rotation = world.arm.tcp(q, station)
     capture = Capture.of(world.movable(obj))
-    margin = capture.margin(position - target_p, target_r[:, :, 1], g[:, 1])
-    return _margin_used(margin, capture.centred) + _turn(rotation, target_r)
+    margin = capture.margin(position - target_p, rotation[:, :, 1], g[:, 1])
+    return _capture_used(margin, capture.centred, tilt(rotation, target_r), capture.tilt)
 
 
-def _margin_used(margin: np.ndarray, centred: float) -> np.ndarray:
-    """A capture region's value: 0 with the margin of a hand exactly where it was sent, up
-    to GRIP_EDGE at the region's edge in proportion to the margin used; beyond it,
-    GRIP_EDGE plus the distance outside (m)."""
-    used = GRIP_EDGE * (1.0 - margin / centred)
-    return np.maximum(np.where(margin >= 0.0, used, GRIP_EDGE - margin), 0.0)
-
-
-def _turn(rotation: np.ndarray, target_r: np.ndarray) -> np.ndarray:
-    """The hand's turn from its target orientation at 5 cm a radian (m)."""
-    zero = np.zeros((len(rotation), 3))
-    return pose_error(zero, rotation, zero, np.broadcast_to(target_r, rotation.shape))
+def _capture_used(margin: np.ndarray, centred: float, angle: np.ndarray, limit: float):
+    """A capture region's value (m): inside, from 0 with the hand exactly where it was sent
+    to GRIP_EDGE at the region's edge, in proportion to the larger share of the margin and
+    of the tilt allowance used; outside, GRIP_EDGE plus the distance beyond the edge and
+    5 cm a radian of tilt beyond its limit."""
+    used = np.maximum(1.0 - margin / centred, angle / limit)
+    beyond = np.maximum(-margin, 0.0) + ORIENTATION_WEIGHT * np.maximum(angle - limit, 0.0)
+    return np.where(used <= 1.0, GRIP_EDGE * np.maximum(used, 0.0), GRIP_EDGE + beyond)
 
 
 def _region_value(world: KitchenWorld, q, station: str, target, region: HandRegion):
     """How much of ``region`` (a box in the hand's frame around the fixed (position,
-    quaternion) target) the hand at each q uses, as ``_margin_used``, plus its turn."""
+    quaternion) target) and of its tilt the hand at each q uses, as ``_capture_used``."""
     target_p, quaternion = target
     target_r = matrix_from_quaternion(quaternion)
     position, rotation = world.arm.tcp(q, station)
     offset = (position - target_p) @ target_r  # in the target hand's frame
-    return _margin_used(region.margin(offset), region.centred) + _turn(rotation, target_r)
+    return _capture_used(
+        region.margin(offset), region.centred, tilt(rotation, target_r), region.tilt
+    )
 
 
 @constraint("GraspH", world="kitchen", args=("item", "grasp"), scale=0.002, tolerance=0.001)
@@ -243,8 +242,8 @@ def drawer_handle(world: KitchenWorld, drawer: str, q_closed, q_open) -> np.ndar
     """From the cabinet, the open hand at q_closed has the drawer's handle bar between its
     fingers with margin to spare, and at q_open the same bar pulled out by the drawer's
     travel: the larger of the two grips' use of the bar's capture region (capture.py,
-    ``HandRegion.of_handle``: 0 where the hand was sent, 4 mm at the region's edge, then 4 mm
-    plus the distance outside; m), plus the hand's turn at 5 cm a radian."""
+    ``HandRegion.of_handle``, and of the 0.3 rad the hand may tilt: 0 where the hand was
+    sent, 4 mm at the region's edge, then 4 mm plus the distance outside; m)."""
     closed, opened = world.handle_targets(drawer)
     region = HandRegion.of_handle(handle_bar(world.drawer(drawer))[1])
     return np.maximum(
@@ -275,7 +274,7 @@ def drawer_handle_pose(world: KitchenWorld, drawer: str, q_closed, q_open) -> np
 def press_button(world: KitchenWorld, station: str, button: str, q) -> np.ndarray:
     """At the station, the hand pointing down over the button, its closed fingertips on the
     top face and sent PRESS_HEIGHT above it: the use of the press's capture region
-    (capture.py, ``HandRegion.of_button``; m, as Handle's), plus the hand's turn."""
+    (capture.py, ``HandRegion.of_button``, and of the 0.1 rad tilt; m, as Handle's)."""
     region = HandRegion.of_button(world.scene.buttons[button])
     return _region_value(world, q, station, world.button_target(button), region)
 
