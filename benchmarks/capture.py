@@ -30,7 +30,7 @@ from shycobra_cli.worlds.kitchen.approach import approach_into
 from shycobra_cli.worlds.kitchen.bullet import pb
 from shycobra_cli.worlds.kitchen.capture import Capture, HandRegion
 from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
-from shycobra_cli.worlds.kitchen.geometry import matrix_from_quaternion
+from shycobra_cli.worlds.kitchen.geometry import axis_angle_matrix, matrix_from_quaternion
 from shycobra_cli.worlds.kitchen.scene import handle_bar
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
 
@@ -193,7 +193,7 @@ class Sweep:
                 held, first = 0.0, None
                 for n in range(1, int(round(limit / step)) + 1):
                     a = side * n * step
-                    ok, detail, err = self.attempt(np.zeros(3), _about(k, a))
+                    ok, detail, err = self.attempt(np.zeros(3), axis_angle_matrix(np.eye(3)[k], a))
                     if err > 0.002 or detail == NO_PRE_GRASP:
                         continue  # an IK miss, not the step's
                     if ok and first is None:
@@ -202,15 +202,6 @@ class Sweep:
                         first = {"rad": a, "outcome": detail}
                 out[f"{name}{'+' if side > 0 else '-'}"] = {"held_rad": held, "first_miss": first}
         return out
-
-
-def _about(axis: int, angle: float) -> np.ndarray:
-    """The rotation by ``angle`` about the ``axis``-th unit axis."""
-    c, s = np.cos(angle), np.sin(angle)
-    i, j = [a for a in range(3) if a != axis]
-    r = np.eye(3)
-    r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
-    return r
 
 
 TARGETS = {

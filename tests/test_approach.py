@@ -11,7 +11,7 @@ from shycobra_cli.execution.noise import NoiseModel
 from shycobra_cli.worlds.kitchen.approach import approach_into, approach_start
 from shycobra_cli.worlds.kitchen.capture import HandRegion
 from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
-from shycobra_cli.worlds.kitchen.geometry import matrix_from_quaternion
+from shycobra_cli.worlds.kitchen.geometry import axis_angle_matrix, matrix_from_quaternion
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
 
 PEAR = (0.42, -1.72, 0.9, 0.0)  # on the stove's counter
@@ -137,14 +137,6 @@ def test_the_fixture_regions_follow_the_bar_and_the_button():
     assert button.margin(np.array([[0.0, 0.0, -0.0095]]))[0] == pytest.approx(0.0)
 
 
-def _about(axis: int, angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    i, j = [a for a in range(3) if a != axis]
-    r = np.eye(3)
-    r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
-    return r
-
-
 def test_grip_lets_the_hand_twist_about_its_approach_axis_and_tilt_a_little():
     # physics holds the pear with the hand turned 0.4 rad about its approach axis and tilted
     # 0.1 rad (benchmarks/capture.py): Grip scores the twist nothing, the tilt by its share
@@ -158,11 +150,12 @@ def test_grip_lets_the_hand_twist_about_its_approach_axis_and_tilt_a_little():
     rng = np.random.default_rng(3)
     values = {}
     for name, turn in [
-        ("twist", _about(2, 0.3)),
-        ("tilt", _about(0, 0.05)),
-        ("far", _about(0, 0.15)),
+        ("twist", (2, 0.3)),
+        ("tilt", (0, 0.05)),
+        ("far", (0, 0.15)),
     ]:
-        q, err = world.arm.inverse(position, rotation @ turn, "stove", rng, restarts=8)
+        turned = rotation @ axis_angle_matrix(np.eye(3)[turn[0]], turn[1])
+        q, err = world.arm.inverse(position, turned, "stove", rng, restarts=8)
         assert err[0] < 0.001, name
         values[name] = float(grip.function(world, "stove", "pear", q, np.array([PEAR]), GRASP)[0])
     assert values["twist"] < 0.0005
