@@ -52,10 +52,14 @@ class SimulationConfig:
     viewing: Viewing = field(default_factory=Viewing)  # how the window shows it (gui)
     recording: Recording | None = None  # a video of the run, if any
     # Before a step runs, its constraints are evaluated at what the robot now believes of
-    # the objects observed since the plan was made — and, when the plan's binding left
-    # constraints violated, at its bound values; beyond a tolerance plus this margin the step
-    # is not executed: the robot replans from the belief (None: never check)
+    # the objects observed since the plan was made: one over an observed value beyond its
+    # tolerance plus ``belief_margin`` means the step would fail as the robot now believes
+    # the world (a pick closing outside its capture region), and it is not executed: the
+    # robot replans from the belief. When the plan's binding left constraints violated, they
+    # are evaluated at its bound values too, and a step beyond a tolerance plus
+    # ``recheck_margin`` is not executed either (None: never check)
     recheck_margin: float | None = 0.01
+    belief_margin: float = 0.0
     # A plan whose binding leaves constraints violated is bound again (same skeleton and
     # network, a fresh seed) up to this many times; the least violated binding is executed
     rebind_attempts: int = 2
@@ -80,7 +84,9 @@ class _Run:
     report: SimulationReport
     on_event: Event | None
     assumed: dict[int, object]  # categorical -> the fact the last plan assumed
-    recheck: Callable | None  # (step, values) -> violated constraints, or None: no check
+    # (step, values, slack, involving) -> violated constraints (those over a parameter in
+    # ``involving`` only, unless it is None), or None: no check
+    recheck: Callable | None
     watchers: list[Watcher] = field(default_factory=list)
     watched_s: float = 0.0  # wall time the watchers took hearing the run's events
     t_start: float = field(default_factory=time.perf_counter)  # the time budget's start
@@ -299,8 +305,11 @@ def _recheck(world, task: Task, config: SimulationConfig, registry: Registry):
         return None
     name = task.problem.world.name
 
-    def check(step, values) -> list[StepViolation]:
-        return step_violations(step, values, world, name, registry, slack=config.recheck_margin)
+    def check(step, values, slack: float, involving=None) -> list[StepViolation]:
+        def select(atom, types) -> bool:
+            return involving is None or any(a in involving for a in atom.args)
+
+        return step_violations(step, values, world, name, registry, select=select, slack=slack)
 
     return check
 
@@ -327,12 +336,14 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> str | None:
         step_values = {p: values[net.variables[v].name] for p, v in binding.items()}
         moved = {p: belief.continuous[n].mean for p, n in names.items() if n in observed}
         if run.recheck is not None and (moved or k in flagged):
-            stale = run.recheck(step, {**step_values, **moved})
+            margin = config.belief_margin
+            stale = run.recheck(step, {**step_values, **moved}, margin, moved) if moved else []
+            known = run.recheck(step, step_values, config.recheck_margin) if k in flagged else []
             executor.restore()  # constraint functions move things around in the simulation
-            if stale and moved:
+            if stale:
                 return f"the belief moved before {step}: {stale[0]}"
-            if stale:  # a known violation is not executed (it would be no noise's error)
-                return f"{step} is bound with {stale[0]}: not executed"
+            if known:  # a known violation is not executed (it would be no noise's error)
+                return f"{step} is bound with {known[0]}: not executed"
         for p, v in binding.items():
             var = net.variables[v]
             state.objects.setdefault(names[p], (var.type,))

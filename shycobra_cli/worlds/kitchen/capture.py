@@ -14,11 +14,14 @@ from the gripper's and the object's geometry (docs/noise.md, "Capture region"):
 * vertically, the fingers must close within the object's graspable band of heights.
 
 The margin of a pick is the distance from the hand's offset to the nearest edge of that
-region (m, negative outside). The hand may also land turned: about its approach axis any
-amount (the fingers close on a round body, or turn a carrier's handle into the pads); tilted
-off that axis up to ``tilt`` (0.1 rad for a pick: every pick held turned ±0.1 rad about the
-hand's x and y, and further up to where IK reached, 0.15-0.4; the one miss at 0.3 about x;
-benchmarks/capture.py).
+region (m, negative outside). The hand may also land turned: tilted off its approach axis up
+to ``tilt`` (0.1 rad for a pick: every pick held turned ±0.1 rad about the hand's x and y,
+and further up to where IK reached, 0.15-0.4; the one miss at 0.3 about x;
+benchmarks/capture.py); twisted about the approach axis any amount where the fingers close
+on a round body (the pear held at ±0.4 rad), but on a carrier's handle only up to ``twist``
+= the tilt's 0.1 rad: the pads turn the handle, and the carrier with its load, into line with
+them (a hand twisted 0.77 rad turned the tray 44° and threw the pear off its floor: simulate
+serve-meal seed 0, session 8; between 0.1 and 0.77 rad not measured).
 
 A drawer's handle bar and a button have regions of the same kind, a box in the hand's own
 frame around the grasp point it was sent to (``HandRegion``; measured against physics by
@@ -73,6 +76,7 @@ class Capture:
     across: float  # m each way across it before the pads squeeze the object out
     band: tuple[float, float]  # heights (m, from the object's bottom) the fingers may close at
     tilt: float = PICK_TILT  # rad off the approach axis
+    twist: float | None = None  # rad about it (None: any, a round body)
 
     @classmethod
     def of(cls, m: Movable) -> Capture:
@@ -82,7 +86,8 @@ class Capture:
             if m.handle
             else m.radius * np.sin(np.arctan(m.friction)) + PAD_HALF_WIDTH
         )
-        return cls(OPEN - PAD_INSET - half, float(across), m.grasp_band)
+        twist = PICK_TILT if m.handle else None
+        return cls(OPEN - PAD_INSET - half, float(across), m.grasp_band, PICK_TILT, twist)
 
     @property
     def centred(self) -> float:
@@ -146,6 +151,17 @@ class HandRegion:
         return np.min(np.minimum(offset - low, high - offset), axis=1)
 
 
+def twist(rotation: np.ndarray, target_r: np.ndarray) -> np.ndarray:
+    """The angles (N,) the hands (``rotation``, (N, 3, 3)) are turned about their approach
+    axes from their targets (``target_r``): between the closing axes, seen along the
+    target's approach axis."""
+    target = np.broadcast_to(target_r, rotation.shape)
+    y = rotation[:, :, 1]
+    along = np.einsum("ni,ni->n", y, target[:, :, 1])
+    across = np.einsum("ni,ni->n", y, target[:, :, 0])
+    return np.abs(np.arctan2(across, along))
+
+
 def tilt(rotation: np.ndarray, target_r: np.ndarray) -> np.ndarray:
     """The angles (N,) between the hands' approach axes (the z columns of ``rotation``,
     (N, 3, 3)) and their targets' (``target_r``, (N, 3, 3) or (3, 3)); the turn about the
@@ -154,4 +170,4 @@ def tilt(rotation: np.ndarray, target_r: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip(np.einsum("ni,ni->n", rotation[:, :, 2], target_z), -1.0, 1.0))
 
 
-__all__ = ["FINGERTIP", "PALM_DEPTH", "Capture", "HandRegion", "tilt"]
+__all__ = ["FINGERTIP", "PALM_DEPTH", "Capture", "HandRegion", "tilt", "twist"]

@@ -15,7 +15,7 @@ from ...errors import InputError
 from ...plugins import constraint
 from ..robots.ik import ORIENTATION_WEIGHT
 from ..via_points import dense_path, knots, path_length
-from .capture import Capture, HandRegion, tilt
+from .capture import Capture, HandRegion, tilt, twist
 from .geometry import (
     carried_pose,
     container_floor,
@@ -72,14 +72,19 @@ GRIP_EDGE = 0.004
 def grip(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarray:
     """At the station, the open hand at q has the object at pose p between its fingers, as
     grasp g has it, with margin to spare: how much of the capture region (capture.py) the
-    hand's offset from the grasp uses (along the hand's own closing axis), or of the 0.1 rad
-    it may tilt, 0 centred to 4 mm at the edge where a pad lands on the object or the pads
-    let it go; beyond it, 4 mm plus the distance outside (m)."""
+    hand's offset from the grasp uses (along the hand's own closing axis, on a round body),
+    or of the 0.1 rad it may tilt (and twist, on a carrier's handle), 0 centred to 4 mm at
+    the edge where a pad lands on the object or the pads let it go; beyond it, 4 mm plus
+    the distance outside (m)."""
     target_p, target_r = world.arm.tcp_targets(obj, p, g)
     position, rotation = world.arm.tcp(q, station)
     capture = Capture.of(world.movable(obj))
-    margin = capture.margin(position - target_p, rotation[:, :, 1], g[:, 1])
-    return _capture_used(margin, capture.centred, tilt(rotation, target_r), capture.tilt)
+    if capture.twist is None:  # a round body: the fingers close along the hand's own axis
+        margin = capture.margin(position - target_p, rotation[:, :, 1], g[:, 1])
+        return _capture_used(margin, capture.centred, tilt(rotation, target_r), capture.tilt)
+    margin = capture.margin(position - target_p, target_r[:, :, 1], g[:, 1])
+    turned = np.maximum(tilt(rotation, target_r), twist(rotation, target_r))
+    return _capture_used(margin, capture.centred, turned, capture.tilt)
 
 
 def _capture_used(margin: np.ndarray, centred: float, angle: np.ndarray, limit: float):
