@@ -254,3 +254,18 @@ def test_a_step_bound_in_violation_is_not_executed(tmp_path, recheck):
         assert "not executed" in report.plans[1].reason
     else:  # executed, it hits the cabinet: an error (after which the arm is elsewhere)
         assert report.errors >= 1 and "hit the kitchen" in report.steps[0].detail
+
+
+@pytest.mark.parametrize("y", [0.007, -0.007])
+def test_a_pick_the_inspection_moved_out_of_its_capture_region_is_replanned(tmp_path, y):
+    # the pear 7 mm from the prior's mean: within the old 1 cm recheck margin of Grip's
+    # tolerance, but a pick closing along that axis would land a finger on it. A step the
+    # belief says would fail is not executed (belief_margin 0), with 1 cm it may be
+    task = load_task(DOMAIN, _retrieve_with_pear_at(tmp_path, y))
+    checked = simulate(task, SimulationConfig(noise=QUIET), seed=0)
+    assert checked.success and checked.errors == 0
+    lenient = simulate(task, SimulationConfig(noise=QUIET, belief_margin=0.01), seed=0)
+    assert checked.plans[1].reason.startswith("the belief moved before (pick-from-drawer")
+    assert "Grip(cabinet, pear" in checked.plans[1].reason
+    missed = [s for s in lenient.steps if s.outcome == "error"]
+    assert missed and "grasp missed pear" in missed[0].detail
