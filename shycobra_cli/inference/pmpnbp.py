@@ -63,8 +63,9 @@ class PMPNBPConfig:
     samples: int = 100  # M
     iterations: int = 10  # K
     combine: str = "product"  # product (PMPNBP belief on the shared support) | union
-    # J, when planning and when acting: J = 16 costs 4.6x J = 1 an iteration and J = 100 4x
-    # J = 16 again, and neither 1 nor 100 changed the errors measured (docs/benchmark.md)
+    # J, when planning and when acting: on wash at 15 mrad J = 1 erred 1.83 a run against
+    # J = 16's 0.67 (3.8x the planning time); J = 100 costs 4x J = 16 an iteration and changed
+    # no error measured at δp 4 mm x3 (docs/benchmark.md)
     noise_subsamples: int = 16
     # J of an expensive factor (collision along a path: its cost is J paths a sample) is at
     # most this: at J = 100 the paths took 4.0 of a retrieve iteration's 0.56 s
