@@ -46,11 +46,11 @@ import numpy as np
 
 from .. import progress
 from ..deadline import Deadline
-from ..errors import ShycobraError
 from ..language.syntax import Known
 from ..plugins import ConstraintSpec, GeneratorContext
 from .decoding import Decoding
-from .priors import is_discrete, log_prior, most_likely, sample_belief
+from .priors import is_discrete, log_prior
+from .robust import RobustWeights
 from .sequential import SequentialConfig
 from .specs import factor_specs
 from .weights import LOG_FLOOR, logsumexp, normalise, systematic
@@ -109,23 +109,7 @@ class PMPNBPConfig:
     warm_start: bool = True
 
 
-def _believed_draws(belief, rng, j: int, dim: int) -> tuple[np.ndarray, np.ndarray]:
-    """A believed value's most likely value and its J sub-samples: that value first, then
-    J - 1 draws of the belief."""
-    mode = most_likely(belief, dim)
-    return mode, np.concatenate([mode[None], sample_belief(belief, rng, j - 1, dim)])
-
-
-def _density(mode: np.ndarray, draws: np.ndarray) -> np.ndarray:
-    """Log density (up to a constant) of each draw under a normal of the draws' spread per
-    dimension around the mode; dimensions the belief does not spread do not count."""
-    var = np.var(draws, axis=0)
-    spread = var > 1e-18
-    z2 = np.square(draws[:, spread] - mode[spread]) / var[spread]
-    return -0.5 * np.sum(z2, axis=1)
-
-
-class _Inference(Decoding):
+class _Inference(RobustWeights, Decoding):
     def __init__(
         self, net, registry, world, world_name, rng, config, noise, deadline: Deadline | None = None
     ):
@@ -146,27 +130,13 @@ class _Inference(Decoding):
         self.soft = [bool(np.isinf(spec.tolerance)) for spec in self.specs]
         n = len(net.variables)
         self.fixed = [isinstance(v.belief, Known) for v in net.variables]
-        j = config.noise_subsamples
-        # believed values (robust_beliefs): their most likely value and J draws of the belief
-        self.believed: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-        self.believed_logp: dict[int, np.ndarray] = {}
-        if config.robust_beliefs:
-            for i, v in enumerate(net.variables):
-                if v.belief is not None and not self.fixed[i]:
-                    self.fixed[i] = True
-                    self.believed[i] = _believed_draws(v.belief, rng, j, v.dimension)
-                    self.believed_logp[i] = _density(*self.believed[i])
+        self._draw_believed(net, rng, config)
         self.free = [i for i in range(n) if not self.fixed[i]]
         self.factors_of = [net.factors_of(i) for i in range(n)]
         self.bounds = [
             world.bounds(v.type) if hasattr(world, "bounds") else None for v in net.variables
         ]
-        self.noise = [noise.get(v.type) for v in net.variables]
-        # sub-sample 0 is the value itself: the binding as planned is one of its J outcomes
-        self.eps = [rng.standard_normal((j, v.dimension)) for v in net.variables]
-        for e in self.eps:
-            e[0] = 0.0
-        self.eps_logp = [normalise(-0.5 * np.sum(np.square(e), axis=-1)) for e in self.eps]
+        self._draw_noise(net, rng, config.noise_subsamples, noise)
         # generators that propose a variable from a factor's other arguments
         self.proposers = [
             [
@@ -195,76 +165,6 @@ class _Inference(Decoding):
     def _clip(self, i: int, x: np.ndarray) -> np.ndarray:
         b = self.bounds[i]
         return x if b is None else np.clip(x, b[0], b[1])
-
-    def _call(self, j: int, rows: dict[int, np.ndarray], n: int) -> np.ndarray:
-        """Log weights (n,) of factor j with each variable's value(s): (n, d) rows or (d,)."""
-        f, spec = self.net.factors[j], self.specs[j]
-        args = []
-        for a in f.arguments:
-            if isinstance(a, int):
-                x = rows[a]
-                args.append(x if x.ndim == 2 else np.broadcast_to(x, (n, x.shape[0])))
-            else:
-                args.append(a)
-        try:
-            v = np.asarray(spec.function(self.world, *args), dtype=float)
-        except ShycobraError:
-            raise
-        except Exception as err:
-            raise ShycobraError(
-                f"constraint {spec.name} ({spec.world}) raised {type(err).__name__}: {err}"
-            ) from err
-        if v.shape != (n,):
-            raise ShycobraError(f"constraint {spec.name} returned shape {v.shape}, expected ({n},)")
-        v = np.where(np.isnan(v), np.inf, v)
-        return np.maximum(spec.log_weight(v), LOG_FLOOR)
-
-    def _robust(
-        self, j: int, values: dict[int, np.ndarray], target: int | None, n: int
-    ) -> np.ndarray:
-        """Log weights of factor j; noisy variables (the target only, or all when target is
-        None) and believed ones are replaced by their J sub-samples and the weights mixed by
-        p̂ (paper §IV-F) — the first ``expensive_subsamples`` of them for an expensive
-        factor."""
-        f = self.net.factors[j]
-        noisy = [
-            a
-            for a in f.variables
-            if self.noise[a] is not None and (target is None or a == target) and not self.fixed[a]
-        ]
-        believed = [a for a in f.variables if a in self.believed]
-        if not noisy and not believed:
-            return self._call(j, values, n)
-        jj = self.cfg.noise_subsamples
-        if self.specs[j].expensive:
-            jj = min(jj, self.cfg.expensive_subsamples)
-        rows = {}
-        for a in f.variables:
-            x = (
-                values[a]
-                if values[a].ndim == 2
-                else np.broadcast_to(values[a], (n, values[a].shape[0]))
-            )
-            if a in noisy:
-                sub = x[:, None, :] + self.noise[a] * self.eps[a][None, :jj]
-                rows[a] = self._clip(a, sub.reshape(n * jj, -1))
-            elif a in believed:  # the same J draws of the belief under every sample
-                rows[a] = np.tile(self.believed[a][1][:jj], (n, 1))
-            else:
-                rows[a] = np.repeat(x, jj, axis=0)
-        lw = self._call(j, rows, n * jj).reshape(n, jj)
-        # every sub-sample weighted by its normalised density, jointly over the sources
-        # (paper §IV-F: p̂(φ^j))
-        logp = normalise(
-            sum((self.eps_logp[a][:jj] for a in noisy), np.zeros(jj))
-            + sum((self.believed_logp[a][:jj] for a in believed), np.zeros(jj))
-        )
-        robust = logsumexp(lw + logp[None], axis=1)
-        # ... and it must hold as planned: sub-sample 0 (the value itself, a believed one at
-        # its most likely) beyond the tolerance costs what it is beyond it — the robust
-        # weights rank the bindings that hold, they do not trade holding for robustness
-        edge = self.edges[j]
-        return np.maximum(robust + np.minimum(0.0, lw[:, 0] - edge), LOG_FLOOR)
 
     def _prior(self, i: int, x: np.ndarray) -> np.ndarray | None:
         b = self.net.variables[i].belief

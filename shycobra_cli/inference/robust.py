@@ -1,0 +1,127 @@
+"""The weights of a factor over the noise (paper §IV-F, our reading): J sub-samples of every
+noisy variable (execution noise, φ^j = φ + δ ε_j) and of every believed one (its most likely
+value and J - 1 draws of the problem's belief), mixed by their normalised density into one
+log weight Σ_j p̂(φ^j) σ_f(φ^j, x̂…). A part of the PMPNBP engine (``pmpnbp._Inference``
+inherits it), split off by concern: these methods use the engine's factors and specs."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ShycobraError
+from .priors import most_likely, sample_belief
+from .weights import LOG_FLOOR, logsumexp, normalise
+
+
+def _believed_draws(belief, rng, j: int, dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """A believed value's most likely value and its J sub-samples: that value first, then
+    J - 1 draws of the belief."""
+    mode = most_likely(belief, dim)
+    return mode, np.concatenate([mode[None], sample_belief(belief, rng, j - 1, dim)])
+
+
+def _density(mode: np.ndarray, draws: np.ndarray) -> np.ndarray:
+    """Log density (up to a constant) of each draw under a normal of the draws' spread per
+    dimension around the mode; dimensions the belief does not spread do not count."""
+    var = np.var(draws, axis=0)
+    spread = var > 1e-18
+    z2 = np.square(draws[:, spread] - mode[spread]) / var[spread]
+    return -0.5 * np.sum(z2, axis=1)
+
+
+class RobustWeights:
+    def _draw_believed(self, net, rng, config) -> None:
+        """Believed values (``robust_beliefs``): each is fixed at its most likely value, with
+        J draws of its belief and their log densities."""
+        j = config.noise_subsamples
+        self.believed: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self.believed_logp: dict[int, np.ndarray] = {}
+        if config.robust_beliefs:
+            for i, v in enumerate(net.variables):
+                if v.belief is not None and not self.fixed[i]:
+                    self.fixed[i] = True
+                    self.believed[i] = _believed_draws(v.belief, rng, j, v.dimension)
+                    self.believed_logp[i] = _density(*self.believed[i])
+
+    def _draw_noise(self, net, rng, j: int, noise: dict) -> None:
+        """Each variable's execution noise (its type's, or None) and J standard normal draws
+        of it, fixed for the run (common random numbers); sub-sample 0 is the value itself:
+        the binding as planned is one of its J outcomes."""
+        self.noise = [noise.get(v.type) for v in net.variables]
+        self.eps = [rng.standard_normal((j, v.dimension)) for v in net.variables]
+        for e in self.eps:
+            e[0] = 0.0
+        self.eps_logp = [normalise(-0.5 * np.sum(np.square(e), axis=-1)) for e in self.eps]
+
+    def _call(self, j: int, rows: dict[int, np.ndarray], n: int) -> np.ndarray:
+        """Log weights (n,) of factor j with each variable's value(s): (n, d) rows or (d,)."""
+        f, spec = self.net.factors[j], self.specs[j]
+        args = []
+        for a in f.arguments:
+            if isinstance(a, int):
+                x = rows[a]
+                args.append(x if x.ndim == 2 else np.broadcast_to(x, (n, x.shape[0])))
+            else:
+                args.append(a)
+        try:
+            v = np.asarray(spec.function(self.world, *args), dtype=float)
+        except ShycobraError:
+            raise
+        except Exception as err:
+            raise ShycobraError(
+                f"constraint {spec.name} ({spec.world}) raised {type(err).__name__}: {err}"
+            ) from err
+        if v.shape != (n,):
+            raise ShycobraError(f"constraint {spec.name} returned shape {v.shape}, expected ({n},)")
+        v = np.where(np.isnan(v), np.inf, v)
+        return np.maximum(spec.log_weight(v), LOG_FLOOR)
+
+    def _robust(
+        self, j: int, values: dict[int, np.ndarray], target: int | None, n: int
+    ) -> np.ndarray:
+        """Log weights of factor j; noisy variables (the target only, or all when target is
+        None) and believed ones are replaced by their J sub-samples and the weights mixed by
+        p̂ (paper §IV-F) — the first ``expensive_subsamples`` of them for an expensive
+        factor."""
+        f = self.net.factors[j]
+        noisy = [
+            a
+            for a in f.variables
+            if self.noise[a] is not None and (target is None or a == target) and not self.fixed[a]
+        ]
+        believed = [a for a in f.variables if a in self.believed]
+        if not noisy and not believed:
+            return self._call(j, values, n)
+        jj = self.cfg.noise_subsamples
+        if self.specs[j].expensive:
+            jj = min(jj, self.cfg.expensive_subsamples)
+        rows = {}
+        for a in f.variables:
+            x = (
+                values[a]
+                if values[a].ndim == 2
+                else np.broadcast_to(values[a], (n, values[a].shape[0]))
+            )
+            if a in noisy:
+                sub = x[:, None, :] + self.noise[a] * self.eps[a][None, :jj]
+                rows[a] = self._clip(a, sub.reshape(n * jj, -1))
+            elif a in believed:  # the same J draws of the belief under every sample
+                rows[a] = np.tile(self.believed[a][1][:jj], (n, 1))
+            else:
+                rows[a] = np.repeat(x, jj, axis=0)
+        lw = self._call(j, rows, n * jj).reshape(n, jj)
+        # every sub-sample weighted by its normalised density, jointly over the sources
+        # (paper §IV-F: p̂(φ^j))
+        logp = normalise(
+            sum((self.eps_logp[a][:jj] for a in noisy), np.zeros(jj))
+            + sum((self.believed_logp[a][:jj] for a in believed), np.zeros(jj))
+        )
+        robust = logsumexp(lw + logp[None], axis=1)
+        # ... and it must hold as planned: sub-sample 0 (the value itself, a believed one at
+        # its most likely) beyond the tolerance costs what it is beyond it — the robust
+        # weights rank the bindings that hold, they do not trade holding for robustness
+        edge = self.edges[j]
+        return np.maximum(robust + np.minimum(0.0, lw[:, 0] - edge), LOG_FLOOR)
+
+
+__all__ = ["RobustWeights"]
