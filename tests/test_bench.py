@@ -234,3 +234,10 @@ def test_a_rows_errors_are_counted_by_action_and_kind():
         "open-drawer/Handle:1 pick/grasp:2 move-base/hit:1 place/placement:1"
     )
     assert error_kinds(steps[2:3]) == ""
+
+
+def test_a_sweeps_error_bars_stop_at_zero():
+    # planning time and errors are never negative: mean 0.33 ± 0.78 draws from 0 to 1.11
+    from shycobra_cli.bench.plot import bars
+
+    assert bars([0.33, 2.0], [0.78, 0.5]) == [[0.33, 0.5], [0.78, 0.5]]

@@ -23,6 +23,12 @@ def pyplot():
     return plt
 
 
+def bars(means: list[float], stds: list[float]) -> list[list[float]]:
+    """Error bars of mean ± std for quantities that cannot be negative (seconds, errors): the
+    lower bar stops at zero."""
+    return [[min(m, s) for m, s in zip(means, stds)], list(stds)]
+
+
 def plot_sweep(summary: list[dict], key: str, path: Path) -> None:
     """Draw the sweep over ``key`` (``pose_noise``, ``joint_noise``, ``ray_ratio`` or
     ``subsamples``) into the PNG ``path``."""
@@ -39,18 +45,14 @@ def plot_sweep(summary: list[dict], key: str, path: Path) -> None:
             "capsize": 3,
             "label": f"{task} — {algorithm}",
         }
-        ax_time.errorbar(
-            x,
-            [float(r["planning_time_mean_s"]) for r in rows],
-            yerr=[float(r["planning_time_std_s"]) for r in rows],
-            **style,
-        )
-        ax_err.errorbar(
-            x,
-            [float(r["errors_mean"]) for r in rows],
-            yerr=[float(r["errors_std"]) for r in rows],
-            **style,
-        )
+        for ax, name in ((ax_time, "planning_time"), (ax_err, "errors")):
+            mean_key, std_key = (
+                ("planning_time_mean_s", "planning_time_std_s")
+                if name == "planning_time"
+                else ("errors_mean", "errors_std")
+            )
+            means = [float(r[mean_key]) for r in rows]
+            ax.errorbar(x, means, yerr=bars(means, [float(r[std_key]) for r in rows]), **style)
     label = {
         "pose_noise": "pose noise δp (m)",
         "joint_noise": "joint noise δc (rad)",
