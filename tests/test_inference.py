@@ -252,3 +252,17 @@ def test_ss_replan_commits_a_satisfying_sample_from_the_most_likely_value():
     assert res.solved
     got = np.array([res.assignment[f"x{k}"][0] for k in range(n)])
     assert np.allclose(np.diff(got), offsets)
+
+
+def test_noise_sub_samples_come_in_antithetic_pairs():
+    # fixed for the run, independent draws let the inference fit the binding to them (a
+    # pick's hand 1-2 mm off where its 15 draws landed inside); paired, no shift favours a side
+    from shycobra_cli.inference.robust import mirrored
+
+    draws = np.random.default_rng(0).standard_normal((16, 3))
+    m = mirrored(draws)
+    np.testing.assert_array_equal(m[0], draws[0])
+    np.testing.assert_array_equal(m[1:15:2], draws[1:15:2])
+    np.testing.assert_array_equal(m[2:16:2], -draws[1:15:2])
+    assert np.allclose(m[1:15].sum(axis=0), 0.0)  # every odd-length prefix from 1 is paired
+    assert np.allclose(m[1:7].sum(axis=0), 0.0)

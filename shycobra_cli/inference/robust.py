@@ -13,11 +13,26 @@ from .priors import most_likely, sample_belief
 from .weights import LOG_FLOOR, logsumexp, normalise
 
 
+def mirrored(offsets: np.ndarray) -> np.ndarray:
+    """The offsets (J, d) with every second one from the second on replaced by the negative
+    of the one before it: sub-sample 0 alone, then pairs ±ε (antithetic sub-samples). The
+    draws are fixed for the run (common random numbers) and the inference optimises the
+    binding against them: with J independent draws it learned them — a pick's hand moved
+    1-2 mm off the grasp where those 15 draws happened to land inside the capture region,
+    and fresh noise missed (retrieve, 7 mrad: 7 misses in a row; docs/benchmark.md). In
+    pairs, no shift of the binding favours one side of a symmetric region; any prefix of
+    odd length (an expensive factor's first ones) stays paired."""
+    out = offsets.copy()
+    out[2::2] = -out[1:-1:2][: len(out[2::2])]
+    return out
+
+
 def _believed_draws(belief, rng, j: int, dim: int) -> tuple[np.ndarray, np.ndarray]:
     """A believed value's most likely value and its J sub-samples: that value first, then
-    J - 1 draws of the belief."""
+    J - 1 draws of the belief, mirrored in pairs about the mode (``mirrored``)."""
     mode = most_likely(belief, dim)
-    return mode, np.concatenate([mode[None], sample_belief(belief, rng, j - 1, dim)])
+    draws = np.concatenate([mode[None], sample_belief(belief, rng, j - 1, dim)])
+    return mode, mode + mirrored(draws - mode)
 
 
 def _density(mode: np.ndarray, draws: np.ndarray) -> np.ndarray:
@@ -45,10 +60,10 @@ class RobustWeights:
 
     def _draw_noise(self, net, rng, j: int, noise: dict) -> None:
         """Each variable's execution noise (its type's, or None) and J standard normal draws
-        of it, fixed for the run (common random numbers); sub-sample 0 is the value itself:
-        the binding as planned is one of its J outcomes."""
+        of it in antithetic pairs (``mirrored``), fixed for the run (common random numbers);
+        sub-sample 0 is the value itself: the binding as planned is one of its J outcomes."""
         self.noise = [noise.get(v.type) for v in net.variables]
-        self.eps = [rng.standard_normal((j, v.dimension)) for v in net.variables]
+        self.eps = [mirrored(rng.standard_normal((j, v.dimension))) for v in net.variables]
         for e in self.eps:
             e[0] = 0.0
         self.eps_logp = [normalise(-0.5 * np.sum(np.square(e), axis=-1)) for e in self.eps]
