@@ -336,8 +336,8 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> str | None:
         step_values = {p: values[net.variables[v].name] for p, v in binding.items()}
         moved = {p: belief.continuous[n].mean for p, n in names.items() if n in observed}
         if run.recheck is not None and (moved or k in flagged):
-            margin = config.belief_margin
-            stale = run.recheck(step, {**step_values, **moved}, margin, moved) if moved else []
+            believed = {**step_values, **moved}
+            stale = run.recheck(step, believed, config.belief_margin, moved) if moved else []
             known = run.recheck(step, step_values, config.recheck_margin) if k in flagged else []
             executor.restore()  # constraint functions move things around in the simulation
             if stale:

@@ -79,11 +79,13 @@ def grip(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarray:
     target_p, target_r = world.arm.tcp_targets(obj, p, g)
     position, rotation = world.arm.tcp(q, station)
     capture = Capture.of(world.movable(obj))
+    turned = tilt(rotation, target_r)
     if capture.twist is None:  # a round body: the fingers close along the hand's own axis
-        margin = capture.margin(position - target_p, rotation[:, :, 1], g[:, 1])
-        return _capture_used(margin, capture.centred, tilt(rotation, target_r), capture.tilt)
-    margin = capture.margin(position - target_p, target_r[:, :, 1], g[:, 1])
-    turned = np.maximum(tilt(rotation, target_r), twist(rotation, target_r))
+        closing = rotation[:, :, 1]
+    else:  # a handle: along the grasp's, the twist measured in shares of its own allowance
+        closing = target_r[:, :, 1]
+        turned = np.maximum(turned, twist(rotation, target_r) * capture.tilt / capture.twist)
+    margin = capture.margin(position - target_p, closing, g[:, 1])
     return _capture_used(margin, capture.centred, turned, capture.tilt)
 
 

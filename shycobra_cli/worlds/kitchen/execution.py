@@ -194,26 +194,21 @@ class KitchenExecutor(ObjectSteps, FixtureSteps):
 
     def _open_fingers(self, width: float = OPEN) -> None:
         """Each finger at ``width`` at once, and held there."""
-        w = self.world
-        w.robot.set_fingers(width)
-        pb.setJointMotorControlArray(
-            w.robot.body,
-            FINGERS,
-            pb.POSITION_CONTROL,
-            targetPositions=[width] * 2,
-            physicsClientId=w.client,
-        )
+        self.world.robot.set_fingers(width)
+        self._hold_fingers(width)
 
-    def _hold_fingers(self, width: float, force: float) -> None:
-        """The fingers' motors driving each finger to ``width`` with ``force`` N."""
+    def _hold_fingers(self, width: float, force: float | None = None) -> None:
+        """The fingers' motors driving each finger to ``width`` with ``force`` N (None:
+        PyBullet's default)."""
         w = self.world
+        forces = {} if force is None else {"forces": [force] * 2}
         pb.setJointMotorControlArray(
             w.robot.body,
             FINGERS,
             pb.POSITION_CONTROL,
             targetPositions=[width] * 2,
-            forces=[force] * 2,
             physicsClientId=w.client,
+            **forces,
         )
 
     # ------------------------------------------------------------ one step

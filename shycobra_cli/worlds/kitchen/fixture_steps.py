@@ -20,17 +20,12 @@ from .acceptance import KEPT
 from .approach import FINGER_HOLD
 from .bullet import pb
 from .capture import FINGERTIP
-from .geometry import Frame
-from .obstacles import handle_boxes
 from .robot import FINGERS, OPEN
 
 if TYPE_CHECKING:
     from .world import KitchenWorld
 
 CLOSE_STEPS = 120  # physics steps while the fingers close on a handle bar (0.5 s)
-# m beyond a handle bar's faces where a finger's contact still counts as on the bar
-# (PyBullet reports a contact's point to within its few-millimetre contact margin)
-ON_BAR = 0.005
 
 
 class FixtureSteps:
@@ -56,7 +51,7 @@ class FixtureSteps:
         self._open_fingers()
         fingers = "no finger" if not any(on) else "one finger"
         target, _ = w.handle_targets(drawer)[0 if w.open_drawer != drawer else 1]
-        off = np.linalg.norm(Frame.of(*w.robot.tcp_pose(self.q)).position - target)
+        off = np.linalg.norm(w.robot.tcp_pose(self.q)[0] - target)
         return StepOutcome(
             False,
             True,
@@ -66,11 +61,10 @@ class FixtureSteps:
         )
 
     def _fingers_on_bar(self, drawer: str) -> list[bool]:
-        """Whether each finger touches the drawer's handle bar (as the drawers are now)."""
+        """Whether each finger touches the drawer's handle bar (as the drawers are now):
+        a contact with the drawer inside the bar's zone (``KitchenWorld.handle_zones``)."""
         w = self.world
-        k = list(w.scene.drawers).index(drawer)
-        bars = handle_boxes(w.scene, w.open_drawer)
-        low, high = bars.centre[k] - bars.half[k] - ON_BAR, bars.centre[k] + bars.half[k] + ON_BAR
+        low, high = w.handle_zones()[list(w.scene.drawers).index(drawer)]
         link = w.bodies.drawer_joints[drawer]
         return [
             any(
