@@ -189,9 +189,12 @@ def test_execution_noise_moves_the_map_away_from_the_edge():
 
 def test_same_seed_same_assignment_and_different_seed_differs():
     net, world = _chain(4, [0.5, 1.0, -0.3], None, prior_std=0.1)
-    a = infer(net, line_registry(), world, "line", np.random.default_rng(7))
-    b = infer(net, line_registry(), world, "line", np.random.default_rng(7))
-    c = infer(net, line_registry(), world, "line", np.random.default_rng(8))
+    # with a tolerance, the bindings that hold are weighed by the draws of x0's belief (an
+    # exact constraint admits one binding, the same whatever the seed)
+    reg = line_registry(tolerance=0.05)
+    a = infer(net, reg, world, "line", np.random.default_rng(7))
+    b = infer(net, reg, world, "line", np.random.default_rng(7))
+    c = infer(net, reg, world, "line", np.random.default_rng(8))
     assert all(np.array_equal(a.assignment[k], b.assignment[k]) for k in a.assignment)
     assert any(not np.array_equal(a.assignment[k], c.assignment[k]) for k in a.assignment)
 
@@ -266,3 +269,57 @@ def test_noise_sub_samples_come_in_antithetic_pairs():
     np.testing.assert_array_equal(m[2:16:2], -draws[1:15:2])
     assert np.allclose(m[1:15].sum(axis=0), 0.0)  # every odd-length prefix from 1 is paired
     assert np.allclose(m[1:7].sum(axis=0), 0.0)
+
+
+def _engine(expensive: bool, calls: list, expensive_subsamples: int = 8):
+    from shycobra_cli.inference.pmpnbp import _Inference
+
+    reg = Registry(loaded=True)
+
+    @reg.constraint(
+        "Band", world="band", args=("x",), scale=0.01, tolerance=0.02, expensive=expensive
+    )
+    def band(world, x):
+        """|x| <= 0.1 (a 2 cm tolerance beyond)."""
+        calls.append(x[:, 0].copy())
+        return np.maximum(0.0, np.abs(x[:, 0]) - 0.1)
+
+    net = ConstraintNetwork([Variable("x", "x", 1, "free")], [Factor("Band", (0,), 1)])
+    config = PMPNBPConfig(noise_subsamples=16, expensive_subsamples=expensive_subsamples)
+    rng = np.random.default_rng(0)
+    return _Inference(net, reg, LineWorld({}), "band", rng, config, {"x": np.array([0.05])})
+
+
+ROWS = np.array([[0.0], [0.09], [0.115], [0.13], [0.3]])  # the last two beyond tolerance
+
+
+def test_sub_samples_weigh_only_the_rows_that_hold_as_planned():
+    calls: list = []
+    w = _engine(True, calls)._robust(0, {0: ROWS}, None, len(ROWS))
+    # an expensive factor is asked for the values themselves first, then for the other 7
+    # sub-samples of the three rows that hold as planned, never for those of the others
+    assert [len(c) for c in calls] == [5, 3 * 7]
+    np.testing.assert_array_equal(calls[0], ROWS[:, 0])
+    assert np.abs(calls[1] - 0.13).min() > 1e-3 and np.abs(calls[1] - 0.3).min() > 0.05
+    # rows that hold rank by robustness; rows that fail rank below them, by how far they fail
+    assert w[0] > w[1] > w[2] > w[3] > w[4]
+    # a cheap factor is evaluated on every sub-sample at once, and weighs the same
+    cheap_calls: list = []
+    cheap = _engine(False, cheap_calls)._robust(0, {0: ROWS}, None, len(ROWS))
+    assert [len(c) for c in cheap_calls] == [5 * 16]
+    all_of_them = _engine(True, [], expensive_subsamples=16)._robust(0, {0: ROWS}, None, 5)
+    np.testing.assert_allclose(all_of_them, cheap, rtol=0, atol=1e-12)
+
+
+def test_decoding_evaluates_an_expensive_factor_once_a_row_and_weighs_alike():
+    calls: list = []
+    engine = _engine(True, calls)
+    plain = engine._robust(0, {0: ROWS}, None, len(ROWS))
+    engine.memo = {}  # as while decoding
+    first = engine._robust(0, {0: ROWS[[0, 3]]}, None, 2)
+    calls.clear()
+    again = engine._robust(0, {0: ROWS}, None, len(ROWS))
+    # only the three rows not seen yet are evaluated, and every weight is what it was
+    assert sorted(calls[0]) == sorted(ROWS[[1, 2, 4], 0])
+    np.testing.assert_array_equal(again, plain)
+    np.testing.assert_array_equal(first, plain[[0, 3]])

@@ -46,6 +46,13 @@ class Decoding:
         first sweep a variable is revisited only when it or a variable it shares a factor with
         changed in the sweep before (with ``active_set``): the others' scores are what they
         were, but for fresh proposals."""
+        self.memo = {}
+        try:
+            return self._ascend(start, candidates, sweeps, refine, lazy)
+        finally:
+            self.memo = None
+
+    def _ascend(self, start, candidates, sweeps, refine, lazy):
         assign = [x.copy() for x in start]
         dirty = set(self.free)
         for _ in range(self.cfg.decode_sweeps if sweeps is None else sweeps):

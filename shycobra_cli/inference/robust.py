@@ -63,6 +63,8 @@ class RobustWeights:
         of it in antithetic pairs (``mirrored``), fixed for the run (common random numbers);
         sub-sample 0 is the value itself: the binding as planned is one of its J outcomes."""
         self.noise = [noise.get(v.type) for v in net.variables]
+        # expensive factors' weights by row while decoding (``Decoding.decode``), else None
+        self.memo: dict[tuple, dict[bytes, float]] | None = None
         self.eps = [mirrored(rng.standard_normal((j, v.dimension))) for v in net.variables]
         for e in self.eps:
             e[0] = 0.0
@@ -97,7 +99,9 @@ class RobustWeights:
         """Log weights of factor j; noisy variables (the target only, or all when target is
         None) and believed ones are replaced by their J sub-samples and the weights mixed by
         p̂ (paper §IV-F) — the first ``expensive_subsamples`` of them for an expensive
-        factor."""
+        factor. Sub-samples weigh only the rows that hold as planned (sub-sample 0, the
+        value itself, within the tolerance); a row that does not is ranked by how far it is
+        from holding, and an expensive factor is not evaluated on its other sub-samples."""
         f = self.net.factors[j]
         noisy = [
             a
@@ -105,10 +109,45 @@ class RobustWeights:
             if self.noise[a] is not None and (target is None or a == target) and not self.fixed[a]
         ]
         believed = [a for a in f.variables if a in self.believed]
+        if self.specs[j].expensive and self.memo is not None:
+            return self._remembered(j, values, noisy, n)
         if not noisy and not believed:
             return self._call(j, values, n)
+        return self._mixed(j, values, noisy, believed, n)
+
+    def _remembered(self, j: int, values: dict[int, np.ndarray], noisy: list[int], n: int):
+        """An expensive factor's log weights, each row's computed once while decoding, which
+        scores the current assignment and the best candidates again and again: there the
+        weights are a function of the row, the noisy variables and the draws (fixed for the
+        run), and the world checks at one resolution (``refined``)."""
+        memo = self.memo.setdefault((j, tuple(noisy)), {})
+        f = self.net.factors[j]
+        parts = [
+            values[a] if values[a].ndim == 2 else np.broadcast_to(values[a], (n, len(values[a])))
+            for a in f.variables
+        ]
+        keys = [row.tobytes() for row in np.ascontiguousarray(np.concatenate(parts, axis=1))]
+        fresh = list(dict.fromkeys(k for k in keys if k not in memo))
+        if fresh:
+            first = {k: keys.index(k) for k in fresh}
+            at = np.array([first[k] for k in fresh])
+            sub = {a: (values[a][at] if values[a].ndim == 2 else values[a]) for a in f.variables}
+            believed = [a for a in f.variables if a in self.believed]
+            if noisy or believed:
+                w = self._mixed(j, sub, noisy, believed, len(at))
+            else:
+                w = self._call(j, sub, len(at))
+            memo.update(zip(fresh, w.tolist()))
+        return np.array([memo[k] for k in keys])
+
+    def _mixed(
+        self, j: int, values: dict[int, np.ndarray], noisy: list[int], believed: list[int], n: int
+    ) -> np.ndarray:
+        """The mixture over the sub-samples of factor j's noisy and believed variables."""
+        f = self.net.factors[j]
         jj = self.cfg.noise_subsamples
-        if self.specs[j].expensive:
+        expensive = self.specs[j].expensive
+        if expensive:
             jj = min(jj, self.cfg.expensive_subsamples)
         rows = {}
         for a in f.variables:
@@ -119,12 +158,22 @@ class RobustWeights:
             )
             if a in noisy:
                 sub = x[:, None, :] + self.noise[a] * self.eps[a][None, :jj]
-                rows[a] = self._clip(a, sub.reshape(n * jj, -1))
+                rows[a] = self._clip(a, sub.reshape(n * jj, -1)).reshape(n, jj, -1)
             elif a in believed:  # the same J draws of the belief under every sample
-                rows[a] = np.tile(self.believed[a][1][:jj], (n, 1))
+                rows[a] = np.broadcast_to(self.believed[a][1][:jj], (n, jj, x.shape[1]))
             else:
-                rows[a] = np.repeat(x, jj, axis=0)
-        lw = self._call(j, rows, n * jj).reshape(n, jj)
+                rows[a] = np.broadcast_to(x[:, None, :], (n, jj, x.shape[1]))
+        edge = self.edges[j]
+        if expensive:  # sub-sample 0 first; the others only where it holds
+            lw = np.full((n, jj), LOG_FLOOR)
+            lw[:, 0] = self._call(j, {a: r[:, 0] for a, r in rows.items()}, n)
+            holds = np.flatnonzero(lw[:, 0] >= edge)
+            if len(holds) and jj > 1:
+                rest = {a: r[holds, 1:].reshape(len(holds) * (jj - 1), -1) for a, r in rows.items()}
+                lw[holds, 1:] = self._call(j, rest, len(holds) * (jj - 1)).reshape(-1, jj - 1)
+        else:
+            lw = self._call(j, {a: r.reshape(n * jj, -1) for a, r in rows.items()}, n * jj)
+            lw = lw.reshape(n, jj)
         # every sub-sample weighted by its normalised density, jointly over the sources
         # (paper §IV-F: p̂(φ^j))
         logp = normalise(
@@ -133,10 +182,14 @@ class RobustWeights:
         )
         robust = logsumexp(lw + logp[None], axis=1)
         # ... and it must hold as planned: sub-sample 0 (the value itself, a believed one at
-        # its most likely) beyond the tolerance costs what it is beyond it — the robust
-        # weights rank the bindings that hold, they do not trade holding for robustness
-        edge = self.edges[j]
-        return np.maximum(robust + np.minimum(0.0, lw[:, 0] - edge), LOG_FLOOR)
+        # its most likely) beyond the tolerance costs what it is beyond it, and its robust
+        # weight is sub-sample 0's share of the mixture alone (a lower bound of the whole
+        # mixture): the robust weights rank the bindings that hold, they do not trade
+        # holding for robustness, and a binding that fails as planned gains nothing from
+        # sub-samples that happen to hold
+        fails = lw[:, 0] < edge
+        robust = np.where(fails, lw[:, 0] + logp[0] + (lw[:, 0] - edge), robust)
+        return np.maximum(robust, LOG_FLOOR)
 
 
 __all__ = ["RobustWeights"]
