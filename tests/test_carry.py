@@ -59,3 +59,68 @@ def test_pmpnbp_starts_from_an_earlier_binding():
     assert reused.status == "solved"
     assert reused.inference.iterations < fresh.inference.iterations
     assert reused.inference.history[0] > fresh.inference.history[0] + 1.0
+
+
+def test_a_replan_keeps_every_value_that_still_holds():
+    """Replanned from its own solved binding, nothing changed: every chosen value is kept as
+    it was, and nothing is re-inferred."""
+    _, first = _plan("two-discs.pddl", seed=1)
+    earlier = keyed_values(first.network, first.symbolic.skeleton, first.inference.assignment)
+    _, again = _plan("two-discs.pddl", seed=2, earlier=earlier)
+    chosen = [v for v in again.network.variables if v.belief is None]
+    assert again.status == "solved"
+    assert again.inference.kept == len(chosen)
+    for v in chosen:
+        assert np.array_equal(
+            again.inference.assignment[v.name], first.inference.assignment[v.name]
+        )
+
+
+def test_a_value_the_change_broke_is_re_inferred_with_its_neighbours_and_the_rest_kept():
+    from shycobra_cli.inference.reuse import kept_values
+    from shycobra_cli.plugins import REGISTRY
+
+    _, first = _plan("two-discs.pddl", seed=1)
+    net = first.network
+    start = carried_over(
+        net,
+        first.symbolic.skeleton,
+        keyed_values(net, first.symbolic.skeleton, first.inference.assignment),
+    )
+    # the configuration the first pick is bound with, 0.3 rad off: its pick no longer holds
+    conf = next(i for i, v in enumerate(net.variables) if v.type == "conf" and v.belief is None)
+    start[conf] = start[conf] + 0.3
+    kept = kept_values(net, REGISTRY, first.world, "planar", start)
+    broken = {
+        a
+        for f in net.factors
+        if conf in f.variables
+        for a in f.variables
+        if net.variables[a].belief is None
+    }
+    assert conf not in kept and not broken & kept.keys()
+    assert kept  # the second disc's steps still hold
+    for i, x in kept.items():
+        assert np.array_equal(x, start[i])
+    earlier = keyed_values(net, first.symbolic.skeleton, first.inference.assignment)
+    key = variable_keys(net, first.symbolic.skeleton)[conf]
+    _, replan = _plan("two-discs.pddl", seed=2, earlier={**earlier, key: start[conf]})
+    assert replan.status == "solved"
+    assert 0 < replan.inference.kept < len([v for v in net.variables if v.belief is None])
+
+
+def test_a_replan_starts_from_the_step_that_failed_without_that_steps_values():
+    _, plan = _plan("two-discs.pddl")
+    net, skeleton = plan.network, plan.symbolic.skeleton
+    values = plan.inference.assignment
+    whole = keyed_values(net, skeleton, values)
+    later = keyed_values(net, skeleton, values, first=2, failed=True)
+    failed_own = {net.variables[v].name for v in net.step_bindings[2].values()}
+    # the steps from the one that failed on, counted from there, its own values left out
+    assert later and len(later) < len(whole)
+    assert all(k[2] == 0 or k in whole for k in later)
+    kept_names = {
+        net.variables[v].name for v, k in variable_keys(net, skeleton, 2).items() if k in later
+    }
+    assert not kept_names & failed_own
+    assert kept_names <= {net.variables[v].name for b in net.step_bindings[2:] for v in b.values()}

@@ -66,7 +66,8 @@ from .live import live_progress
     "--reuse/--no-reuse",
     default=True,
     show_default=True,
-    help="Start a replan's steps shared with the last plan from its binding (PMPNBP).",
+    help="A replan keeps the last plan's values that still hold and re-infers the rest "
+    "from them (PMPNBP).",
 )
 @click.option(
     "--json", "as_json", is_flag=True, help="Print one JSON object instead of the report."
@@ -142,6 +143,7 @@ def simulate_command(
         if kind == "plan" and not as_json:
             why = "" if record.after_step == 0 else f" — {record.reason}"
             bound = f" (bound {record.bindings} times)" if record.bindings > 1 else ""
+            bound += f" ({record.kept} values kept)" if record.kept else ""
             more = " …" if len(record.violated) > 3 else ""
             left = f": {', '.join(record.violated[:3])}{more}" if record.violated else ""
             out.print(

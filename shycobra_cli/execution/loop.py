@@ -63,8 +63,10 @@ class SimulationConfig:
     # A plan whose binding leaves constraints violated is bound again (same skeleton and
     # network, a fresh seed) up to this many times; the least violated binding is executed
     rebind_attempts: int = 2
-    # A replan starts the steps it shares with the last plan (the same action on the same
-    # objects) from that plan's binding: PMPNBP's elite samples (network/carry.py)
+    # A replan starts the steps it shares with the last plan's steps from the one that failed
+    # on (the same action on the same objects) from that plan's binding, the failed step's
+    # own values left out: PMPNBP keeps those that still hold and re-infers the rest from
+    # them as elite samples (network/carry.py, inference/reuse.py)
     reuse_bindings: bool = True
 
 
@@ -213,6 +215,7 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
             plan.status,
             tuple(f.label for f in plan.inference.violated) if plan.inference else (),
             attempts,
+            plan.inference.kept if plan.inference else 0,
         )
         for k, v in plan.timing.items():
             report.timing[k] = report.timing.get(k, 0.0) + v
@@ -224,9 +227,13 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
         if plan.status == "unsolvable":
             report.reason = "infeasible: no plan reaches the goal from the believed state"
             break
-        if config.reuse_bindings and plan.inference is not None:
-            earlier = keyed_values(plan.network, plan.symbolic.skeleton, plan.inference.assignment)
-        reason = _execute(run, plan, len(report.plans))
+        reason, stopped = _execute(run, plan, len(report.plans))
+        earlier = None
+        if config.reuse_bindings and plan.inference is not None and reason is not None:
+            # the steps from the one that failed (or would have) on: the next plan's start
+            earlier = keyed_values(
+                plan.network, plan.symbolic.skeleton, plan.inference.assignment, stopped, True
+            )
         if reason is None:  # the plan ran to its end; the goal test decides
             reason = "the plan ended before the goal held"
             continue
@@ -314,8 +321,9 @@ def _recheck(world, task: Task, config: SimulationConfig, registry: Registry):
     return check
 
 
-def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> str | None:
-    """Run the plan's steps; the reason to replan, or None when every step went as expected."""
+def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> tuple[str | None, int]:
+    """Run the plan's steps; the reason to replan (None when every step went as expected)
+    and the (0-based) step it stopped at: the one that failed, or was not executed."""
     config, executor, state, belief, report = (
         run.config,
         run.executor,
@@ -329,9 +337,9 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> str | None:
     flagged = {f.step for f in plan.inference.violated}
     for k, (step, binding) in enumerate(zip(plan.symbolic.skeleton.steps, net.step_bindings), 1):
         if len(report.steps) >= config.max_steps:
-            return "step budget"
+            return "step budget", k - 1
         if run.deadline().expired():
-            return "time budget"
+            return "time budget", k - 1
         names = {p: _adopt(net.variables[v].name, state, plan_no) for p, v in binding.items()}
         step_values = {p: values[net.variables[v].name] for p, v in binding.items()}
         moved = {p: belief.continuous[n].mean for p, n in names.items() if n in observed}
@@ -341,9 +349,9 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> str | None:
             known = run.recheck(step, step_values, config.recheck_margin) if k in flagged else []
             executor.restore()  # constraint functions move things around in the simulation
             if stale:
-                return f"the belief moved before {step}: {stale[0]}"
+                return f"the belief moved before {step}: {stale[0]}", k - 1
             if known:  # a known violation is not executed (it would be no noise's error)
-                return f"{step} is bound with {known[0]}: not executed"
+                return f"{step} is bound with {known[0]}: not executed", k - 1
         for p, v in binding.items():
             var = net.variables[v]
             state.objects.setdefault(names[p], (var.type,))
@@ -369,8 +377,8 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> str | None:
         report.steps.append(rec)
         run.notify("step", rec)
         if kind != "ok":
-            return f"step {rec.index} {kind}: {outcome.detail}"
-    return None
+            return f"step {rec.index} {kind}: {outcome.detail}", k - 1
+    return None, len(net.step_bindings)
 
 
 def _adopt(name: str, state: BelievedState, plan_no: int) -> str:

@@ -32,11 +32,13 @@ class ReplanRecord:
     status: str = ""
     violated: tuple[str, ...] = ()  # factors the inference left beyond tolerance
     bindings: int = 1  # inferences run on this skeleton (a violated binding is bound again)
+    kept: int = 0  # the last plan's values kept as they were (inference/reuse.py)
 
     def to_dict(self) -> dict:
         return {
             "violated": list(self.violated),
             "bindings": self.bindings,
+            "kept": self.kept,
             "after_step": self.after_step,
             "reason": self.reason,
             "plan_length": self.plan_length,

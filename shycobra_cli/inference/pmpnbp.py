@@ -107,6 +107,10 @@ class PMPNBPConfig:
     # start from a sequential sample-test-commit binding (inference/sequential.py) as the
     # elite sample, where one is found: our addition to the paper's initialisation
     warm_start: bool = True
+    # a replan keeps the carried values that still hold and re-infers only what the change
+    # touches (inference/reuse.py); False: every value is inferred again, from the carried
+    # ones as elite samples
+    keep_holding: bool = True
 
 
 class _Inference(RobustWeights, Decoding):

@@ -35,6 +35,8 @@ class InferenceResult:
     seconds: dict[str, float] = field(default_factory=dict)
     # the deadline stopped the inference before it was done: the binding is the best so far
     timed_out: bool = False
+    # a replan's carried values kept as they were (inference/reuse.py), not re-inferred
+    kept: int = 0
 
     @property
     def violated(self) -> list[FactorReport]:

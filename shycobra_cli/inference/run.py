@@ -18,6 +18,7 @@ from .initialization import initial_samples
 from .pmpnbp import WARM_START, PMPNBPConfig, _Inference
 from .priors import sample_belief
 from .result import FactorReport, InferenceResult
+from .reuse import kept_values, with_kept
 from .sequential import SequentialSampler
 from .windowed import choice_steps, steps_of, subnetwork, windows
 
@@ -174,8 +175,9 @@ def infer(
     """Bind every variable of ``net`` by max-product PMPNBP (see the module docstring); a
     skeleton longer than ``config.window`` steps window by window (inference/windowed.py).
     At ``deadline`` it stops with the best binding so far, ``timed_out``. ``start``: values
-    of some variables to start from (a replan's earlier binding, ``network/carry.py``),
-    each its variable's elite sample beside the warm start's."""
+    of some variables to start from (a replan's earlier binding, ``network/carry.py``):
+    those that still hold are kept and the rest re-inferred from them as elite samples
+    (``keep_holding``, inference/reuse.py), the whole network again where that fails."""
     config = config or PMPNBPConfig()
     deadline = deadline or Deadline()
     if config.combine not in ("union", "product"):
@@ -187,4 +189,26 @@ def infer(
         )
     if config.window and steps_of(net) > config.window:
         return _infer_windowed(net, registry, world, world_name, rng, config, noise or {}, deadline)
+    if start and config.keep_holding:
+        t0 = time.perf_counter()
+        with refined(world):
+            kept = kept_values(net, registry, world, world_name, start)
+        checked = time.perf_counter() - t0
+        if kept:
+            rest = {i: x for i, x in start.items() if i not in kept}
+            result = _infer_whole(
+                with_kept(net, kept), registry, world, world_name, rng, config, noise or {},
+                deadline, rest,
+            )  # fmt: skip
+            result.seconds["reuse"] = checked
+            result.kept = len(kept)
+            if result.solved or result.timed_out:
+                return result
+            spent = result.seconds  # bound again as a whole: both bindings' time counts
+            result = _infer_whole(
+                net, registry, world, world_name, rng, config, noise or {}, deadline, start
+            )
+            for key, value in spent.items():
+                result.seconds[key] = result.seconds.get(key, 0.0) + value
+            return result
     return _infer_whole(net, registry, world, world_name, rng, config, noise or {}, deadline, start)
