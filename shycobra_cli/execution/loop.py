@@ -29,7 +29,8 @@ from ..plugins import REGISTRY, Registry
 from ..task import Task
 from .belief import Belief, ParticleSet
 from .noise import NoiseModel
-from .outcome import FactObservation, PoseObservation, StepOutcome
+from .observing import follow_location_changes, observe
+from .outcome import StepOutcome
 from .report import ReplanRecord, SimulationReport, StepRecord
 from .state import BelievedState, holds
 from .step_check import StepViolation, step_violations
@@ -193,7 +194,7 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
         if deadline.expired():
             run.out_of_time()
             break
-        _follow_location_changes(world, belief, state, run.assumed)
+        follow_location_changes(world, belief, state, run.assumed)
         progress.stage("plan", f"plan {len(report.plans) + 1}")
         problem = state.to_problem(task.problem, belief, continuous)
         try:
@@ -369,7 +370,7 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> tuple[str | None, int]
             state.apply(step.action.effect, env, only=outcome.kept)
             # where the world found a let-go object resting, among the problem's objects
             state.facts.update(a for a in outcome.found if set(a.args) <= state.objects.keys())
-        observed |= _observe(outcome, state, belief, config.noise, executor, run.assumed)
+        observed |= observe(outcome, state, belief, config.noise, executor, run.assumed)
         kind = (
             "ok" if outcome.ok and outcome.expected else ("unexpected" if outcome.ok else "error")
         )
@@ -385,47 +386,3 @@ def _adopt(name: str, state: BelievedState, plan_no: int) -> str:
     """The state's name for a plan variable: objects keep theirs, fresh variables get one
     that later plans' fresh variables cannot clash with."""
     return name if name in state.objects else f"{name}-r{plan_no}"
-
-
-def _observe(
-    outcome: StepOutcome, state: BelievedState, belief: Belief, noise, executor, assumed
-) -> set[str]:
-    """Bayes' rule for each observation: facts first, then an object's pose belief follows
-    its most likely location, then pose observations; categoricals that became certain turn
-    into facts of the state. The names of the pose beliefs that changed."""
-    changed, world = set(), executor.world
-    for obs in outcome.observations:
-        if isinstance(obs, FactObservation):
-            cat = belief.categorical_of(obs.fact)
-            if cat is not None:
-                cat.observe(obs.fact, obs.holds)
-    _follow_location_changes(world, belief, state, assumed)
-    for obs in outcome.observations:
-        if isinstance(obs, PoseObservation):
-            where = state.holder_of("at", obs.obj)
-            if where is not None and where in belief.continuous:
-                seen = obs.value
-                if hasattr(world, "perceived_as"):  # e.g. a load's pose is the loading pose
-                    seen = world.perceived_as(
-                        obs.obj, seen, state.facts, lambda name: belief.continuous[name].mean
-                    )
-                spread = noise.pose_std if obs.covariance is None else obs.covariance
-                belief.continuous[where].observe(seen, spread, executor.rng)
-                changed.add(where)
-    state.facts.update(belief.settle())
-    return changed
-
-
-def _follow_location_changes(world, belief: Belief, state: BelievedState, assumed) -> None:
-    """When the most likely location of an object changes (the pear is not in drawer 2, so
-    drawer 1 it is), its pose belief moves with it, as the world says (``location_offset``)."""
-    for cat in belief.categoricals:
-        fact = cat.most_likely
-        before = assumed.get(id(cat))
-        assumed[id(cat)] = fact
-        if before is None or before == fact or not hasattr(world, "location_offset"):
-            continue
-        offset = world.location_offset(before, fact)
-        where = state.holder_of("at", fact.args[0])
-        if offset is not None and where in belief.continuous:
-            belief.continuous[where].shift(offset)
