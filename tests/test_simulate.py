@@ -204,6 +204,23 @@ def test_pose_observation_pulls_the_particles_towards_it():
     assert np.linalg.norm(prior.mean[:3] - far[:3]) < 0.005
 
 
+def test_an_object_pushed_off_a_confident_belief_is_believed_where_it_is_seen():
+    # a missed pick pushed the pear 35 mm off a 1 mm belief: the few particles nearest the
+    # observation would keep an effective size above 2, and resampling them moved the belief
+    # 5 mm (simulate seed 0: two more picks missed the same way); no particle is within the
+    # 99.9 % of the noise, so the observation re-seeds the belief
+    rng = np.random.default_rng(0)
+    belief = ParticleSet(np.c_[rng.normal(0.0, 0.001, (100, 3)), np.zeros(100)], np.full(100, 0.01))
+    z = np.array([0.03, -0.018, 0.0, 0.0])  # 35 mm away, seen with 3 mm noise
+    belief.observe(z, 0.003, rng)
+    assert np.linalg.norm(belief.mean[:3] - z[:3]) < 0.003
+    # an observation the belief explains still only updates it
+    near = np.array([0.001, 0.0, 0.0, 0.0])
+    tight = ParticleSet(np.c_[rng.normal(0.0, 0.001, (100, 3)), np.zeros(100)], np.full(100, 0.01))
+    tight.observe(near, 0.003, rng)
+    assert np.linalg.norm(tight.mean[:3]) < 0.001
+
+
 def test_a_violated_binding_is_bound_again_and_the_least_violated_is_kept(tmp_path):
     # the goal region, in a corner of the table, is out of the planar arm's reach (0.9 m):
     # every binding leaves Kin violated

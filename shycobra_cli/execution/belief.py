@@ -14,6 +14,13 @@ PARTICLES = 100  # particles per pose belief
 # Below this effective sample size a pose observation re-seeds the particles from itself:
 # the prior did not cover where the object turned out to be.
 MIN_EFFECTIVE = 2.0
+# ... and so does an observation no particle explains: the nearest one beyond this squared
+# whitened distance, the 99.9 % point of the chi-square distribution with 3 degrees of
+# freedom (a position observation's). A missed pick pushed the pear 34 mm; the observation
+# was 9.7 sigma from the nearest particle, yet the two or three nearest kept an effective
+# size of 2.3, the belief resampled them, moved 5 mm and shrank to 1.7 mm — 27 mm wrong —
+# and the next two picks missed the same way (simulate seed 0, session 9)
+OUTLIER = 16.27
 
 
 @dataclass
@@ -43,7 +50,9 @@ class ParticleSet:
     def observe(self, z: np.ndarray, noise, rng: np.random.Generator) -> None:
         """Bayes' rule for a position observation z ~ N(x, Σ) (x, y, z; yaw read as is), Σ
         the (3, 3) ``noise`` covariance or a std per axis, then systematic resampling with a
-        jitter of half the noise's std."""
+        jitter of half the noise's std; an observation the particles do not explain (too
+        few carry the weight, or none is within ``OUTLIER``: the object was moved, e.g.
+        pushed by a missed pick) re-seeds them from itself."""
         n = max(len(self.values), PARTICLES)
         cov = np.asarray(noise, float)
         cov = cov if cov.ndim == 2 else np.eye(3) * float(noise) ** 2
@@ -56,7 +65,7 @@ class ParticleSet:
         logw = np.log(np.maximum(self.weights, 1e-300)) - 0.5 * d2
         w = np.exp(logw - logw.max())
         w /= w.sum()
-        if 1.0 / np.sum(w**2) < MIN_EFFECTIVE:
+        if 1.0 / np.sum(w**2) < MIN_EFFECTIVE or d2.min() > OUTLIER:
             values = np.tile(np.asarray(z, float), (n, 1))
             values[:, :3] += rng.standard_normal((n, 3)) @ root.T
         else:
