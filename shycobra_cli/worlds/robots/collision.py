@@ -6,7 +6,8 @@ then for each link a bounding-sphere test against each box before its spheres ar
 self-collision between the link pairs that may touch, and the held object's surface points
 against the boxes and the arm. A path (S states) stops at its first state as deep as ``cap``:
 a path that deep is rejected whatever the rest of it does. Link index -1 (the root) is
-stored at position 0 of the kernel's link arrays, link i at i + 1.
+stored at position 0 of the kernel's link arrays, link i at i + 1 (the kernel:
+``collision_kernel``).
 
 Penetration of a sphere into a box is the sphere's radius minus the signed distance of its
 centre to the box (negative inside): exact for a sphere, and the spheres cover the links'
@@ -18,11 +19,12 @@ at most the points' spacing."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
-import numba
 import numpy as np
 
-from .kernels import FIXED, PRISMATIC, REVOLUTE, distance, forward, kernel_array, matmul3, place
+from .collision_kernel import box_rows, deepest
+from .kernels import FIXED, PRISMATIC, REVOLUTE, kernel_array
 from .kinematics import Chain
 from .spheres import SphereModel
 
@@ -46,6 +48,15 @@ class Boxes:
     rotation: np.ndarray
     half: np.ndarray
     group: np.ndarray
+
+    @cached_property
+    def rows(self) -> np.ndarray:
+        """The kernel's (15, B) array (``collision_kernel.box_rows``), made once a Boxes."""
+        return box_rows(self.centre, self.rotation, self.half)
+
+    @cached_property
+    def kernel_group(self) -> np.ndarray:
+        return kernel_array(self.group, np.int64)
 
     @classmethod
     def empty(cls) -> Boxes:
@@ -135,6 +146,11 @@ class CollisionModel:
     bound_centre: np.ndarray  # (L + 1, 3) each link's bounding sphere, link frame
     bound_radius: np.ndarray
 
+    @cached_property
+    def local(self) -> np.ndarray:
+        """(3, S) the spheres' centres, link frames, a row a coordinate (the kernel's)."""
+        return kernel_array(self.centre.T)
+
     @classmethod
     def build(
         cls,
@@ -215,160 +231,15 @@ class CollisionModel:
             held_r = kernel_array(np.broadcast_to(held.rotation, (n, 3, 3)))
             held_p = kernel_array(np.broadcast_to(held.offset, (n, 3)))
             held_link = held.link + 1
-        return _deepest(
+        return deepest(
             kernel_array(paths),
             self.origin_r, self.origin_t, self.axis, self.kind, self.parent, self.column,
-            self.value, self.first, self.centre, self.radius, self.self_radius, self.bound_centre,
+            self.value, self.first, self.local, self.radius, self.self_radius, self.bound_centre,
             self.bound_radius, self.link_group, self.allowed, self.self_pairs,
-            self.held_against, np.ascontiguousarray(boxes.centre),
-            np.ascontiguousarray(boxes.rotation), np.ascontiguousarray(boxes.half),
-            np.ascontiguousarray(boxes.group, dtype=np.int64), np.ascontiguousarray(points),
-            np.ascontiguousarray(chunk_c), chunk_r, np.ascontiguousarray(depth_in, dtype=float),
-            held_r, held_p, held_link, float(cap),
+            self.held_against, boxes.rows, boxes.kernel_group, kernel_array(points.T),
+            kernel_array(chunk_c.T), kernel_array(chunk_r), kernel_array(depth_in), held_r,
+            held_p, held_link, CHUNK, float(cap),
         )  # fmt: skip
-
-
-@numba.njit(cache=True, fastmath=False)
-def _box_depth(px, py, pz, r, c, rot, half) -> float:
-    """Radius minus the signed distance of (px, py, pz) to the box (> 0: penetrating)."""
-    dx, dy, dz = px - c[0], py - c[1], pz - c[2]
-    lx = abs(rot[0, 0] * dx + rot[1, 0] * dy + rot[2, 0] * dz) - half[0]
-    ly = abs(rot[0, 1] * dx + rot[1, 1] * dy + rot[2, 1] * dz) - half[1]
-    lz = abs(rot[0, 2] * dx + rot[1, 2] * dy + rot[2, 2] * dz) - half[2]
-    ox, oy, oz = max(lx, 0.0), max(ly, 0.0), max(lz, 0.0)
-    outside = np.sqrt(ox * ox + oy * oy + oz * oz)
-    inside = min(max(lx, max(ly, lz)), 0.0)
-    return r - (outside + inside)
-
-
-@numba.njit(cache=True)
-def _place_chunk(c, chunk, n_points, placed, hr, hp, local, out) -> None:
-    """Place chunk c's points (once a state)."""
-    if not placed[c]:
-        for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
-            place(hr, hp, local[t], out[t])
-        placed[c] = True
-
-
-@numba.njit(cache=True)
-def _deepest(
-    paths, origin_r, origin_t, axis, kind, parent, column, value, first, centre, radius,
-    self_radius, bound_c, bound_r, link_group, allowed, self_pairs, held_against, box_c, box_r, box_h,
-    box_g, points, chunk_c, chunk_r, depth_in, held_r, held_p, held_link, cap,
-):  # fmt: skip
-    n, s_states = paths.shape[0], paths.shape[1]
-    n_links = origin_r.shape[0] + 1
-    n_spheres = centre.shape[0]
-    n_boxes = box_c.shape[0]
-    n_points = points.shape[0]
-    out = np.zeros(n)
-    lr = np.empty((n_links, 3, 3))
-    lp = np.empty((n_links, 3))
-    sw = np.empty((n_spheres, 3))
-    bw = np.empty((n_links, 3))
-    hw = np.empty((n_points, 3))
-    m = np.empty((3, 3))
-    rj = np.empty((3, 3))
-    lo, hi, mid = np.empty(3), np.empty(3), np.empty(3)
-    n_chunks = chunk_c.shape[0]
-    orot = np.empty((3, 3))
-    opos = np.empty(3)
-    chunk = CHUNK
-    cw = np.empty((n_chunks, 3))
-    placed = np.zeros(n_chunks, dtype=np.bool_)
-    for i in range(n):
-        deepest = 0.0
-        for st in range(s_states):
-            q = paths[i, st]
-            # forward kinematics; position 0 is the root
-            forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m, rj)
-            for k in range(n_links):
-                place(lr[k], lp[k], bound_c[k], bw[k])
-                for t in range(first[k], first[k + 1]):
-                    place(lr[k], lp[k], centre[t], sw[t])
-            # links against boxes
-            for k in range(n_links):
-                if first[k + 1] == first[k]:
-                    continue
-                g = link_group[k]
-                for b in range(n_boxes):
-                    if allowed[g, box_g[b]]:
-                        continue
-                    if _box_depth(bw[k, 0], bw[k, 1], bw[k, 2], bound_r[k], box_c[b],
-                                  box_r[b], box_h[b]) <= deepest:  # fmt: skip
-                        continue
-                    for t in range(first[k], first[k + 1]):
-                        d = _box_depth(sw[t, 0], sw[t, 1], sw[t, 2], radius[t], box_c[b],
-                                       box_r[b], box_h[b])  # fmt: skip
-                        if d > deepest:
-                            deepest = d
-            # the robot against itself
-            for e in range(self_pairs.shape[0]):
-                ka, kb = self_pairs[e, 0], self_pairs[e, 1]
-                gap = distance(bw[ka], bw[kb])
-                if bound_r[ka] + bound_r[kb] - gap <= deepest:
-                    continue
-                for ta in range(first[ka], first[ka + 1]):
-                    for tb in range(first[kb], first[kb + 1]):
-                        d = self_radius[ta] + self_radius[tb] - distance(sw[ta], sw[tb])
-                        if d > deepest:
-                            deepest = d
-            # the held object: its surface points, in chunks with bounding spheres, against
-            # the boxes and the arm; a chunk's points are placed only when its sphere is hit
-            if held_link >= 0 and n_points > 0:
-                # the object's frame: the link's frame times the object's frame in it
-                matmul3(lr[held_link], held_r[i], orot)
-                place(lr[held_link], lp[held_link], held_p[i], opos)
-                hr, hp = orot, opos
-                for d3 in range(3):
-                    lo[d3], hi[d3] = np.inf, -np.inf
-                for c in range(n_chunks):
-                    place(hr, hp, chunk_c[c], cw[c])
-                    placed[c] = False
-                    for d3 in range(3):
-                        lo[d3] = min(lo[d3], cw[c, d3] - chunk_r[c])
-                        hi[d3] = max(hi[d3], cw[c, d3] + chunk_r[c])
-                for d3 in range(3):
-                    mid[d3] = (lo[d3] + hi[d3]) / 2
-                reach = distance(lo, hi) / 2
-                for b in range(n_boxes):
-                    if _box_depth(mid[0], mid[1], mid[2], reach, box_c[b], box_r[b],
-                                  box_h[b]) <= deepest:  # fmt: skip
-                        continue
-                    for c in range(n_chunks):
-                        if _box_depth(cw[c, 0], cw[c, 1], cw[c, 2], chunk_r[c], box_c[b],
-                                      box_r[b], box_h[b]) <= deepest:  # fmt: skip
-                            continue
-                        _place_chunk(c, chunk, n_points, placed, hr, hp, points, hw)
-                        for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
-                            d = _box_depth(hw[t, 0], hw[t, 1], hw[t, 2], 0.0, box_c[b],
-                                           box_r[b], box_h[b])  # fmt: skip
-                            if d > 0.0 and depth_in[t] > d:
-                                d = depth_in[t]
-                            if d > deepest:
-                                deepest = d
-                for k in range(n_links):
-                    if not held_against[k] or first[k + 1] == first[k]:
-                        continue
-                    if bound_r[k] + reach - distance(bw[k], mid) <= deepest:
-                        continue
-                    for ta in range(first[k], first[k + 1]):
-                        if radius[ta] + reach - distance(sw[ta], mid) <= deepest:
-                            continue
-                        for c in range(n_chunks):
-                            if radius[ta] + chunk_r[c] - distance(sw[ta], cw[c]) <= deepest:
-                                continue
-                            _place_chunk(c, chunk, n_points, placed, hr, hp, points, hw)
-                            for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
-                                d = radius[ta] - distance(sw[ta], hw[t])
-                                if d > 0.0 and depth_in[t] > d:
-                                    d = depth_in[t]
-                                if d > deepest:
-                                    deepest = d
-            if deepest >= cap:
-                break
-        out[i] = deepest
-    return out
 
 
 __all__ = ["Boxes", "CollisionModel", "Held"]

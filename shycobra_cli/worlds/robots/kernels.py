@@ -35,30 +35,50 @@ def matmul3(a, b, out) -> None:
 
 @numba.njit(cache=True)
 def forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m, rj) -> None:
-    """Link frames (root frame) of configuration q into lr, lp (position 0: the root)."""
+    """Link frames (root frame) of configuration q into lr, lp (position 0: the root).
+
+    matmul3 and place written out on indices: a view (``lr[p]``) handed to a function costs a
+    reference count each, which was a third of the time here. Same sums, same order."""
     for x in range(3):
         for y in range(3):
             lr[0, x, y] = 1.0 if x == y else 0.0
         lp[0, x] = 0.0
     for j in range(origin_r.shape[0]):
-        p = parent[j] + 1
-        matmul3(lr[p], origin_r[j], rj)
-        place(lr[p], lp[p], origin_t[j], lp[j + 1])
+        p, k = parent[j] + 1, j + 1
+        for x in range(3):  # rj = lr[p] · origin_r[j]; lp[k] = lr[p] · origin_t[j] + lp[p]
+            a0, a1, a2 = lr[p, x, 0], lr[p, x, 1], lr[p, x, 2]
+            for y in range(3):
+                rj[x, y] = a0 * origin_r[j, 0, y] + a1 * origin_r[j, 1, y] + a2 * origin_r[j, 2, y]
+            lp[k, x] = a0 * origin_t[j, 0] + a1 * origin_t[j, 1] + a2 * origin_t[j, 2] + lp[p, x]
         v = q[column[j]] if column[j] >= 0 else value[j]
-        if kind[j] == REVOLUTE:
+        if kind[j] == REVOLUTE and axis[j, 0] == 0.0 and axis[j, 1] == 0.0 and axis[j, 2] == 1.0:
+            # about z (every joint of the Panda): the general matrix below is exactly
+            # [[c, -s, 0], [s, c, 0], [0, 0, c + t]]; rj times it without its zero terms
+            c, s = np.cos(v), np.sin(v)
+            c2 = c + (1.0 - c)
+            for x in range(3):
+                r0, r1 = rj[x, 0], rj[x, 1]
+                lr[k, x, 0] = r0 * c + r1 * s
+                lr[k, x, 1] = r0 * -s + r1 * c
+                lr[k, x, 2] = rj[x, 2] * c2
+        elif kind[j] == REVOLUTE:
             a0, a1, a2 = axis[j, 0], axis[j, 1], axis[j, 2]
             c, s = np.cos(v), np.sin(v)
             t = 1.0 - c
             m[0, 0], m[0, 1], m[0, 2] = c + t * a0 * a0, t * a0 * a1 - s * a2, t * a0 * a2 + s * a1
             m[1, 0], m[1, 1], m[1, 2] = t * a0 * a1 + s * a2, c + t * a1 * a1, t * a1 * a2 - s * a0
             m[2, 0], m[2, 1], m[2, 2] = t * a0 * a2 - s * a1, t * a1 * a2 + s * a0, c + t * a2 * a2
-            matmul3(rj, m, lr[j + 1])
+            for x in range(3):
+                for y in range(3):
+                    lr[k, x, y] = rj[x, 0] * m[0, y] + rj[x, 1] * m[1, y] + rj[x, 2] * m[2, y]
         else:
-            lr[j + 1] = rj
+            for x in range(3):
+                for y in range(3):
+                    lr[k, x, y] = rj[x, y]
             if kind[j] == PRISMATIC:
                 for x in range(3):
-                    lp[j + 1, x] += v * (rj[x, 0] * axis[j, 0] + rj[x, 1] * axis[j, 1]
-                                         + rj[x, 2] * axis[j, 2])  # fmt: skip
+                    lp[k, x] += v * (rj[x, 0] * axis[j, 0] + rj[x, 1] * axis[j, 1]
+                                     + rj[x, 2] * axis[j, 2])  # fmt: skip
 
 
 def kernel_array(x, dtype=float) -> np.ndarray:
