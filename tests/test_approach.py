@@ -50,6 +50,8 @@ def test_a_hand_15_mm_off_along_the_closing_axis_lands_a_finger_on_the_pear(off)
     outcome, world, target, executor = _pick(off)
     assert not outcome.ok and outcome.expected and executor.held is None
     assert "grasp missed pear" in outcome.detail
+    # the robot looks at the pear it touched, and says it may have moved it
+    assert [o.disturbed for o in outcome.observations] == [True]
     # the finger landed on the pear's top and stopped the arm above its target (set there
     # kinematically, the hand had the pear shoved out between its fingers, and held it)
     hand, _ = world.robot.tcp_pose(executor.q)

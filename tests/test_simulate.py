@@ -214,6 +214,12 @@ def test_an_object_pushed_off_a_confident_belief_is_believed_where_it_is_seen():
     z = np.array([0.03, -0.018, 0.0, 0.0])  # 35 mm away, seen with 3 mm noise
     belief.observe(z, 0.003, rng)
     assert np.linalg.norm(belief.mean[:3] - z[:3]) < 0.003
+    # one the belief explains, of an object the robot disturbed (a miss pushed it 14 mm,
+    # 3.9 sigma from the nearest particle: seed 1's tray), re-seeds it too
+    pushed = np.array([0.014, 0.0, 0.0, 0.0])
+    wide = ParticleSet(np.c_[rng.normal(0.0, 0.003, (100, 3)), np.zeros(100)], np.full(100, 0.01))
+    wide.observe(pushed, 0.003, rng, reseed=True)
+    assert np.linalg.norm(wide.mean[:3] - pushed[:3]) < 0.002
     # an observation the belief explains still only updates it
     near = np.array([0.001, 0.0, 0.0, 0.0])
     tight = ParticleSet(np.c_[rng.normal(0.0, 0.001, (100, 3)), np.zeros(100)], np.full(100, 0.01))

@@ -19,7 +19,10 @@ MIN_EFFECTIVE = 2.0
 # freedom (a position observation's). A missed pick pushed the pear 34 mm; the observation
 # was 9.7 sigma from the nearest particle, yet the two or three nearest kept an effective
 # size of 2.3, the belief resampled them, moved 5 mm and shrank to 1.7 mm — 27 mm wrong —
-# and the next two picks missed the same way (simulate seed 0, session 9)
+# and the next two picks missed the same way (simulate seed 0, session 9). It is not enough
+# on its own: a miss on the tray pushed the pear 14 mm, the nearest of 100 particles was
+# 3.9 sigma from what was seen, the belief moved 3 mm, and the next pick missed and knocked
+# the pear over (seed 1): an object the robot disturbed re-seeds (``reseed``)
 OUTLIER = 16.27
 
 
@@ -47,12 +50,13 @@ class ParticleSet:
             return cls(np.array(entry.values, float), w / w.sum())
         raise TypeError(entry)
 
-    def observe(self, z: np.ndarray, noise, rng: np.random.Generator) -> None:
+    def observe(self, z: np.ndarray, noise, rng: np.random.Generator, reseed: bool = False) -> None:
         """Bayes' rule for a position observation z ~ N(x, Σ) (x, y, z; yaw read as is), Σ
         the (3, 3) ``noise`` covariance or a std per axis, then systematic resampling with a
         jitter of half the noise's std; an observation the particles do not explain (too
         few carry the weight, or none is within ``OUTLIER``: the object was moved, e.g.
-        pushed by a missed pick) re-seeds them from itself."""
+        pushed by a missed pick) re-seeds them from itself, as it does when ``reseed``: the
+        robot disturbed the object before it looked."""
         n = max(len(self.values), PARTICLES)
         cov = np.asarray(noise, float)
         cov = cov if cov.ndim == 2 else np.eye(3) * float(noise) ** 2
@@ -65,7 +69,7 @@ class ParticleSet:
         logw = np.log(np.maximum(self.weights, 1e-300)) - 0.5 * d2
         w = np.exp(logw - logw.max())
         w /= w.sum()
-        if 1.0 / np.sum(w**2) < MIN_EFFECTIVE or d2.min() > OUTLIER:
+        if reseed or 1.0 / np.sum(w**2) < MIN_EFFECTIVE or d2.min() > OUTLIER:
             values = np.tile(np.asarray(z, float), (n, 1))
             values[:, :3] += rng.standard_normal((n, 3)) @ root.T
         else:

@@ -32,7 +32,7 @@ def observe(
                         obs.obj, seen, state.facts, lambda name: belief.continuous[name].mean
                     )
                 spread = noise.pose_std if obs.covariance is None else obs.covariance
-                belief.continuous[where].observe(seen, spread, executor.rng)
+                belief.continuous[where].observe(seen, spread, executor.rng, reseed=obs.disturbed)
                 changed.add(where)
     state.facts.update(belief.settle())
     return changed

@@ -21,6 +21,9 @@ class PoseObservation:
     obj: str
     value: np.ndarray  # a noisy perception of its pose
     covariance: np.ndarray | None = None  # (3, 3) of its position, as the sensor has it
+    # seen after the robot disturbed it (a grasp that missed, a placement that did not
+    # stay): it may have moved anywhere, and what was believed of it before says nothing
+    disturbed: bool = False
 
 
 @dataclass

@@ -9,6 +9,7 @@ end inside its target, or the world says where it came to rest (``resting_facts`
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -124,7 +125,8 @@ class ObjectSteps:
         looks at the object where it came to rest."""
         self._open_fingers()
         self._physics(SETTLE_STEPS, moving, "settle")
-        return StepOutcome(False, True, f"grasp missed {obj} ({why})", KEPT, [self._seen(obj)])
+        seen = replace(self._seen(obj), disturbed=True)
+        return StepOutcome(False, True, f"grasp missed {obj} ({why})", KEPT, [seen])
 
     def _release(self, step, v, effects, approach: np.ndarray | None = None) -> StepOutcome:
         """Put the held object down: with ``approach`` (the descent from the pre-place
@@ -149,7 +151,8 @@ class ObjectSteps:
         param = place.args[1]
         observations = [self._seen(o) for o in (obj, *load)]
         missed = self._violated(step, {**v, param: pose}, ("pose",), involving=param)
-        if missed:
+        if missed:  # not where it was put: what was believed of it says nothing
+            observations = [replace(o, disturbed=True) for o in observations]
             carrier = next(
                 (a.args[1] for pos, a in effects if pos and a.predicate == "loaded"), None
             )
