@@ -163,3 +163,34 @@ def test_grip_lets_the_hand_twist_about_its_approach_axis_and_tilt_a_little():
     assert values["twist"] < 0.0005
     assert values["tilt"] == pytest.approx(0.002, abs=0.0005)  # half the allowance: 2 of 4 mm
     assert values["far"] > grip.tolerance
+
+
+def test_the_approach_constraint_sees_the_spout_over_the_basin_where_physics_does():
+    """Approach checks the way the executor drives into a pick (pre-grasp 8 cm up the hand's
+    axis, then straight in): under the tap's spout the wrist meets it (simulate seed 0: 22 mm)
+    though the trajectory to the grasp is clear. Every approach PyBullet finds more than 1 cm
+    deep the constraint rejects; some it accepts, some it rejects."""
+    from shycobra_cli.plugins import REGISTRY
+    from shycobra_cli.worlds.kitchen.geometry import container_floor
+
+    world = KitchenWorld.create()
+    world.at_station("sink")
+    low, high, z = container_floor(world.scene.containers["basin"])
+    rng = np.random.default_rng(0)
+    n = 20
+    p = np.c_[rng.uniform(low + 0.05, high - 0.05, (n, 2)), np.full(n, z), rng.uniform(-3, 3, n)]
+    g = np.c_[rng.uniform(-np.pi, np.pi, n), np.full(n, 0.065)]
+    q, err = world.arm.inverse(*world.arm.tcp_targets("pear", p, g), "sink", rng, restarts=4)
+    spec = REGISTRY.find_constraint("Approach", "kitchen")
+    model = spec.function(world, "sink", q)
+    accepted = rejected = 0
+    for i in np.flatnonzero(err < 0.004):
+        into = approach_into(world.arm, "sink", np.random.default_rng(1), q[i])
+        if into is None:
+            continue
+        physics = max(world.penetration_at(s) for s in into[1])
+        if physics > 0.01:
+            assert model[i] > spec.tolerance
+        accepted += model[i] <= spec.tolerance
+        rejected += model[i] > spec.tolerance
+    assert accepted and rejected

@@ -280,10 +280,11 @@ def test_a_step_bound_in_violation_is_not_executed(tmp_path, recheck):
 
 
 def test_a_pick_the_inspection_moved_out_of_its_capture_region_is_replanned(tmp_path):
-    # the pear 7 mm from the prior's mean: within the old 1 cm recheck margin of Grip's
-    # tolerance, but the pick (bound to close along that axis) would land a finger on it. A
-    # step the belief says would fail is not executed (belief_margin 0), with 1 cm it is
-    task = load_task(DOMAIN, _retrieve_with_pear_at(tmp_path, 0.007))
+    # the pear 10 mm from the prior's mean: within the old 1 cm recheck margin of Grip's
+    # tolerance, but the pick (bound to close along that axis, or near it: at 7 mm seed 0's
+    # binding closed across it and held) would land a finger on it. A step the belief says
+    # would fail is not executed (belief_margin 0), with 1 cm it is
+    task = load_task(DOMAIN, _retrieve_with_pear_at(tmp_path, 0.010))
     checked = simulate(task, SimulationConfig(noise=QUIET), seed=0)
     assert checked.success and checked.errors == 0
     lenient = simulate(task, SimulationConfig(noise=QUIET, belief_margin=0.01), seed=0)

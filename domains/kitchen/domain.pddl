@@ -78,7 +78,8 @@
 
   (:action pick-from-drawer
     :parameters (?o - item ?d - drawer ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFreeDrawer ?d ?q0 ?t ?q) (GraspH ?o ?g) (Grip cabinet ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeDrawer ?d ?q0 ?t ?q) (ApproachDrawer ?d ?q)
+                      (GraspH ?o ?g) (Grip cabinet ?o ?q ?p ?g))
     :precondition (and (robot-at cabinet) (open ?d) (in-drawer ?o ?d) (located ?o)
                        (at ?o ?p) (arm-at ?q0) (handempty))
     :effect (and (holding ?o ?g) (in-hand ?o) (not (in-drawer ?o ?d)) (not (at ?o ?p)) (not (handempty))
@@ -87,7 +88,8 @@
   ; --- the sink
   (:action put-in-basin
     :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFreeH sink ?o ?g ?q0 ?t ?q) (InBasin ?o ?p) (Kin sink ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH sink ?o ?g ?q0 ?t ?q) (ApproachH sink ?o ?g ?q)
+                      (InBasin ?o ?p) (Kin sink ?o ?q ?p ?g))
     :precondition (and (robot-at sink) (arm-at ?q0) (holding ?o ?g))
     :effect (and (at ?o ?p) (in-basin ?o) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
                  (arm-at ?q) (not (arm-at ?q0))))
@@ -100,7 +102,8 @@
 
   (:action pick-from-basin
     :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFree sink ?q0 ?t ?q) (GraspH ?o ?g) (Grip sink ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFree sink ?q0 ?t ?q) (Approach sink ?q) (GraspH ?o ?g)
+                      (Grip sink ?o ?q ?p ?g))
     :precondition (and (robot-at sink) (arm-at ?q0) (handempty) (in-basin ?o) (at ?o ?p))
     :effect (and (holding ?o ?g) (in-hand ?o) (not (in-basin ?o)) (not (at ?o ?p)) (not (handempty))
                  (arm-at ?q) (not (arm-at ?q0))))
@@ -108,7 +111,8 @@
   ; --- the stove
   (:action put-in-saucepan
     :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFreeH stove ?o ?g ?q0 ?t ?q) (InSaucepan ?o ?p) (Kin stove ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH stove ?o ?g ?q0 ?t ?q) (ApproachH stove ?o ?g ?q)
+                      (InSaucepan ?o ?p) (Kin stove ?o ?q ?p ?g))
     :precondition (and (robot-at stove) (arm-at ?q0) (holding ?o ?g) (clean ?o))
     :effect (and (at ?o ?p) (in-saucepan ?o) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
                  (arm-at ?q) (not (arm-at ?q0))))
@@ -121,7 +125,8 @@
 
   (:action pick-from-saucepan
     :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFree stove ?q0 ?t ?q) (GraspH ?o ?g) (Grip stove ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFree stove ?q0 ?t ?q) (Approach stove ?q) (GraspH ?o ?g)
+                      (Grip stove ?o ?q ?p ?g))
     :precondition (and (robot-at stove) (arm-at ?q0) (handempty) (in-saucepan ?o) (at ?o ?p))
     :effect (and (holding ?o ?g) (in-hand ?o) (not (in-saucepan ?o)) (not (at ?o ?p)) (not (handempty))
                  (arm-at ?q) (not (arm-at ?q0))))
@@ -129,14 +134,16 @@
   ; --- placing on a surface of the station the robot is at (counters, the dining table)
   (:action place
     :parameters (?o - item ?s - surface ?st - station ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFreeH ?st ?o ?g ?q0 ?t ?q) (Stable ?o ?p ?s) (Kin ?st ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH ?st ?o ?g ?q0 ?t ?q) (ApproachH ?st ?o ?g ?q)
+                      (Stable ?o ?p ?s) (Kin ?st ?o ?q ?p ?g))
     :precondition (and (robot-at ?st) (surface-at ?s ?st) (arm-at ?q0) (holding ?o ?g))
     :effect (and (at ?o ?p) (on ?o ?s) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
                  (arm-at ?q) (not (arm-at ?q0))))
 
   (:action pick
     :parameters (?o - item ?s - surface ?st - station ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFree ?st ?q0 ?t ?q) (GraspH ?o ?g) (Grip ?st ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFree ?st ?q0 ?t ?q) (Approach ?st ?q) (GraspH ?o ?g)
+                      (Grip ?st ?o ?q ?p ?g))
     :precondition (and (robot-at ?st) (surface-at ?s ?st) (on ?o ?s) (at ?o ?p) (arm-at ?q0) (handempty))
     :effect (and (holding ?o ?g) (in-hand ?o) (not (on ?o ?s)) (not (at ?o ?p)) (not (handempty))
                  (arm-at ?q) (not (arm-at ?q0))))
@@ -159,7 +166,8 @@
   ; (Moved: its pose follows the tray's from where it was loaded to where the tray is now).
   (:action put-on-tray
     :parameters (?o - item ?c - carrier ?s - surface ?p ?pc - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFreeH stove ?o ?g ?q0 ?t ?q) (OnTray ?o ?p ?c ?pc) (Kin stove ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH stove ?o ?g ?q0 ?t ?q) (ApproachH stove ?o ?g ?q)
+                      (OnTray ?o ?p ?c ?pc) (Kin stove ?o ?q ?p ?g))
     :precondition (and (robot-at stove) (surface-at ?s stove) (on ?c ?s) (at ?c ?pc) (arm-at ?q0)
                        (holding ?o ?g) (cooked ?o))
     :effect (and (at ?o ?p) (loaded ?o ?c ?pc) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
@@ -168,7 +176,7 @@
   (:action pick-from-tray
     :parameters (?o - item ?c - carrier ?s - surface ?st - station ?p ?pc ?pc2 ?p2 - pose ?g - grasp
                  ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFree ?st ?q0 ?t ?q) (GraspH ?o ?g) (Moved ?p2 ?p ?pc ?pc2)
+    :constraints (and (Motion ?q0 ?t ?q) (CFree ?st ?q0 ?t ?q) (Approach ?st ?q) (GraspH ?o ?g) (Moved ?p2 ?p ?pc ?pc2)
                       (Grip ?st ?o ?q ?p2 ?g))
     :precondition (and (robot-at ?st) (surface-at ?s ?st) (on ?c ?s) (at ?c ?pc2) (loaded ?o ?c ?pc)
                        (at ?o ?p) (arm-at ?q0) (handempty))
@@ -177,7 +185,8 @@
 
   (:action serve
     :parameters (?o - item ?pl - plate ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFreeH dining ?o ?g ?q0 ?t ?q) (Stable ?o ?p ?pl) (Kin dining ?o ?q ?p ?g))
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH dining ?o ?g ?q0 ?t ?q) (ApproachH dining ?o ?g ?q)
+                      (Stable ?o ?p ?pl) (Kin dining ?o ?q ?p ?g))
     :precondition (and (robot-at dining) (plate-at ?pl dining) (arm-at ?q0) (holding ?o ?g)
                        (unloaded ?o dining))
     :effect (and (served ?o) (at ?o ?p) (on ?o ?pl) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))

@@ -14,7 +14,6 @@ import numpy as np
 from ...errors import InputError
 from ...plugins import constraint
 from ..robots.ik import ORIENTATION_WEIGHT
-from ..via_points import dense_path, knots, path_length
 from .capture import Capture, HandRegion, tilt, twist
 from .geometry import (
     carried_pose,
@@ -28,9 +27,9 @@ from .geometry import (
 from .scene import handle_bar
 from .world import KitchenWorld
 
-# A path already this deep in collision is not checked further: its weight is ~0 whatever the
-# rest of it does (exp(-0.5 (0.02 / 0.003)^2) < 1e-9).
-PENETRATION_CAP = 0.02
+# the motions' collision constraints and the approaches' (CFree …, Approach …) are the
+# collisions module's; importing it here registers them with the rest of the kitchen's
+from . import collisions  # noqa: F401  isort: skip
 
 
 def _fixed_target_error(world: KitchenWorld, q, station: str, target) -> np.ndarray:
@@ -183,63 +182,6 @@ def in_saucepan(world: KitchenWorld, obj: str, p) -> np.ndarray:
     return _stable_on(
         world, obj, p, *container_floor(world.scene.containers["saucepan"]), FINGER_CLEARANCE
     )
-
-
-def _path_penetration(world: KitchenWorld, station: str, drawer, q0, t, q1, held=None):
-    """Deepest penetration along each path at the station with the drawers as ``drawer``
-    says; ``held`` = (object, grasp samples) moves with the hand."""
-    paths = dense_path(q0, t, q1, per_segment=world.path_states)
-    return world.arm.penetration(paths, station, drawer, held, cap=PENETRATION_CAP)
-
-
-@constraint(
-    "CFree",
-    world="kitchen",
-    args=("station", "conf", "traj", "conf"),
-    scale=0.003,
-    tolerance=0.002,
-    expensive=True,
-)
-def collision_free(world: KitchenWorld, station: str, q0, t, q1) -> np.ndarray:
-    """At the station (drawers closed), the arm moving q0 → t → q1 hits neither the kitchen
-    nor itself (deepest penetration along the path, m; movable objects are not obstacles)."""
-    return _path_penetration(world, station, None, q0, t, q1)
-
-
-@constraint(
-    "CFreeDrawer",
-    world="kitchen",
-    args=("drawer", "conf", "traj", "conf"),
-    scale=0.003,
-    tolerance=0.002,
-    expensive=True,
-)
-def collision_free_drawer(world: KitchenWorld, drawer: str, q0, t, q1) -> np.ndarray:
-    """As CFree at the cabinet, with this drawer pulled out."""
-    world.drawer(drawer)  # a known drawer, else the one-line error
-    return _path_penetration(world, "cabinet", drawer, q0, t, q1)
-
-
-@constraint(
-    "CFreeH",
-    world="kitchen",
-    args=("station", "item", "grasp", "conf", "traj", "conf"),
-    scale=0.003,
-    tolerance=0.004,
-    expensive=True,
-)
-def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t, q1) -> np.ndarray:
-    """As CFree, with the held object (at the hand, by grasp g) checked against the kitchen
-    (at the cabinet with every drawer pulled out: things are carried out of drawers)."""
-    world.movable(obj)  # a known object, else the one-line error
-    drawer = "*" if station == "cabinet" else None
-    return _path_penetration(world, station, drawer, q0, t, q1, held=(obj, g))
-
-
-@constraint("Motion", world="kitchen", args=("conf", "traj", "conf"), scale=0.5, tolerance=np.inf)
-def shortest_motion(world: KitchenWorld, q0, t, q1) -> np.ndarray:
-    """Prefer short trajectories: joint-space length beyond the straight line (rad); soft."""
-    return np.maximum(path_length(knots(q0, t, q1)) - np.linalg.norm(q1 - q0, axis=-1), 0.0)
 
 
 @constraint(

@@ -1,0 +1,131 @@
+"""The kitchen's collision constraints (paper §IV-C): the arm's motions — and what the hand
+holds — clear of the kitchen and of the arm itself (CFree, CFreeDrawer, CFreeH), short
+motions preferred (Motion), and the approach a pick or a placement ends with (Approach,
+ApproachDrawer, ApproachH). Deepest penetrations in metres, as array operations on the
+batched robot model (``arm.KitchenArm.penetration``: the sphere model against the scene's
+boxes); registered with the rest of the kitchen's constraints (``constraints`` imports it)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...plugins import constraint
+from ..via_points import dense_path, knots, path_length
+from .approach import APPROACH
+from .world import KitchenWorld
+
+# A path already this deep in collision is not checked further: its weight is ~0 whatever the
+# rest of it does (exp(-0.5 (0.02 / 0.003)^2) < 1e-9).
+PENETRATION_CAP = 0.02
+
+
+def _path_penetration(world: KitchenWorld, station: str, drawer, q0, t, q1, held=None):
+    """Deepest penetration along each path at the station with the drawers as ``drawer``
+    says; ``held`` = (object, grasp samples) moves with the hand."""
+    paths = dense_path(q0, t, q1, per_segment=world.path_states)
+    return world.arm.penetration(paths, station, drawer, held, cap=PENETRATION_CAP)
+
+
+@constraint(
+    "CFree",
+    world="kitchen",
+    args=("station", "conf", "traj", "conf"),
+    scale=0.003,
+    tolerance=0.002,
+    expensive=True,
+)
+def collision_free(world: KitchenWorld, station: str, q0, t, q1) -> np.ndarray:
+    """At the station (drawers closed), the arm moving q0 → t → q1 hits neither the kitchen
+    nor itself (deepest penetration along the path, m; movable objects are not obstacles)."""
+    return _path_penetration(world, station, None, q0, t, q1)
+
+
+@constraint(
+    "CFreeDrawer",
+    world="kitchen",
+    args=("drawer", "conf", "traj", "conf"),
+    scale=0.003,
+    tolerance=0.002,
+    expensive=True,
+)
+def collision_free_drawer(world: KitchenWorld, drawer: str, q0, t, q1) -> np.ndarray:
+    """As CFree at the cabinet, with this drawer pulled out."""
+    world.drawer(drawer)  # a known drawer, else the one-line error
+    return _path_penetration(world, "cabinet", drawer, q0, t, q1)
+
+
+@constraint(
+    "CFreeH",
+    world="kitchen",
+    args=("station", "item", "grasp", "conf", "traj", "conf"),
+    scale=0.003,
+    tolerance=0.004,
+    expensive=True,
+)
+def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t, q1) -> np.ndarray:
+    """As CFree, with the held object (at the hand, by grasp g) checked against the kitchen
+    (at the cabinet with every drawer pulled out: things are carried out of drawers)."""
+    world.movable(obj)  # a known object, else the one-line error
+    drawer = "*" if station == "cabinet" else None
+    return _path_penetration(world, station, drawer, q0, t, q1, held=(obj, g))
+
+
+@constraint("Motion", world="kitchen", args=("conf", "traj", "conf"), scale=0.5, tolerance=np.inf)
+def shortest_motion(world: KitchenWorld, q0, t, q1) -> np.ndarray:
+    """Prefer short trajectories: joint-space length beyond the straight line (rad); soft."""
+    return np.maximum(path_length(knots(q0, t, q1)) - np.linalg.norm(q1 - q0, axis=-1), 0.0)
+
+
+# --- the approach: the last APPROACH m of a pick's or a placement's hand travel
+
+
+APPROACH_STATES = 8  # configurations along the joint-space line checked into a grasp
+
+
+def _approach_penetration(world: KitchenWorld, station: str, drawer, q, held=None) -> np.ndarray:
+    """Deepest penetration along the approach the executor drives into each q: from the
+    pre-grasp posture — IK for the hand APPROACH back along its approach axis
+    (``KitchenArm.backed_off``, from a fixed seed: the same postures at every call) — in to q
+    (the joint-space line, which the executor's Cartesian one bows 2-4 mm off). Where no
+    pre-grasp is found the executor drives the trajectory's own last part instead (which
+    CFree checks): 0 there."""
+    pre, found = world.arm.backed_off(q, APPROACH, station, np.random.default_rng(0))
+    s = np.linspace(0.0, 1.0, APPROACH_STATES)[None, :, None]
+    lines = pre[:, None] + s * (q - pre)[:, None]
+    depth = world.arm.penetration(lines, station, drawer, held, cap=PENETRATION_CAP)
+    return np.where(found, depth, 0.0)
+
+
+@constraint(
+    "Approach", world="kitchen", args=("station", "conf"), scale=0.003, tolerance=0.002,
+    expensive=True,
+)  # fmt: skip
+def approach_free(world: KitchenWorld, station: str, q) -> np.ndarray:
+    """At the station (drawers closed), the hand's way into q along its approach axis — the
+    last APPROACH m of a pick, driven in physics from the pre-grasp posture — hits neither
+    the kitchen nor the arm (deepest penetration, m). The tap's spout over the basin blocks
+    it above much of the basin: a pick there the trajectory reached from the side hit it
+    with the wrist (22 mm, ``shycobra simulate`` seed 0)."""
+    return _approach_penetration(world, station, None, q)
+
+
+@constraint(
+    "ApproachDrawer", world="kitchen", args=("drawer", "conf"), scale=0.003, tolerance=0.002,
+    expensive=True,
+)  # fmt: skip
+def approach_free_drawer(world: KitchenWorld, drawer: str, q) -> np.ndarray:
+    """As Approach at the cabinet, with this drawer pulled out."""
+    world.drawer(drawer)  # a known drawer, else the one-line error
+    return _approach_penetration(world, "cabinet", drawer, q)
+
+
+@constraint(
+    "ApproachH", world="kitchen", args=("station", "item", "grasp", "conf"), scale=0.003,
+    tolerance=0.004, expensive=True,
+)  # fmt: skip
+def approach_free_holding(world: KitchenWorld, station: str, obj: str, g, q) -> np.ndarray:
+    """As Approach, with the held object (at the hand, by grasp g) checked against the
+    kitchen too: a placement's descent (every drawer pulled out at the cabinet, as CFreeH)."""
+    world.movable(obj)  # a known object, else the one-line error
+    drawer = "*" if station == "cabinet" else None
+    return _approach_penetration(world, station, drawer, q, held=(obj, g))
