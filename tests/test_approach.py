@@ -194,3 +194,18 @@ def test_the_approach_constraint_sees_the_spout_over_the_basin_where_physics_doe
         accepted += model[i] <= spec.tolerance
         rejected += model[i] > spec.tolerance
     assert accepted and rejected
+
+
+def test_a_miss_that_leaves_the_pear_on_its_side_says_it_tipped_over():
+    """Past its tipping angle (atan(2r/h): 38° for the pear) an object rests on its side and
+    no action of the domain picks it up: the miss's report says so. One standing still is
+    not reported tipped."""
+    from shycobra_cli.worlds.kitchen.geometry import axis_angle_matrix, quaternion_from_matrix
+
+    outcome, world, _, executor = _pick(0.015)  # a miss, the pear left standing
+    assert not outcome.ok and "tipped" not in outcome.detail
+    lying = quaternion_from_matrix(axis_angle_matrix(np.array([1.0, 0.0, 0.0]), np.pi / 2))
+    world.place_object("pear", (PEAR[0], PEAR[1], PEAR[2] + 0.035), lying)
+    assert "pear tipped over (90°)" in executor._tipped("pear")
+    again = executor._dropped("pear", "a test", {"pear"})
+    assert "pear tipped over" in again.detail

@@ -122,11 +122,26 @@ class ObjectSteps:
 
     def _dropped(self, obj: str, why: str, moving: set[str]) -> StepOutcome:
         """A grasp that did not take: the fingers open, what they moved settles, the robot
-        looks at the object where it came to rest."""
+        looks at the object where it came to rest (and sees whether it tipped over)."""
         self._open_fingers()
         self._physics(SETTLE_STEPS, moving, "settle")
         seen = replace(self._seen(obj), disturbed=True)
-        return StepOutcome(False, True, f"grasp missed {obj} ({why})", KEPT, [seen])
+        tipped = self._tipped(obj)
+        detail = f"grasp missed {obj} ({why}){'; ' + tipped if tipped else ''}"
+        return StepOutcome(False, True, detail, KEPT, [seen])
+
+    def _tipped(self, obj: str) -> str:
+        """How the object lies when it has settled beyond its tipping angle — atan(2r/h), a
+        uniform cylinder's, its centre of mass over its base's edge: it rests on its side or
+        leans on something and will not stand up again (the pear: 38°; a miss on the tray
+        left it at 54°, then on its side) — else ''. The domain's poses describe upright
+        objects: no action picks this one up, and the report says so (the loop still
+        replans: the belief's pose says nothing of the tilt)."""
+        m = self.world.movable(obj)
+        tilt = np.arccos(np.clip(self.world.object_frame(obj).rotation[2, 2], -1.0, 1.0))
+        if tilt <= np.arctan2(2 * m.radius, m.height):
+            return ""
+        return f"{obj} tipped over ({np.degrees(tilt):.0f}°): no action picks up a tipped object"
 
     def _release(self, step, v, effects, approach: np.ndarray | None = None) -> StepOutcome:
         """Put the held object down: with ``approach`` (the descent from the pre-place
@@ -162,6 +177,8 @@ class ObjectSteps:
                 return StepOutcome(False, True, detail, (*LET_GO, "loaded"), observations)
             rest = resting_facts(w, obj, pose)
             where = f"; it rests {' and '.join(map(str, rest))}" if rest else ""
+            tipped = self._tipped(obj)
+            where += f"; {tipped}" if tipped else ""
             return StepOutcome(
                 False, True, f"{obj} did not stay: {missed}{where}", LET_GO, observations, rest
             )
