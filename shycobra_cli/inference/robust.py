@@ -109,17 +109,21 @@ class RobustWeights:
             if self.noise[a] is not None and (target is None or a == target) and not self.fixed[a]
         ]
         believed = [a for a in f.variables if a in self.believed]
-        if self.specs[j].expensive and self.memo is not None:
-            return self._remembered(j, values, noisy, n)
-        if not noisy and not believed:
-            return self._call(j, values, n)
-        return self._mixed(j, values, noisy, believed, n)
 
-    def _remembered(self, j: int, values: dict[int, np.ndarray], noisy: list[int], n: int):
-        """An expensive factor's log weights, each row's computed once while decoding, which
-        scores the current assignment and the best candidates again and again: there the
-        weights are a function of the row, the noisy variables and the draws (fixed for the
-        run), and the world checks at one resolution (``refined``)."""
+        def weigh(rows: dict[int, np.ndarray], m: int) -> np.ndarray:
+            if not noisy and not believed:
+                return self._call(j, rows, m)
+            return self._mixed(j, rows, noisy, believed, m)
+
+        if self.specs[j].expensive and self.memo is not None:
+            return self._remembered(j, values, noisy, n, weigh)
+        return weigh(values, n)
+
+    def _remembered(self, j: int, values: dict[int, np.ndarray], noisy: list[int], n: int, weigh):
+        """An expensive factor's log weights, each row's computed once (by ``weigh``) while
+        decoding, which scores the current assignment and the best candidates again and
+        again: there the weights are a function of the row, the noisy variables and the
+        draws (fixed for the run), and the world checks at one resolution (``refined``)."""
         memo = self.memo.setdefault((j, tuple(noisy)), {})
         f = self.net.factors[j]
         parts = [
@@ -127,17 +131,14 @@ class RobustWeights:
             for a in f.variables
         ]
         keys = [row.tobytes() for row in np.ascontiguousarray(np.concatenate(parts, axis=1))]
-        fresh = list(dict.fromkeys(k for k in keys if k not in memo))
-        if fresh:
-            first = {k: keys.index(k) for k in fresh}
-            at = np.array([first[k] for k in fresh])
+        first: dict[bytes, int] = {}  # each row not remembered yet, at its first occurrence
+        for i, k in enumerate(keys):
+            if k not in memo:
+                first.setdefault(k, i)
+        if first:
+            at = np.fromiter(first.values(), int, len(first))
             sub = {a: (values[a][at] if values[a].ndim == 2 else values[a]) for a in f.variables}
-            believed = [a for a in f.variables if a in self.believed]
-            if noisy or believed:
-                w = self._mixed(j, sub, noisy, believed, len(at))
-            else:
-                w = self._call(j, sub, len(at))
-            memo.update(zip(fresh, w.tolist()))
+            memo.update(zip(first, weigh(sub, len(at)).tolist()))
         return np.array([memo[k] for k in keys])
 
     def _mixed(

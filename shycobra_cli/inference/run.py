@@ -193,22 +193,22 @@ def infer(
         t0 = time.perf_counter()
         with refined(world):
             kept = kept_values(net, registry, world, world_name, start)
-        checked = time.perf_counter() - t0
+        spent = {"reuse": time.perf_counter() - t0}
         if kept:
             rest = {i: x for i, x in start.items() if i not in kept}
             result = _infer_whole(
                 with_kept(net, kept), registry, world, world_name, rng, config, noise or {},
                 deadline, rest,
             )  # fmt: skip
-            result.seconds["reuse"] = checked
+            result.seconds["reuse"] = spent["reuse"]
             result.kept = len(kept)
             if result.solved or result.timed_out:
                 return result
             spent = result.seconds  # bound again as a whole: both bindings' time counts
-            result = _infer_whole(
-                net, registry, world, world_name, rng, config, noise or {}, deadline, start
-            )
-            for key, value in spent.items():
-                result.seconds[key] = result.seconds.get(key, 0.0) + value
-            return result
+        result = _infer_whole(
+            net, registry, world, world_name, rng, config, noise or {}, deadline, start
+        )
+        for key, value in spent.items():
+            result.seconds[key] = result.seconds.get(key, 0.0) + value
+        return result
     return _infer_whole(net, registry, world, world_name, rng, config, noise or {}, deadline, start)

@@ -276,7 +276,7 @@ def _held(
     n_groups = group_r.shape[0]
     # the object's frame: the link's frame times the object's frame in it
     h = held_link
-    for x in range(3):  # kernels.matmul3 and kernels.place on indices
+    for x in range(3):  # the 3 × 3 products on indices (as in kernels.forward)
         for y in range(3):
             orot[0, x, y] = (lr[h, x, 0] * held_r[i, 0, y] + lr[h, x, 1] * held_r[i, 1, y]
                              + lr[h, x, 2] * held_r[i, 2, y])  # fmt: skip

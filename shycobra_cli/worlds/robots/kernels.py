@@ -1,5 +1,6 @@
-"""The numba kernels' shared pieces: a chain as the kernels' arrays, 3-vector and 3 × 3
-arithmetic by hand (numba's matmul needs SciPy's BLAS, which shycobra does not depend on),
+"""The numba kernels' shared pieces: a chain as the kernels' arrays, a 3-vector distance,
+forward kinematics with its 3 × 3 products by hand (numba's matmul needs SciPy's BLAS, which
+shycobra does not depend on),
 forward kinematics of one configuration along a chain's arrays (``collision.CollisionModel``
 holds them), and one link's frame for a whole batch (what the constraints score a hand by)."""
 
@@ -20,24 +21,10 @@ def distance(a, b) -> float:
 
 
 @numba.njit(cache=True)
-def place(r, p, local, out) -> None:
-    """out = r · local + p (3 × 3 by hand: numba's matmul needs SciPy's BLAS)."""
-    for a in range(3):
-        out[a] = r[a, 0] * local[0] + r[a, 1] * local[1] + r[a, 2] * local[2] + p[a]
-
-
-@numba.njit(cache=True)
-def matmul3(a, b, out) -> None:
-    for x in range(3):
-        for y in range(3):
-            out[x, y] = a[x, 0] * b[0, y] + a[x, 1] * b[1, y] + a[x, 2] * b[2, y]
-
-
-@numba.njit(cache=True)
 def forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m, rj) -> None:
     """Link frames (root frame) of configuration q into lr, lp (position 0: the root).
 
-    matmul3 and place written out on indices: a view (``lr[p]``) handed to a function costs a
+    The 3 × 3 products written out on indices: a view (``lr[p]``) handed to a function costs a
     reference count each, which was a third of the time here. Same sums, same order."""
     for x in range(3):
         for y in range(3):
@@ -134,6 +121,4 @@ __all__ = [
     "forward",
     "kernel_array",
     "link_frame",
-    "matmul3",
-    "place",
 ]
