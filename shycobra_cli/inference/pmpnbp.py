@@ -26,8 +26,10 @@ One iteration:
 
 After each iteration the max-product assignment (one coordinate-ascent sweep over the current
 samples) is scored by its joint log weight Σ_f log σ_f (+ log priors) and the best is kept;
-inference stops after K iterations, or once that maximum joint belief has not improved (by
-``min_gain``) for ``patience`` iterations and satisfies every factor. The final assignment is decoded by
+inference stops after K iterations, or once the hard factors' and priors' part of that maximum
+joint belief has not passed its best (by ``min_gain``) for ``patience`` iterations and the best
+satisfies every factor (or a feasible warm start is there to fall back on). The final
+assignment is decoded by
 coordinate ascent over the final sample sets, generator proposals and local perturbations,
 with block moves of a variable and its generator-derived followers, starting from the best
 assignment seen; a world with a ``refine(bool)`` method (the kitchen)
@@ -208,13 +210,23 @@ class _Inference(RobustWeights, Decoding):
         return np.lexsort((self.rng.random(len(score)), -score))
 
     def joint(self, assign: list[np.ndarray]) -> float:
-        total = 0.0
+        return sum(self.joint_parts(assign))
+
+    def joint_parts(self, assign: list[np.ndarray]) -> tuple[float, float]:
+        """The joint log weight of an assignment in two parts: the hard factors' and the
+        priors' (how well it holds and how likely it is), and the soft factors' (preferences:
+        Motion's short paths)."""
+        hard = soft = 0.0
         for j, f in enumerate(self.net.factors):
-            total += float(self._robust(j, {a: assign[a] for a in f.variables}, None, 1)[0])
+            w = float(self._robust(j, {a: assign[a] for a in f.variables}, None, 1)[0])
+            if self.soft[j]:
+                soft += w
+            else:
+                hard += w
         for i in self.free:
             p = self._prior(i, assign[i][None])
-            total += 0.0 if p is None else float(p[0])
-        return total
+            hard += 0.0 if p is None else float(p[0])
+        return hard, soft
 
     # ------------------------------------------------------------ message passing
     def _combine(self, logws: list[np.ndarray]) -> np.ndarray:
@@ -285,15 +297,22 @@ class _Inference(RobustWeights, Decoding):
         return x
 
     def run(
-        self, init: list[np.ndarray]
+        self, init: list[np.ndarray], settle: bool = False
     ) -> tuple[list[np.ndarray], list[float], int, list[np.ndarray]]:
+        """Message passing from the samples ``init`` (each variable's first its elite): the
+        best assignment, the best joint log weight per iteration, the iterations run and each
+        variable's candidates for decoding. It stops once the best has not improved for
+        ``patience`` iterations and satisfies every factor — or, with ``settle`` (a feasible
+        binding to fall back on: the warm start), whether or not it does: the decoding's
+        refined proposals resolve what is left, else the fallback is returned."""
         cfg, net = self.cfg, self.net
         support = [s.copy() for s in init]
         belief = [s.copy() for s in init]
         msgs = {(j, i): np.zeros(cfg.samples) for i in self.free for j in self.factors_of[i]}
         priors = {i: self._prior(i, support[i]) for i in self.free}
         best = [s[0].copy() for s in init]
-        best_joint, history, stall, done = self.joint(best), [], 0, 0
+        best_hard, best_soft = self.joint_parts(best)
+        best_joint, history, stall, done = best_hard + best_soft, [], 0, 0
         for it in range(1, cfg.iterations + 1):
             if self.out_of_time():
                 break
@@ -349,15 +368,20 @@ class _Inference(RobustWeights, Decoding):
                 current = self.decode(
                     current, support, sweeps=cfg.iteration_sweeps, refine=False, lazy=1
                 )
-            joint = self.joint(current)
+            hard, soft = self.joint_parts(current)
+            joint = hard + soft
             if joint > best_joint + 1e-9:
-                # kept; a gain below min_gain counts towards patience as none would
-                stall = 0 if joint > best_joint + cfg.min_gain else stall + 1
-                best_joint, best = joint, current
+                # kept; an iteration that did not raise the hard factors' and priors' part
+                # past its best so far by min_gain counts towards patience as none would:
+                # shorter paths alone (the soft part), or a margin won back that an earlier
+                # iteration traded for them, do not keep the iterations going (the decoding
+                # shortens the paths)
+                stall = 0 if hard > best_hard + cfg.min_gain else stall + 1
+                best_joint, best_hard, best = joint, max(best_hard, hard), current
             else:
                 stall += 1
             history.append(best_joint)
             done = it
-            if stall >= cfg.patience and self.feasible(best):
+            if stall >= cfg.patience and (settle or self.feasible(best)):
                 break
         return best, history, done, [np.concatenate([s, b]) for s, b in zip(support, belief)]

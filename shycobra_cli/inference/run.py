@@ -50,7 +50,7 @@ def _infer_whole(
         if not engine.fixed[i] and len(init[i]) > slot:
             init[i][slot] = x
     t1 = time.perf_counter()
-    best, history, iterations, candidates = engine.run(init)
+    best, history, iterations, candidates = engine.run(init, settle=warm is not None)
     t2 = time.perf_counter()
     with refined(world):
         assign = engine.decode(best, candidates)
