@@ -181,10 +181,11 @@ def test_a_recorded_run_is_the_gif_configured_with_the_outcome_of_the_unrecorded
     assert _decided(report) == _decided(json.loads(unrecorded.stdout))
     assert end.read_bytes() == unrecorded.end  # every body where the unrecorded run left it
     # frames: one a plan; per step its motions' and physics phases' frames, and its end; the
-    # end of the run. In retrieve: opening a drawer is one motion, inspecting none, a pick
+    # end of the run. In retrieve: opening a drawer is one motion and two phases (the
+    # approach into the handle, the fingers closing on the bar), inspecting none, a pick
     # from the drawer a motion and three phases (the approach driven in, the fingers
     # closing, the lift)
-    shape = {"open-drawer": (1, 0), "inspect": (0, 0), "pick-from-drawer": (1, 3)}
+    shape = {"open-drawer": (1, 2), "inspect": (0, 0), "pick-from-drawer": (1, 3)}
     per_step = [shape[s["action"]] for s in report["steps"]]
     expected = len(report["plans"]) + 1 + sum(3 * m + 3 * c + 1 for m, c in per_step)
     with Image.open(gif) as image:

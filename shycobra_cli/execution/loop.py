@@ -23,6 +23,7 @@ from ..binding import BoundPlan, infer, make_world, plan_task
 from ..deadline import Deadline
 from ..errors import InputError, PlannerFailure
 from ..inference import PMPNBPConfig
+from ..language.syntax import Atom
 from ..network.carry import keyed_values
 from ..planner import PlannerConfig
 from ..plugins import REGISTRY, Registry
@@ -370,6 +371,9 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> tuple[str | None, int]
             state.apply(step.action.effect, env, only=outcome.kept)
             # where the world found a let-go object resting, among the problem's objects
             state.facts.update(a for a in outcome.found if set(a.args) <= state.objects.keys())
+            for atom in outcome.ended:
+                state.facts -= {f for f in state.facts if f.predicate == atom.predicate}
+                state.facts.add(Atom(atom.predicate, tuple(env.get(a, a) for a in atom.args)))
         observed |= observe(outcome, state, belief, config.noise, executor, run.assumed)
         kind = (
             "ok" if outcome.ok and outcome.expected else ("unexpected" if outcome.ok else "error")

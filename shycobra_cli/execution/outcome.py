@@ -36,3 +36,7 @@ class StepOutcome:
     # facts the world found to hold after an error: where an object it let go came to rest
     # (on a surface, in a container), so a later plan can pick it from there
     found: tuple[Atom, ...] = ()
+    # atoms over the step's parameters that hold after an error in place of the state's atoms
+    # of the same predicate: where the arm really is (a push that lost the handle leaves the
+    # hand at the grip, not where the push was to end)
+    ended: tuple[Atom, ...] = ()

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ...execution.noise import NoiseModel
-from ...execution.outcome import FactObservation, PoseObservation, StepOutcome
+from ...execution.outcome import PoseObservation, StepOutcome
 from ...execution.state import literals
 from ...execution.step_check import step_violations
 from ...execution.watching import Recording, Viewing, Watcher
@@ -46,7 +46,7 @@ from .approach import (
     pushing,
 )
 from .bullet import pb
-from .fixture_steps import FixtureSteps
+from .fixture_steps import FixtureSteps, fixture_of
 from .geometry import Frame
 from .object_steps import ObjectSteps, lets_go
 from .robot import ARM, FINGERS, OPEN
@@ -100,7 +100,7 @@ class KitchenExecutor(ObjectSteps, FixtureSteps):
         else:
             pb.restoreState(self._saved, physicsClientId=w.client)
         w.robot.set_station(w.scene.stations[self.station])
-        w.set_open_drawer(self.drawer)
+        self._slide_drawers()
         w.robot.set_arm(self.q)
 
     def watch(self, viewing: Viewing | None, recording: Recording | None) -> list[Watcher]:
@@ -251,7 +251,7 @@ class KitchenExecutor(ObjectSteps, FixtureSteps):
         ]
         reached = {"?q0": self.q}
         approach = None  # the last part of the motion, driven in physics by a pick or placement
-        fixture = _fixture(step)  # a handle gripped or a button pressed: (constraint, name)
+        fixture = fixture_of(step)  # a handle gripped or a button pressed: (constraint, name)
         if {"?q0", "?t", "?q"} <= v.keys():
             end = self.noise.reach(v["?q"], self.rng)
             driven = self._drives(effects) or fixture is not None
@@ -282,6 +282,8 @@ class KitchenExecutor(ObjectSteps, FixtureSteps):
             self._open_fingers()  # let go of the bar
         self._drive(effects)
         missed = self._violated(step, {**v, **reached}, ("conf",))
+        if missed.lower().startswith("handle") and "?q2" in reached:
+            return self._lost_handle(missed, reached["?q"])
         if missed:
             if approach is not None:  # not picking nor placing: the motion ends as commanded
                 self._follow(approach)
@@ -290,7 +292,7 @@ class KitchenExecutor(ObjectSteps, FixtureSteps):
         for positive, atom in effects:
             if atom.predicate == "open":
                 self.drawer = atom.args[0] if positive else None
-                w.set_open_drawer(self.drawer)
+                self._slide_drawers()
             elif atom.predicate == "located" and positive:
                 return self._inspect(atom.args[0])
             elif atom.predicate == "holding" and positive:
@@ -386,42 +388,9 @@ class KitchenExecutor(ObjectSteps, FixtureSteps):
         found = step_violations(step, values, self.world, "kitchen", select=select, slack=SLACK)
         return f"{found[0].constraint} off by {1000 * found[0].amount:.0f} mm" if found else ""
 
-    def _inspect(self, obj: str) -> StepOutcome:
-        """Look into the pulled-out drawer for the object."""
-        drawer, w = self.drawer, self.world
-        if drawer is None:
-            return StepOutcome(False, True, "nothing to look into: every drawer is closed", KEPT)
-        d = w.scene.drawers[drawer]
-        pose = w.object_pose(obj)
-        centre = np.array([d.floor[0] - w.scene.drawer_travel, d.floor[1]])
-        inside = bool(np.all(np.abs(pose[:2] - centre) <= np.array(d.inner[:2]) / 2))
-        fact = Atom("in-drawer", (obj, drawer))
-        if not inside:
-            return StepOutcome(
-                True, False, f"{obj} is not in {drawer}", (), [FactObservation(fact, False)]
-            )
-        return StepOutcome(
-            True,
-            True,
-            f"{obj} found in {drawer}",
-            (),
-            [FactObservation(fact, True), self._seen(obj)],
-        )
-
     def _seen(self, obj: str) -> PoseObservation:
         """A perception of the object from the robot's camera where it stands: its noise
         longer along the viewing ray by the noise model's ratio, and that covariance."""
         camera = self.world.camera_at(self.station, self.noise.camera)
         value = self.noise.perceive(self.world.object_pose(obj), self.rng, camera)
         return PoseObservation(obj, value, self.noise.covariance(value, camera))
-
-
-def _fixture(step) -> tuple[str, str] | None:
-    """("Handle", drawer) or ("Press", button) when the step grips a drawer's handle or
-    presses a button at the end of its motion (its constraint over the motion's ``?q``)."""
-    for item in step.action.constraints:
-        atom = getattr(item, "constraint", item)
-        if atom.name in ("Handle", "Press") and "?q" in atom.args:
-            name = atom.args[0] if atom.name == "Handle" else atom.args[1]
-            return atom.name, str(step.symbolic.get(name, name))
-    return None

@@ -15,7 +15,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...execution.outcome import StepOutcome
+from ...execution.outcome import FactObservation, StepOutcome
+from ...language.syntax import Atom
 from .acceptance import KEPT
 from .approach import FINGER_HOLD
 from .bullet import pb
@@ -32,6 +33,80 @@ class FixtureSteps:
     world: KitchenWorld
     q: np.ndarray
     station: str
+    drawer: str | None
+    held: tuple | None
+
+    def _slide_drawers(self) -> None:
+        """Every drawer as the executor has it (``drawer`` pulled out, the others closed),
+        with what lies in it: the problem places a drawer's contents where they stand with
+        the drawer pulled out, so a closed drawer's contents slide in with it, drawer_travel
+        into the cabinet, and out again when it is opened. Left out there, they stood in
+        front of the closed drawer, where the hand reaching for its handle met them (the
+        grip's guarded approach stopped 63 mm short of the bar on the pear)."""
+        w = self.world
+        travel = np.array([w.scene.drawer_travel, 0.0, 0.0])
+        held = None if self.held is None else self.held[0]
+        for name in w.scene.drawers:
+            opened = name == self.drawer
+            for obj in w.scene.movables:
+                if obj != held and self._in_drawer(obj, name, pulled=not opened):
+                    self._shift(obj, -travel if opened else travel)
+        w.set_open_drawer(self.drawer)
+
+    def _in_drawer(self, obj: str, drawer: str, pulled: bool = True) -> bool:
+        """Whether the object stands in the drawer's footprint, the drawer pulled out (or
+        ``pulled=False``: closed)."""
+        w = self.world
+        d = w.scene.drawers[drawer]
+        pose = w.object_pose(obj)
+        centre = np.array([d.floor[0] - (w.scene.drawer_travel if pulled else 0.0), d.floor[1]])
+        return bool(
+            np.all(np.abs(pose[:2] - centre) <= np.array(d.inner[:2]) / 2)
+            and d.floor[2] - 0.01 <= pose[2] <= d.floor[2] + d.inner[2]
+        )
+
+    def _shift(self, obj: str, by: np.ndarray) -> None:
+        body, client = self.world.bodies.movables[obj], self.world.client
+        position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+        pb.resetBasePositionAndOrientation(
+            body, (np.asarray(position) + by).tolist(), orientation, physicsClientId=client
+        )
+
+    def _lost_handle(self, missed: str, grip: np.ndarray) -> StepOutcome:
+        """A pull or push that ended with the bar out of the fingers' reach (the step's
+        Handle constraint at the configuration reached): the drawer did not follow, and the
+        hand is not where the pull or push was to end — a push's end lies inside the open
+        drawer, where every replan's motion would start in collision. It lets go at the bar
+        it gripped (``grip``, reached), the drawer as it was, and the robot knows its arm is
+        there (``ended``)."""
+        self.q = grip
+        self.world.robot.set_arm(self.q)
+        return StepOutcome(
+            False,
+            True,
+            f"missed: {missed} (the drawer did not follow: the hand let go at the handle)",
+            ("robot-at",),
+            ended=(Atom("arm-at", ("?q",)),),
+        )
+
+    def _inspect(self, obj: str) -> StepOutcome:
+        """Look into the pulled-out drawer for the object."""
+        drawer = self.drawer
+        if drawer is None:
+            return StepOutcome(False, True, "nothing to look into: every drawer is closed", KEPT)
+        inside = self._in_drawer(obj, drawer)
+        fact = Atom("in-drawer", (obj, drawer))
+        if not inside:
+            return StepOutcome(
+                True, False, f"{obj} is not in {drawer}", (), [FactObservation(fact, False)]
+            )
+        return StepOutcome(
+            True,
+            True,
+            f"{obj} found in {drawer}",
+            (),
+            [FactObservation(fact, True), self._seen(obj)],
+        )
 
     def _grip_handle(self, drawer: str, approach: np.ndarray | None) -> StepOutcome:
         """Drive the open hand along ``approach`` into the drawer's handle (guarded), close
@@ -110,3 +185,15 @@ class FixtureSteps:
 
 
 __all__ = ["FixtureSteps"]
+
+
+def fixture_of(step) -> tuple[str, str] | None:
+    """("Handle", drawer) or ("Press", button) when the step grips a drawer's handle or
+    presses a button at the end of its motion (its constraint over the motion's ``?q``)."""
+    for item in step.action.constraints:
+        atom = getattr(item, "constraint", item)
+        kind = {"handle": "Handle", "press": "Press"}.get(atom.name.lower())
+        if kind is not None and "?q" in atom.args:
+            name = atom.args[0] if kind == "Handle" else atom.args[1]
+            return kind, str(step.symbolic.get(name, name))
+    return None
