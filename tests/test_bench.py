@@ -193,6 +193,7 @@ def test_summary_groups_by_task_algorithm_and_noise():
             "joint_noise": 0.0,
             "ray_ratio": 1.0,
             "subsamples": j,
+            "weights": "mean",
             "success": s,
             "planning_time_s": t,
             "errors": e,

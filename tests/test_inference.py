@@ -271,7 +271,7 @@ def test_noise_sub_samples_come_in_antithetic_pairs():
     assert np.allclose(m[1:7].sum(axis=0), 0.0)
 
 
-def _engine(expensive: bool, calls: list, expensive_subsamples: int = 8):
+def _engine(expensive: bool, calls: list, expensive_subsamples: int = 8, weights: str = "mean"):
     from shycobra_cli.inference.pmpnbp import _Inference
 
     reg = Registry(loaded=True)
@@ -285,7 +285,9 @@ def _engine(expensive: bool, calls: list, expensive_subsamples: int = 8):
         return np.maximum(0.0, np.abs(x[:, 0]) - 0.1)
 
     net = ConstraintNetwork([Variable("x", "x", 1, "free")], [Factor("Band", (0,), 1)])
-    config = PMPNBPConfig(noise_subsamples=16, expensive_subsamples=expensive_subsamples)
+    config = PMPNBPConfig(
+        noise_subsamples=16, expensive_subsamples=expensive_subsamples, subsample_weights=weights
+    )
     rng = np.random.default_rng(0)
     return _Inference(net, reg, LineWorld({}), "band", rng, config, {"x": np.array([0.05])})
 
@@ -323,3 +325,22 @@ def test_decoding_evaluates_an_expensive_factor_once_a_row_and_weighs_alike():
     assert sorted(calls[0]) == sorted(ROWS[[1, 2, 4], 0])
     np.testing.assert_array_equal(again, plain)
     np.testing.assert_array_equal(first, plain[[0, 3]])
+
+
+def test_the_mixture_is_the_mean_weight_over_the_noise_not_the_density_weighted_one():
+    from shycobra_cli.inference.weights import logsumexp
+
+    edge = np.array([[0.1]])  # on the band's edge: about half its sub-samples fall outside
+    mean = _engine(False, [])
+    subs = 0.1 + 0.05 * mean.eps[0][:, 0]
+    each = mean.specs[0].log_weight(np.maximum(0.0, np.abs(subs) - 0.1))
+    # the draws follow the noise: their plain mean estimates the expected weight
+    got = mean._robust(0, {0: edge}, None, 1)[0]
+    assert got == pytest.approx(float(logsumexp(each) - np.log(16)), abs=1e-9)
+    # weighted by their density as well (the paper's p̂, literally), the value as planned
+    # (ε = 0, the density's peak) weighs most, and the edge looks better than it is (with a
+    # 7-joint configuration sub-sample 0 took 50-85 % of the mixture: docs/noise.md)
+    density = _engine(False, [], weights="density")
+    p = np.exp(density._mixture([0], [], 16))
+    assert p[0] == p.max() and p[0] > 1 / 16
+    assert density._robust(0, {0: edge}, None, 1)[0] > got

@@ -33,6 +33,7 @@ COLUMNS = (
     "ray_ratio",  # std of perception along the camera's ray over pose_noise (1: isotropic)
     "camera",  # x,y,z (m) in the robot base's frame
     "subsamples",  # J: sub-samples of every noise source in the robust weights
+    "weights",  # how the sub-samples mix: mean (1/J each) or density (the paper's p̂)
     "samples",
     "iterations",
     "success",
@@ -58,6 +59,7 @@ LATER = {
     "ray_ratio": "1",
     "camera": ",".join(f"{v:g}" for v in DEFAULT_CAMERA),
     "subsamples": "4",
+    "weights": "density",  # before session 10 the sub-samples mixed by their density
 }
 
 
@@ -103,6 +105,7 @@ class RunSpec:
     samples: int
     iterations: int
     subsamples: int = 16  # J, as simulate's default
+    weights: str = "mean"  # PMPNBPConfig.subsample_weights
     ray_ratio: float = 1.0
     camera: tuple[float, float, float] = DEFAULT_CAMERA  # in the robot base's frame
     max_steps: int = 80
@@ -213,7 +216,10 @@ def execute(spec: RunSpec) -> dict:
         task = load_task(domain_file("kitchen"), path)
     config = SimulationConfig(
         PMPNBPConfig(
-            samples=spec.samples, iterations=spec.iterations, noise_subsamples=spec.subsamples
+            samples=spec.samples,
+            iterations=spec.iterations,
+            noise_subsamples=spec.subsamples,
+            subsample_weights=spec.weights,
         ),
         NoiseModel(spec.pose_noise, spec.joint_noise, spec.ray_ratio, tuple(spec.camera)),
         max_steps=spec.max_steps,

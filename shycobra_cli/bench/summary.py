@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-GROUP = ("task", "algorithm", "pose_noise", "joint_noise", "ray_ratio", "subsamples")
+GROUP = ("task", "algorithm", "pose_noise", "joint_noise", "ray_ratio", "subsamples", "weights")
 SUMMARY_COLUMNS = (
     *GROUP,
     "runs",

@@ -196,6 +196,14 @@ def noise_options(command):
                 help="Sub-samples J of every noise source (joint noise, believed poses) in "
                 "the inference's weights.",
             ),
+            click.option(
+                "--subsample-weights",
+                type=click.Choice(["mean", "density"]),
+                default=PMPNBPConfig.subsample_weights,
+                show_default=True,
+                help="How the sub-samples mix into a weight: their mean (the expected weight "
+                "under the noise) or by their density (the paper's p̂, literally).",
+            ),
         ),
     )
 

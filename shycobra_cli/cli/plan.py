@@ -169,6 +169,14 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     help="Sub-samples J per sample of a noisy variable.",
 )
 @click.option(
+    "--subsample-weights",
+    type=click.Choice(["mean", "density"]),
+    default=PMPNBPConfig.subsample_weights,
+    show_default=True,
+    help="How the sub-samples mix into a weight: their mean (the expected weight under the "
+    "noise) or by their density (the paper's p̂, literally).",
+)
+@click.option(
     "--window",
     type=click.IntRange(min=0),
     default=PMPNBPConfig.window,
@@ -216,6 +224,7 @@ def plan_command(
     combine,
     noise,
     subsamples,
+    subsample_weights,
     window,
     no_warm_start,
     graph_file,
@@ -245,6 +254,7 @@ def plan_command(
                 iterations=iterations,
                 combine=combine,
                 noise_subsamples=subsamples,
+                subsample_weights=subsample_weights,
                 window=window,
                 window_commit=max(1, window // 2),
                 warm_start=not no_warm_start,

@@ -86,6 +86,7 @@ def simulate_command(
     iterations,
     algorithm,
     subsamples,
+    subsample_weights,
     seed,
     max_steps,
     max_replans,
@@ -123,7 +124,12 @@ def simulate_command(
     if task.problem.world is None:
         raise InputError(f"{problem}: simulate needs a problem with a (:world …)")
     config = SimulationConfig(
-        PMPNBPConfig(samples=samples, iterations=iterations, noise_subsamples=subsamples),
+        PMPNBPConfig(
+            samples=samples,
+            iterations=iterations,
+            noise_subsamples=subsamples,
+            subsample_weights=subsample_weights,
+        ),
         perception_noise(ctx, task.problem, pose_noise, joint_noise, ray_ratio, camera),
         PlannerConfig(),
         max_steps,

@@ -1,7 +1,9 @@
 """The weights of a factor over the noise (paper §IV-F, our reading): J sub-samples of every
 noisy variable (execution noise, φ^j = φ + δ ε_j) and of every believed one (its most likely
-value and J - 1 draws of the problem's belief), mixed by their normalised density into one
-log weight Σ_j p̂(φ^j) σ_f(φ^j, x̂…). A part of the PMPNBP engine (``pmpnbp._Inference``
+value and J - 1 draws of the problem's belief), mixed into one log weight: their mean
+(1/J) Σ_j σ_f(φ^j, x̂…), the expected weight under the noise, or — the paper's Eq., read
+literally — Σ_j p̂(φ^j) σ_f(φ^j, x̂…) with p̂ their normalised density
+(``PMPNBPConfig.subsample_weights``). A part of the PMPNBP engine (``pmpnbp._Inference``
 inherits it), split off by concern: these methods use the engine's factors and specs."""
 
 from __future__ import annotations
@@ -141,6 +143,18 @@ class RobustWeights:
             memo.update(zip(first, weigh(sub, len(at)).tolist()))
         return np.array([memo[k] for k in keys])
 
+    def _mixture(self, noisy: list[int], believed: list[int], jj: int) -> np.ndarray:
+        """Log weights (jj,) of the sub-samples in a factor's mixture: each 1/J (``mean``:
+        the draws follow the noise, so their mean estimates the expected weight), or each
+        by its normalised density jointly over the sources (``density``: paper §IV-F,
+        p̂(φ^j), literally)."""
+        if self.cfg.subsample_weights == "mean":
+            return np.full(jj, -np.log(jj))
+        return normalise(
+            sum((self.eps_logp[a][:jj] for a in noisy), np.zeros(jj))
+            + sum((self.believed_logp[a][:jj] for a in believed), np.zeros(jj))
+        )
+
     def _mixed(
         self, j: int, values: dict[int, np.ndarray], noisy: list[int], believed: list[int], n: int
     ) -> np.ndarray:
@@ -175,12 +189,7 @@ class RobustWeights:
         else:
             lw = self._call(j, {a: r.reshape(n * jj, -1) for a, r in rows.items()}, n * jj)
             lw = lw.reshape(n, jj)
-        # every sub-sample weighted by its normalised density, jointly over the sources
-        # (paper §IV-F: p̂(φ^j))
-        logp = normalise(
-            sum((self.eps_logp[a][:jj] for a in noisy), np.zeros(jj))
-            + sum((self.believed_logp[a][:jj] for a in believed), np.zeros(jj))
-        )
+        logp = self._mixture(noisy, believed, jj)
         robust = logsumexp(lw + logp[None], axis=1)
         # ... and it must hold as planned: sub-sample 0 (the value itself, a believed one at
         # its most likely) beyond the tolerance costs what it is beyond it, and its robust
