@@ -62,3 +62,30 @@ def test_a_push_that_loses_the_bar_leaves_the_hand_at_the_handle_of_the_open_dra
     # the hand let go at the bar: clear of the open drawer, where a replan starts from
     assert np.max(np.abs(executor.q - q[0])) < 0.05
     assert world.arm.penetration(executor.q[None], "cabinet", "drawer2")[0] < 0.002
+
+
+def test_a_close_that_misses_the_bar_leaves_the_arm_known_at_the_grip_not_at_the_push_end():
+    # the fingers close 3 cm above the open drawer's bar: the push never happens, and the
+    # robot's state has its arm at the grip (it was once given the push's end, inside the
+    # drawer, and every replan's close-drawer started in collision)
+    task = load_task(DOMAIN, problem_file("kitchen", "retrieve"))
+    world = make_world(task)
+    executor = world.executor(task, NoiseModel(0.0, 0.0), np.random.default_rng(0))
+    executor.station, executor.drawer = "cabinet", "drawer2"
+    world.set_open_drawer("drawer2")
+    executor.restore()
+    (closed, orn), (pulled, _) = world.handle_targets("drawer2")
+    rotation = matrix_from_quaternion(orn)[None]
+    rng = np.random.default_rng(1)
+    high = pulled + np.array([0.0, 0.0, 0.03])
+    q, err = world.arm.inverse(high[None], rotation, "cabinet", rng, restarts=8, clear_of="drawer2")
+    q2, err2 = world.arm.inverse(closed[None], rotation, "cabinet", rng, near=q, restarts=8)
+    assert err[0] < 0.002 and err2[0] < 0.002
+    executor.q = q[0].copy()
+    step = _step(task, "close-drawer", ("drawer2",))
+    values = {"?q0": q[0], "?q": q[0], "?q2": q2[0], "?t": np.zeros(14)}
+    outcome = executor.execute(step, values)
+    assert not outcome.ok and "missed the handle of drawer2" in outcome.detail
+    assert outcome.kept == ("robot-at",) and outcome.ended == (Atom("arm-at", ("?q",)),)
+    assert world.open_drawer == "drawer2"
+    assert world.arm.penetration(executor.q[None], "cabinet", "drawer2")[0] < 0.002

@@ -17,7 +17,7 @@ import numpy as np
 
 from ...execution.outcome import FactObservation, StepOutcome
 from ...language.syntax import Atom
-from .acceptance import KEPT
+from .acceptance import AT_GRIP, KEPT, MOVED
 from .approach import FINGER_HOLD
 from .bullet import pb
 from .capture import FINGERTIP
@@ -85,8 +85,8 @@ class FixtureSteps:
             False,
             True,
             f"missed: {missed} (the drawer did not follow: the hand let go at the handle)",
-            ("robot-at",),
-            ended=(Atom("arm-at", ("?q",)),),
+            MOVED,
+            ended=AT_GRIP,
         )
 
     def _inspect(self, obj: str) -> StepOutcome:
