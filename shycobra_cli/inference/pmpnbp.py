@@ -69,14 +69,16 @@ class PMPNBPConfig:
     # J = 16's 0.67 (3.8x the planning time); J = 100 costs 4x J = 16 an iteration and changed
     # no error measured at δp 4 mm x3 (docs/benchmark.md)
     noise_subsamples: int = 16
-    # how the J sub-samples' weights mix: "mean" — each 1/J, the Monte Carlo estimate of a
-    # factor's expected weight under the noise the sub-samples are drawn from; "density" —
-    # each by its normalised Gaussian density p̂(φ^j), the paper's Eq. of §IV-F read
-    # literally, which counts the density twice (the draws already follow it): sub-sample 0
-    # (the value as planned, the density's peak) took 50-85 % of a 7-joint Grip mixture,
-    # an effective 1.4-3.6 of 16, and every exact IK solution scored nearly fully robust
-    # where 6-38 % of its sub-samples held (docs/noise.md, session 10)
-    subsample_weights: str = "mean"
+    # how the J sub-samples' weights mix: "density" — each by its normalised Gaussian
+    # density p̂(φ^j), the paper's Eq. of §IV-F read literally, which counts the density
+    # twice (the draws already follow it): sub-sample 0 (the value as planned, the peak)
+    # takes 37-59 % of a 7-joint mixture, an effective 2.7-4.9 of 16; "mean" — each 1/J,
+    # the Monte Carlo estimate of the expected weight under the noise. Measured (retrieve
+    # and wash at δc 15 mrad, 12 problems each, J = 16): "mean" made more errors, 4.75 and
+    # 3.33 a run against 2.58 and 2.08 (29 drawer grasp misses on retrieve against 12): the
+    # inference fits the binding to the 15 fixed draws, and the density's weight on the
+    # binding as planned is what keeps it from that (docs/benchmark.md, session 10)
+    subsample_weights: str = "density"
     # J of an expensive factor (collision along a path: its cost is J paths a sample) is at
     # most this: at J = 100 the paths took 4.0 of a retrieve iteration's 0.56 s
     # (benchmarks/inference.py); the cheap factors that decide a pick (Grip) get all J
