@@ -344,3 +344,15 @@ def test_the_mixture_is_the_mean_weight_over_the_noise_not_the_density_weighted_
     p = np.exp(density._mixture([0], [], 16))
     assert p[0] == p.max() and p[0] > 1 / 16
     assert density._robust(0, {0: edge}, None, 1)[0] > got
+
+
+def test_a_factor_report_carries_the_robust_weight_the_inference_maximised():
+    engine = _engine(False, [])
+    edge = [np.array([0.1])]  # inside the band as planned, outside for half the noise
+    (plain,) = engine.reports(edge)
+    (report,) = engine.reports(edge, robust=True)
+    assert plain.robust_log_weight is None and report.log_weight == 0.0
+    assert report.robust_log_weight == pytest.approx(engine._robust(0, {0: edge[0]}, None, 1)[0])
+    assert report.robust_log_weight < -0.1  # the noise takes it out of the band
+    (inner,) = engine.reports([np.array([0.0])], robust=True)
+    assert inner.robust_log_weight > report.robust_log_weight

@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 import click
+import numpy as np
 
 from ..binding import BoundPlan, plan_task
 from ..deadline import Deadline
@@ -66,6 +67,9 @@ def plan_to_dict(plan: BoundPlan, timing: dict[str, float]) -> dict:
                 "variables": list(f.variables),
                 "step": f.step,
                 "weight": _num(f.weight),
+                "robust_weight": None
+                if f.robust_log_weight is None
+                else _num(float(np.exp(f.robust_log_weight))),
                 "violation": _num(f.violation),
                 "tolerance": _num(f.tolerance) if f.tolerance != float("inf") else None,
                 "satisfied": f.satisfied,
@@ -95,10 +99,14 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
         click.echo("; timeout: the time limit cut planning short; the best binding found by then:")
     if plan.inference is not None:
         inf = plan.inference
-        click.echo(f"; factors after {inf.iterations} PMPNBP iterations (weight, violation):")
+        click.echo(
+            f"; factors after {inf.iterations} PMPNBP iterations "
+            "(weight as planned, robust weight over the noise, violation):"
+        )
         for f in inf.factors:
             mark = "ok" if f.satisfied else "VIOLATED"
-            click.echo(f";   {f.label:<36} {f.weight:8.4f}  {f.violation:.2e}  {mark}")
+            robust = "" if f.robust_log_weight is None else f"{np.exp(f.robust_log_weight):8.4f}"
+            click.echo(f";   {f.label:<36} {f.weight:8.4f}  {robust:>8}  {f.violation:.2e}  {mark}")
         if inf.violated:
             names = ", ".join(f"{f.label}" for f in inf.violated)
             click.echo(f"; infeasible: {len(inf.violated)} factor(s) beyond tolerance: {names}")

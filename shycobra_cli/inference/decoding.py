@@ -192,7 +192,9 @@ class Decoding:
             score = full
         return score
 
-    def reports(self, assign: list[np.ndarray]) -> list[FactorReport]:
+    def reports(self, assign: list[np.ndarray], robust: bool = False) -> list[FactorReport]:
+        """Every factor at the assignment: its violation and weight as planned, and (with
+        ``robust``) the robust weight the inference maximises, over the sub-samples."""
         out = []
         for j, f in enumerate(self.net.factors):
             spec = self.specs[j]
@@ -213,6 +215,7 @@ class Decoding:
                     v,
                     spec.tolerance,
                     float(max(spec.log_weight(np.array([v]))[0], LOG_FLOOR)),
+                    float(self._robust(j, values, None, 1)[0]) if robust else None,
                 )
             )
         return out

@@ -15,7 +15,10 @@ class FactorReport:
     step: int
     violation: float
     tolerance: float
-    log_weight: float
+    log_weight: float  # at the binding as planned, no noise
+    # the robust weight the inference maximised: mixed over the noise's and the beliefs'
+    # sub-samples (None where not computed; equal to log_weight without noise)
+    robust_log_weight: float | None = None
 
     @property
     def weight(self) -> float:

@@ -55,11 +55,11 @@ def _infer_whole(
     with refined(world):
         assign = engine.decode(best, candidates)
         timed_out = engine.timed_out  # the deadline stopped an iteration or a sweep
-        reports = engine.reports(assign)
+        reports = engine.reports(assign, robust=True)
         if warm is not None and any(not r.satisfied for r in reports):
             # the maximum joint weight left a factor just beyond tolerance where the warm
             # start satisfied them all: a feasible binding beats a heavier infeasible one
-            warm_reports = engine.reports(warm)
+            warm_reports = engine.reports(warm, robust=True)
             if all(r.satisfied for r in warm_reports):
                 assign, reports = warm, warm_reports
     t3 = time.perf_counter()
@@ -149,7 +149,7 @@ def _infer_windowed(
             committed[i] = sampler.draw([i], committed, 1)[i][0]
     assign = [committed[i] for i in range(len(net.variables))]
     with refined(world):
-        reports = engine.reports(assign)
+        reports = engine.reports(assign, robust=True)
     seconds["decode"] = seconds.get("decode", 0.0) + time.perf_counter() - t0
     return InferenceResult(
         {v.name: assign[i] for i, v in enumerate(net.variables)},
