@@ -203,9 +203,10 @@ def test_a_miss_that_leaves_the_pear_on_its_side_says_it_tipped_over():
     from shycobra_cli.worlds.kitchen.geometry import axis_angle_matrix, quaternion_from_matrix
 
     outcome, world, _, executor = _pick(0.015)  # a miss, the pear left standing
-    assert not outcome.ok and "tipped" not in outcome.detail
+    assert not outcome.ok and "tipped" not in outcome.detail and outcome.tipped == ()
     lying = quaternion_from_matrix(axis_angle_matrix(np.array([1.0, 0.0, 0.0]), np.pi / 2))
     world.place_object("pear", (PEAR[0], PEAR[1], PEAR[2] + 0.035), lying)
     assert "pear tipped over (90°)" in executor._tipped("pear")
     again = executor._dropped("pear", "a test", {"pear"})
-    assert "pear tipped over" in again.detail
+    # ... and names it: the simulation loop ends the run at the next step that needs it
+    assert "pear tipped over" in again.detail and again.tipped == ("pear",)

@@ -12,7 +12,8 @@ import pytest
 from shycobra_cli.binding import make_world
 from shycobra_cli.execution import NoiseModel, SimulationConfig, simulate
 from shycobra_cli.execution.belief import CategoricalBelief, ParticleSet
-from shycobra_cli.execution.loop import _excess, _plan
+from shycobra_cli.execution.replanning import excess as _excess
+from shycobra_cli.execution.replanning import plan_bound as _plan
 from shycobra_cli.inference import PMPNBPConfig
 from shycobra_cli.language.syntax import Atom
 from shycobra_cli.planner.skeleton import skeleton_from_plan

@@ -12,7 +12,7 @@ import click
 from click.core import ParameterSource
 
 from ..errors import EXIT_PLANNER_FAILURE, ShycobraError
-from ..execution.loop import SimulationConfig
+from ..execution.config import SimulationConfig
 from ..execution.noise import (
     DEFAULT_CAMERA,
     DEFAULT_JOINT_NOISE,

@@ -1,7 +1,8 @@
 """Acting under uncertainty (paper Algorithm 1): belief, noise, the execute-observe-replan loop."""
 
 from .belief import Belief, ParticleSet
-from .loop import SimulationConfig, simulate
+from .config import SimulationConfig
+from .loop import simulate
 from .noise import NoiseModel
 from .report import SimulationReport, StepRecord
 

@@ -19,58 +19,22 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import progress
-from ..binding import BoundPlan, infer, make_world, plan_task
+from ..binding import BoundPlan, make_world
 from ..deadline import Deadline
 from ..errors import InputError, PlannerFailure
-from ..inference import PMPNBPConfig
 from ..language.syntax import Atom
 from ..network.carry import keyed_values
-from ..planner import PlannerConfig
 from ..plugins import REGISTRY, Registry
 from ..task import Task
 from .belief import Belief, ParticleSet
-from .noise import NoiseModel
+from .config import SimulationConfig
 from .observing import follow_location_changes, observe
 from .outcome import StepOutcome
+from .replanning import plan_bound
 from .report import ReplanRecord, SimulationReport, StepRecord
 from .state import BelievedState, holds
 from .step_check import StepViolation, step_violations
-from .watching import Recording, Viewing, Watcher
-
-
-@dataclass(frozen=True)
-class SimulationConfig:
-    inference: PMPNBPConfig = field(default_factory=PMPNBPConfig)
-    noise: NoiseModel = field(default_factory=NoiseModel)
-    planner: PlannerConfig = field(default_factory=PlannerConfig)
-    max_steps: int = 80  # executed steps
-    max_replans: int = 12
-    time_budget_s: float = 1800.0
-    # Faults injected on purpose (tests, demonstrations): "grasp:N" makes the N-th grasp
-    # attempt close 15 cm off the object.
-    faults: tuple[str, ...] = ()
-    gui: bool = False
-    algorithm: str = "shycobra"  # or "ss-replan" (binding.ALGORITHMS)
-    viewing: Viewing = field(default_factory=Viewing)  # how the window shows it (gui)
-    recording: Recording | None = None  # a video of the run, if any
-    # Before a step runs, its constraints are evaluated at what the robot now believes of
-    # the objects observed since the plan was made: one over an observed value beyond its
-    # tolerance plus ``belief_margin`` means the step would fail as the robot now believes
-    # the world (a pick closing outside its capture region), and it is not executed: the
-    # robot replans from the belief. When the plan's binding left constraints violated, they
-    # are evaluated at its bound values too, and a step beyond a tolerance plus
-    # ``recheck_margin`` is not executed either (None: never check)
-    recheck_margin: float | None = 0.01
-    belief_margin: float = 0.0
-    # A plan whose binding leaves constraints violated is bound again (same skeleton and
-    # network, a fresh seed) up to this many times; the least violated binding is executed
-    rebind_attempts: int = 2
-    # A replan starts the steps it shares with the last plan's steps from the one that failed
-    # on (the same action on the same objects) from that plan's binding, the failed step's
-    # own values left out: PMPNBP keeps those that still hold and re-infers the rest from
-    # them as elite samples (network/carry.py, inference/reuse.py)
-    reuse_bindings: bool = True
-
+from .watching import Watcher
 
 # ("plan", ReplanRecord) and ("step", StepRecord) as the run goes, ("end", SimulationReport)
 # when it is over (before a window held open at the end is closed)
@@ -94,6 +58,10 @@ class _Run:
     watchers: list[Watcher] = field(default_factory=list)
     watched_s: float = 0.0  # wall time the watchers took hearing the run's events
     t_start: float = field(default_factory=time.perf_counter)  # the time budget's start
+    # objects the world found lying where no action of the domain can act on them (tipped
+    # over: the domain's poses describe upright objects), and why the run ended on one
+    tipped: set[str] = field(default_factory=set)
+    stuck: str | None = None
 
     def notify(self, kind: str, record) -> None:
         if self.on_event is not None:
@@ -199,7 +167,7 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
         progress.stage("plan", f"plan {len(report.plans) + 1}")
         problem = state.to_problem(task.problem, belief, continuous)
         try:
-            plan, attempts = _plan(
+            plan, attempts = plan_bound(
                 Task(task.domain, problem), world, config, rng, registry, deadline, earlier
             )
         except PlannerFailure:
@@ -230,6 +198,9 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
             report.reason = "infeasible: no plan reaches the goal from the believed state"
             break
         reason, stopped = _execute(run, plan, len(report.plans))
+        if run.stuck is not None:
+            report.reason = run.stuck
+            break
         earlier = None
         if config.reuse_bindings and plan.inference is not None and reason is not None:
             # the steps from the one that failed (or would have) on: the next plan's start
@@ -252,60 +223,6 @@ def _watchers(executor, config: SimulationConfig, task: Task) -> list[Watcher]:
     if not hasattr(executor, "watch"):
         raise InputError(f"world '{task.problem.world.name}' cannot be watched or recorded")
     return list(executor.watch(viewing, config.recording))
-
-
-def _plan(
-    task: Task,
-    world,
-    config: SimulationConfig,
-    rng,
-    registry: Registry,
-    deadline: Deadline | None = None,
-    earlier: dict | None = None,
-):
-    """Plan from the believed problem by ``deadline``, starting the steps it shares with the
-    last plan from ``earlier`` (its binding by step); a binding that leaves constraints
-    violated is bound again (``rebind_attempts``, while time remains), keeping the least
-    violated. The plan and how many bindings it took."""
-    deadline = deadline or Deadline()
-    noise = {"conf": config.noise.joint_std} if config.noise.joint_std > 0 else None
-    plan = plan_task(
-        task,
-        config.inference,
-        seed=int(rng.integers(2**31)),
-        planner=config.planner,
-        noise=noise,
-        registry=registry,
-        validate=False,
-        world=world,
-        algorithm=config.algorithm,
-        deadline=deadline,
-        earlier=earlier,
-    )
-    attempts = 1
-    while (
-        plan.status == "violated" and attempts <= config.rebind_attempts and not deadline.expired()
-    ):
-        attempts += 1
-        best = plan.inference
-        infer(
-            plan,
-            task,
-            config.inference,
-            int(rng.integers(2**31)),
-            noise,
-            registry,
-            config.algorithm,
-            deadline,
-        )
-        if _excess(plan.inference) > _excess(best):
-            plan.inference = best
-    return plan, attempts
-
-
-def _excess(result) -> float:
-    """How far a binding's violated constraints are beyond their tolerances, summed."""
-    return sum(f.violation - f.tolerance for f in result.violated)
 
 
 def _recheck(world, task: Task, config: SimulationConfig, registry: Registry):
@@ -342,6 +259,13 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> tuple[str | None, int]
             return "step budget", k - 1
         if run.deadline().expired():
             return "time budget", k - 1
+        needs = sorted(run.tipped & set(step.args))
+        if needs:  # no binding can make it work: retrying it only adds errors
+            run.stuck = (
+                f"stuck: {step} needs {needs[0]}, which has tipped over (no action of the "
+                "domain acts on a tipped object)"
+            )
+            return run.stuck, k - 1
         names = {p: _adopt(net.variables[v].name, state, plan_no) for p, v in binding.items()}
         step_values = {p: values[net.variables[v].name] for p, v in binding.items()}
         moved = {p: belief.continuous[n].mean for p, n in names.items() if n in observed}
@@ -374,6 +298,7 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> tuple[str | None, int]
             for atom in outcome.ended:
                 state.facts -= {f for f in state.facts if f.predicate == atom.predicate}
                 state.facts.add(Atom(atom.predicate, tuple(env.get(a, a) for a in atom.args)))
+        run.tipped |= set(outcome.tipped)
         observed |= observe(outcome, state, belief, config.noise, executor, run.assumed)
         kind = (
             "ok" if outcome.ok and outcome.expected else ("unexpected" if outcome.ok else "error")

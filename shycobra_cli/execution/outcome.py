@@ -40,3 +40,6 @@ class StepOutcome:
     # of the same predicate: where the arm really is (a push that lost the handle leaves the
     # hand at the grip, not where the push was to end)
     ended: tuple[Atom, ...] = ()
+    # objects the world found lying where no action of the domain can act on them (settled
+    # past their tipping angle): a later step that needs one ends the run
+    tipped: tuple[str, ...] = ()

@@ -128,15 +128,15 @@ class ObjectSteps:
         seen = replace(self._seen(obj), disturbed=True)
         tipped = self._tipped(obj)
         detail = f"grasp missed {obj} ({why}){'; ' + tipped if tipped else ''}"
-        return StepOutcome(False, True, detail, KEPT, [seen])
+        return StepOutcome(False, True, detail, KEPT, [seen], tipped=(obj,) if tipped else ())
 
     def _tipped(self, obj: str) -> str:
         """How the object lies when it has settled beyond its tipping angle — atan(2r/h), a
         uniform cylinder's, its centre of mass over its base's edge: it rests on its side or
         leans on something and will not stand up again (the pear: 38°; a miss on the tray
         left it at 54°, then on its side) — else ''. The domain's poses describe upright
-        objects: no action picks this one up, and the report says so (the loop still
-        replans: the belief's pose says nothing of the tilt)."""
+        objects: no action picks this one up; the report says so, and the outcome names it
+        (``StepOutcome.tipped``): the loop ends the run at the next step that needs it."""
         m = self.world.movable(obj)
         tilt = np.arccos(np.clip(self.world.object_frame(obj).rotation[2, 2], -1.0, 1.0))
         if tilt <= np.arctan2(2 * m.radius, m.height):
@@ -180,7 +180,13 @@ class ObjectSteps:
             tipped = self._tipped(obj)
             where += f"; {tipped}" if tipped else ""
             return StepOutcome(
-                False, True, f"{obj} did not stay: {missed}{where}", LET_GO, observations, rest
+                False,
+                True,
+                f"{obj} did not stay: {missed}{where}",
+                LET_GO,
+                observations,
+                rest,
+                tipped=(obj,) if tipped else (),
             )
         return StepOutcome(detail=f"{obj} placed", observations=observations)
 
