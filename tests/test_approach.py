@@ -210,3 +210,21 @@ def test_a_miss_that_leaves_the_pear_on_its_side_says_it_tipped_over():
     again = executor._dropped("pear", "a test", {"pear"})
     # ... and names it: the simulation loop ends the run at the next step that needs it
     assert "pear tipped over" in again.detail and again.tipped == ("pear",)
+
+
+def test_a_pre_grasp_on_another_ik_branch_is_no_pre_grasp():
+    # close-drawer's grip at drawer2, near the joint limits (cook problem 9 of the session-10
+    # Table I): IK for the hand 8 cm back lands on other branches, 3-6 rad away, and the
+    # executor's line in from there swung the arm through itself, seven hits in a row
+    world = KitchenWorld.create()
+    q = np.array([[2.9671, 1.4502, -2.5878, -3.1287, 2.6975, 2.9415, -2.9392]])
+    position, rotation = world.arm.tcp(q, "cabinet")
+    back = position - 0.08 * rotation[:, :, 2]
+    elsewhere = 0
+    for seed in range(6):
+        pre, found = world.arm.backed_off(q, 0.08, "cabinet", np.random.default_rng(seed))
+        turn = np.max(np.abs(pre - q))
+        reached = np.linalg.norm(world.arm.tcp(pre, "cabinet")[0] - back) < 0.01
+        assert not found[0] or turn <= np.pi / 2
+        elsewhere += bool(reached and turn > np.pi / 2)
+    assert elsewhere  # the rule is what refuses them

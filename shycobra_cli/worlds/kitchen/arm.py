@@ -51,6 +51,10 @@ IGNORED_PAIRS = {
 REACH = 1.5  # m from the root beyond which no box can touch the arm or what it holds
 IK_ITERATIONS = 60  # damped least-squares steps (benchmarks/geometry.py: ik_ms, ik_success)
 RETRY_ROUNDS = 2
+# rad a joint may turn between a posture and its pre-grasp 8 cm back and still be the same
+# motion: the pre-grasps of the steps that worked turned joints 0.1-0.77 rad; another IK
+# branch is π or more away (a half turn of a joint)
+SAME_BRANCH = np.pi / 2
 
 
 def _allowed() -> np.ndarray:
@@ -270,11 +274,16 @@ class KitchenArm:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Configurations near each q (N, 7) with the hand ``distance`` back along its
         approach axis (the gripper's z), same orientation — pre-grasp and retreat postures —
-        and whether each was found (within 1 cm)."""
+        and whether each was found: within 1 cm, and on q's IK branch (no joint more than
+        SAME_BRANCH from q's). A restart lands on another branch at grips near the joint
+        limits (a joint wrapped by 2π: 5.5 rad away), and the line in from there swung the
+        arm through itself (link 1 against links 5-6, 36-77 mm deep: cook problem 9 of the
+        session-10 Table I, seven close-drawer hits in a row)."""
         position, rotation = self.tcp(q, station)
         back = position - distance * rotation[:, :, 2]
         out, err = self.inverse(back, rotation, station, rng, near=q, restarts=2)
-        return out, err < 0.01
+        same = np.max(np.abs(out - np.atleast_2d(q)), axis=1) <= SAME_BRANCH
+        return out, (err < 0.01) & same
 
 
 __all__ = ["DOWN", "HOME", "OPEN", "TCP", "KitchenArm", "grasp_frames", "yaw_matrices"]
