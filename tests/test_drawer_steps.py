@@ -33,7 +33,10 @@ def test_the_drawer_and_button_steps_are_found_as_parsed():
     assert fixture_of(_step(task, "inspect", ("drawer2", "pear"))) is None
 
 
-def test_a_push_that_loses_the_bar_leaves_the_hand_at_the_handle_of_the_open_drawer():
+def _close_drawer2(grip_offset, end_offset):
+    """close-drawer of the pulled-out drawer2, from the hand at its grip moved by
+    ``grip_offset`` (m, world) to the push's end at the closed grip moved by ``end_offset``,
+    no noise: the outcome, the world, the executor, the grip and the push's end."""
     task = load_task(DOMAIN, problem_file("kitchen", "retrieve"))
     world = make_world(task)
     executor = world.executor(task, NoiseModel(0.0, 0.0), np.random.default_rng(0))
@@ -43,24 +46,27 @@ def test_a_push_that_loses_the_bar_leaves_the_hand_at_the_handle_of_the_open_dra
     (closed, orn), (pulled, _) = world.handle_targets("drawer2")
     rotation = matrix_from_quaternion(orn)[None]
     rng = np.random.default_rng(1)
-    q, err = world.arm.inverse(
-        pulled[None], rotation, "cabinet", rng, restarts=8, clear_of="drawer2"
-    )
-    # the push ends 3 cm short of the closed grip: the bar out of the fingers' reach, the
-    # hand where the open drawer's front is
-    short = closed - np.array([0.03, 0.0, 0.0])
-    q2, err2 = world.arm.inverse(short[None], rotation, "cabinet", rng, near=q, restarts=8)
+    grip = (pulled + np.asarray(grip_offset))[None]
+    q, err = world.arm.inverse(grip, rotation, "cabinet", rng, restarts=8, clear_of="drawer2")
+    end = (closed + np.asarray(end_offset))[None]
+    q2, err2 = world.arm.inverse(end, rotation, "cabinet", rng, near=q, restarts=8)
     assert err[0] < 0.002 and err2[0] < 0.002
-    assert world.arm.penetration(q2, "cabinet", "drawer2")[0] > 0.01  # inside the drawer
     executor.q = q[0].copy()
     step = _step(task, "close-drawer", ("drawer2",))
     values = {"?q0": q[0], "?q": q[0], "?q2": q2[0], "?t": np.zeros(14)}
-    outcome = executor.execute(step, values)
+    return executor.execute(step, values), world, executor, q[0], q2[0]
+
+
+def test_a_push_that_loses_the_bar_leaves_the_hand_at_the_handle_of_the_open_drawer():
+    # the push ends 3 cm short of the closed grip: the bar out of the fingers' reach, the
+    # hand where the open drawer's front is
+    outcome, world, executor, q, q2 = _close_drawer2((0.0, 0.0, 0.0), (-0.03, 0.0, 0.0))
+    assert world.arm.penetration(q2[None], "cabinet", "drawer2")[0] > 0.01  # inside the drawer
     assert not outcome.ok and "the drawer did not follow" in outcome.detail
     assert outcome.kept == ("robot-at",) and outcome.ended == (Atom("arm-at", ("?q",)),)
     assert world.open_drawer == "drawer2"  # the drawer as it was
     # the hand let go at the bar: clear of the open drawer, where a replan starts from
-    assert np.max(np.abs(executor.q - q[0])) < 0.05
+    assert np.max(np.abs(executor.q - q)) < 0.05
     assert world.arm.penetration(executor.q[None], "cabinet", "drawer2")[0] < 0.002
 
 
@@ -68,23 +74,7 @@ def test_a_close_that_misses_the_bar_leaves_the_arm_known_at_the_grip_not_at_the
     # the fingers close 3 cm above the open drawer's bar: the push never happens, and the
     # robot's state has its arm at the grip (it was once given the push's end, inside the
     # drawer, and every replan's close-drawer started in collision)
-    task = load_task(DOMAIN, problem_file("kitchen", "retrieve"))
-    world = make_world(task)
-    executor = world.executor(task, NoiseModel(0.0, 0.0), np.random.default_rng(0))
-    executor.station, executor.drawer = "cabinet", "drawer2"
-    world.set_open_drawer("drawer2")
-    executor.restore()
-    (closed, orn), (pulled, _) = world.handle_targets("drawer2")
-    rotation = matrix_from_quaternion(orn)[None]
-    rng = np.random.default_rng(1)
-    high = pulled + np.array([0.0, 0.0, 0.03])
-    q, err = world.arm.inverse(high[None], rotation, "cabinet", rng, restarts=8, clear_of="drawer2")
-    q2, err2 = world.arm.inverse(closed[None], rotation, "cabinet", rng, near=q, restarts=8)
-    assert err[0] < 0.002 and err2[0] < 0.002
-    executor.q = q[0].copy()
-    step = _step(task, "close-drawer", ("drawer2",))
-    values = {"?q0": q[0], "?q": q[0], "?q2": q2[0], "?t": np.zeros(14)}
-    outcome = executor.execute(step, values)
+    outcome, world, executor, _, _ = _close_drawer2((0.0, 0.0, 0.03), (0.0, 0.0, 0.0))
     assert not outcome.ok and "missed the handle of drawer2" in outcome.detail
     assert outcome.kept == ("robot-at",) and outcome.ended == (Atom("arm-at", ("?q",)),)
     assert world.open_drawer == "drawer2"

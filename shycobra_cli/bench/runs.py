@@ -105,7 +105,7 @@ class RunSpec:
     samples: int
     iterations: int
     subsamples: int = 16  # J, as simulate's default
-    weights: str = "mean"  # PMPNBPConfig.subsample_weights
+    weights: str = "density"  # PMPNBPConfig.subsample_weights, as its default
     ray_ratio: float = 1.0
     camera: tuple[float, float, float] = DEFAULT_CAMERA  # in the robot base's frame
     max_steps: int = 80

@@ -153,6 +153,17 @@ def perception_noise(ctx, problem, pose_noise, joint_noise, ray_ratio, camera) -
     return NoiseModel(pose_noise, joint_noise, ray_ratio, camera)
 
 
+# how the robust weights mix the sub-samples: plan, simulate and bench
+subsample_weights_option = click.option(
+    "--subsample-weights",
+    type=click.Choice(["mean", "density"]),
+    default=PMPNBPConfig.subsample_weights,
+    show_default=True,
+    help="How the sub-samples mix into a weight: their mean (the expected weight under the "
+    "noise) or by their density (the paper's p̂, literally).",
+)
+
+
 def noise_options(command):
     """--pose-noise (δp), --joint-noise (δc) and --subsamples (J): simulate and bench."""
     return _apply(
@@ -196,14 +207,7 @@ def noise_options(command):
                 help="Sub-samples J of every noise source (joint noise, believed poses) in "
                 "the inference's weights.",
             ),
-            click.option(
-                "--subsample-weights",
-                type=click.Choice(["mean", "density"]),
-                default=PMPNBPConfig.subsample_weights,
-                show_default=True,
-                help="How the sub-samples mix into a weight: their mean (the expected weight "
-                "under the noise) or by their density (the paper's p̂, literally).",
-            ),
+            subsample_weights_option,
         ),
     )
 

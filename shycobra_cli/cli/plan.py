@@ -17,7 +17,14 @@ from ..inference import PMPNBPConfig
 from ..native_io import python_output_only
 from ..planner import PlannerConfig
 from ..task import load_task
-from .common import display_available, emit_json, inference_options, remember_json, view_options
+from .common import (
+    display_available,
+    emit_json,
+    inference_options,
+    remember_json,
+    subsample_weights_option,
+    view_options,
+)
 from .live import live_progress
 
 
@@ -176,14 +183,7 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     show_default=True,
     help="Sub-samples J per sample of a noisy variable.",
 )
-@click.option(
-    "--subsample-weights",
-    type=click.Choice(["mean", "density"]),
-    default=PMPNBPConfig.subsample_weights,
-    show_default=True,
-    help="How the sub-samples mix into a weight: their mean (the expected weight under the "
-    "noise) or by their density (the paper's p̂, literally).",
-)
+@subsample_weights_option
 @click.option(
     "--window",
     type=click.IntRange(min=0),

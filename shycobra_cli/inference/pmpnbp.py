@@ -219,9 +219,6 @@ class _Inference(RobustWeights, Decoding):
         """Indices from the highest score down, ties in random order."""
         return np.lexsort((self.rng.random(len(score)), -score))
 
-    def joint(self, assign: list[np.ndarray]) -> float:
-        return sum(self.joint_parts(assign))
-
     def joint_parts(self, assign: list[np.ndarray]) -> tuple[float, float]:
         """The joint log weight of an assignment in two parts: the hard factors' and the
         priors' (how well it holds and how likely it is), and the soft factors' (preferences:

@@ -2,6 +2,9 @@
 shared by the executor (``execution.py``) and the steps split off it (``object_steps.py``,
 ``fixture_steps.py``)."""
 
+from dataclasses import replace
+
+from ...execution.outcome import StepOutcome
 from ...language.syntax import Atom
 
 SLACK = 0.01  # m beyond a constraint's tolerance that execution still accepts
@@ -16,4 +19,10 @@ LET_GO = (*KEPT, "handempty", "holding", "in-hand", "at")
 MOVED = ("robot-at",)
 AT_GRIP = (Atom("arm-at", ("?q",)),)
 
-__all__ = ["AT_GRIP", "KEPT", "LET_GO", "MOVED", "SLACK"]
+
+def at_grip(outcome: StepOutcome) -> StepOutcome:
+    """A drawer step's failure with the arm known at the grip: the base moved, nothing else."""
+    return replace(outcome, kept=MOVED, ended=AT_GRIP)
+
+
+__all__ = ["AT_GRIP", "KEPT", "LET_GO", "MOVED", "SLACK", "at_grip"]

@@ -21,7 +21,7 @@ simulation in — every state of a motion, every physics step, the station the b
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -33,7 +33,7 @@ from ...execution.step_check import step_violations
 from ...execution.watching import Recording, Viewing, Watcher
 from ...language.syntax import Atom
 from ..via_points import dense_path
-from .acceptance import AT_GRIP, KEPT, MOVED, SLACK
+from .acceptance import KEPT, SLACK, at_grip
 from .approach import (
     APPROACH,
     APPROACH_HOLD,
@@ -264,7 +264,7 @@ class KitchenExecutor(ObjectSteps, FixtureSteps):
                     False, True, f"the arm hit the kitchen ({1000 * depth:.0f} mm deep)", KEPT
                 )
                 # a drawer step's arm stays at the grip, not where its pull was to end
-                return replace(hit, kept=MOVED, ended=AT_GRIP) if "?q2" in v else hit
+                return at_grip(hit) if "?q2" in v else hit
         if fixture is not None:  # the approach into the handle or onto the button, in physics
             kind, name = fixture
             took = (
@@ -275,7 +275,7 @@ class KitchenExecutor(ObjectSteps, FixtureSteps):
             reached["?q"] = self.q
             if not took.ok:  # the arm stays at the grip (?q), not where a pull was to end
                 self._drive(effects)
-                return replace(took, kept=MOVED, ended=AT_GRIP) if "?q2" in v else took
+                return at_grip(took) if "?q2" in v else took
             approach = None
         if "?q2" in v:  # pulled or pushed a handle: the arm ends at the second configuration
             self.q = reached["?q2"] = self.noise.reach(v["?q2"], self.rng)

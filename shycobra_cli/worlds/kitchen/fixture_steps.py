@@ -17,7 +17,7 @@ import numpy as np
 
 from ...execution.outcome import FactObservation, StepOutcome
 from ...language.syntax import Atom
-from .acceptance import AT_GRIP, KEPT, MOVED
+from .acceptance import KEPT, at_grip
 from .approach import FINGER_HOLD
 from .bullet import pb
 from .capture import FINGERTIP
@@ -81,13 +81,8 @@ class FixtureSteps:
         there (``ended``)."""
         self.q = grip
         self.world.robot.set_arm(self.q)
-        return StepOutcome(
-            False,
-            True,
-            f"missed: {missed} (the drawer did not follow: the hand let go at the handle)",
-            MOVED,
-            ended=AT_GRIP,
-        )
+        detail = f"missed: {missed} (the drawer did not follow: the hand let go at the handle)"
+        return at_grip(StepOutcome(False, True, detail))
 
     def _inspect(self, obj: str) -> StepOutcome:
         """Look into the pulled-out drawer for the object."""
