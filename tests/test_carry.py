@@ -124,3 +124,24 @@ def test_a_replan_starts_from_the_step_that_failed_without_that_steps_values():
     }
     assert not kept_names & failed_own
     assert kept_names <= {net.variables[v].name for b in net.step_bindings[2:] for v in b.values()}
+
+
+def test_a_failed_binding_releases_the_kept_values_next_to_what_it_violated():
+    """``released``: the kept values of a violated factor's variables, and of every variable
+    sharing a factor with them, go back to inference; the rest stay kept, unchanged."""
+    from shycobra_cli.inference.reuse import released
+
+    _, plan = _plan("two-discs.pddl", seed=1)
+    net = plan.network
+    chosen = [i for i, v in enumerate(net.variables) if v.belief is None]
+    kept = {i: np.asarray(plan.inference.assignment[net.variables[i].name]) for i in chosen}
+    factor = next(f for f in net.factors if len(set(f.variables) & set(chosen)) >= 2)
+    names = tuple(net.variables[a].name for a in factor.variables)
+    out = released(net, kept, [names])
+    touched = set(factor.variables)
+    near = {a for f in net.factors if set(f.variables) & touched for a in f.variables}
+    assert out and not (touched | near) & out.keys()
+    assert set(out) == set(kept) - touched - near
+    for i, x in out.items():
+        assert x is kept[i]
+    assert released(net, kept, []) == kept

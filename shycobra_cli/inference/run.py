@@ -18,7 +18,7 @@ from .initialization import initial_samples
 from .pmpnbp import WARM_START, PMPNBPConfig, _Inference
 from .priors import sample_belief
 from .result import FactorReport, InferenceResult
-from .reuse import kept_values, with_kept
+from .reuse import RELEASES, kept_values, released, with_kept
 from .sequential import SequentialSampler
 from .windowed import choice_steps, steps_of, subnetwork, windows
 
@@ -161,6 +161,12 @@ def _infer_windowed(
     )
 
 
+def _add_seconds(result: InferenceResult, spent: dict[str, float]) -> None:
+    """Count ``spent`` (earlier attempts' time, by stage) into the result's."""
+    for key, value in spent.items():
+        result.seconds[key] = result.seconds.get(key, 0.0) + value
+
+
 def infer(
     net: ConstraintNetwork,
     registry: Registry,
@@ -177,7 +183,9 @@ def infer(
     At ``deadline`` it stops with the best binding so far, ``timed_out``. ``start``: values
     of some variables to start from (a replan's earlier binding, ``network/carry.py``):
     those that still hold are kept and the rest re-inferred from them as elite samples
-    (``keep_holding``, inference/reuse.py), the whole network again where that fails."""
+    (``keep_holding``, inference/reuse.py); where that leaves a factor violated, the kept
+    values next to it are released (``released``), and the whole network is bound again
+    where that fails too."""
     config = config or PMPNBPConfig()
     deadline = deadline or Deadline()
     if config.combine not in ("union", "product"):
@@ -194,21 +202,32 @@ def infer(
         with refined(world):
             kept = kept_values(net, registry, world, world_name, start)
         spent = {"reuse": time.perf_counter() - t0}
-        if kept:
-            rest = {i: x for i, x in start.items() if i not in kept}
+        rest = {i: x for i, x in start.items() if i not in kept}
+        for attempt in range(RELEASES + 1):
+            if not kept:
+                break
             result = _infer_whole(
                 with_kept(net, kept), registry, world, world_name, rng, config, noise or {},
                 deadline, rest,
             )  # fmt: skip
-            result.seconds["reuse"] = spent["reuse"]
+            _add_seconds(result, spent)
             result.kept = len(kept)
             if result.solved or result.timed_out:
                 return result
-            spent = result.seconds  # bound again as a whole: both bindings' time counts
+            spent = result.seconds  # every attempt's time counts
+            if attempt == RELEASES:
+                break
+            # release what the violated factors touch; start again from what this attempt found
+            kept = released(net, kept, [f.variables for f in result.violated])
+            found = [np.asarray(result.assignment[v.name], float) for v in net.variables]
+            rest = {
+                i: found[i]
+                for i, v in enumerate(net.variables)
+                if v.belief is None and i not in kept
+            }
         result = _infer_whole(
             net, registry, world, world_name, rng, config, noise or {}, deadline, start
         )
-        for key, value in spent.items():
-            result.seconds[key] = result.seconds.get(key, 0.0) + value
+        _add_seconds(result, spent)
         return result
     return _infer_whole(net, registry, world, world_name, rng, config, noise or {}, deadline, start)
