@@ -32,19 +32,16 @@ from ...execution.state import literals
 from ...execution.step_check import step_violations
 from ...execution.watching import Recording, Viewing, Watcher
 from ...language.syntax import Atom
-from ..via_points import dense_path
 from .acceptance import KEPT, SLACK, at_grip
 from .approach import (
-    APPROACH,
     APPROACH_HOLD,
     APPROACH_SPEED,
     GUARD,
     TIMESTEP,
     along,
-    approach_into,
-    approach_start,
     pushing,
 )
+from .arm_motions import ArmMotions
 from .bullet import pb
 from .fixture_steps import FixtureSteps, fixture_of
 from .geometry import Frame
@@ -55,12 +52,10 @@ if TYPE_CHECKING:  # the world imports its executor and validation, not the reve
     from .world import KitchenWorld
 
 COLLISION_LIMIT = 0.01  # m of penetration along an executed motion that counts as a crash
-MOTION_STATES = 8  # states per trajectory segment when executing
-FINE = 8  # the dense path's states per executed state where the approach is cut from it
 
 
 @dataclass
-class KitchenExecutor(ObjectSteps, FixtureSteps):
+class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
     world: KitchenWorld
     noise: NoiseModel
     rng: np.random.Generator
@@ -258,11 +253,12 @@ class KitchenExecutor(ObjectSteps, FixtureSteps):
             depth, approach = self._move(v["?t"], end, driven=driven)
             reached["?q"] = end
             if depth > COLLISION_LIMIT:
+                detail = f"the arm hit the kitchen ({1000 * depth:.0f} mm deep)"
+                if "?q2" not in v and not any(p and a.predicate == "robot-at" for p, a in effects):
+                    return self._back_out(reached["?q0"], detail)
                 self.q = end
                 self._drive(effects)  # the base still went where it was going (KEPT)
-                hit = StepOutcome(
-                    False, True, f"the arm hit the kitchen ({1000 * depth:.0f} mm deep)", KEPT
-                )
+                hit = StepOutcome(False, True, detail, KEPT)
                 # a drawer step's arm stays at the grip, not where its pull was to end
                 return at_grip(hit) if "?q2" in v else hit
         if fixture is not None:  # the approach into the handle or onto the button, in physics
@@ -329,50 +325,6 @@ class KitchenExecutor(ObjectSteps, FixtureSteps):
             or (positive and atom.predicate == "at" and lets_go(effects, atom.args[0]))
             for positive, atom in effects
         )
-
-    def _move(self, t: np.ndarray, end: np.ndarray, driven: bool = False):
-        """Follow the trajectory from where the arm is to ``end``: the deepest penetration,
-        and (``driven``) the approach, which is not followed here but left to physics (None
-        unless ``driven``): the trajectory ends at the pre-grasp posture, the hand APPROACH
-        back along its approach axis from ``end`` (IK), and the approach is the straight
-        line from there in — as a real pick is planned: to a pre-grasp, then along the
-        gripper's axis. Where no pre-grasp posture is found, the approach is the path of
-        the last APPROACH m of the hand's travel, cut from the dense path (FINE times as
-        dense as the executed states)."""
-        if not driven:
-            states = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES)[0]
-            return self._follow(states), None
-        # a pick's standard approach: the trajectory (its via points) to the pre-grasp posture
-        # APPROACH back along the hand's approach axis, then straight in along that axis
-        into = approach_into(self.world.arm, self.station, self.rng, end)
-        if into is not None:
-            pre, path = into
-            states = dense_path(self.q[None], t[None], pre[None], per_segment=MOTION_STATES)[0]
-            return self._follow(states), path
-        fine = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES * FINE)[0]
-        cut = approach_start(self.world.arm.tcp(fine, self.station)[0], APPROACH)
-        states = fine[: cut + 1 : FINE]
-        if cut % FINE:
-            states = np.vstack([states, fine[cut]])
-        return self._follow(states), fine[cut:]
-
-    def _follow(self, states: np.ndarray) -> float:
-        """Set the arm (and what it holds) at each of the states in turn; the deepest
-        penetration of the arm or the held object into the kitchen on the way."""
-        w = self.world
-        ignore = set(w.bodies.movables.values())
-        deepest = 0.0
-        for k, q in enumerate(states):
-            self.q = q
-            w.robot.set_arm(q)
-            self._carry()
-            depth = w.robot.penetration(ignore, w.bodies.cabinet, w.handle_zones())
-            if self.held is not None:
-                depth = max(depth, w.body_penetration(self.held[0]))
-            deepest = max(deepest, depth)
-            self._tell("motion", q, k, len(states))
-        self.q = np.array(states[-1], dtype=float)
-        return deepest
 
     def _violated(self, step, values, kinds: tuple[str, ...], involving: str | None = None):
         """The step's constraints over ``kinds`` (and grasps) only, evaluated at ``values``:

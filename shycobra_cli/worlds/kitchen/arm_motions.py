@@ -1,0 +1,73 @@
+"""The arm's motions when a step executes: kinematic along the commanded trajectory, each
+state checked for penetration into the kitchen (``KitchenExecutor._follow``), the approach of
+a pick or a placement left to physics; and what a motion that hit the kitchen leaves.
+
+A part of the kitchen's executor (``KitchenExecutor`` inherits it), split off by concern:
+these methods use the executor's world, arm and watchers."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...execution.outcome import StepOutcome
+from ..via_points import dense_path
+from .approach import APPROACH, approach_into, approach_start
+
+MOTION_STATES = 8  # states per trajectory segment when executing
+FINE = 8  # the dense path's states per executed state where the approach is cut from it
+
+
+class ArmMotions:
+    def _move(self, t: np.ndarray, end: np.ndarray, driven: bool = False):
+        """Follow the trajectory from where the arm is to ``end``: the deepest penetration,
+        and (``driven``) the approach, which is not followed here but left to physics (None
+        unless ``driven``): the trajectory ends at the pre-grasp posture, the hand APPROACH
+        back along its approach axis from ``end`` (IK), and the approach is the straight
+        line from there in — as a real pick is planned: to a pre-grasp, then along the
+        gripper's axis. Where no pre-grasp posture is found, the approach is the path of
+        the last APPROACH m of the hand's travel, cut from the dense path (FINE times as
+        dense as the executed states)."""
+        if not driven:
+            states = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES)[0]
+            return self._follow(states), None
+        # a pick's standard approach: the trajectory (its via points) to the pre-grasp posture
+        # APPROACH back along the hand's approach axis, then straight in along that axis
+        into = approach_into(self.world.arm, self.station, self.rng, end)
+        if into is not None:
+            pre, path = into
+            states = dense_path(self.q[None], t[None], pre[None], per_segment=MOTION_STATES)[0]
+            return self._follow(states), path
+        fine = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES * FINE)[0]
+        cut = approach_start(self.world.arm.tcp(fine, self.station)[0], APPROACH)
+        states = fine[: cut + 1 : FINE]
+        if cut % FINE:
+            states = np.vstack([states, fine[cut]])
+        return self._follow(states), fine[cut:]
+
+    def _back_out(self, start: np.ndarray, detail: str) -> StepOutcome:
+        """A motion that hit the kitchen, at one station: the arm stops at the contact and
+        backs out the way it came, to where it started (``start``), as a guarded motion's
+        reflex does; nothing of the step happened. Before, the arm was left at the motion's
+        end — the held pear 11-13 mm inside the counter — and every later motion started in
+        collision there, whatever the replans chose (serve-meal: 8 hits in a row)."""
+        self.q = np.array(start, dtype=float)
+        self.world.robot.set_arm(self.q)
+        return StepOutcome(False, True, f"{detail}; it backed out", ())
+
+    def _follow(self, states: np.ndarray) -> float:
+        """Set the arm (and what it holds) at each of the states in turn; the deepest
+        penetration of the arm or the held object into the kitchen on the way."""
+        w = self.world
+        ignore = set(w.bodies.movables.values())
+        deepest = 0.0
+        for k, q in enumerate(states):
+            self.q = q
+            w.robot.set_arm(q)
+            self._carry()
+            depth = w.robot.penetration(ignore, w.bodies.cabinet, w.handle_zones())
+            if self.held is not None:
+                depth = max(depth, w.body_penetration(self.held[0]))
+            deepest = max(deepest, depth)
+            self._tell("motion", q, k, len(states))
+        self.q = np.array(states[-1], dtype=float)
+        return deepest
