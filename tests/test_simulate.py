@@ -265,17 +265,18 @@ def test_a_step_bound_in_violation_is_not_executed(tmp_path, recheck):
     path.write_text(text)
     config = SimulationConfig(
         noise=QUIET,
-        max_replans=1,
+        max_replans=4,
         algorithm="ss-replan",
         recheck_margin=0.01 if recheck else None,
     )
     report = simulate(load_task(DOMAIN, path), config, seed=0)
     first = report.plans[0]
     assert first.status == "violated" and first.bindings == 3
-    if recheck:  # nothing runs: the run ends on its replan budget, without an error
-        assert not report.success and "replan budget" in report.reason
+    if recheck:  # nothing runs: refused twice from the same belief, the run ends there
+        assert not report.success and report.reason.startswith("infeasible: no binding of")
+        assert "refused twice" in report.reason
         assert report.steps == [] and report.errors == 0
-        assert "not executed" in report.plans[1].reason
+        assert len(report.plans) == 2 and "not executed" in report.plans[1].reason
     else:  # executed, it hits the cabinet: an error (after which the arm is elsewhere)
         assert report.errors >= 1 and "hit the kitchen" in report.steps[0].detail
 

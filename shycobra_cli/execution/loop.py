@@ -62,6 +62,11 @@ class _Run:
     # over: the domain's poses describe upright objects), and why the run ended on one
     tipped: set[str] = field(default_factory=set)
     stuck: str | None = None
+    # the last step not executed for a known violation, as (steps executed then, the step):
+    # refused again with nothing executed between, the belief is what it was and every
+    # binding of it failed (each plan binds ``rebind_attempts`` + 1 times): the run ends
+    # (serve-meal, a pear 6 mm from the drawer's wall: 6 such replans, 65 s each)
+    refused: tuple[int, str] | None = None
 
     def notify(self, kind: str, record) -> None:
         if self.on_event is not None:
@@ -277,6 +282,13 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> tuple[str | None, int]
             if stale:
                 return f"the belief moved before {step}: {stale[0]}", k - 1
             if known:  # a known violation is not executed (it would be no noise's error)
+                if run.refused == (len(report.steps), str(step)):
+                    run.stuck = (
+                        f"infeasible: no binding of {step} holds from the believed state "
+                        f"(refused twice, nothing executed between: {known[0]})"
+                    )
+                    return run.stuck, k - 1
+                run.refused = (len(report.steps), str(step))
                 return f"{step} is bound with {known[0]}: not executed", k - 1
         for p, v in binding.items():
             var = net.variables[v]
