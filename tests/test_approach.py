@@ -228,3 +228,25 @@ def test_a_pre_grasp_on_another_ik_branch_is_no_pre_grasp():
         assert not found[0] or turn <= np.pi / 2
         elsewhere += bool(reached and turn > np.pi / 2)
     assert elsewhere  # the rule is what refuses them
+
+
+def test_a_placement_without_a_pre_place_posture_is_rejected_a_pick_is_left_to_cfree():
+    """Where the hand cannot be backed 8 cm up its approach axis (no pre-grasp posture on
+    q's IK branch), the executor drives the trajectory's own last part in instead: for a
+    placement that may come at its target sideways, which no collision check sees (the
+    target is no obstacle), so ApproachH rejects it (the cap); Approach leaves a pick to
+    CFree (0). Where a pre-place posture exists both measure the same way in."""
+    from shycobra_cli.plugins import REGISTRY
+    from shycobra_cli.worlds.kitchen.collisions import PENETRATION_CAP
+
+    world = KitchenWorld.create()
+    rng = np.random.default_rng(3)
+    q = rng.uniform(world.arm.lower, world.arm.upper, (300, 7))
+    q = q[world.arm.penetration(q, "stove") == 0.0]
+    _, found = world.arm.backed_off(q, 0.08, "stove", np.random.default_rng(0))
+    assert found.any() and (~found).any()
+    g = np.tile([0.0, 0.065], (len(q), 1))
+    held = REGISTRY.find_constraint("ApproachH", "kitchen").function(world, "stove", "pear", g, q)
+    free = REGISTRY.find_constraint("Approach", "kitchen").function(world, "stove", q)
+    assert np.all(held[~found] == PENETRATION_CAP) and np.all(free[~found] == 0.0)
+    assert np.any(held[found] < PENETRATION_CAP)

@@ -87,13 +87,18 @@ def _approach_penetration(world: KitchenWorld, station: str, drawer, q, held=Non
     pre-grasp posture — IK for the hand APPROACH back along its approach axis
     (``KitchenArm.backed_off``, from a fixed seed: the same postures at every call) — in to q
     (the joint-space line, which the executor's Cartesian one bows 2-4 mm off). Where no
-    pre-grasp is found the executor drives the trajectory's own last part instead (which
-    CFree checks): 0 there."""
+    pre-grasp is found the executor drives the trajectory's own last part instead: for a
+    pick CFree checks it (0 here); a placement (``held``) scores PENETRATION_CAP."""
     pre, found = world.arm.backed_off(q, APPROACH, station, np.random.default_rng(0))
     s = np.linspace(0.0, 1.0, APPROACH_STATES)[None, :, None]
     lines = pre[:, None] + s * (q - pre)[:, None]
     depth = world.arm.penetration(lines, station, drawer, held, cap=PENETRATION_CAP)
-    return np.where(found, depth, 0.0)
+    # a placement needs its pre-place posture: without one the executor drives the
+    # trajectory's own last part in, which may come at the target sideways, and the target
+    # (a tray, a container) is no obstacle of these checks: the pear was driven 27 mm into
+    # the tray's rim where the model saw 0.8 mm (serve-meal, 3 of 3 traced runs, both
+    # algorithms). A pick without one is left to CFree, as before
+    return np.where(found, depth, 0.0 if held is None else PENETRATION_CAP)
 
 
 @constraint(
