@@ -64,6 +64,37 @@ def test_bayes_with_the_ray_shaped_noise_leaves_the_belief_longest_along_the_ray
     assert np.all(np.abs(prior.mean[:3] - PEAR[:3]) < 3 * np.array([along, across, along]))
 
 
+def test_a_height_the_prior_declares_exact_stays_exact_and_sharpens_the_look_along_the_ray():
+    """The pear on its drawer's floor (the prior's z std 0): every update, re-seeds after a
+    disturbance included, keeps its height, and a look is conditioned on it — the error
+    along a downward camera ray, mostly vertical, is then largely known, and a re-seeded
+    belief lands nearer the truth across many looks than one that ignores the height."""
+    from shycobra_cli.language.syntax import Gaussian
+
+    noise = NoiseModel(0.004, 0.0, ray_ratio=3.0)
+    prior = Gaussian("p-pear", tuple(PEAR), (0.01, 0.01, 0.0, 0.0))
+    rng = np.random.default_rng(2)
+    assert ParticleSet.from_belief(prior, rng).known == (2,)
+    errors = {True: [], False: []}
+    for _ in range(300):
+        z = noise.perceive(PEAR, rng, CAMERA)
+        cov = noise.covariance(z, CAMERA)
+        for exact in (True, False):
+            belief = ParticleSet.from_belief(prior, rng)
+            if not exact:
+                belief.known = ()
+            belief.observe(z, cov, rng, reseed=True)
+            if exact:
+                assert np.all(belief.values[:, 2] == PEAR[2])
+            errors[exact].append(np.linalg.norm(belief.mean[:2] - PEAR[:2]))
+    rms = {k: float(np.sqrt(np.mean(np.square(v)))) for k, v in errors.items()}
+    assert rms[True] < 0.8 * rms[False]
+    # a plain update (no re-seed) keeps it exact too, resampling jitter and all
+    belief = ParticleSet.from_belief(prior, rng)
+    belief.observe(noise.perceive(PEAR, rng, CAMERA), cov, rng)
+    assert np.all(belief.values[:, 2] == PEAR[2])
+
+
 def test_a_problem_declares_its_camera_and_a_replan_keeps_the_declaration(tmp_path):
     from shycobra_cli.execution.belief import Belief
     from shycobra_cli.execution.state import BelievedState

@@ -30,6 +30,13 @@ OUTLIER = 16.27
 class ParticleSet:
     values: np.ndarray  # (N, d)
     weights: np.ndarray  # (N,), normalised
+    # position axes (of x, y, z) the problem declares exact — a Gaussian's std 0 there: the
+    # pear standing on its drawer's floor, its height known — stay exact, and a perception
+    # is conditioned on them (``observe``). Before, the resampling jitter spread the pear's
+    # height by 3.6 mm and every re-seed after a miss by the look's 7.5 mm; known, it makes
+    # the error along a downward camera ray observable (``execution/camera``: a drawer
+    # pick's along-ray error 10.5 → 6.2 mm rms after a re-seed, a helper's 300 looks)
+    known: tuple[int, ...] = ()
 
     @property
     def mean(self) -> np.ndarray:
@@ -40,8 +47,11 @@ class ParticleSet:
         if isinstance(entry, Known):
             return cls(np.array([entry.value], float), np.ones(1))
         if isinstance(entry, Gaussian):
-            mean, std = np.array(entry.mean, float), np.array(entry.std, float)
-            return cls(mean + std * rng.standard_normal((n, len(mean))), np.full(n, 1 / n))
+            mean = np.array(entry.mean, float)
+            std = np.broadcast_to(np.array(entry.std, float), mean.shape)
+            exact = tuple(int(i) for i in np.flatnonzero(std[:3] == 0)) if len(mean) >= 3 else ()
+            values = mean + std * rng.standard_normal((n, len(mean)))
+            return cls(values, np.full(n, 1 / n), exact if len(exact) < 3 else ())
         if isinstance(entry, Uniform):
             values = rng.uniform(entry.low, entry.high, size=(n, len(entry.low)))
             return cls(values, np.full(n, 1 / n))
@@ -56,31 +66,44 @@ class ParticleSet:
         jitter of half the noise's std; an observation the particles do not explain (too
         few carry the weight, or none is within ``OUTLIER``: the object was moved, e.g.
         pushed by a missed pick) re-seeds them from itself, as it does when ``reseed``: the
-        robot disturbed the object before it looked."""
+        robot disturbed the object before it looked. Axes ``known`` exactly stay as they
+        are, and the look is conditioned on them: its error there is known, so the other
+        axes' share of it is taken out (z_f − Σ_fk Σ_kk⁻¹ (z_k − x_k), covariance
+        Σ_ff − Σ_fk Σ_kk⁻¹ Σ_kf: a Gaussian conditioned on part of it)."""
         n = max(len(self.values), PARTICLES)
         cov = np.asarray(noise, float)
         cov = cov if cov.ndim == 2 else np.eye(3) * float(noise) ** 2
         if not np.any(cov > 0):
             self.values, self.weights = np.array([z], float), np.ones(1)
             return
+        z = np.array(z, float)
+        free = [i for i in range(min(3, self.values.shape[1])) if i not in self.known]
+        if self.known:
+            k = list(self.known)
+            gain = np.linalg.solve(cov[np.ix_(k, k)], cov[np.ix_(k, free)]).T
+            z[free] -= gain @ (z[k] - self.values[0, k])
+            z[k] = self.values[0, k]
+            cov = cov[np.ix_(free, free)] - gain @ cov[np.ix_(k, free)]
         root = np.linalg.cholesky(cov)
-        e = np.linalg.solve(root, (self.values[:, :3] - z[:3]).T)  # whitened residuals
+        e = np.linalg.solve(root, (self.values[:, free] - z[free]).T)  # whitened residuals
         d2 = np.sum(np.square(e), axis=0)
         logw = np.log(np.maximum(self.weights, 1e-300)) - 0.5 * d2
         w = np.exp(logw - logw.max())
         w /= w.sum()
         if reseed or 1.0 / np.sum(w**2) < MIN_EFFECTIVE or d2.min() > OUTLIER:
-            values = np.tile(np.asarray(z, float), (n, 1))
-            values[:, :3] += rng.standard_normal((n, 3)) @ root.T
+            values = np.tile(z, (n, 1))
+            values[:, free] += rng.standard_normal((n, len(free))) @ root.T
         else:
             positions = (rng.uniform() + np.arange(n)) / n
             values = self.values[np.minimum(np.searchsorted(np.cumsum(w), positions), len(w) - 1)]
             values = values.copy()
-            values[:, :3] += 0.5 * rng.standard_normal((n, 3)) @ root.T
+            values[:, free] += 0.5 * rng.standard_normal((n, len(free))) @ root.T
         values[:, 3:] = z[3:]
         self.values, self.weights = values, np.full(n, 1 / n)
 
     def shift(self, offset: np.ndarray) -> None:
+        """Move every particle by ``offset`` (the object believed elsewhere: another drawer,
+        whose floor its known height follows)."""
         self.values = self.values + offset
 
     def as_entry(self, target: str) -> Known | WeightedSamples:
