@@ -356,3 +356,57 @@ def test_a_factor_report_carries_the_robust_weight_the_inference_maximised():
     assert report.robust_log_weight < -0.1  # the noise takes it out of the band
     (inner,) = engine.reports([np.array([0.0])], robust=True)
     assert inner.robust_log_weight > report.robust_log_weight
+
+
+def _paired_engine(weights: str):
+    """A factor over a noisy x (execution noise 0.05) and a believed b (N(0, 0.05)):
+    |x - b| <= 0.1, a 2 cm tolerance beyond."""
+    from shycobra_cli.inference.pmpnbp import _Inference
+
+    reg = Registry(loaded=True)
+
+    @reg.constraint("Near", world="band", args=("x", "b"), scale=0.01, tolerance=0.02)
+    def near(world, x, b):
+        return np.maximum(0.0, np.abs(x[:, 0] - b[:, 0]) - 0.1)
+
+    net = ConstraintNetwork(
+        [
+            Variable("x", "x", 1, "free"),
+            Variable("b", "b", 1, "initial b", belief=Gaussian("b", (0.0,), (0.05,))),
+        ],
+        [Factor("Near", (0, 1), 1)],
+    )
+    config = PMPNBPConfig(noise_subsamples=16, subsample_weights=weights)
+    rng = np.random.default_rng(0)
+    return _Inference(net, reg, LineWorld({}), "band", rng, config, {"x": np.array([0.05])})
+
+
+def test_per_source_weights_mix_each_source_on_its_own_and_combine_them_as_independent():
+    """``per-source``: the noise's sub-samples by their density with the belief at its
+    mode, the belief's draws by their mean with x as planned, combined as E_ε · E_b / σ_0;
+    paired (``density``), the value as planned with the belief's mode takes the largest
+    share, and a binding at the belief's edge looks more robust than the belief says."""
+    from shycobra_cli.inference.weights import logsumexp
+
+    engine = _paired_engine("per-source")
+    x = np.array([[0.1]])  # holds as planned (b's mode 0), on the edge of the band
+    mode, draws = engine.believed[1]
+    spec = engine.specs[0]
+
+    def lw(xs, bs):
+        return spec.log_weight(np.maximum(0.0, np.abs(xs - bs) - 0.1))
+
+    noise = lw(0.1 + 0.05 * engine.eps[0][:, 0], mode[0])
+    belief = lw(np.full(16, 0.1), draws[:, 0])
+    expected = (
+        logsumexp(noise + engine._mixture([0], [], 16))
+        + logsumexp(belief - np.log(16))
+        - lw(np.array([0.1]), mode[0])[0]
+    )
+    got = engine._robust(0, {0: x, 1: mode}, None, 1)[0]
+    assert got == pytest.approx(float(expected), abs=1e-9)
+    paired = _paired_engine("density")._robust(0, {0: x, 1: mode}, None, 1)[0]
+    assert paired > got
+    # a binding nearer the belief's mode is more robust, per source as paired
+    inner = engine._robust(0, {0: np.array([[0.0]]), 1: mode}, None, 1)[0]
+    assert inner > got

@@ -20,7 +20,7 @@ from ..execution.noise import (
     NoiseModel,
 )
 from ..execution.watching import Recording, Viewing
-from ..inference.pmpnbp import PMPNBPConfig
+from ..inference.pmpnbp import SUBSAMPLE_WEIGHTS, PMPNBPConfig
 from ..video import require_encoder
 
 
@@ -156,11 +156,12 @@ def perception_noise(ctx, problem, pose_noise, joint_noise, ray_ratio, camera) -
 # how the robust weights mix the sub-samples: plan, simulate and bench
 subsample_weights_option = click.option(
     "--subsample-weights",
-    type=click.Choice(["mean", "density"]),
+    type=click.Choice(list(SUBSAMPLE_WEIGHTS)),
     default=PMPNBPConfig.subsample_weights,
     show_default=True,
     help="How the sub-samples mix into a weight: their mean (the expected weight under the "
-    "noise) or by their density (the paper's p̂, literally).",
+    "noise), by their density (the paper's p̂, literally), or per source (the joint noise's "
+    "by density, the belief's by their mean, combined as independent).",
 )
 
 

@@ -148,12 +148,41 @@ class RobustWeights:
         the draws follow the noise, so their mean estimates the expected weight), or each
         by its normalised density jointly over the sources (``density``: paper §IV-F,
         p̂(φ^j), literally)."""
-        if self.cfg.subsample_weights == "mean":
+        mode = self.cfg.subsample_weights
+        if mode == "mean" or (mode == "per-source" and not noisy):
             return np.full(jj, -np.log(jj))
         return normalise(
             sum((self.eps_logp[a][:jj] for a in noisy), np.zeros(jj))
-            + sum((self.believed_logp[a][:jj] for a in believed), np.zeros(jj))
+            + sum((self.believed_logp[a][:jj] for a in believed if mode == "density"), np.zeros(jj))
         )
+
+    def _per_source(self, j: int, rows: dict, noisy: list[int], believed: list[int], n: int):
+        """``per-source``: each source mixed on its own, the other at its value as planned —
+        the execution noise's sub-samples by their density (the paper's p̂), the belief's
+        draws by their mean (they are draws of it: p̂ would count its density twice) — and
+        the two combined as independent, E_ε E_b σ / σ_0. Paired, sub-sample 0 (ε = 0 with
+        the belief's mode) took 73 % of a drawer pick's mixture and the belief's shape
+        hardly counted (a helper's trace at δp 4 mm ×3). The log weights (n, jj) of the
+        noise's sub-samples and of the belief's, and the combined log weight (n,)."""
+        jj = self.cfg.noise_subsamples
+        at_mode = {
+            a: (np.broadcast_to(r[:, :1], r.shape) if a in believed else r) for a, r in rows.items()
+        }
+        planned = {
+            a: (np.broadcast_to(r[:, :1], r.shape) if a in noisy else r) for a, r in rows.items()
+        }
+        lw_noise, lw_belief = (
+            self._call(j, {a: r.reshape(n * jj, -1) for a, r in part.items()}, n * jj).reshape(
+                n, jj
+            )
+            for part in (at_mode, planned)
+        )
+        robust = (
+            logsumexp(lw_noise + self._mixture(noisy, [], jj)[None], axis=1)
+            + logsumexp(lw_belief - np.log(jj), axis=1)
+            - lw_noise[:, 0]
+        )
+        return lw_noise, robust
 
     def _mixed(
         self, j: int, values: dict[int, np.ndarray], noisy: list[int], believed: list[int], n: int
@@ -179,6 +208,7 @@ class RobustWeights:
             else:
                 rows[a] = np.broadcast_to(x[:, None, :], (n, jj, x.shape[1]))
         edge = self.edges[j]
+        robust = None
         if expensive:  # sub-sample 0 first; the others only where it holds
             lw = np.full((n, jj), LOG_FLOOR)
             lw[:, 0] = self._call(j, {a: r[:, 0] for a, r in rows.items()}, n)
@@ -186,11 +216,16 @@ class RobustWeights:
             if len(holds) and jj > 1:
                 rest = {a: r[holds, 1:].reshape(len(holds) * (jj - 1), -1) for a, r in rows.items()}
                 lw[holds, 1:] = self._call(j, rest, len(holds) * (jj - 1)).reshape(-1, jj - 1)
+        elif self.cfg.subsample_weights == "per-source" and noisy and believed:
+            lw, robust = self._per_source(j, rows, noisy, believed, n)
         else:
             lw = self._call(j, {a: r.reshape(n * jj, -1) for a, r in rows.items()}, n * jj)
             lw = lw.reshape(n, jj)
         logp = self._mixture(noisy, believed, jj)
-        robust = logsumexp(lw + logp[None], axis=1)
+        if robust is None:
+            robust = logsumexp(lw + logp[None], axis=1)
+        else:  # sub-sample 0's share of both mixtures
+            logp = logp - np.log(jj)
         # ... and it must hold as planned: sub-sample 0 (the value itself, a believed one at
         # its most likely) beyond the tolerance costs what it is beyond it, and its robust
         # weight is sub-sample 0's share of the mixture alone (a lower bound of the whole

@@ -15,7 +15,7 @@ from ..errors import InputError
 from ..network.graph import ConstraintNetwork
 from ..plugins import Registry
 from .initialization import initial_samples
-from .pmpnbp import WARM_START, PMPNBPConfig, _Inference
+from .pmpnbp import SUBSAMPLE_WEIGHTS, WARM_START, PMPNBPConfig, _Inference
 from .priors import sample_belief
 from .result import FactorReport, InferenceResult
 from .reuse import RELEASES, kept_values, released, with_kept
@@ -188,6 +188,11 @@ def infer(
     where that fails too."""
     config = config or PMPNBPConfig()
     deadline = deadline or Deadline()
+    if config.subsample_weights not in SUBSAMPLE_WEIGHTS:
+        raise InputError(
+            f"subsample_weights must be one of {', '.join(SUBSAMPLE_WEIGHTS)}, "
+            f"not {config.subsample_weights!r}"
+        )
     if config.combine not in ("union", "product"):
         raise InputError(f"combine must be 'union' or 'product', not {config.combine!r}")
     if config.window and not 0 < config.window_commit <= config.window:
