@@ -230,12 +230,13 @@ def test_a_pre_grasp_on_another_ik_branch_is_no_pre_grasp():
     assert elsewhere  # the rule is what refuses them
 
 
-def test_a_placement_without_a_pre_place_posture_is_rejected_a_pick_is_left_to_cfree():
+def test_a_pick_or_placement_without_a_pre_grasp_posture_is_rejected():
     """Where the hand cannot be backed 8 cm up its approach axis (no pre-grasp posture on
-    q's IK branch), the executor drives the trajectory's own last part in instead: for a
-    placement that may come at its target sideways, which no collision check sees (the
-    target is no obstacle), so ApproachH rejects it (the cap); Approach leaves a pick to
-    CFree (0). Where a pre-place posture exists both measure the same way in."""
+    q's IK branch), the executor drives the trajectory's own last part in instead: it may
+    come at its target sideways, which no collision check sees (the target is no obstacle:
+    a placement drove the pear into the tray's rim, a pick swept the fingers into the pear
+    on the tray), so ApproachH and Approach reject it (the cap). Where a pre-grasp posture
+    exists both measure the same way in."""
     from shycobra_cli.plugins import REGISTRY
     from shycobra_cli.worlds.kitchen.collisions import PENETRATION_CAP
 
@@ -248,5 +249,5 @@ def test_a_placement_without_a_pre_place_posture_is_rejected_a_pick_is_left_to_c
     g = np.tile([0.0, 0.065], (len(q), 1))
     held = REGISTRY.find_constraint("ApproachH", "kitchen").function(world, "stove", "pear", g, q)
     free = REGISTRY.find_constraint("Approach", "kitchen").function(world, "stove", q)
-    assert np.all(held[~found] == PENETRATION_CAP) and np.all(free[~found] == 0.0)
+    assert np.all(held[~found] == PENETRATION_CAP) and np.all(free[~found] == PENETRATION_CAP)
     assert np.any(held[found] < PENETRATION_CAP)

@@ -87,8 +87,8 @@ def _approach_penetration(world: KitchenWorld, station: str, drawer, q, held=Non
     pre-grasp posture — IK for the hand APPROACH back along its approach axis
     (``KitchenArm.backed_off``, from a fixed seed: the same postures at every call) — in to q
     (the joint-space line, which the executor's Cartesian one bows 2-4 mm off). Where no
-    pre-grasp is found the executor drives the trajectory's own last part instead: for a
-    pick CFree checks it (0 here); a placement (``held``) scores PENETRATION_CAP."""
+    pre-grasp is found the executor drives the trajectory's own last part instead, which
+    no check here sees: it scores PENETRATION_CAP."""
     pre, found = world.arm.backed_off(q, APPROACH, station, np.random.default_rng(0))
     s = np.linspace(0.0, 1.0, APPROACH_STATES)[None, :, None]
     lines = pre[:, None] + s * (q - pre)[:, None]
@@ -97,8 +97,12 @@ def _approach_penetration(world: KitchenWorld, station: str, drawer, q, held=Non
     # trajectory's own last part in, which may come at the target sideways, and the target
     # (a tray, a container) is no obstacle of these checks: the pear was driven 27 mm into
     # the tray's rim where the model saw 0.8 mm (serve-meal, 3 of 3 traced runs, both
-    # algorithms). A pick without one is left to CFree, as before
-    return np.where(found, depth, 0.0 if held is None else PENETRATION_CAP)
+    # algorithms). A pick without one is no better: CFree checks that last part against the
+    # kitchen, but the object to pick is no obstacle of it, and it swept the fingers into the
+    # pear on the tray sideways (34-81 mm across, 20-70 mm of descent: 14 of SHY-COBRA's 16
+    # tray misses in serve-meal problems 6, 7, 11 — a top-down hand reaches 0.74 m out at
+    # the grasp, 0.71 m at its pre-grasp 8 cm up)
+    return np.where(found, depth, PENETRATION_CAP)
 
 
 @constraint(
