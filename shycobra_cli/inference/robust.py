@@ -2,7 +2,8 @@
 noisy variable (execution noise, φ^j = φ + δ ε_j) and of every believed one (its most likely
 value and J - 1 draws of the problem's belief), mixed into one log weight: their mean
 (1/J) Σ_j σ_f(φ^j, x̂…), the expected weight under the noise, or — the paper's Eq., read
-literally — Σ_j p̂(φ^j) σ_f(φ^j, x̂…) with p̂ their normalised density
+literally — Σ_j p̂(φ^j) σ_f(φ^j, x̂…) with p̂ their normalised density, or per source (the
+default): the noise's by density, the belief's by their mean, combined as independent
 (``PMPNBPConfig.subsample_weights``). A part of the PMPNBP engine (``pmpnbp._Inference``
 inherits it), split off by concern: these methods use the engine's factors and specs."""
 
@@ -163,7 +164,8 @@ class RobustWeights:
         the two combined as independent, E_ε E_b σ / σ_0. Paired, sub-sample 0 (ε = 0 with
         the belief's mode) took 73 % of a drawer pick's mixture and the belief's shape
         hardly counted (a helper's trace at δp 4 mm ×3). The log weights (n, jj) of the
-        noise's sub-samples and of the belief's, and the combined log weight (n,)."""
+        noise's sub-samples (0: the value as planned, the belief at its mode) and the
+        combined log weight (n,)."""
         jj = self.cfg.noise_subsamples
         at_mode = {
             a: (np.broadcast_to(r[:, :1], r.shape) if a in believed else r) for a, r in rows.items()
