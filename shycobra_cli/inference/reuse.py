@@ -59,9 +59,15 @@ def kept_values(
         v = float(np.asarray(spec.function(world, *args), float)[0])
         if not v <= spec.tolerance:  # NaN fails too
             broken |= set(f.variables)
-    moved = (fresh | broken) & chosen
-    near = {a for f in net.factors if set(f.variables) & moved for a in f.variables}
-    return {i: value[i] for i in chosen if i in start and i not in moved | near}
+    near = _sharing_a_factor(net, (fresh | broken) & chosen)
+    return {i: value[i] for i in chosen if i in start and i not in near}
+
+
+def _sharing_a_factor(net: ConstraintNetwork, variables: set[int]) -> set[int]:
+    """The variables and every variable sharing a factor with one of them."""
+    return set(variables) | {
+        a for f in net.factors if set(f.variables) & variables for a in f.variables
+    }
 
 
 # times a failed binding with kept values releases some and tries again before the whole
@@ -76,8 +82,8 @@ def released(
     sharing a factor with them."""
     index = {v.name: i for i, v in enumerate(net.variables)}
     touched = {index[name] for names in violated for name in names if name in index}
-    near = {a for f in net.factors if set(f.variables) & touched for a in f.variables}
-    return {i: x for i, x in kept.items() if i not in touched | near}
+    near = _sharing_a_factor(net, touched)
+    return {i: x for i, x in kept.items() if i not in near}
 
 
 def with_kept(net: ConstraintNetwork, kept: dict[int, np.ndarray]) -> ConstraintNetwork:

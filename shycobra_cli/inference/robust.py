@@ -157,13 +157,16 @@ class RobustWeights:
             + sum((self.believed_logp[a][:jj] for a in believed if mode == "density"), np.zeros(jj))
         )
 
-    def _per_source(self, j: int, rows: dict, noisy: list[int], believed: list[int], n: int):
+    def _per_source(
+        self, j: int, rows: dict, noisy: list[int], believed: list[int], n: int, logp: np.ndarray
+    ):
         """``per-source``: each source mixed on its own, the other at its value as planned —
         the execution noise's sub-samples by their density (the paper's p̂), the belief's
         draws by their mean (they are draws of it: p̂ would count its density twice) — and
         the two combined as independent, E_ε E_b σ / σ_0. Paired, sub-sample 0 (ε = 0 with
         the belief's mode) took 73 % of a drawer pick's mixture and the belief's shape
-        hardly counted (a helper's trace at δp 4 mm ×3). The log weights (n, jj) of the
+        hardly counted (a helper's trace at δp 4 mm ×3). ``logp``: the noise's mixture
+        (``_mixture``, which weighs no belief here). The log weights (n, jj) of the
         noise's sub-samples (0: the value as planned, the belief at its mode) and the
         combined log weight (n,)."""
         jj = self.cfg.noise_subsamples
@@ -180,7 +183,7 @@ class RobustWeights:
             for part in (at_mode, planned)
         )
         robust = (
-            logsumexp(lw_noise + self._mixture(noisy, [], jj)[None], axis=1)
+            logsumexp(lw_noise + logp[None], axis=1)
             + logsumexp(lw_belief - np.log(jj), axis=1)
             - lw_noise[:, 0]
         )
@@ -210,7 +213,7 @@ class RobustWeights:
             else:
                 rows[a] = np.broadcast_to(x[:, None, :], (n, jj, x.shape[1]))
         edge = self.edges[j]
-        robust = None
+        logp = self._mixture(noisy, believed, jj)
         if expensive:  # sub-sample 0 first; the others only where it holds
             lw = np.full((n, jj), LOG_FLOOR)
             lw[:, 0] = self._call(j, {a: r[:, 0] for a, r in rows.items()}, n)
@@ -218,16 +221,14 @@ class RobustWeights:
             if len(holds) and jj > 1:
                 rest = {a: r[holds, 1:].reshape(len(holds) * (jj - 1), -1) for a, r in rows.items()}
                 lw[holds, 1:] = self._call(j, rest, len(holds) * (jj - 1)).reshape(-1, jj - 1)
+            robust = logsumexp(lw + logp[None], axis=1)
         elif self.cfg.subsample_weights == "per-source" and noisy and believed:
-            lw, robust = self._per_source(j, rows, noisy, believed, n)
+            lw, robust = self._per_source(j, rows, noisy, believed, n, logp)
+            logp = logp - np.log(jj)  # sub-sample 0's share of both mixtures
         else:
             lw = self._call(j, {a: r.reshape(n * jj, -1) for a, r in rows.items()}, n * jj)
             lw = lw.reshape(n, jj)
-        logp = self._mixture(noisy, believed, jj)
-        if robust is None:
             robust = logsumexp(lw + logp[None], axis=1)
-        else:  # sub-sample 0's share of both mixtures
-            logp = logp - np.log(jj)
         # ... and it must hold as planned: sub-sample 0 (the value itself, a believed one at
         # its most likely) beyond the tolerance costs what it is beyond it, and its robust
         # weight is sub-sample 0's share of the mixture alone (a lower bound of the whole

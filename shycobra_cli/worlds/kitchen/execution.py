@@ -54,6 +54,13 @@ if TYPE_CHECKING:  # the world imports its executor and validation, not the reve
 COLLISION_LIMIT = 0.01  # m of penetration along an executed motion that counts as a crash
 
 
+def destination(effects) -> str | None:
+    """The station a step's ``robot-at`` effect moves the base to, if any."""
+    return next(
+        (a.args[0] for positive, a in effects if positive and a.predicate == "robot-at"), None
+    )
+
+
 @dataclass
 class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
     world: KitchenWorld
@@ -231,11 +238,11 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
 
     def _drive(self, effects) -> None:
         """Move the base to the station a ``robot-at`` effect names, if any."""
-        for positive, atom in effects:
-            if atom.predicate == "robot-at" and positive:
-                self.station = atom.args[0]
-                self.world.robot.set_station(self.world.scene.stations[self.station])
-                self._tell("station", self.station)
+        station = destination(effects)
+        if station is not None:
+            self.station = station
+            self.world.robot.set_station(self.world.scene.stations[station])
+            self._tell("station", station)
 
     def _execute(self, step, v: dict[str, np.ndarray]) -> StepOutcome:
         w = self.world
@@ -254,7 +261,7 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
             reached["?q"] = end
             if depth > COLLISION_LIMIT:
                 detail = f"the arm hit the kitchen ({1000 * depth:.0f} mm deep)"
-                if "?q2" not in v and not any(p and a.predicate == "robot-at" for p, a in effects):
+                if "?q2" not in v and destination(effects) is None:
                     return self._back_out(reached["?q0"], detail)
                 self.q = end
                 self._drive(effects)  # the base still went where it was going (KEPT)
