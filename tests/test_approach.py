@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from shycobra_cli.execution.noise import NoiseModel
+from shycobra_cli.execution.watching import Watcher
 from shycobra_cli.worlds.kitchen.approach import approach_into, approach_start
 from shycobra_cli.worlds.kitchen.capture import HandRegion
 from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
@@ -18,7 +19,18 @@ PEAR = (0.42, -1.72, 0.9, 0.0)  # on the stove's counter
 GRASP = np.array([[0.0, 0.065]])
 
 
-def _pick(off: float):
+class _Phases(Watcher):
+    """The physics phases an executor ran."""
+
+    def __init__(self) -> None:
+        self.seen: list[str] = []
+
+    def physics(self, phase: str, index: int, count: int) -> None:
+        if index == 0:
+            self.seen.append(phase)
+
+
+def _pick(off: float, phases: Watcher | None = None):
     """The pick of the pear with the hand's target ``off`` m along the closing axis, from
     the hand backed off 8 cm up its approach axis; the outcome, the world, the target, the
     executor."""
@@ -33,6 +45,7 @@ def _pick(off: float):
     back, path = into
     executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), rng, back.copy(), "stove")
     executor.restore(save=True)
+    executor.watchers += [phases] if phases is not None else []
     outcome = executor._grasp("pear", path)
     return outcome, world, target[0], executor
 
@@ -56,6 +69,24 @@ def test_a_hand_15_mm_off_along_the_closing_axis_lands_a_finger_on_the_pear(off)
     # kinematically, the hand had the pear shoved out between its fingers, and held it)
     hand, _ = world.robot.tcp_pose(executor.q)
     assert hand[2] - target[2] > 0.02
+
+
+@pytest.mark.parametrize("off", [0.005, -0.005])
+def test_a_pick_the_reflex_stopped_does_not_close_the_fingers(off):
+    """5 mm off, a finger lands on the pear's top edge and the collision reflex stops the
+    approach 3 cm short: the pick has missed there, as a real pick's program stops at a
+    reflex. Before, the fingers closed on the pear's top; in a saucepan one such pinch
+    lifted the pear tilted 91° in the hand and counted as held (simulate seed 0)."""
+    phases = _Phases()
+    outcome, world, target, executor = _pick(off, phases)
+    assert not outcome.ok and executor.held is None
+    assert "the approach stopped" in outcome.detail and "short" in outcome.detail
+    assert "grasp" not in phases.seen and "lift" not in phases.seen
+    assert phases.seen[0] == "approach"
+    hand, _ = world.robot.tcp_pose(executor.q)
+    assert hand[2] - target[2] > 0.02
+    nominal = _Phases()  # the nominal pick closes and lifts
+    assert _pick(0.0, nominal)[0].ok and {"grasp", "lift"} <= set(nominal.seen)
 
 
 def test_the_approach_is_the_last_8_cm_of_the_hands_travel():

@@ -182,17 +182,20 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
         w.robot.set_arm(self.q)
         return reached
 
-    def _approach(self, path: np.ndarray, active: set[str], phase: str, guard: set[int]) -> None:
+    def _approach(self, path: np.ndarray, active: set[str], phase: str, guard: set[int]) -> float:
         """Drive the arm along ``path`` (from where it is) in physics, at APPROACH_SPEED of
         the hand, a guarded move (``guard``: the bodies whose contacts stop it), then hold it
         APPROACH_HOLD steps; the arm stays where physics left it (stopped short, maybe) and
-        that is where it is from now on (``self.q``)."""
+        that is where it is from now on (``self.q``). Returns how far (m) the hand ended
+        from the path's end."""
         hand, _ = self.world.arm.tcp(path, self.station)
         length = float(np.sum(np.linalg.norm(np.diff(hand, axis=0), axis=1)))
         moving = int(np.ceil(length / APPROACH_SPEED / TIMESTEP))
         reached = self._physics(moving + APPROACH_HOLD, active, phase, path, moving, guard)
         self.q = reached
         self.world.robot.set_arm(reached)
+        end, _ = self.world.arm.tcp(reached[None], self.station)
+        return float(np.linalg.norm(end[0] - hand[-1]))
 
     def _open_fingers(self, width: float = OPEN) -> None:
         """Each finger at ``width`` at once, and held there."""
@@ -254,6 +257,10 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
         reached = {"?q0": self.q}
         approach = None  # the last part of the motion, driven in physics by a pick or placement
         fixture = fixture_of(step)  # a handle gripped or a button pressed: (constraint, name)
+        note = ""  # how a placement was corrected for where the hand holds the object
+        placing = self.held is not None and lets_go(effects, self.held[0])
+        if placing and {"?q0", "?q", "?g"} <= v.keys():
+            v, note = self._placing(self.held[0], v)
         if {"?q0", "?t", "?q"} <= v.keys():
             end = self.noise.reach(v["?q"], self.rng)
             driven = self._drives(effects) or fixture is not None
@@ -312,6 +319,7 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
                         False, True, f"cannot put {atom.args[0]} down: the hand holds {holds}", KEPT
                     )
                 result = self._release(step, v, effects, approach)
+                result.detail += note
                 if not result.ok:
                     return result
                 outcome.detail = result.detail

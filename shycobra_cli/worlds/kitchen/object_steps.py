@@ -22,6 +22,7 @@ from .acceptance import KEPT, LET_GO, SLACK
 from .approach import FINGER_HOLD, fixed_to_hand
 from .bullet import pb
 from .geometry import Frame
+from .in_hand import corrected_placement, in_hand_offset
 from .robot import FINGERS, OPEN
 from .scene import RELEASE_OPENING
 
@@ -35,6 +36,12 @@ LIFT_SHARE = 0.8  # of the hand's rise the object must follow (pinched by its ri
 # rose 15 of 30 mm, tilting about the pinch; held objects rise 29-30)
 TILT_SHOWN = 2.0  # degrees of a held object's tilt from upright that its pick reports
 SETTLE_STEPS = 480  # physics steps after a release (2 s)
+# m short of its end where a pick's driven approach counts as stopped by the collision reflex
+# (a finger landed on the object): the fingers do not close, as a real pick's program stops
+# at a reflex. An approach the reflex did not stop ends within 0.2 mm of its end; stopped,
+# 30-39 mm short (simulate seeds 0-2). Before, the fingers closed there on the pear's top,
+# and a pear pinched 6 mm below its top, tilted 91° in the hand, counted as held.
+STOPPED_SHORT = 0.005
 FAULT_OFFSET = 0.25  # rad on the first joint: a forced grasp miss puts the hand ~15 cm off
 
 
@@ -42,6 +49,35 @@ class ObjectSteps:
     world: KitchenWorld
     q: np.ndarray
     station: str
+
+    def _placing(self, obj: str, v: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], str]:
+        """A placement's values with its ?q corrected for where the hand holds ``obj``, as
+        the robot sees it now (``in_hand``: when the look says it is off its grasp ?g
+        beyond the noise), and a note of the correction for the step's report ('' when
+        none was made)."""
+        w = self.world
+        self._carry()
+        seen = self._seen(obj)
+        offset = in_hand_offset(
+            w.arm,
+            self.station,
+            obj,
+            v["?q0"],
+            v["?g"],
+            seen.value,
+            seen.covariance,
+            self.noise.joint_std,
+        )
+        if not offset.real:
+            return v, ""
+        corrected = corrected_placement(w.arm, self.station, v["?q"], offset, self.rng)
+        if corrected is None:
+            return (
+                v,
+                f"; seen {1000 * np.linalg.norm(offset.offset[:2]):.0f} mm off its grasp, IK found no correction",
+            )
+        q, moved = corrected
+        return {**v, "?q": q}, f"; seen off its grasp, the hand moved {1000 * moved:.0f} mm for it"
 
     def _descend(self, obj: str, load: list[str], approach: np.ndarray) -> None:
         """A placement's descent driven in physics, the object fixed to the hand and its
@@ -58,8 +94,9 @@ class ObjectSteps:
     def _grasp(self, obj: str, approach: np.ndarray | None = None) -> StepOutcome:
         """Drive the hand along ``approach`` (a path from where the arm is, if given) into
         place in physics, the fingers held open and the object dynamic — a finger that lands
-        on it pushes it or stops the arm — then close the fingers where the arm got to and
-        lift: held only if both fingers touch the object and it rises with the hand."""
+        on it pushes it or stops the arm (then the pick has missed: STOPPED_SHORT) — then
+        close the fingers where the arm got to and lift: held only if both fingers touch the
+        object and it rises with the hand."""
         w = self.world
         self.grasps += 1
         if f"grasp:{self.grasps}" in self.faults:
@@ -73,7 +110,10 @@ class ObjectSteps:
         before = w.object_frame(obj)
         if approach is not None:
             self._hold_fingers(OPEN, FINGER_HOLD)
-            self._approach(approach, moving, "approach", {w.robot.body})
+            short = self._approach(approach, moving, "approach", {w.robot.body})
+            if short > STOPPED_SHORT:  # the reflex stopped it: the fingers do not close
+                why = f"the approach stopped {1000 * short:.0f} mm short, a finger on it"
+                return self._dropped(obj, why, moving)
         off = np.linalg.norm((before.inverse() * Frame.of(*w.robot.tcp_pose(self.q))).position[:2])
         closing = w.object_frame(obj)
         self._hold_fingers(0.0, w.movable(obj).grip_force)
