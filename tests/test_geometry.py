@@ -141,6 +141,44 @@ def test_a_path_is_as_deep_as_its_deepest_state(world):
     assert np.all(capped[deep] > 0) and np.all(capped[~deep] == 0)
 
 
+@pytest.mark.parametrize("held", [None, "pear"])
+def test_a_signed_path_check_is_its_depth_and_its_clearance_bounds_what_moves_can_close(
+    world, held
+):
+    """With a floor the check is signed (minus the clearance, down to the floor) and agrees
+    with the plain depth where it is deep; and a path clear by more than the joints' reach
+    times their moves (the larger of its two ends', joint by joint) stays clear when its
+    ends move by them: the bound the robust weights skip sub-samples by (``Clearance``)."""
+    from shycobra_cli.worlds.via_points import dense_path
+
+    rng = np.random.default_rng(8)
+    n = 400
+    q0 = HOME + rng.normal(0.0, 0.6, (n, 7))
+    q1 = HOME + rng.normal(0.0, 0.6, (n, 7))
+    t = rng.normal(0.0, 0.1, (n, 14))
+    grasps = np.column_stack([rng.uniform(-np.pi, np.pi, n), np.full(n, 0.06)])
+    hold = None if held is None else (held, grasps)
+    arm, reach = world.arm, world.arm.joint_reach(hold)
+    assert np.all(reach > 0) and reach[0] > reach[-1]  # the shoulder moves the most
+
+    def signed(a, b, floor=0.5):
+        paths = dense_path(a, t, b, per_segment=6)
+        return arm.penetration(paths, "stove", None, hold, floor=floor)
+
+    base = signed(q0, q1)
+    plain = arm.penetration(dense_path(q0, t, q1, per_segment=6), "stove", None, hold)
+    np.testing.assert_array_equal(np.maximum(base, 0.0), plain)
+    assert np.all(base >= -0.5) and 0.2 < np.mean(base < 0) < 0.95
+    for std in (0.001, 0.002):  # rad: at 10 no path clears by the bound's 35-72 mm
+        d0, d1 = rng.normal(0.0, std, (n, 7)), rng.normal(0.0, std, (n, 7))
+        bound = np.maximum(np.abs(d0), np.abs(d1)) @ reach
+        clear = base + bound <= 0.0
+        moved = signed(q0 + d0, q1 + d1)
+        assert clear.sum() > 20
+        assert np.all(moved[clear] <= base[clear] + bound[clear] + 1e-12)
+        assert np.all(moved[clear] <= 0.0)
+
+
 def test_self_collision_and_the_base_count(world):
     """The elbow folded onto the base, and the hand folded onto the upper arm, are
     collisions for both the model and PyBullet (session 5 found both unchecked)."""

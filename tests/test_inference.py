@@ -9,7 +9,7 @@ from shycobra_cli.errors import InputError
 from shycobra_cli.inference import PMPNBPConfig, infer
 from shycobra_cli.language.syntax import Gaussian
 from shycobra_cli.network import ConstraintNetwork, Factor, Variable
-from shycobra_cli.plugins import Registry
+from shycobra_cli.plugins import Clearance, Registry
 
 
 class LineWorld:
@@ -271,13 +271,29 @@ def test_noise_sub_samples_come_in_antithetic_pairs():
     assert np.allclose(m[1:7].sum(axis=0), 0.0)
 
 
-def _engine(expensive: bool, calls: list, expensive_subsamples: int = 8, weights: str = "mean"):
+def _engine(
+    expensive: bool,
+    calls: list,
+    expensive_subsamples: int = 8,
+    weights: str = "mean",
+    clearance: bool = False,
+):
     from shycobra_cli.inference.pmpnbp import _Inference
 
     reg = Registry(loaded=True)
+    signed = Clearance(  # |x| - 0.1, moved by at most |Δx|
+        lambda world, x, floor: np.maximum(np.abs(x[:, 0]) - 0.1, -floor),
+        lambda world, x: {0: np.ones((len(x), 1))},
+    )
 
     @reg.constraint(
-        "Band", world="band", args=("x",), scale=0.01, tolerance=0.02, expensive=expensive
+        "Band",
+        world="band",
+        args=("x",),
+        scale=0.01,
+        tolerance=0.02,
+        expensive=expensive,
+        clearance=signed if clearance else None,
     )
     def band(world, x):
         """|x| <= 0.1 (a 2 cm tolerance beyond)."""
@@ -311,6 +327,19 @@ def test_sub_samples_weigh_only_the_rows_that_hold_as_planned():
     assert [len(c) for c in cheap_calls] == [5 * 16]
     all_of_them = _engine(True, [], expensive_subsamples=16)._robust(0, {0: ROWS}, None, 5)
     np.testing.assert_allclose(all_of_them, cheap, rtol=0, atol=1e-12)
+
+
+def test_sub_samples_a_declared_clearance_says_hold_are_not_evaluated_and_weigh_alike():
+    calls: list = []
+    engine = _engine(True, calls, clearance=True)
+    w = engine._robust(0, {0: ROWS}, None, len(ROWS))
+    np.testing.assert_array_equal(w, _engine(True, [])._robust(0, {0: ROWS}, None, len(ROWS)))
+    # only the sub-samples whose move (0.05 × draw) may close their row's clearance
+    # (0.1 - |x|) are evaluated, of the rows that hold as planned (the first three)
+    moves = 0.05 * engine.eps[0][1:8, 0]
+    expected = [x + m for x in ROWS[:3, 0] for m in moves if abs(m) > 0.1 - abs(x)]
+    assert len(calls) == 1 and 0 < len(expected) < 3 * 7
+    np.testing.assert_allclose(np.sort(calls[0]), np.sort(expected), rtol=0, atol=1e-12)
 
 
 def test_decoding_evaluates_an_expensive_factor_once_a_row_and_weighs_alike():

@@ -75,14 +75,8 @@ class RobustWeights:
 
     def _call(self, j: int, rows: dict[int, np.ndarray], n: int) -> np.ndarray:
         """Log weights (n,) of factor j with each variable's value(s): (n, d) rows or (d,)."""
-        f, spec = self.net.factors[j], self.specs[j]
-        args = []
-        for a in f.arguments:
-            if isinstance(a, int):
-                x = rows[a]
-                args.append(x if x.ndim == 2 else np.broadcast_to(x, (n, x.shape[0])))
-            else:
-                args.append(a)
+        spec = self.specs[j]
+        args = self._args(j, rows, n)
         try:
             v = np.asarray(spec.function(self.world, *args), dtype=float)
         except ShycobraError:
@@ -91,10 +85,50 @@ class RobustWeights:
             raise ShycobraError(
                 f"constraint {spec.name} ({spec.world}) raised {type(err).__name__}: {err}"
             ) from err
+        return self._log_weights(spec, v, n)
+
+    @staticmethod
+    def _log_weights(spec, v: np.ndarray, n: int) -> np.ndarray:
+        """A constraint's violations (n,) as log weights (NaN: violated without bound)."""
         if v.shape != (n,):
             raise ShycobraError(f"constraint {spec.name} returned shape {v.shape}, expected ({n},)")
         v = np.where(np.isnan(v), np.inf, v)
         return np.maximum(spec.log_weight(v), LOG_FLOOR)
+
+    def _args(self, j: int, rows: dict[int, np.ndarray], n: int) -> list:
+        """Factor j's arguments: symbols as they are, variables as (n, d) rows."""
+        args = []
+        for a in self.net.factors[j].arguments:
+            if isinstance(a, int):
+                x = rows[a]
+                args.append(x if x.ndim == 2 else np.broadcast_to(x, (n, x.shape[0])))
+            else:
+                args.append(a)
+        return args
+
+    def _clear(self, j: int, rows: dict[int, np.ndarray], noisy: list[int], n: int, jj: int):
+        """For a factor that declares its clearance (``plugins.Clearance``): its log weights
+        (n,) at ``rows`` (sub-sample 0) and which of the noisy sub-samples (n, jj) are known
+        to hold — their moves (noise × draw) cannot close the clearance by the factor's
+        Lipschitz bounds, so their weight is the clear one, exactly — or None when it does
+        not declare one, or not for every noisy argument."""
+        f, spec = self.net.factors[j], self.specs[j]
+        if spec.clearance is None or not noisy or jj < 2:
+            return None
+        args = self._args(j, rows, n)
+        reach = spec.clearance.reach(self.world, *args)
+        bound = np.zeros((n, jj))
+        for a in noisy:
+            moves = np.abs(np.broadcast_to(self.noise[a], self.eps[a].shape[1:]) * self.eps[a][:jj])
+            for k, arg in enumerate(f.arguments):
+                if arg != a:
+                    continue
+                if k not in reach:
+                    return None
+                bound += np.asarray(reach[k]) @ moves.T
+        signed = np.asarray(spec.clearance.signed(self.world, *args, floor=float(bound.max())))
+        lw = self._log_weights(spec, np.maximum(signed, 0.0), n)
+        return lw, bound <= -signed[:, None]
 
     def _robust(
         self, j: int, values: dict[int, np.ndarray], target: int | None, n: int
@@ -214,13 +248,21 @@ class RobustWeights:
                 rows[a] = np.broadcast_to(x[:, None, :], (n, jj, x.shape[1]))
         edge = self.edges[j]
         logp = self._mixture(noisy, believed, jj)
-        if expensive:  # sub-sample 0 first; the others only where it holds
+        if expensive:  # sub-sample 0 first; the others only where it holds and may not
             lw = np.full((n, jj), LOG_FLOOR)
-            lw[:, 0] = self._call(j, {a: r[:, 0] for a, r in rows.items()}, n)
-            holds = np.flatnonzero(lw[:, 0] >= edge)
-            if len(holds) and jj > 1:
-                rest = {a: r[holds, 1:].reshape(len(holds) * (jj - 1), -1) for a, r in rows.items()}
-                lw[holds, 1:] = self._call(j, rest, len(holds) * (jj - 1)).reshape(-1, jj - 1)
+            first = {a: r[:, 0] for a, r in rows.items()}
+            clear = None if believed else self._clear(j, first, noisy, n, jj)
+            if clear is None:
+                lw[:, 0] = self._call(j, first, n)
+                known = np.zeros((n, jj), dtype=bool)
+            else:
+                lw[:, 0], known = clear
+                lw[known] = np.maximum(self.specs[j].log_weight(np.zeros(1)), LOG_FLOOR)[0]
+            known[:, 0] = True
+            todo = np.argwhere((lw[:, :1] >= edge) & ~known)  # (row, sub-sample) pairs
+            if len(todo):
+                rest = {a: r[todo[:, 0], todo[:, 1]] for a, r in rows.items()}
+                lw[todo[:, 0], todo[:, 1]] = self._call(j, rest, len(todo))
             robust = logsumexp(lw + logp[None], axis=1)
         elif self.cfg.subsample_weights == "per-source" and noisy and believed:
             lw, robust = self._per_source(j, rows, noisy, believed, n, logp)

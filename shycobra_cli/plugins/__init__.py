@@ -2,6 +2,7 @@
 
 from .registry import (
     REGISTRY,
+    Clearance,
     ConstraintSpec,
     GeneratorContext,
     GeneratorSpec,
@@ -13,6 +14,7 @@ from .registry import (
 
 __all__ = [
     "REGISTRY",
+    "Clearance",
     "ConstraintSpec",
     "GeneratorContext",
     "GeneratorSpec",

@@ -36,6 +36,21 @@ ConstraintFunction = Callable[..., np.ndarray]
 
 
 @dataclass(frozen=True)
+class Clearance:
+    """What a constraint whose violation is ``max(0, signed)`` (a collision check: its depth,
+    0 once clear) may tell the robust weights (``clearance=`` of ``constraint``): ``signed``
+    (world, *args, floor=...) -> (M,), the violation before the max, down to -floor (minus
+    the clearance); ``reach`` (world, *args) -> {argument position: (M, d)}: moving that
+    argument by Δ closes the clearance by at most Σ_d reach_d |Δ_d| (a Lipschitz bound where
+    clear; several arguments moved, by at most the sum of theirs). A noisy sub-sample whose
+    moves cannot close the clearance holds: its weight is known without evaluating it
+    (``inference/robust``)."""
+
+    signed: Callable[..., np.ndarray]
+    reach: Callable[..., dict[int, np.ndarray]]
+
+
+@dataclass(frozen=True)
 class ConstraintSpec:
     name: str  # as displayed, e.g. "Kin"; looked up case-insensitively
     world: str
@@ -45,6 +60,7 @@ class ConstraintSpec:
     tolerance: float
     doc: str
     expensive: bool = False  # e.g. a collision check along a path: evaluated lazily when decoding
+    clearance: Clearance | None = None  # its signed form and Lipschitz bounds, if declared
 
     @property
     def summary(self) -> str:
@@ -108,8 +124,10 @@ class Registry:
         scale: float,
         tolerance: float = 0.0,
         expensive: bool = False,
+        clearance: Clearance | None = None,
     ) -> Callable[[ConstraintFunction], ConstraintFunction]:
-        """Register a vectorized constraint function (see the module docstring)."""
+        """Register a vectorized constraint function (see the module docstring); with
+        ``clearance``, its signed form and Lipschitz bounds (``Clearance``)."""
         if scale <= 0:
             raise ValueError(f"constraint {name}: scale must be positive")
 
@@ -126,6 +144,7 @@ class Registry:
                 float(tolerance),
                 fn.__doc__ or "",
                 expensive,
+                clearance,
             )
             return fn
 

@@ -197,13 +197,21 @@ class KitchenArm:
         drawer: str | None = None,
         held: tuple[str, np.ndarray] | Held | None = None,
         cap: float = np.inf,
+        floor: float = 0.0,
     ) -> np.ndarray:
         """Deepest penetration (m) of the arm — and of ``held`` = (object, grasps (N, 2), one
         a path; or their ``held_points``) — into the kitchen and into itself along each path
         (N, S, 7), or at each configuration (N, 7); movables are not obstacles, the hand may
-        touch the drawers' handle bars."""
+        touch the drawers' handle bars. With ``floor``, signed down to -floor (a clear path:
+        minus its clearance)."""
         points = held if held is None or isinstance(held, Held) else self.held_points(*held)
-        return self.model.penetration(paths, self.boxes(station, drawer), points, cap)
+        return self.model.penetration(paths, self.boxes(station, drawer), points, cap, floor)
+
+    def joint_reach(self, held: tuple[str, np.ndarray] | Held | None = None) -> np.ndarray:
+        """(7,) per joint, how far from its axis anything it moves may be (m): the arm's
+        spheres and the held object's points (``CollisionModel.joint_reach``)."""
+        points = held if held is None or isinstance(held, Held) else self.held_points(*held)
+        return self.model.joint_reach(points)
 
     # ------------------------------------------------------------ inverse kinematics
     def inverse(

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...plugins import constraint
+from ...plugins import Clearance, constraint
 from ..via_points import dense_path, knots, path_length
 from .approach import APPROACH
 from .world import KitchenWorld
@@ -19,11 +19,46 @@ from .world import KitchenWorld
 PENETRATION_CAP = 0.02
 
 
-def _path_penetration(world: KitchenWorld, station: str, drawer, q0, t, q1, held=None):
+def _path_penetration(world: KitchenWorld, station: str, drawer, q0, t, q1, held=None, floor=0.0):
     """Deepest penetration along each path at the station with the drawers as ``drawer``
-    says; ``held`` = (object, grasp samples) moves with the hand."""
+    says; ``held`` = (object, grasp samples) moves with the hand; signed down to -floor."""
     paths = dense_path(q0, t, q1, per_segment=world.path_states)
-    return world.arm.penetration(paths, station, drawer, held, cap=PENETRATION_CAP)
+    return world.arm.penetration(paths, station, drawer, held, cap=PENETRATION_CAP, floor=floor)
+
+
+def _path_reach(world: KitchenWorld, n: int, held, ends: tuple[int, int]):
+    """A path check's Lipschitz bounds (``Clearance.reach``) for its end configurations, at
+    argument positions ``ends``. A state of the dense path is a convex combination of the
+    knots, each q0 + s (q1 - q0) + a fixed offset: moving q0 and q1 moves every state by no
+    more, joint by joint, than the larger of the two moves, and a joint's move by Δ moves
+    anything by at most its reach times |Δ| (``CollisionModel.joint_reach``)."""
+    reach = np.broadcast_to(world.arm.joint_reach(held), (n, 7))
+    return dict.fromkeys(ends, reach)
+
+
+def _signed_cfree(world: KitchenWorld, station: str, q0, t, q1, floor: float):
+    return _path_penetration(world, station, None, q0, t, q1, floor=floor)
+
+
+def _signed_cfree_drawer(world: KitchenWorld, drawer: str, q0, t, q1, floor: float):
+    world.drawer(drawer)  # a known drawer, else the one-line error
+    return _path_penetration(world, "cabinet", drawer, q0, t, q1, floor=floor)
+
+
+def _signed_cfreeh(world: KitchenWorld, station: str, obj: str, g, q0, t, q1, floor: float):
+    world.movable(obj)  # a known object, else the one-line error
+    drawer = "*" if station == "cabinet" else None
+    return _path_penetration(world, station, drawer, q0, t, q1, (obj, g), floor)
+
+
+def _arm_reach(world: KitchenWorld, where: str, q0, t, q1):
+    """CFree's and CFreeDrawer's bounds: the arm's, at q0 and q1 (argument positions 1, 3)."""
+    return _path_reach(world, len(q0), None, (1, 3))
+
+
+def _holding_reach(world: KitchenWorld, station: str, obj: str, g, q0, t, q1):
+    """CFreeH's: the arm's with the held object, at q0 and q1 (positions 3, 5)."""
+    return _path_reach(world, len(q0), (obj, g), (3, 5))
 
 
 @constraint(
@@ -33,6 +68,7 @@ def _path_penetration(world: KitchenWorld, station: str, drawer, q0, t, q1, held
     scale=0.003,
     tolerance=0.002,
     expensive=True,
+    clearance=Clearance(_signed_cfree, _arm_reach),
 )
 def collision_free(world: KitchenWorld, station: str, q0, t, q1) -> np.ndarray:
     """At the station (drawers closed), the arm moving q0 → t → q1 hits neither the kitchen
@@ -47,6 +83,7 @@ def collision_free(world: KitchenWorld, station: str, q0, t, q1) -> np.ndarray:
     scale=0.003,
     tolerance=0.002,
     expensive=True,
+    clearance=Clearance(_signed_cfree_drawer, _arm_reach),
 )
 def collision_free_drawer(world: KitchenWorld, drawer: str, q0, t, q1) -> np.ndarray:
     """As CFree at the cabinet, with this drawer pulled out."""
@@ -61,6 +98,7 @@ def collision_free_drawer(world: KitchenWorld, drawer: str, q0, t, q1) -> np.nda
     scale=0.003,
     tolerance=0.004,
     expensive=True,
+    clearance=Clearance(_signed_cfreeh, _holding_reach),
 )
 def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t, q1) -> np.ndarray:
     """As CFree, with the held object (at the hand, by grasp g) checked against the kitchen

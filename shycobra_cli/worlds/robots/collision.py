@@ -208,15 +208,69 @@ class CollisionModel:
             bound_radius=bound_r,
         )
 
+    @cached_property
+    def _chain_reach(self) -> tuple[np.ndarray, np.ndarray]:
+        """(joints, L + 1) how far along the chain each link's origin (kernel positions) is
+        from each joint's (-inf where the link is not downstream of it), and (L + 1,) each
+        link's farthest sphere centre from its origin."""
+        n_joints = len(self.parent)
+        step = np.linalg.norm(self.origin_t, axis=1) + np.where(
+            self.kind == PRISMATIC, np.abs(self.value), 0.0
+        )
+        way = np.full((n_joints, n_joints + 1), -np.inf)
+        for j in range(n_joints):  # a parent precedes its children
+            if self.parent[j] >= j:
+                raise ValueError("the chain's joints are not in parent-first order")
+            way[j, j + 1] = 0.0
+            p = self.parent[j]
+            while p >= 0:
+                way[p, j + 1] = way[p, p + 1] + sum(step[k] for k in self._between(p, j))
+                p = self.parent[p]
+        extent = np.zeros(n_joints + 1)
+        for k in range(n_joints + 1):
+            c = self.centre[self.first[k] : self.first[k + 1]]
+            extent[k] = np.max(np.linalg.norm(c, axis=1)) if len(c) else 0.0
+        return way, extent
+
+    def _between(self, ancestor: int, j: int) -> list[int]:
+        """The joints after ``ancestor`` on the way down to joint j, j included."""
+        out = []
+        while j != ancestor:
+            out.append(j)
+            j = self.parent[j]
+        return out
+
+    def joint_reach(self, held: Held | None = None) -> np.ndarray:
+        """(dof,) per active joint, a bound on the distance from its axis of every sphere
+        centre (and held point) it moves: the chain's offsets from it summed up to each
+        link, plus that link's farthest sphere centre (a rotation keeps lengths). Turning
+        the joints by Δ moves any of them, and any clear pair's gap, by at most Σ reach |Δ|
+        (each joint in turn moves a point by at most its distance from the axis × |Δ|)."""
+        way, extent = self._chain_reach
+        if held is not None:
+            extent = extent.copy()
+            far = np.max(np.linalg.norm(held.offset, axis=-1)) + np.max(
+                np.linalg.norm(held.points, axis=1)
+            )
+            extent[held.link + 1] = max(extent[held.link + 1], far)
+        reach = np.max(way + extent[None], axis=1)
+        out = np.zeros(len(self.chain.active))
+        active = self.column >= 0
+        out[self.column[active]] = reach[active]
+        return out
+
     def penetration(
         self,
         paths: np.ndarray,
         boxes: Boxes,
         held: Held | None = None,
         cap: float = np.inf,
+        floor: float = 0.0,
     ) -> np.ndarray:
         """Deepest penetration (m, ≥ 0) along each path, (N, S, dof) → (N,); (N, dof)
-        configurations → (N,). The held object's frame is per path (row i of ``held``)."""
+        configurations → (N,). The held object's frame is per path (row i of ``held``).
+        With ``floor`` > 0, signed: a path clear by c gets -min(c, floor) — its clearance,
+        up to ``floor``."""
         paths = np.asarray(paths, dtype=float)
         if paths.ndim == 2:
             paths = paths[:, None]
@@ -238,7 +292,7 @@ class CollisionModel:
             self.bound_radius, self.link_group, self.allowed, self.self_pairs,
             self.held_against, boxes.rows, boxes.kernel_group, kernel_array(points.T),
             kernel_array(chunk_c.T), kernel_array(chunk_r), kernel_array(depth_in), held_r,
-            held_p, held_link, CHUNK, float(cap),
+            held_p, held_link, CHUNK, float(cap), float(floor),
         )  # fmt: skip
 
 

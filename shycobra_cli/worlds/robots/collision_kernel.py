@@ -133,10 +133,13 @@ def _place_chunk(c, chunk, n_points, placed, hr, hp, local, out) -> None:
 def deepest(
     paths, origin_r, origin_t, axis, kind, parent, column, value, first, local, radius,
     self_radius, bound_c, bound_r, link_group, allowed, self_pairs, held_against, bx, box_g,
-    points, chunk_c, chunk_r, depth_in, held_r, held_p, held_link, chunk, cap,
+    points, chunk_c, chunk_r, depth_in, held_r, held_p, held_link, chunk, cap, floor,
 ):  # fmt: skip
     """(N,) deepest penetration of each path (N, S, dof); ``local`` (3, spheres), ``bx``
-    (15, B) (``box_rows``), ``points`` (3, H), ``chunk_c`` (3, C): one row a coordinate."""
+    (15, B) (``box_rows``), ``points`` (3, H), ``chunk_c`` (3, C): one row a coordinate.
+    Signed down to ``-floor``: a path clear of everything by c has -min(c, floor) (every
+    depth compared is a radius minus a signed distance, so a clear pair's is minus its gap;
+    the culls skip only what cannot exceed the deepest so far, negative or not)."""
     n, s_states = paths.shape[0], paths.shape[1]
     n_links = origin_r.shape[0] + 1
     n_boxes = bx.shape[1]
@@ -169,7 +172,7 @@ def deepest(
     _bounds(chunk_c, chunk_r, max(n_chunks, 1), obj_c, obj_r)
     _bounds(chunk_c, chunk_r, GROUP, group_c, group_r)
     for i in range(n):
-        top = 0.0  # the deepest so far along path i
+        top = -floor  # the deepest so far along path i
         for st in range(s_states):
             # forward kinematics (position 0 is the root) and the links' bounding spheres
             forward(paths[i, st], origin_r, origin_t, axis, kind, parent, column, value, lr,
