@@ -8,6 +8,9 @@ import numpy as np
 import pytest
 
 from shycobra_cli.execution.noise import NoiseModel
+from shycobra_cli.planner.skeleton import skeleton_from_plan
+from shycobra_cli.resources import domain_file
+from shycobra_cli.task import load_domain
 from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
 from shycobra_cli.worlds.kitchen.geometry import Frame
 from shycobra_cli.worlds.kitchen.in_hand import corrected_placement, in_hand_offset
@@ -15,6 +18,10 @@ from shycobra_cli.worlds.kitchen.world import KitchenWorld
 
 PEAR = np.array([0.42, -1.72, 0.9, 0.0])  # on the stove's counter
 GRASP = np.array([0.3, 0.065])
+# putting the pear down on the stove's counter: its constraints on ?q (ApproachH) are checked
+STEP = skeleton_from_plan(
+    load_domain(domain_file("kitchen")), [("place", ("pear", "stove-top", "stove"))], 1.0
+).steps[0]
 
 
 @pytest.fixture(scope="module")
@@ -69,13 +76,13 @@ def test_the_executor_places_a_pear_held_off_its_grasp_where_the_plan_put_it(pla
     grasp_in_hand = world.grasp_frame("pear", GRASP).inverse()  # the pear in the hand's frame
     # the pear in the hand's frame, ``off`` from where the grasp has it
     executor.held = ("pear", Frame(grasp_in_hand.position + off, grasp_in_hand.rotation))
-    v = {"?q0": q, "?q": q, "?g": GRASP, "?p": PEAR}
-    v2, note = executor._placing("pear", v)
-    assert "seen off its grasp" in note and "25 mm" in note
+    v = {"?q0": q, "?t": np.zeros(14), "?q": q, "?g": GRASP, "?p": PEAR}
+    v2, note = executor._placing(STEP, "pear", v)
+    assert "25 mm off its grasp, the hand moved 25 mm" in note
     executor.q = v2["?q"]
     executor._carry()
     np.testing.assert_allclose(world.object_pose("pear")[:2], PEAR[:2], atol=0.002)
     # held by its grasp, nothing is corrected
     executor.held = ("pear", grasp_in_hand)
     executor.q = q.copy()
-    assert executor._placing("pear", v) == (v, "")
+    assert executor._placing(STEP, "pear", v) == (v, "")

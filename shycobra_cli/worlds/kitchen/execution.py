@@ -260,7 +260,7 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
         note = ""  # how a placement was corrected for where the hand holds the object
         placing = self.held is not None and lets_go(effects, self.held[0])
         if placing and {"?q0", "?q", "?g"} <= v.keys():
-            v, note = self._placing(self.held[0], v)
+            v, note = self._placing(step, self.held[0], v)
         if {"?q0", "?t", "?q"} <= v.keys():
             end = self.noise.reach(v["?q"], self.rng)
             driven = self._drives(effects) or fixture is not None

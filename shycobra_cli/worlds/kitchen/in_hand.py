@@ -18,10 +18,12 @@ planned one. Engine-free: the robot model's batched kinematics and IK."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from ..via_points import dense_path
 
 if TYPE_CHECKING:
     from .arm import KitchenArm
@@ -91,3 +93,24 @@ def corrected_placement(
     if err[0] >= IK_TOLERANCE:
         return None
     return out[0], float(np.linalg.norm(shift))
+
+
+def held_depth(
+    arm: KitchenArm,
+    station: str,
+    obj: str,
+    g: np.ndarray,
+    offset: InHandOffset,
+    q0: np.ndarray,
+    t: np.ndarray,
+    q: np.ndarray,
+    per_segment: int,
+) -> float:
+    """The deepest penetration (m) of the motion q0 → t → q with the object held where the
+    look has it (``offset`` from its grasp g), as CFreeH checks it for the grasp (with
+    every drawer pulled out at the cabinet)."""
+    held = arm.held_points(obj, np.asarray(g, float)[None])
+    held = replace(held, offset=held.offset + offset.offset[None])
+    path = dense_path(*(np.asarray(x, float)[None] for x in (q0, t, q)), per_segment=per_segment)
+    drawer = "*" if station == "cabinet" else None
+    return float(arm.penetration(path, station, drawer, held)[0])

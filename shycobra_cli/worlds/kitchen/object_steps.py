@@ -22,7 +22,7 @@ from .acceptance import KEPT, LET_GO, SLACK
 from .approach import FINGER_HOLD, fixed_to_hand
 from .bullet import pb
 from .geometry import Frame
-from .in_hand import corrected_placement, in_hand_offset
+from .in_hand import corrected_placement, held_depth, in_hand_offset
 from .robot import FINGERS, OPEN
 from .scene import RELEASE_OPENING
 
@@ -50,34 +50,38 @@ class ObjectSteps:
     q: np.ndarray
     station: str
 
-    def _placing(self, obj: str, v: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], str]:
+    def _placing(self, step, obj: str, v: dict[str, np.ndarray]) -> tuple[dict, str]:
         """A placement's values with its ?q corrected for where the hand holds ``obj``, as
         the robot sees it now (``in_hand``: when the look says it is off its grasp ?g
-        beyond the noise), and a note of the correction for the step's report ('' when
-        none was made)."""
+        beyond the noise), and a note for the step's report ('' when the look found nothing
+        to correct). The correction is taken only where it keeps the step's own constraints
+        on its configurations (ApproachH: a pre-place posture) and its motion clear, as
+        CFreeH checks it, with the object where the look has it in the hand."""
         w = self.world
         self._carry()
         seen = self._seen(obj)
         offset = in_hand_offset(
-            w.arm,
-            self.station,
-            obj,
-            v["?q0"],
-            v["?g"],
-            seen.value,
-            seen.covariance,
+            w.arm, self.station, obj, v["?q0"], v["?g"], seen.value, seen.covariance,
             self.noise.joint_std,
-        )
+        )  # fmt: skip
         if not offset.real:
             return v, ""
+        off = f"; seen {1000 * np.linalg.norm(offset.offset[:2]):.0f} mm off its grasp"
         corrected = corrected_placement(w.arm, self.station, v["?q"], offset, self.rng)
         if corrected is None:
-            return (
-                v,
-                f"; seen {1000 * np.linalg.norm(offset.offset[:2]):.0f} mm off its grasp, IK found no correction",
-            )
+            return v, f"{off}, IK found no correction"
         q, moved = corrected
-        return {**v, "?q": q}, f"; seen off its grasp, the hand moved {1000 * moved:.0f} mm for it"
+        trial = {**v, "?q": q}
+        why = self._violated(step, trial, ("conf",))
+        if not why and "?t" in v:
+            depth = held_depth(
+                w.arm, self.station, obj, v["?g"], offset, v["?q0"], v["?t"], q, w.path_states
+            )
+            spec = REGISTRY.find_constraint("CFreeH", "kitchen")
+            why = f"its motion {1000 * depth:.0f} mm deep" if depth > spec.tolerance else ""
+        if why:
+            return v, f"{off}, the correction not taken ({why})"
+        return trial, f"{off}, the hand moved {1000 * moved:.0f} mm for it"
 
     def _descend(self, obj: str, load: list[str], approach: np.ndarray) -> None:
         """A placement's descent driven in physics, the object fixed to the hand and its
