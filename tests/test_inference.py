@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -277,6 +279,8 @@ def _engine(
     expensive_subsamples: int = 8,
     weights: str = "mean",
     clearance: bool = False,
+    tolerance: float = 0.02,
+    world=None,
 ):
     from shycobra_cli.inference.pmpnbp import _Inference
 
@@ -291,7 +295,7 @@ def _engine(
         world="band",
         args=("x",),
         scale=0.01,
-        tolerance=0.02,
+        tolerance=tolerance,
         expensive=expensive,
         clearance=signed if clearance else None,
     )
@@ -305,7 +309,8 @@ def _engine(
         noise_subsamples=16, expensive_subsamples=expensive_subsamples, subsample_weights=weights
     )
     rng = np.random.default_rng(0)
-    return _Inference(net, reg, LineWorld({}), "band", rng, config, {"x": np.array([0.05])})
+    world = LineWorld({}) if world is None else world
+    return _Inference(net, reg, world, "band", rng, config, {"x": np.array([0.05])})
 
 
 ROWS = np.array([[0.0], [0.09], [0.115], [0.13], [0.3]])  # the last two beyond tolerance
@@ -340,6 +345,43 @@ def test_sub_samples_a_declared_clearance_says_hold_are_not_evaluated_and_weigh_
     expected = [x + m for x in ROWS[:3, 0] for m in moves if abs(m) > 0.1 - abs(x)]
     assert len(calls) == 1 and 0 < len(expected) < 3 * 7
     np.testing.assert_allclose(np.sort(calls[0]), np.sort(expected), rtol=0, atol=1e-12)
+
+
+def test_a_soft_factor_weighs_the_binding_as_planned_not_its_noisy_copies():
+    calls: list = []
+    w = _engine(False, calls, tolerance=np.inf)._robust(0, {0: ROWS}, None, len(ROWS))
+    assert [len(c) for c in calls] == [len(ROWS)]  # not 16 copies of each row
+    np.testing.assert_allclose(w, -0.5 * (np.maximum(0.0, np.abs(ROWS[:, 0]) - 0.1) / 0.01) ** 2)
+
+
+class _RefinedWorld(LineWorld):
+    """A world with refine(): whether it checked finely at each constraint call."""
+
+    def __init__(self):
+        super().__init__({})
+        self.fine = False
+        self.seen: list[bool] = []
+
+    def refine(self, fine: bool) -> bool:
+        before, self.fine = self.fine, fine
+        return before
+
+
+def test_decoding_checks_the_binding_finely_and_its_noisy_copies_coarsely():
+    world = _RefinedWorld()
+    calls: list = []
+    engine = _engine(True, calls, world=world)
+    original = engine.specs[0].function
+
+    def recording(w, x):
+        world.seen.append(world.fine)
+        return original(w, x)
+
+    engine.specs[0] = dataclasses.replace(engine.specs[0], function=recording)
+    world.refine(True)  # as ``refined`` does around decoding
+    engine._robust(0, {0: ROWS}, None, len(ROWS))
+    assert world.seen == [True, False] and world.fine  # the binding, then its copies
+    assert [len(c) for c in calls] == [5, 3 * 7]
 
 
 def test_decoding_evaluates_an_expensive_factor_once_a_row_and_weighs_alike():

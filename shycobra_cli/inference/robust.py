@@ -9,6 +9,8 @@ inherits it), split off by concern: these methods use the engine's factors and s
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import numpy as np
 
 from ..errors import ShycobraError
@@ -148,13 +150,32 @@ class RobustWeights:
         believed = [a for a in f.variables if a in self.believed]
 
         def weigh(rows: dict[int, np.ndarray], m: int) -> np.ndarray:
-            if not noisy and not believed:
+            # a soft factor (a preference, never violated: the kitchen's and the planar
+            # world's short Motion) weighs the binding as planned: noise cannot make a
+            # preference fail, and its 16 copies were 1.7 s of a serve-meal run's 21
+            if (not noisy and not believed) or np.isinf(self.specs[j].tolerance):
                 return self._call(j, rows, m)
             return self._mixed(j, rows, noisy, believed, m)
 
         if self.specs[j].expensive and self.memo is not None:
             return self._remembered(j, values, noisy, n, weigh)
         return weigh(values, n)
+
+    @contextmanager
+    def _coarsely(self):
+        """An expensive factor's noisy copies of a binding checked at the messages'
+        resolution, also while decoding (a world with ``refine``: the kitchen's paths at 10
+        states, not 37). Sub-sample 0, the binding itself, is checked at the validation's
+        resolution: what the inference reports is what the physics replay checks; the
+        copies only rank how robust a binding is (cook's decoding: CFreeH's copies were
+        5.1 s of a 21 s run)."""
+        refine = getattr(self.world, "refine", None)
+        before = refine(False) if refine is not None else None
+        try:
+            yield
+        finally:
+            if refine is not None and before is not None:
+                refine(before)
 
     def _remembered(self, j: int, values: dict[int, np.ndarray], noisy: list[int], n: int, weigh):
         """An expensive factor's log weights, each row's computed once (by ``weigh``) while
@@ -262,7 +283,8 @@ class RobustWeights:
             todo = np.argwhere((lw[:, :1] >= edge) & ~known)  # (row, sub-sample) pairs
             if len(todo):
                 rest = {a: r[todo[:, 0], todo[:, 1]] for a, r in rows.items()}
-                lw[todo[:, 0], todo[:, 1]] = self._call(j, rest, len(todo))
+                with self._coarsely():
+                    lw[todo[:, 0], todo[:, 1]] = self._call(j, rest, len(todo))
             robust = logsumexp(lw + logp[None], axis=1)
         elif self.cfg.subsample_weights == "per-source" and noisy and believed:
             lw, robust = self._per_source(j, rows, noisy, believed, n, logp)

@@ -165,10 +165,13 @@ class KitchenWorld:
             key=lambda st: np.hypot(st.x - point[0], st.y - point[1]),
         )
 
-    def refine(self, fine: bool) -> None:
+    def refine(self, fine: bool) -> bool:
         """Inference calls this around decoding and reporting: check trajectories as finely as
-        the validation does there, coarsely in the messages."""
+        the validation does there, coarsely in the messages (and for the noisy copies of a
+        binding: ``RobustWeights._coarsely``). Returns whether it checked finely before."""
+        before = self.path_states == 12
         self.path_states = 12 if fine else 3
+        return before
 
     def place_object(self, obj: str, pose, orientation=None) -> int:
         """Put the object with its bottom centre at ``pose`` (x, y, z[, yaw]), upright — or
