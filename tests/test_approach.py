@@ -63,8 +63,10 @@ def test_a_hand_15_mm_off_along_the_closing_axis_lands_a_finger_on_the_pear(off)
     outcome, world, target, executor = _pick(off)
     assert not outcome.ok and outcome.expected and executor.held is None
     assert "grasp missed pear" in outcome.detail
-    # the robot looks at the pear it touched, and says it may have moved it
-    assert [o.disturbed for o in outcome.observations] == [True]
+    # the robot looks at the pear it touched; the reflex stopped the finger on its top, which
+    # moves it by under a millimetre, so the look adds to what it believed
+    assert [o.disturbed for o in outcome.observations] == [False]
+    assert np.linalg.norm(world.object_pose("pear")[:2] - np.array(PEAR[:2])) < 0.002
     # the finger landed on the pear's top and stopped the arm above its target (set there
     # kinematically, the hand had the pear shoved out between its fingers, and held it)
     hand, _ = world.robot.tcp_pose(executor.q)
@@ -83,6 +85,9 @@ def test_a_pick_the_reflex_stopped_does_not_close_the_fingers(off):
     assert "the approach stopped" in outcome.detail and "short" in outcome.detail
     assert "grasp" not in phases.seen and "lift" not in phases.seen
     assert phases.seen[0] == "approach"
+    # pressed from above, the pear did not move: the look adds to the belief
+    assert np.linalg.norm(world.object_pose("pear")[:2] - np.array(PEAR[:2])) < 0.002
+    assert [o.disturbed for o in outcome.observations] == [False]
     hand, _ = world.robot.tcp_pose(executor.q)
     assert hand[2] - target[2] > 0.02
     nominal = _Phases()  # the nominal pick closes and lifts

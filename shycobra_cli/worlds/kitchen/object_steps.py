@@ -117,7 +117,7 @@ class ObjectSteps:
             short = self._approach(approach, moving, "approach", {w.robot.body})
             if short > STOPPED_SHORT:  # the reflex stopped it: the fingers do not close
                 why = f"the approach stopped {1000 * short:.0f} mm short, a finger on it"
-                return self._dropped(obj, why, moving)
+                return self._dropped(obj, why, moving, disturbed=False)
         off = np.linalg.norm((before.inverse() * Frame.of(*w.robot.tcp_pose(self.q))).position[:2])
         closing = w.object_frame(obj)
         self._hold_fingers(0.0, w.movable(obj).grip_force)
@@ -164,12 +164,18 @@ class ObjectSteps:
         robot.set_arm(self.q)
         return hand, float(hand.position[2] - start.position[2])
 
-    def _dropped(self, obj: str, why: str, moving: set[str]) -> StepOutcome:
+    def _dropped(self, obj: str, why: str, moving: set[str], disturbed: bool = True) -> StepOutcome:
         """A grasp that did not take: the fingers open, what they moved settles, the robot
-        looks at the object where it came to rest (and sees whether it tipped over)."""
+        looks at the object where it came to rest (and sees whether it tipped over). The
+        look is of an object it ``disturbed`` (what it believed before says nothing) unless
+        the reflex stopped the hand on it: pressed from above at the guard's 20 N, the pear
+        moved 0.1-0.7 mm (seven stopped picks, tests/test_approach.py's set-up), and the
+        look adds to what the robot knew instead of replacing it. Replaced, each retry
+        started from one look, 12 mm along the camera's ray at δp 4 mm ×3: seven picks in
+        a row stopped on the pear (retrieve problem 6, session 12)."""
         self._open_fingers()
         self._physics(SETTLE_STEPS, moving, "settle")
-        seen = replace(self._seen(obj), disturbed=True)
+        seen = replace(self._seen(obj), disturbed=disturbed)
         tipped = self._tipped(obj)
         detail = f"grasp missed {obj} ({why}){'; ' + tipped if tipped else ''}"
         return StepOutcome(False, True, detail, KEPT, [seen], tipped=(obj,) if tipped else ())
