@@ -13,6 +13,7 @@ from shycobra_cli.worlds.kitchen.approach import approach_into, approach_start
 from shycobra_cli.worlds.kitchen.capture import HandRegion
 from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
 from shycobra_cli.worlds.kitchen.geometry import axis_angle_matrix, matrix_from_quaternion
+from shycobra_cli.worlds.kitchen.validation import pick_miss
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
 
 PEAR = (0.42, -1.72, 0.9, 0.0)  # on the stove's counter
@@ -92,6 +93,29 @@ def test_a_pick_the_reflex_stopped_does_not_close_the_fingers(off):
     assert hand[2] - target[2] > 0.02
     nominal = _Phases()  # the nominal pick closes and lifts
     assert _pick(0.0, nominal)[0].ok and {"grasp", "lift"} <= set(nominal.seen)
+
+
+@pytest.mark.parametrize("axis, holds", [(0, True), (1, False)])
+def test_the_replay_measures_a_turned_picks_offset_along_the_hands_own_axes(axis, holds):
+    """The hand turned 90° about its approach axis from the grasp (free on a round body) and
+    18 mm off along one of its own axes: along its pads (x) physics holds the pear and the
+    replay's check agrees; along its closing axis (y) a pad lands on the pear and both say
+    it misses. Before, the replay measured along the grasp's axes, and read the held pick
+    as 13 mm outside the capture region (serve-meal seed 0)."""
+    world = KitchenWorld.create(poses={"pear": PEAR})
+    world.at_station("stove")
+    position, rotation = world.arm.tcp_targets("pear", np.array([PEAR]), GRASP)
+    turned = rotation @ axis_angle_matrix(np.array([0.0, 0.0, 1.0]), np.pi / 2)
+    target = position + 0.018 * turned[:, :, axis]
+    rng = np.random.default_rng(1)
+    q, err = world.arm.inverse(target, turned, "stove", rng, restarts=8)
+    into = approach_into(world.arm, "stove", rng, q[0])
+    assert err[0] < 0.004 and into is not None
+    assert (pick_miss(world, "pear", q[0], GRASP[0]) == "") == holds
+    back, path = into
+    executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), rng, back.copy(), "stove")
+    executor.restore(save=True)
+    assert executor._grasp("pear", path).ok == holds
 
 
 def test_the_approach_is_the_last_8_cm_of_the_hands_travel():

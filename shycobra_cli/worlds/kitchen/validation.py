@@ -99,21 +99,9 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
             elif atom.predicate == "holding" and positive:
                 report.checks += 1
                 obj, g = args
-                pos, _ = world.robot.tcp_pose(env["?q"])
-                target, quaternion = world.tcp_target(obj, world.object_pose(obj), g)
-                closing = matrix_from_quaternion(quaternion)[:, 1]
-                capture = Capture.of(world.movable(obj))
-                margin = capture.margin((pos - target)[None], closing[None], np.array([g[1]]))
-                if margin[0] < -GRASP_TOLERANCE:
-                    miss = float(np.linalg.norm(pos - target))
-                    report.issues.append(
-                        Issue(
-                            k,
-                            name,
-                            f"the hand closes {1000 * miss:.0f} mm from the grasp on {obj}, "
-                            f"{-1000 * margin[0]:.0f} mm outside its capture region",
-                        )
-                    )
+                miss = pick_miss(world, obj, env["?q"], g)
+                if miss:
+                    report.issues.append(Issue(k, name, miss))
                 held = (obj, g)
             elif atom.predicate == "at" and positive and held is not None and args[0] == held[0]:
                 report.checks += 1
@@ -124,6 +112,29 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
                 held = None
     report.seconds = time.perf_counter() - t0
     return report
+
+
+def pick_miss(world: KitchenWorld, obj: str, q, g) -> str:
+    """Why the open hand at q does not have the object, where it is now, inside the capture
+    region of grasp g (capture.py, within GRASP_TOLERANCE), else ''. The offset is measured
+    as Grip measures it: on a round body along the hand's own closing axis (the fingers close
+    where the hand is turned: a twist about the approach axis is free), on a carrier's handle
+    along the grasp's. Before session 12 it was the grasp's axis for every object, and a pear
+    approached turned, 18 mm off along the hand's pads — held in physics, 15 mm inside the
+    region — read as "13 mm outside its capture region" (serve-meal seed 0)."""
+    pos, quaternion = world.robot.tcp_pose(q)
+    target, target_q = world.tcp_target(obj, world.object_pose(obj), g)
+    capture = Capture.of(world.movable(obj))
+    axes = quaternion if capture.twist is None else target_q
+    closing = matrix_from_quaternion(axes)[:, 1]
+    margin = capture.margin((pos - target)[None], closing[None], np.array([g[1]]))
+    if margin[0] >= -GRASP_TOLERANCE:
+        return ""
+    miss = float(np.linalg.norm(pos - target))
+    return (
+        f"the hand closes {1000 * miss:.0f} mm from the grasp on {obj}, "
+        f"{-1000 * margin[0]:.0f} mm outside its capture region"
+    )
 
 
 def _fine_path_depth(world: KitchenWorld, q0, t, q1, held, load) -> float:
