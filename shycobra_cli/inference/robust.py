@@ -121,7 +121,7 @@ class RobustWeights:
         reach = spec.clearance.reach(self.world, *args)
         bound = np.zeros((n, jj))
         for a in noisy:
-            moves = np.abs(np.broadcast_to(self.noise[a], self.eps[a].shape[1:]) * self.eps[a][:jj])
+            moves = np.abs(self.noise[a] * self.eps[a][:jj])
             for k, arg in enumerate(f.arguments):
                 if arg != a:
                     continue
@@ -170,11 +170,14 @@ class RobustWeights:
         copies only rank how robust a binding is (cook's decoding: CFreeH's copies were
         5.1 s of a 21 s run)."""
         refine = getattr(self.world, "refine", None)
-        before = refine(False) if refine is not None else None
+        if refine is None:
+            yield
+            return
+        before = refine(False)
         try:
             yield
         finally:
-            if refine is not None and before is not None:
+            if before is not None:  # a world's refine that does not say what it was
                 refine(before)
 
     def _remembered(self, j: int, values: dict[int, np.ndarray], noisy: list[int], n: int, weigh):
@@ -278,7 +281,7 @@ class RobustWeights:
                 known = np.zeros((n, jj), dtype=bool)
             else:
                 lw[:, 0], known = clear
-                lw[known] = np.maximum(self.specs[j].log_weight(np.zeros(1)), LOG_FLOOR)[0]
+                lw[known] = self._log_weights(self.specs[j], np.zeros(1), 1)[0]  # clear
             known[:, 0] = True
             todo = np.argwhere((lw[:, :1] >= edge) & ~known)  # (row, sub-sample) pairs
             if len(todo):

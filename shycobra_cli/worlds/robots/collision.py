@@ -221,24 +221,14 @@ class CollisionModel:
         for j in range(n_joints):  # a parent precedes its children
             if self.parent[j] >= j:
                 raise ValueError("the chain's joints are not in parent-first order")
+            if self.parent[j] >= 0:  # from each joint above: as far as to the parent's link
+                way[:, j + 1] = way[:, self.parent[j] + 1] + step[j]
             way[j, j + 1] = 0.0
-            p = self.parent[j]
-            while p >= 0:
-                way[p, j + 1] = way[p, p + 1] + sum(step[k] for k in self._between(p, j))
-                p = self.parent[p]
         extent = np.zeros(n_joints + 1)
         for k in range(n_joints + 1):
             c = self.centre[self.first[k] : self.first[k + 1]]
             extent[k] = np.max(np.linalg.norm(c, axis=1)) if len(c) else 0.0
         return way, extent
-
-    def _between(self, ancestor: int, j: int) -> list[int]:
-        """The joints after ``ancestor`` on the way down to joint j, j included."""
-        out = []
-        while j != ancestor:
-            out.append(j)
-            j = self.parent[j]
-        return out
 
     def joint_reach(self, held: Held | None = None) -> np.ndarray:
         """(dof,) per active joint, a bound on the distance from its axis of every sphere
