@@ -7,10 +7,14 @@ these methods use the executor's world, arm and watchers."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ...execution.outcome import StepOutcome
+from ...plugins import REGISTRY
 from ..via_points import dense_path
+from .acceptance import SLACK
 from .approach import APPROACH, approach_into, approach_start
 
 MOTION_STATES = 8  # states per trajectory segment when executing
@@ -24,25 +28,51 @@ class ArmMotions:
         unless ``driven``): the trajectory ends at the pre-grasp posture, the hand APPROACH
         back along its approach axis from ``end`` (IK), and the approach is the straight
         line from there in — as a real pick is planned: to a pre-grasp, then along the
-        gripper's axis. Where no pre-grasp posture is found, the approach is the path of
+        gripper's axis. Where no pre-grasp posture is found, or the trajectory re-aimed at it
+        is not as clear as the planned one in the arm's model, the approach is the path of
         the last APPROACH m of the hand's travel, cut from the dense path (FINE times as
         dense as the executed states)."""
+        planned = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES)[0]
         if not driven:
-            states = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES)[0]
-            return self._follow(states), None
+            return self._follow(planned), None
         # a pick's standard approach: the trajectory (its via points) to the pre-grasp posture
         # APPROACH back along the hand's approach axis, then straight in along that axis
         into = approach_into(self.world.arm, self.station, self.rng, end)
         if into is not None:
             pre, path = into
             states = dense_path(self.q[None], t[None], pre[None], per_segment=MOTION_STATES)[0]
-            return self._follow(states), path
+            if self._as_clear(states, planned):
+                return self._follow(states), path
         fine = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES * FINE)[0]
         cut = approach_start(self.world.arm.tcp(fine, self.station)[0], APPROACH)
         states = fine[: cut + 1 : FINE]
         if cut % FINE:
             states = np.vstack([states, fine[cut]])
         return self._follow(states), fine[cut:]
+
+    def _as_clear(self, states: np.ndarray, planned: np.ndarray) -> bool:
+        """Whether the arm's model (and what the hand holds, where it holds it) finds the
+        states (S, 7) no deeper in the kitchen than execution accepts of a planned motion (the
+        CFree tolerance + SLACK), or than the planned states: the via points are offsets from the joint-space line, so re-aiming a
+        trajectory from its planned end to the pre-grasp posture moves its middle too, and
+        a detour planned past a cabinet's edge can swing into it (retrieve with the pear in
+        the last drawer tried, noise-free: the arm 58 mm into the cabinet at a state of the
+        re-aimed trajectory, the planned one clear; a handle's pre-grasp posture by an open
+        drawer sits 11 mm deep in the model and clears in physics). A robot checks a motion it changes
+        against its scene model before it runs it; this is that check."""
+        w = self.world
+        held = None
+        if self.held is not None:
+            obj, in_hand = self.held
+            held = replace(
+                w.arm.held_points(obj, np.zeros((1, 2))),
+                rotation=in_hand.rotation[None],
+                offset=in_hand.position[None],
+            )
+        drawer = self.drawer if self.station == "cabinet" else None
+        depth = w.arm.penetration(np.stack([states, planned]), self.station, drawer, held)
+        accepted = REGISTRY.find_constraint("CFree", "kitchen").tolerance + SLACK
+        return depth[0] <= max(accepted, depth[1])
 
     def _back_out(self, start: np.ndarray, detail: str) -> StepOutcome:
         """A motion that hit the kitchen, at one station: the arm stops at the contact and
