@@ -95,6 +95,35 @@ def test_a_height_the_prior_declares_exact_stays_exact_and_sharpens_the_look_alo
     assert np.all(belief.values[:, 2] == PEAR[2])
 
 
+def test_repeated_looks_narrow_the_belief_as_bayes_does_and_it_stays_calibrated():
+    """Eight looks at a pear that does not move (8 mm std a look, the prior 1 cm, its height
+    known): the posterior of a Gaussian prior and eight Gaussian looks has the std
+    1 / sqrt(1/prior^2 + 8/look^2) = 2.7 mm, against 6.2 mm after one. The resampling
+    kernel keeps the posterior's spread (it used to add a quarter of the look's variance at
+    every update, which held the belief near 0.8 of one look's spread however often the
+    robot looked), and the mean's error matches the spread the belief claims."""
+    from shycobra_cli.language.syntax import Gaussian
+
+    prior = Gaussian("p-pear", tuple(PEAR), (0.01, 0.01, 0.0, 0.0))
+    look = np.array([0.008, 0.008, 0.0])
+    rng = np.random.default_rng(5)
+    spread, error = np.zeros((200, 8)), np.zeros((200, 8))
+    for t in range(200):
+        belief = ParticleSet.from_belief(prior, rng)
+        for k in range(8):
+            z = PEAR.copy()
+            z[:3] += look * rng.standard_normal(3)
+            belief.observe(z, np.diag(np.maximum(look, 1e-9) ** 2), rng)
+            spread[t, k] = np.std(belief.values[:, 0])
+            error[t, k] = belief.mean[0] - PEAR[0]
+    first, last = spread[:, 0].mean(), spread[:, -1].mean()
+    exact = 1 / np.sqrt(1 / 0.01**2 + 8 / 0.008**2)
+    assert last < 0.55 * first
+    assert 0.8 * exact < last < 1.25 * exact
+    rms = np.sqrt(np.mean(np.square(error), axis=0))
+    assert np.all((0.7 * spread.mean(axis=0) < rms) & (rms < 1.4 * spread.mean(axis=0)))
+
+
 def test_a_problem_declares_its_camera_and_a_replan_keeps_the_declaration(tmp_path):
     from shycobra_cli.execution.belief import Belief
     from shycobra_cli.execution.state import BelievedState

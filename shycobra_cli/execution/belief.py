@@ -26,6 +26,30 @@ MIN_EFFECTIVE = 2.0
 OUTLIER = 16.27
 
 
+def _regularised(
+    drawn: np.ndarray, values: np.ndarray, weights: np.ndarray, rng: np.random.Generator
+) -> np.ndarray:
+    """Resampled particles ``drawn`` (n, d) made distinct again by a Gaussian kernel on the
+    posterior (``values`` (N, d) with ``weights``): shrunk towards its mean by a = √(1 − h²)
+    and jittered with covariance h² V, V the posterior's, so the set keeps the posterior's
+    mean and covariance (Liu & West's kernel shrinkage, 2001); h is Silverman's bandwidth
+    for n particles in d dimensions, (4 / (n (d + 2)))^(1 / (d + 4)) — 0.46 for 100
+    particles in the plane. Before, the jitter was half the look's std whatever the
+    posterior: each update added a quarter of the look's variance, so the belief stopped
+    narrowing at 0.8 of one look's spread however often the robot looked (a helper's trace:
+    eight looks at the pear in a drawer, the belief 8.6–10.6 mm along the camera's ray
+    throughout, its mean 3–12 mm off the pear; seven picks missed in a row)."""
+    n, d = drawn.shape
+    h = (4.0 / (n * (d + 2))) ** (1.0 / (d + 4))
+    mean = weights @ values
+    centred = values - mean
+    cov = (centred * weights[:, None]).T @ centred
+    scale, axes = np.linalg.eigh(cov)  # V = axes diag(scale) axesᵀ, a root as below
+    root = axes * np.sqrt(np.maximum(scale, 0.0))
+    a = np.sqrt(1.0 - h * h)
+    return a * drawn + (1.0 - a) * mean + h * rng.standard_normal((n, d)) @ root.T
+
+
 @dataclass
 class ParticleSet:
     values: np.ndarray  # (N, d)
@@ -62,8 +86,9 @@ class ParticleSet:
 
     def observe(self, z: np.ndarray, noise, rng: np.random.Generator, reseed: bool = False) -> None:
         """Bayes' rule for a position observation z ~ N(x, Σ) (x, y, z; yaw read as is), Σ
-        the (3, 3) ``noise`` covariance or a std per axis, then systematic resampling with a
-        jitter of half the noise's std; an observation the particles do not explain (too
+        the (3, 3) ``noise`` covariance or a std per axis, then systematic resampling
+        regularised by a kernel that keeps the posterior's mean and covariance
+        (``_regularised``); an observation the particles do not explain (too
         few carry the weight, or none is within ``OUTLIER``: the object was moved, e.g.
         pushed by a missed pick) re-seeds them from itself, as it does when ``reseed``: the
         robot disturbed the object before it looked. Axes ``known`` exactly stay as they
@@ -97,7 +122,7 @@ class ParticleSet:
             positions = (rng.uniform() + np.arange(n)) / n
             values = self.values[np.minimum(np.searchsorted(np.cumsum(w), positions), len(w) - 1)]
             values = values.copy()
-            values[:, free] += 0.5 * rng.standard_normal((n, len(free))) @ root.T
+            values[:, free] = _regularised(values[:, free], self.values[:, free], w, rng)
         values[:, 3:] = z[3:]
         self.values, self.weights = values, np.full(n, 1 / n)
 
