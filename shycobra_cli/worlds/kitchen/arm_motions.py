@@ -52,14 +52,15 @@ class ArmMotions:
 
     def _as_clear(self, states: np.ndarray, planned: np.ndarray) -> bool:
         """Whether the arm's model (and what the hand holds, where it holds it) finds the
-        states (S, 7) no deeper in the kitchen than execution accepts of a planned motion (the
-        CFree tolerance + SLACK), or than the planned states: the via points are offsets from the joint-space line, so re-aiming a
-        trajectory from its planned end to the pre-grasp posture moves its middle too, and
-        a detour planned past a cabinet's edge can swing into it (retrieve with the pear in
-        the last drawer tried, noise-free: the arm 58 mm into the cabinet at a state of the
-        re-aimed trajectory, the planned one clear; a handle's pre-grasp posture by an open
-        drawer sits 11 mm deep in the model and clears in physics). A robot checks a motion it changes
-        against its scene model before it runs it; this is that check."""
+        states (S, 7) no deeper in the kitchen than execution accepts of a planned motion
+        (the CFree tolerance + SLACK), or than the planned states. The via points are offsets
+        from the joint-space line, so re-aiming a trajectory from its planned end to the
+        pre-grasp posture moves its middle too, and a detour planned past a cabinet's edge
+        can swing into it (retrieve with the pear in the last drawer tried, noise-free: the
+        arm 58 mm into the cabinet at a state of the re-aimed trajectory, the planned one
+        clear; a handle's pre-grasp posture by an open drawer sits 11 mm deep in the model
+        and clears in physics). A robot checks a motion it changes against its scene model
+        before it runs it; this is that check."""
         w = self.world
         held = None
         if self.held is not None:
