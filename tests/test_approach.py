@@ -273,8 +273,8 @@ def test_a_miss_that_leaves_the_pear_on_its_side_says_it_tipped_over():
 
 
 def test_a_pre_grasp_on_another_ik_branch_is_no_pre_grasp():
-    # close-drawer's grip at drawer2, near the joint limits (cook problem 9 of the session-10
-    # Table I): IK for the hand 8 cm back lands on other branches, 3-6 rad away, and the
+    # close-drawer's grip at drawer2, near the joint limits (a cook bench
+    # problem): IK for the hand 8 cm back lands on other branches, 3-6 rad away, and the
     # executor's line in from there swung the arm through itself, seven hits in a row
     world = KitchenWorld.create()
     q = np.array([[2.9671, 1.4502, -2.5878, -3.1287, 2.6975, 2.9415, -2.9392]])

@@ -181,7 +181,7 @@ def test_a_signed_path_check_is_its_depth_and_its_clearance_bounds_what_moves_ca
 
 def test_self_collision_and_the_base_count(world):
     """The elbow folded onto the base, and the hand folded onto the upper arm, are
-    collisions for both the model and PyBullet (session 5 found both unchecked)."""
+    collisions for both the model and PyBullet (both once went unchecked)."""
     rng = np.random.default_rng(6)
     arm = world.arm
     q = rng.uniform(arm.lower, arm.upper, (3000, 7))

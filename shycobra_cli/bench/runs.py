@@ -59,7 +59,7 @@ LATER = {
     "ray_ratio": "1",
     "camera": ",".join(f"{v:g}" for v in DEFAULT_CAMERA),
     "subsamples": "4",
-    "weights": "density",  # before session 10 the sub-samples mixed by their density
+    "weights": "density",  # CSVs without the column mixed by their density
 }
 
 

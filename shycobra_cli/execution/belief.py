@@ -19,7 +19,7 @@ MIN_EFFECTIVE = 2.0
 # freedom (a position observation's). A missed pick pushed the pear 34 mm; the observation
 # was 9.7 sigma from the nearest particle, yet the two or three nearest kept an effective
 # size of 2.3, the belief resampled them, moved 5 mm and shrank to 1.7 mm — 27 mm wrong —
-# and the next two picks missed the same way (simulate seed 0, session 9). It is not enough
+# and the next two picks missed the same way (a simulate run). It is not enough
 # on its own: a miss on the tray pushed the pear 14 mm, the nearest of 100 particles was
 # 3.9 sigma from what was seen, the belief moved 3 mm, and the next pick missed and knocked
 # the pear over (seed 1): an object the robot disturbed re-seeds (``reseed``)

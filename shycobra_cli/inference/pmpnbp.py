@@ -80,13 +80,13 @@ class PMPNBPConfig:
     # and wash at δc 15 mrad, 12 problems each, J = 16): "mean" made more errors, 4.75 and
     # 3.33 a run against 2.58 and 2.08 (29 drawer grasp misses on retrieve against 12): the
     # inference fits the binding to the 15 fixed draws, and the density's weight on the
-    # binding as planned is what keeps it from that (docs/benchmark.md, session 10);
+    # binding as planned is what keeps it from that (retrieve and wash, 12 problems);
     # under perception noise the mean made fewer (δp 4 mm x3: 0.50 and 0.67 against 1.08
     # and 0.92): paired with ε = 0, the belief's mode took 73 % of a pick's mixture and its
     # shape hardly counted. "per-source" — each source on its own, the noise by density,
     # the belief's draws by their mean, combined as independent (``_per_source``): 0.75 and
     # 0.75 there, 0.17 and 0.42 at δc 7 mrad (density 0.50 and 0.25, mean 0.83 and 0.58;
-    # docs/benchmark.md, session 11): the default
+    # the same 12 problems a task): the default
     subsample_weights: str = "per-source"  # or "density", "mean" (SUBSAMPLE_WEIGHTS)
     # J of an expensive factor (collision along a path: its cost is J paths a sample) is at
     # most this: at J = 100 the paths took 4.0 of a retrieve iteration's 0.56 s

@@ -285,8 +285,8 @@ class KitchenArm:
         and whether each was found: within 1 cm, and on q's IK branch (no joint more than
         SAME_BRANCH from q's). A restart lands on another branch at grips near the joint
         limits (a joint wrapped by 2π: 5.5 rad away), and the line in from there swung the
-        arm through itself (link 1 against links 5-6, 36-77 mm deep: cook problem 9 of the
-        session-10 Table I, seven close-drawer hits in a row)."""
+        arm through itself (link 1 against links 5-6, 36-77 mm deep, seen on close-drawer's grip
+        at drawer2: seven hits in a row)."""
         position, rotation = self.tcp(q, station)
         back = position - distance * rotation[:, :, 2]
         out, err = self.inverse(back, rotation, station, rng, near=q, restarts=2)

@@ -21,7 +21,7 @@ benchmarks/capture.py); twisted about the approach axis any amount where the fin
 on a round body (the pear held at ±0.4 rad), but on a carrier's handle only up to ``twist``
 = the tilt's 0.1 rad: the pads turn the handle, and the carrier with its load, into line with
 them (a hand twisted 0.77 rad turned the tray 44° and threw the pear off its floor: simulate
-serve-meal seed 0, session 8; between 0.1 and 0.77 rad not measured).
+serve-meal seed 0; between 0.1 and 0.77 rad not measured).
 
 A drawer's handle bar and a button have regions of the same kind, a box in the hand's own
 frame around the grasp point it was sent to (``HandRegion``; measured against physics by

@@ -172,7 +172,7 @@ class ObjectSteps:
         moved 0.1-0.7 mm (seven stopped picks, tests/test_approach.py's set-up), and the
         look adds to what the robot knew instead of replacing it. Replaced, each retry
         started from one look, 12 mm along the camera's ray at δp 4 mm ×3: seven picks in
-        a row stopped on the pear (retrieve problem 6, session 12)."""
+        a row stopped on the pear (a retrieve bench problem)."""
         self._open_fingers()
         self._physics(SETTLE_STEPS, moving, "settle")
         seen = replace(self._seen(obj), disturbed=disturbed)

@@ -23,9 +23,8 @@ RELEASE_HEIGHT = 0.003
 # flung wide open at once, the inner finger of a hand holding the tray's rim hit the load
 RELEASE_OPENING = 0.01
 PAD_INSET = 0.001  # m a finger's joint stays beyond the surface it presses (measured: 5.1 mm on a 4 mm half-rim)
-# top of the mobile base, where the Panda's link0 frame sits. Until session 6 the base was 0.45
-# and link0 stood 5 cm inside it (PyBullet placed the arm by its base's inertial frame, 5 cm
-# above link0's frame): the arm worked from 0.40, as it does now, standing on its base
+# top of the mobile base, where the Panda's link0 frame sits (PyBullet places a base by its
+# inertial frame, 5 cm above link0's: robot.py places it so the arm stands on the base)
 BASE_HEIGHT = 0.40
 HANDLE_STANDOFF = 0.06  # a drawer's handle bar reaches this far out of its front
 HANDLE_DEPTH = 0.01  # m the hand's grasp point is sent in from a handle bar's end

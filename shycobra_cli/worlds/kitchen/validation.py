@@ -119,9 +119,9 @@ def pick_miss(world: KitchenWorld, obj: str, q, g) -> str:
     region of grasp g (capture.py, within GRASP_TOLERANCE), else ''. The offset is measured
     as Grip measures it: on a round body along the hand's own closing axis (the fingers close
     where the hand is turned: a twist about the approach axis is free), on a carrier's handle
-    along the grasp's. Before session 12 it was the grasp's axis for every object, and a pear
-    approached turned, 18 mm off along the hand's pads — held in physics, 15 mm inside the
-    region — read as "13 mm outside its capture region" (serve-meal seed 0)."""
+    along the grasp's. Measured along the grasp's axis for every object, a pear approached
+    turned, 18 mm off along the hand's pads — held in physics, 15 mm inside the region —
+    would read as "13 mm outside its capture region" (serve-meal seed 0)."""
     pos, quaternion = world.robot.tcp_pose(q)
     target, target_q = world.tcp_target(obj, world.object_pose(obj), g)
     capture = Capture.of(world.movable(obj))
