@@ -18,6 +18,8 @@ from shycobra_cli.resources import domain_file, problem_file
 from shycobra_cli.task import load_task
 
 TIMING = {"planning_time_s", "execution_time_s", "wall_time_s"}
+# how a row was asked for (the command has its own --jobs, --out), not what the run decided
+PROVENANCE = {"commit", "command"}
 
 
 def _cli(*args, cwd=None) -> subprocess.CompletedProcess:
@@ -36,7 +38,7 @@ def _rows(path) -> list[dict]:
 
 
 def _decided(rows: list[dict]) -> list[dict]:
-    return [{k: v for k, v in r.items() if k not in TIMING} for r in rows]
+    return [{k: v for k, v in r.items() if k not in TIMING | PROVENANCE} for r in rows]
 
 
 @pytest.mark.parametrize("task", ["retrieve", "serve-meal"])
@@ -166,6 +168,36 @@ def test_sweep_runs_every_level_and_plots(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
 
 
+def test_a_sweep_plot_reads_in_mrad_with_a_panel_of_the_paired_difference():
+    pytest.importorskip("matplotlib")
+    from shycobra_cli.bench.plot import pyplot, sweep_figure
+
+    def level(algorithm, dc, errors):
+        return {
+            "task": "cook",
+            "algorithm": algorithm,
+            "joint_noise": dc,
+            "planning_time_mean_s": 2.0,
+            "planning_time_se_s": 0.1,
+            "errors_mean": errors,
+            "errors_se": 0.2,
+        }
+
+    noise = (0.001, 0.0025, 0.01)
+    summary = [level(a, dc, e) for dc in noise for a, e in (("shycobra", 1), ("ss-replan", 2))]
+    pairs = [
+        {**level("shycobra", dc, 0), "against": "ss-replan", "errors_diff_mean": -1.0}
+        | {"errors_diff_se": 0.3}
+        for dc in noise
+    ]
+    fig = sweep_figure(summary, "joint_noise", pairs)
+    assert len(fig.axes) == 3 and "mrad" in fig.axes[0].get_xlabel()
+    for ax in fig.axes:  # one readable label a level, not 0.00250.0050…
+        assert [t.get_text() for t in ax.get_xticklabels()] == ["1", "2.5", "10"]
+    assert len(sweep_figure(summary, "joint_noise").axes) == 2
+    pyplot().close("all")
+
+
 @pytest.mark.parametrize(
     "args, message",
     [
@@ -217,6 +249,51 @@ def test_summary_groups_by_task_algorithm_and_noise():
     assert first["successes"] == 1 and first["planning_time_mean_s"] == 3.0
     assert first["planning_time_std_s"] == pytest.approx(np.std([2.0, 4.0], ddof=1), abs=1e-3)
     assert first["errors_mean"] == 1.0 and table[1]["planning_time_std_s"] == 0.0
+    # the standard error is the standard deviation over the root of the runs
+    assert first["errors_se"] == pytest.approx(np.std([0, 2], ddof=1) / np.sqrt(2), abs=1e-3)
+    assert table[1]["errors_se"] == 0.0
+
+
+def test_two_algorithms_on_the_same_problems_are_compared_pair_by_pair():
+    from shycobra_cli.bench.summary import paired, sign_test
+
+    def row(algorithm, problem, errors, j=16, success=True, time=1.0):
+        return {
+            "task": "cook",
+            "pose_noise": 0.003,
+            "joint_noise": 0.001,
+            "ray_ratio": 1.0,
+            "weights": "per-source",
+            "subsamples": j,
+            "algorithm": algorithm,
+            "problem": problem,
+            "problem_seed": 100 + problem,
+            "seed": 200 + problem,
+            "errors": errors,
+            "success": success,
+            "planning_time_s": time,
+        }
+
+    shy = [0, 1, 0, 2, 1]
+    ss = [2, 1, 3, 4, 0]
+    rows = [row("shycobra", k, e, time=4.0) for k, e in enumerate(shy)]
+    rows += [row("ss-replan", k, e, success=k != 2) for k, e in enumerate(ss)]
+    rows.append(row("ss-replan", 9, 5))  # a problem the other did not run: not a pair
+    (pair,) = paired(rows)
+    diff = np.array(shy) - np.array(ss)
+    assert pair["algorithm"] == "shycobra" and pair["against"] == "ss-replan"
+    assert pair["pairs"] == 5 and pair["errors_diff_mean"] == pytest.approx(diff.mean())
+    assert pair["errors_diff_se"] == pytest.approx(diff.std(ddof=1) / np.sqrt(5), abs=1e-3)
+    assert (pair["fewer_errors"], pair["more_errors"]) == (3, 1)  # one tie left out
+    assert pair["sign_test_p"] == pytest.approx(sign_test(3, 1)) and sign_test(3, 1) == 0.625
+    assert (pair["successes"], pair["against_successes"]) == (5, 4)
+    assert pair["planning_time_ratio"] == pytest.approx(4.0)
+    assert sign_test(0, 0) == 1.0 and sign_test(10, 0) == pytest.approx(2 / 1024)
+    # a J sweep of SHY-COBRA pairs each J with the baseline's one set of runs, and the two
+    # J with each other not at all
+    swept = [row("shycobra", k, e, j=1) for k, e in enumerate(shy)] + rows
+    assert sorted(p["subsamples"] for p in paired(swept)) == [1, 16]
+    assert paired([r for r in rows if r["algorithm"] == "shycobra"]) == []
 
 
 def test_a_rows_errors_are_counted_by_action_and_kind():

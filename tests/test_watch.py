@@ -136,7 +136,7 @@ def test_timing_and_bench_tables_fit_80_columns():
     row = {"task": "serve-meal", "algorithm": "ss-replan", "pose_noise": 0.005}
     row |= {"joint_noise": 0.001, "ray_ratio": 3.0, "subsamples": 100}
     row |= {"successes": 10, "runs": 12, "planning_time_mean_s": 1291.5}
-    row |= {"planning_time_std_s": 195.9, "errors_mean": 10.5, "errors_std": 11.0}
+    row |= {"planning_time_se_s": 195.9, "errors_mean": 10.5, "errors_se": 11.0}
     console.print(summary_table([row], "bench"))
     text = console.export_text()
     assert "…" not in text and max(len(line) for line in text.splitlines()) <= 80
@@ -244,11 +244,17 @@ def test_bench_records_the_runs_that_fail_and_resumes_an_older_csv(tmp_path):
     assert row["recording"] == str(videos.resolve() / name)
     with Image.open(row["recording"]) as image:
         assert image.size == (96, 72) and image.n_frames > 3
-    # a CSV from before the recording column: --resume keeps its row, runs nothing
+    # a CSV from before the recording and provenance columns: --resume keeps its row, runs
+    # nothing
     old = tmp_path / "old.csv"
+    later = ("recording", "commit", "command")
     with out.open(newline="") as handle:
-        lines = [line.rsplit(",", 1)[0] for line in handle.read().splitlines()]
-    old.write_text("\n".join(lines) + "\n")
+        rows = list(csv.DictReader(handle))
+    with old.open("w", newline="") as handle:
+        columns = [c for c in rows[0] if c not in later]
+        writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
     again = _cli(*args, "--max-steps", "1", "--resume", "--out", str(old))
     assert again.returncode == 0, again.stderr
     assert "1 of 1 runs kept" in again.stderr

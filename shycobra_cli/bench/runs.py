@@ -46,6 +46,8 @@ COLUMNS = (
     "execution_time_s",
     "wall_time_s",
     "recording",  # the video of a run that failed or made an error (--record-failures)
+    "commit",  # the code that ran it (provenance.source_commit)
+    "command",  # the bench command that asked for it
 )
 
 
@@ -55,6 +57,8 @@ KEY = COLUMNS[: COLUMNS.index("success")]
 # columns added since the first benches: a row read from an older CSV gets these values
 LATER = {
     "recording": "",
+    "commit": "",
+    "command": "",
     "error_steps": "",
     "ray_ratio": "1",
     "camera": ",".join(f"{v:g}" for v in DEFAULT_CAMERA),
@@ -119,6 +123,8 @@ class RunSpec:
     record_height: int = 360
     record_fps: float = 10.0
     record_frames: int = 4  # along each motion and each physics phase
+    commit: str = ""  # provenance of the row: the code's commit and the bench command
+    command: str = ""
 
     def to_json(self) -> str:
         return json.dumps(asdict(self))

@@ -14,10 +14,13 @@ from rich.table import Table
 from ..bench.executors import run_dask, run_local
 from ..bench.plot import plot_sweep, pyplot
 from ..bench.problems import TASKS
+from ..bench.provenance import command_line, source_commit
 from ..bench.runs import COLUMNS, plan_runs, row_key, typed_row
 from ..bench.summary import (
+    PAIRED_COLUMNS,
     SUMMARY_COLUMNS,
     RowLog,
+    paired,
     read_csv,
     summarize,
     summary_path,
@@ -136,7 +139,8 @@ def _sweep(ctx, param, values):
     type=click.Path(dir_okay=False),
     default="results.csv",
     show_default=True,
-    help="Rows CSV; the summary goes beside it as NAME.summary.csv.",
+    help="Rows CSV; the summary goes beside it as NAME.summary.csv, the paired comparison "
+    "of the algorithms as NAME.paired.csv.",
 )
 @click.option(
     "--resume",
@@ -189,8 +193,9 @@ def bench_command(
     record_frames,
 ):
     """Simulate PROBLEMS random problems of each task with each algorithm on the same
-    problems, seeds and noise; write one CSV row per run and the paper's Table I (mean ± std
-    of planning time and execution errors per task and algorithm)."""
+    problems, seeds and noise; write one CSV row per run, the paper's Table I (mean ± standard
+    error of planning time and execution errors per task and algorithm) and the algorithms'
+    paired difference in errors on the same problems."""
     if plot_file and not sweep:
         raise click.UsageError("--plot draws a --sweep; give one")
     if plot_file:
@@ -223,6 +228,8 @@ def bench_command(
         weights=subsample_weights,
         max_steps=max_steps,
         time_budget_s=time_budget,
+        commit=source_commit(),
+        command=command_line(),
         **videos,
     )
     out_path = Path(out)
@@ -264,9 +271,16 @@ def bench_command(
     write_csv(out_path, rows, COLUMNS)  # in the runs' order, not the order they finished
     summary = summarize(rows)
     write_csv(summary_path(out_path), summary, SUMMARY_COLUMNS)
+    pairs = paired(rows)
+    write_csv(summary_path(out_path, "paired"), pairs, PAIRED_COLUMNS)
     title = f"shycobra bench — {len(rows)} runs, {time.perf_counter() - t0:.0f} s"
     Console().print(summary_table(summary, title))
-    err.print(f"wrote {out_path} and {summary_path(out_path)}", soft_wrap=True)
+    if pairs:
+        Console().print(paired_table(pairs))
+    err.print(
+        f"wrote {out_path}, {summary_path(out_path)} and {summary_path(out_path, 'paired')}",
+        soft_wrap=True,
+    )
     recorded = [r["recording"] for r in rows if r["recording"]]
     if record_dir:
         err.print(
@@ -274,30 +288,63 @@ def bench_command(
             soft_wrap=True,
         )
     if plot_file:
-        plot_sweep(summary, next(iter(sweep)), Path(plot_file))
+        plot_sweep(summary, next(iter(sweep)), Path(plot_file), pairs)
         err.print(f"wrote {plot_file}", soft_wrap=True)
 
 
-def summary_table(summary: list[dict], title: str) -> Table:
-    """The summary rows as the paper's Table I: without side borders and with the padding
-    collapsed, so it fits an 80-column terminal."""
+def _table(title: str, columns) -> Table:
+    """A table without side borders and with the padding collapsed, so it fits an 80-column
+    terminal."""
     table = Table(
         title=title, box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, collapse_padding=True
     )
-    # δp with the ray ratio beside it where one is not 1 ("0.01×3": 3 times that along the ray)
-    for column in ("task", "algorithm", "δp", "δc", "J", "ok", "planning (s)", "N.E"):
+    for column in columns:
         table.add_column(column, no_wrap=True)
+    return table
+
+
+def _noise(row: dict) -> tuple[str, str]:
+    """δp with the ray ratio beside it where one is not 1 ("0.01×3": 3 times that along the
+    ray), and δc."""
+    ratio = float(row["ray_ratio"])
+    pose = f"{float(row['pose_noise']):g}" + (f"×{ratio:g}" if ratio != 1.0 else "")
+    return pose, f"{float(row['joint_noise']):g}"
+
+
+def summary_table(summary: list[dict], title: str) -> Table:
+    """The summary rows as the paper's Table I, mean ± standard error."""
+    table = _table(title, ("task", "algorithm", "δp", "δc", "J", "ok", "planning (s)", "N.E"))
     for s in summary:
-        ratio = float(s["ray_ratio"])
         table.add_row(
             s["task"],
             s["algorithm"],
-            f"{s['pose_noise']:g}" + (f"×{ratio:g}" if ratio != 1.0 else ""),
-            f"{s['joint_noise']:g}",
+            *_noise(s),
             str(s["subsamples"]),
             f"{s['successes']}/{s['runs']}",
-            f"{s['planning_time_mean_s']:.1f} ± {s['planning_time_std_s']:.1f}",
-            f"{s['errors_mean']:.2f} ± {s['errors_std']:.2f}",
+            f"{s['planning_time_mean_s']:.1f} ± {s['planning_time_se_s']:.1f}",
+            f"{s['errors_mean']:.2f} ± {s['errors_se']:.2f}",
+        )
+    return table
+
+
+def paired_table(pairs: list[dict]) -> Table:
+    """The paired comparison: errors a run, this algorithm minus the other on the same
+    problems, ± its standard error; problems with fewer / more errors and the sign test."""
+    table = _table(
+        "paired by problem: N.E difference ± SE",
+        ("task", "δp", "δc", "algorithm", "J", "− against", "ΔN.E", "fewer/more", "p", "ok"),
+    )
+    for s in pairs:
+        table.add_row(
+            s["task"],
+            *_noise(s),
+            s["algorithm"],
+            str(s["subsamples"]),
+            s["against"],
+            f"{s['errors_diff_mean']:+.2f} ± {s['errors_diff_se']:.2f}",
+            f"{s['fewer_errors']}/{s['more_errors']}",
+            f"{s['sign_test_p']:.2g}",
+            f"{s['successes']}/{s['against_successes']}",
         )
     return table
 
