@@ -7,6 +7,7 @@ python benchmarks/kitchen_primitives.py
 
 from __future__ import annotations
 
+import argparse
 import time
 
 import numpy as np
@@ -18,6 +19,7 @@ from shycobra_cli.worlds.kitchen.world import KitchenWorld
 
 
 def main() -> None:
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()
     rng = np.random.default_rng(0)
     world = KitchenWorld.create()
     robot = world.robot
