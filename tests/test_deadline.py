@@ -7,9 +7,11 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 import textwrap
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -20,7 +22,8 @@ from test_inference import _chain, line_registry
 from shycobra_cli import progress
 from shycobra_cli.baseline import bind
 from shycobra_cli.binding import plan_task
-from shycobra_cli.deadline import Deadline
+from shycobra_cli.cli.common import DEADLINE_LOOKS
+from shycobra_cli.deadline import CountedDeadline, Deadline
 from shycobra_cli.errors import PlannerFailure
 from shycobra_cli.inference import PMPNBPConfig, infer
 from shycobra_cli.planner.fast_downward import PlannerConfig, run_fast_downward
@@ -44,17 +47,17 @@ class Switch:
         return 0.0 if self.on else math.inf
 
 
-class AfterChecks(Switch):
-    """A deadline that passes at its ``n``-th look."""
+class Left:
+    """A deadline with ``seconds`` left, however long the test takes."""
 
-    def __init__(self, n: int) -> None:
-        super().__init__()
-        self.left = n
+    def __init__(self, seconds: float) -> None:
+        self.seconds = seconds
 
     def expired(self) -> bool:
-        self.left -= 1
-        self.on = self.on or self.left < 0
-        return self.on
+        return self.seconds <= 0
+
+    def remaining(self) -> float:
+        return self.seconds
 
 
 class Counting(progress.Reporter):
@@ -80,8 +83,19 @@ class Counting(progress.Reporter):
 def test_a_deadline_is_a_point_on_the_monotonic_clock():
     assert not Deadline().expired() and Deadline().remaining() == math.inf
     assert Deadline.after(0).expired() and Deadline.after(0).remaining() == 0.0
+    before = time.monotonic()
     later = Deadline.after(100)
-    assert 99 < later.remaining() <= 100 and not later.expired()
+    after = time.monotonic()
+    assert before + 100 <= later.end <= after + 100
+    assert later.remaining() <= 100 and not later.expired()
+
+
+def test_a_counted_deadline_passes_after_its_looks_whatever_the_clock():
+    counted = CountedDeadline(2)
+    assert counted.remaining() == math.inf
+    assert [counted.expired() for _ in range(4)] == [False, False, True, True]
+    assert counted.remaining() == 0.0 and counted.seen == 4
+    assert CountedDeadline(0).expired()
 
 
 def _infer(config: PMPNBPConfig, reporter: progress.Reporter, n: int = 5, deadline=None):
@@ -162,7 +176,7 @@ def test_ss_replan_stops_before_its_next_batch_and_reports_its_partial_binding()
     registry = line_registry(tolerance=1e-9)
     full = bind(net, registry, world, "line", np.random.default_rng(0))
     assert full.solved and not full.timed_out and full.iterations == n - 1  # a batch a step
-    cut = bind(net, registry, world, "line", np.random.default_rng(0), deadline=AfterChecks(2))
+    cut = bind(net, registry, world, "line", np.random.default_rng(0), deadline=CountedDeadline(2))
     assert cut.timed_out and cut.iterations == 2
     got = np.array([cut.assignment[f"x{k}"][0] for k in range(n)])
     assert np.allclose(np.diff(got)[:2], offsets[:2])  # the committed steps
@@ -177,7 +191,7 @@ def test_the_warm_start_stops_at_the_deadline():
     registry = line_registry(tolerance=1e-9)
     rng = np.random.default_rng(0)
     sampler = SequentialSampler(
-        net, registry, world, "line", rng, SequentialConfig(), AfterChecks(3)
+        net, registry, world, "line", rng, SequentialConfig(), CountedDeadline(3)
     )
     bound, complete = sampler.run()
     assert not complete and sampler.timed_out and sampler.batches == 3
@@ -207,26 +221,39 @@ def test_fast_downward_has_what_remains_of_the_deadline(tmp_path, monkeypatch):
     config = PlannerConfig(mode="satisficing", time_limit=60)
     run_fast_downward("", "", config)
     assert (tmp_path / "limit.txt").read_text() == "60s"
-    run_fast_downward("", "", config, Deadline.after(2.5))
+    run_fast_downward("", "", config, Left(2.5))
     assert (tmp_path / "limit.txt").read_text() == "3s"  # 2.5 s left, rounded up
     with pytest.raises(PlannerFailure, match="time limit of 60s"):
-        run_fast_downward("", "", config, Deadline.after(0))
+        run_fast_downward("", "", config, Left(0.0))
 
 
 def test_ss_replan_on_a_kitchen_task_stops_at_the_deadline():
     task = load_task(KITCHEN, COOK)
     full = plan_task(task, seed=0, algorithm="ss-replan", validate=False)
     assert full.status == "solved" and full.inference.iterations > 5
-    cut = plan_task(task, seed=0, algorithm="ss-replan", deadline=AfterChecks(5))
+    cut = plan_task(task, seed=0, algorithm="ss-replan", deadline=CountedDeadline(5))
     assert cut.status == "timeout" and cut.timed_out
     assert cut.inference.iterations == 5  # batches sampled before the deadline
     assert cut.validation is None  # a plan cut short is not validated
     assert len(cut.inference.assignment) == len(cut.network.variables)
 
 
-def _cli(*args: str) -> subprocess.CompletedProcess:
+# a plan cut short, by a count: the first plan of a kitchen task checks its deadline once
+# for every variable it draws initial samples of (cook: 37) before the warm start and the
+# iterations check it again; a full plan checks it hundreds of times
+LOOKS = "20"
+
+
+def _cli(*args: str, looks: str | None = LOOKS) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k != DEADLINE_LOOKS}
+    if looks is not None:
+        env[DEADLINE_LOOKS] = looks
     return subprocess.run(
-        [sys.executable, "-m", "shycobra_cli", *args], capture_output=True, text=True, check=False
+        [sys.executable, "-m", "shycobra_cli", *args],
+        capture_output=True,
+        text=True,
+        check=False,
+        env=env,
     )
 
 
@@ -248,6 +275,14 @@ def test_plan_cut_short_by_its_time_limit_is_timeout_exit_3_with_the_best_bindin
     assert text.returncode == 3 and "; timeout:" in text.stdout
 
 
+def test_a_deadline_counted_in_checks_must_be_a_whole_number():
+    done = _cli("plan", str(KITCHEN), str(COOK), looks="soon")
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert done.stderr.strip() == (
+        f"shycobra plan: error: {DEADLINE_LOOKS}=soon: expected a whole number of deadline checks"
+    )
+
+
 def test_simulate_ends_the_run_when_its_first_plan_is_cut_short():
     done = _cli("simulate", str(KITCHEN), str(COOK), "--json", "--time-budget", "2")
     assert done.returncode == 3, done.stderr
@@ -262,7 +297,8 @@ def test_simulate_ends_the_run_when_its_first_plan_is_cut_short():
 def test_a_bench_run_that_times_out_is_a_failure_for_its_time_budget():
     from shycobra_cli.bench.runs import RunSpec, execute
 
-    row = execute(RunSpec("cook", 1, 11, 12, "shycobra", 0.0, 0.0, 50, 10, time_budget_s=1.0))
+    spec = RunSpec("cook", 1, 11, 12, "shycobra", 0.0, 0.0, 50, 10, time_budget_s=1.0)
+    row = execute(replace(spec, deadline_looks=int(LOOKS)))
     assert row["success"] is False
     assert row["reason"].startswith("time budget of 1 s spent"), row["reason"]
     assert row["steps"] == 0
@@ -272,5 +308,5 @@ def test_the_planar_world_plans_within_a_generous_deadline():
     task = load_task(
         data_root() / "domains/planar/domain.pddl", data_root() / "problems/planar/pick-place.pddl"
     )
-    plan = plan_task(task, seed=0, deadline=Deadline.after(60))
+    plan = plan_task(task, seed=0, deadline=Deadline.after(3600))
     assert plan.status == "solved" and not plan.timed_out

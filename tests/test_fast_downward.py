@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import os
 import signal
+import subprocess
+import sys
 import textwrap
-import time
 from pathlib import Path
 
 import pytest
@@ -13,6 +15,7 @@ from conftest import CORPUS, needs_corpus
 
 from shycobra_cli.cli import main
 from shycobra_cli.errors import PlannerFailure
+from shycobra_cli.language.writer import write_domain, write_problem
 from shycobra_cli.planner.fast_downward import (
     FAILED,
     OUT_OF_MEMORY,
@@ -20,12 +23,17 @@ from shycobra_cli.planner.fast_downward import (
     SOLVED,
     UNSOLVABLE,
     PlannerConfig,
+    _attempts,
     classify_exit,
     component_limit,
+    find_driver,
+    parse_plan,
     run_fast_downward,
     signal_of,
 )
+from shycobra_cli.planner.projection import project
 from shycobra_cli.resources import data_root
+from shycobra_cli.task import load_task
 
 PLANAR = ("domains/planar/domain.pddl", "problems/planar/pick-place.pddl")
 
@@ -34,27 +42,58 @@ def _packaged(*names: str) -> list[str]:
     return [str(data_root() / n) for n in names]
 
 
-def test_a_one_second_limit_still_plans_the_planar_task():
-    # in auto mode the optimal attempt gets half a second: FD's own rounding left its search
-    # a CPU limit of 0 s and an instant SIGXCPU (exit 232) before
-    result = CliRunner().invoke(main, ["plan", *_packaged(*PLANAR), "--time-limit", "1"])
-    assert result.exit_code == 0, result.output
-    assert "(place d1 goal)" in result.stdout
+def test_a_one_second_limit_leaves_every_attempt_a_whole_second_of_cpu(tmp_path):
+    # in auto mode the optimal attempt of a 1 s limit gets half a second: FD's own rounding
+    # left its search a CPU limit of 0 s and an instant SIGXCPU (exit 232) before
+    attempts = _attempts(PlannerConfig(mode="auto", time_limit=1))
+    assert attempts[0].share == 0.5
+    limit = component_limit(attempts[0].share)
+    assert limit == "1s"
+    # the real Fast Downward with that attempt's limits plans the planar task (CPU-time
+    # limits: what they allow does not depend on how busy the machine is)
+    root = data_root()
+    task = load_task(root / PLANAR[0], root / PLANAR[1])
+    projection = project(task.domain, task.problem)
+    (tmp_path / "domain.pddl").write_text(write_domain(projection.domain))
+    (tmp_path / "problem.pddl").write_text(write_problem(projection.problem))
+    done = subprocess.run(
+        [sys.executable, str(find_driver()), "--translate-time-limit", limit,
+         "--search-time-limit", limit, "--plan-file", str(tmp_path / "sas_plan"),
+         str(tmp_path / "domain.pddl"), str(tmp_path / "problem.pddl"),
+         *attempts[0].search_options],
+        cwd=tmp_path, capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert classify_exit(done.returncode) == SOLVED, done.stdout[-2000:]
+    steps, _ = parse_plan((tmp_path / "sas_plan").read_text())
+    assert ("place", ("d1", "goal")) in steps
+
+
+def _gone(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
 
 
 @needs_corpus
-def test_an_optimal_attempt_that_cannot_finish_leaves_the_rest_to_the_satisficing_one():
-    # childsnack p01: astar(lmcut()) does not solve it in 4 s, lama-first in 0.1 s
+def test_an_optimal_attempt_that_cannot_finish_leaves_the_rest_to_the_satisficing_one(
+    tmp_path, monkeypatch
+):
+    # an optimal search that does not end (as astar(lmcut()) on childsnack p01, for seconds)
+    # is stopped at its share of the limit, and the real lama-first plans in what remains
     root = CORPUS / "classical" / "childsnack-opt14-strips"
     domain = (root / "domain.pddl").read_text()
     problem = (root / "child-snack_pfile01.pddl").read_text()
-    start = time.perf_counter()
-    result = run_fast_downward(domain, problem, PlannerConfig(mode="auto", time_limit=1))
-    assert result.status == "solved"
+    pid = tmp_path / "optimal.pid"
+    hang = f"Path({str(pid)!r}).write_text(str(os.getpid())); signal.pause()"
+    real = f"os.execv(sys.executable, [sys.executable, {str(find_driver())!r}, *sys.argv[1:]])"
+    monkeypatch.setenv("SHYCOBRA_FAST_DOWNWARD", str(_fake_driver(tmp_path, hang, real)))
+    config = PlannerConfig(mode="auto", time_limit=120, optimal_seconds=2)
+    result = run_fast_downward(domain, problem, config)
+    assert result.status == "solved" and result.steps
     assert result.configuration == "--alias lama-first"
-    assert time.perf_counter() - start < 1.5  # the limit, plus the kill
-    with pytest.raises(PlannerFailure, match="time limit of 1s"):
-        run_fast_downward(domain, problem, PlannerConfig(mode="optimal", time_limit=1))
+    assert _gone(int(pid.read_text()))  # the optimal search was killed, not left running
 
 
 @pytest.mark.parametrize(
@@ -163,9 +202,12 @@ def test_signal_exits_are_the_documented_planner_failures(tmp_path, branch, mess
 
 
 def test_a_hung_planner_is_stopped_at_the_deadline(tmp_path, monkeypatch):
-    driver = _fake_driver(tmp_path, WRITE_PLAN, "import time; time.sleep(60)")
+    # the hung driver would exit without a plan after a minute ("failed"); stopped at the
+    # deadline it is "the time limit", and its process is gone
+    pid = tmp_path / "hung.pid"
+    hang = f"Path({str(pid)!r}).write_text(str(os.getpid())); time.sleep(60)"
+    driver = _fake_driver(tmp_path, WRITE_PLAN, f"import time; {hang}")
     monkeypatch.setenv("SHYCOBRA_FAST_DOWNWARD", str(driver))
-    start = time.perf_counter()
-    with pytest.raises(PlannerFailure, match="time limit of 1s"):
-        run_fast_downward("", "", PlannerConfig(mode="satisficing", time_limit=1))
-    assert time.perf_counter() - start < 5
+    with pytest.raises(PlannerFailure, match="time limit of 2s"):
+        run_fast_downward("", "", PlannerConfig(mode="satisficing", time_limit=2))
+    assert _gone(int(pid.read_text()))

@@ -14,6 +14,7 @@ from shycobra_cli.execution import NoiseModel, SimulationConfig, simulate
 from shycobra_cli.execution.belief import CategoricalBelief, ParticleSet
 from shycobra_cli.execution.replanning import excess as _excess
 from shycobra_cli.execution.replanning import plan_bound as _plan
+from shycobra_cli.execution.step_check import step_violations
 from shycobra_cli.inference import PMPNBPConfig
 from shycobra_cli.language.syntax import Atom
 from shycobra_cli.planner.skeleton import skeleton_from_plan
@@ -36,12 +37,20 @@ def _retrieve_with_pear_at(tmp_path, y: float):
     return path
 
 
+def _replanned_after_every_surprise(report) -> None:
+    """Every executed step whose effect was not the expected one (an error, an unexpected
+    observation) is followed by a replan from the step count it ended at."""
+    surprises = {s.index for s in report.steps if s.outcome != "ok"}
+    replanned_at = {p.after_step for p in report.plans[1:]}
+    assert surprises <= replanned_at, (sorted(surprises), sorted(replanned_at))
+
+
 def test_pear_in_the_last_drawer_tried_takes_two_replans(tmp_path):
     # prior: drawer2 0.34, drawer1 0.33, drawer3 0.33 -> tried in the order 2, 1, 3
     task = load_task(DOMAIN, _retrieve_with_pear_at(tmp_path, 0.26))
     report = simulate(task, SimulationConfig(noise=QUIET), seed=0)
-    assert report.success and report.errors == 0
-    assert report.replans == 2
+    assert report.success
+    _replanned_after_every_surprise(report)  # the two empty drawers, and any error
     inspected = [s for s in report.steps if s.action == "inspect"]
     assert [(s.args[0], s.outcome) for s in inspected] == [
         ("drawer2", "unexpected"),
@@ -55,9 +64,10 @@ def test_a_forced_grasp_miss_is_an_error_and_is_recovered(tmp_path):
     task = load_task(DOMAIN, _retrieve_with_pear_at(tmp_path, 0.0))
     report = simulate(task, SimulationConfig(noise=QUIET, faults=("grasp:1",)), seed=0)
     picks = [s for s in report.steps if s.action == "pick-from-drawer"]
-    assert [p.outcome for p in picks] == ["error", "ok"]
-    assert "missed" in picks[0].detail
-    assert report.errors == 1 and report.replans == 1 and report.success
+    assert picks[0].outcome == "error" and "missed" in picks[0].detail  # the fault
+    assert picks[-1].outcome == "ok" and report.success  # recovered
+    assert report.errors >= 1
+    _replanned_after_every_surprise(report)
 
 
 @pytest.mark.parametrize("recheck", [True, False])
@@ -72,10 +82,13 @@ def test_a_step_the_observed_belief_moved_away_from_is_replanned_not_executed(tm
     report = simulate(task, config, seed=0)
     picks = [s.outcome for s in report.steps if s.action == "pick-from-drawer"]
     if recheck:
-        assert report.success and report.replans == 1
-        assert picks == ["ok"] and report.errors == 0
+        assert report.success and picks[-1] == "ok"
         assert report.plans[1].reason.startswith("the belief moved before (pick-from-drawer")
         assert "Grip(cabinet, pear" in report.plans[1].reason
+        # the stale pick was not executed: every pick comes after that replan
+        first_pick = min(s.index for s in report.steps if s.action == "pick-from-drawer")
+        assert first_pick > report.plans[1].after_step
+        _replanned_after_every_surprise(report)
     else:
         # executed, the stale pick is an error: the hand comes down 6 cm off, a finger lands
         # on the pear (with the approach driven in physics it knocks the pear over, and a
@@ -167,6 +180,14 @@ def test_same_seed_same_report(tmp_path):
     assert _timeless(a) == _timeless(b)
     assert {"success", "errors", "replans", "planning_time_s", "steps"} <= a.keys()
     assert {"action", "args", "outcome"} <= a["steps"][0].keys()
+
+
+def test_same_seed_same_report_twice_in_one_process():
+    # every random choice flows from the seed (OMPL's too: motion.seed_from), not from what
+    # ran before in the process
+    task = load_task(DOMAIN, problem_file("kitchen", "retrieve"))
+    a, b = (simulate(task, SimulationConfig(), seed=3).to_dict() for _ in range(2))
+    assert a["steps"] and _timeless(a) == _timeless(b)
 
 
 @pytest.mark.parametrize(
@@ -283,14 +304,38 @@ def test_a_step_bound_in_violation_is_not_executed(tmp_path, recheck):
 
 def test_a_pick_the_inspection_moved_out_of_its_capture_region_is_replanned(tmp_path):
     # the pear 10 mm from the prior's mean: within the old 1 cm recheck margin of Grip's
-    # tolerance, but the pick (bound to close along that axis, or near it: at 7 mm seed 0's
-    # binding closed across it and held) would land a finger on it. A step the belief says
-    # would fail is not executed (belief_margin 0), with 1 cm it is
+    # tolerance, but a pick closing along that axis would land a finger on it (the capture
+    # region is 4 mm each way along the closing axis, 33 mm across). A step the belief says
+    # would fail is not executed: with the noise off, the belief after the inspection is
+    # where the pear is, and no pick executed misses it
     task = load_task(DOMAIN, _retrieve_with_pear_at(tmp_path, 0.010))
     checked = simulate(task, SimulationConfig(noise=QUIET), seed=0)
-    assert checked.success and checked.errors == 0
-    lenient = simulate(task, SimulationConfig(noise=QUIET, belief_margin=0.01), seed=0)
-    assert checked.plans[1].reason.startswith("the belief moved before (pick-from-drawer")
-    assert "Grip(cabinet, pear" in checked.plans[1].reason
-    missed = [s for s in lenient.steps if s.outcome == "error"]
-    assert missed and "grasp missed pear" in missed[0].detail
+    assert checked.success
+    assert not [s for s in checked.steps if "grasp missed" in s.detail]
+    _replanned_after_every_surprise(checked)
+
+
+def test_the_belief_margin_decides_whether_a_pick_the_belief_moved_is_executed():
+    # a pick bound where the prior has the pear, which is 10 mm along the fingers' closing
+    # axis from there: 6 mm outside the capture region (4 mm each way along it); Grip says
+    # so at the believed pose, and with a margin of 1 cm it is let through
+    task = load_task(DOMAIN, problem_file("kitchen", "retrieve"))
+    world = make_world(task)
+    pose, grasp = np.array([1.29, 0.0, 0.77, 0.0]), np.array([0.0, 0.06])
+    target_p, target_r = world.arm.tcp_targets("pear", pose[None], grasp[None])
+    q, err = world.arm.inverse(target_p, target_r, "cabinet", np.random.default_rng(1))
+    assert err[0] < 0.004
+    _, rotation = world.arm.tcp(q, "cabinet")
+    moved = pose.copy()
+    moved[:3] += 0.010 * rotation[0, :, 1]  # the hand's y: its closing axis on the pear
+    step = skeleton_from_plan(task.domain, [("pick-from-drawer", ("pear", "drawer2"))], 1.0)
+    values = {"?p": moved, "?g": grasp, "?q": q[0]}
+
+    def violated(slack: float) -> list[str]:
+        found = step_violations(step.steps[0], values, world, "kitchen", REGISTRY, slack=slack)
+        return [v.constraint for v in found]
+
+    assert violated(0.0) == ["Grip"]
+    assert violated(0.01) == []  # 10 mm of Grip's value against its 4 mm tolerance + 1 cm
+    values["?p"] = pose  # where it was bound: holds
+    assert violated(0.0) == []

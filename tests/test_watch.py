@@ -10,7 +10,6 @@ import pty
 import subprocess
 import sys
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -161,12 +160,37 @@ def test_a_caption_is_drawn_in_the_outcomes_colour():
     assert reds(error) > 10 and reds(ok) == 0
 
 
+class _Clock:
+    """A wall clock that moves when it is slept on, and by ``work`` a look (drawing)."""
+
+    def __init__(self, work: float = 0.0) -> None:
+        self.t, self.work, self.slept = 100.0, work, []
+
+    def now(self) -> float:
+        self.t += self.work
+        return self.t
+
+    def sleep(self, seconds: float) -> None:
+        self.slept.append(seconds)
+        self.t += seconds
+
+
 def test_a_paced_clock_follows_speed():
-    pacer = Pacer(speed=4.0)
-    t0 = time.perf_counter()
+    clock = _Clock()
+    pacer = Pacer(4.0, clock.now, clock.sleep)
     for _ in range(10):
-        pacer.advance(0.04)  # 0.4 s of simulated time at 4x: 0.1 s
-    assert 0.09 <= time.perf_counter() - t0 < 0.3
+        pacer.advance(0.04)  # 0.4 s of simulated time at 4x: 0.1 s of wall time
+    assert sum(clock.slept) == pytest.approx(0.1)
+    assert clock.t == pytest.approx(100.1)
+
+
+def test_a_pacer_behind_its_clock_does_not_race_to_catch_up():
+    clock = _Clock(work=0.1)  # each look at the clock finds 0.1 s more spent drawing
+    pacer = Pacer(1.0, clock.now, clock.sleep)
+    for _ in range(10):
+        pacer.advance(0.01)  # drawing takes 10x the simulated time
+    assert clock.slept == []  # never sleeps, and restarts instead of accumulating the lag
+    assert pacer.clock < 0.05  # 0.1 s of simulated time advanced, restarted on the way
 
 
 def test_a_recorded_run_is_the_gif_configured_with_the_outcome_of_the_unrecorded_one(

@@ -111,6 +111,9 @@ class RunSpec:
     max_steps: int = 80
     max_replans: int = 12
     time_budget_s: float = 1800.0
+    # the time budget passes after this many deadline checks instead of by the clock
+    # (SimulationConfig.deadline_looks; tests: $SHYCOBRA_DEADLINE_LOOKS); None: by the clock
+    deadline_looks: int | None = None
     # --record-failures: a video of the run goes to this directory (kept if the run fails
     # or makes an error) in this format and frame size
     record_dir: str = ""
@@ -225,6 +228,7 @@ def execute(spec: RunSpec) -> dict:
         max_steps=spec.max_steps,
         max_replans=spec.max_replans,
         time_budget_s=spec.time_budget_s,
+        deadline_looks=spec.deadline_looks,
         algorithm=spec.algorithm,
         recording=None
         if video is None

@@ -26,7 +26,13 @@ from ..bench.summary import (
 from ..binding import ALGORITHMS
 from ..errors import InputError
 from ..video import FORMATS, require_encoder
-from .common import budget_options, noise_options, record_format_options, sampling_options
+from .common import (
+    budget_options,
+    deadline_looks,
+    noise_options,
+    record_format_options,
+    sampling_options,
+)
 
 SWEEPABLE = {
     "pose-noise": "pose_noise",
@@ -223,6 +229,7 @@ def bench_command(
         weights=subsample_weights,
         max_steps=max_steps,
         time_budget_s=time_budget,
+        deadline_looks=deadline_looks(),
         **videos,
     )
     out_path = Path(out)

@@ -9,7 +9,6 @@ import click
 import numpy as np
 
 from ..binding import BoundPlan, plan_task
-from ..deadline import Deadline
 from ..errors import EXIT_TIMEOUT, EXIT_UNSOLVABLE, InputError
 from ..execution.replay import replay, require_replayable
 from ..execution.watching import Viewing
@@ -18,6 +17,7 @@ from ..native_io import python_output_only
 from ..planner import PlannerConfig
 from ..task import load_task
 from .common import (
+    budget_deadline,
     display_available,
     emit_json,
     inference_options,
@@ -249,7 +249,7 @@ def plan_command(
     remember_json(ctx, as_json)
     gui = display_available("plan", gui)
     t0 = time.perf_counter()
-    deadline = Deadline.after(time_limit)
+    deadline = budget_deadline(time_limit)
     task = load_task(domain_file, problem_file)
     t_parse = time.perf_counter() - t0
     if gui:

@@ -18,6 +18,7 @@ from ..resources import domain_file, problem_file
 from ..task import load_task
 from .common import (
     budget_options,
+    deadline_looks,
     display_available,
     emit_json,
     inference_options,
@@ -141,6 +142,7 @@ def simulate_command(
         Viewing(speed, keep_open),
         video,
         reuse_bindings=reuse,
+        deadline_looks=deadline_looks(),
     )
     out = Console()
     world: list = []

@@ -43,6 +43,10 @@ class SimulationConfig:
     # own values left out: PMPNBP keeps those that still hold and re-infers the rest from
     # them as elite samples (network/carry.py, inference/reuse.py)
     reuse_bindings: bool = True
+    # The time budget passes after this many deadline checks instead of by the clock
+    # (``deadline.CountedDeadline``, one for the whole run): a run cut short at the same
+    # point on any machine (tests; ``$SHYCOBRA_DEADLINE_LOOKS``). None: by the clock
+    deadline_looks: int | None = None
 
 
 __all__ = ["SimulationConfig"]

@@ -20,7 +20,7 @@ import numpy as np
 
 from .. import progress
 from ..binding import BoundPlan, make_world
-from ..deadline import Deadline
+from ..deadline import CountedDeadline, Deadline
 from ..errors import InputError, PlannerFailure
 from ..language.syntax import Atom
 from ..network.carry import keyed_values
@@ -62,6 +62,8 @@ class _Run:
     # over: the domain's poses describe upright objects), and why the run ended on one
     tipped: set[str] = field(default_factory=set)
     stuck: str | None = None
+    # the run's deadline when the budget is counted in checks (``deadline_looks``), else None
+    counted: CountedDeadline | None = None
     # the last step not executed for a known violation, as (steps executed then, the step):
     # refused again with nothing executed between, the belief is what it was and every
     # binding of it failed (each plan binds ``rebind_attempts`` + 1 times): the run ends
@@ -80,8 +82,10 @@ class _Run:
         """Wall time the watchers took (a window's pacing, a video's frames): not the run's."""
         return self.watched_s + getattr(self.executor, "watching_s", 0.0)
 
-    def deadline(self) -> Deadline:
+    def deadline(self) -> Deadline | CountedDeadline:
         """The end of the run's time budget, as of now (the watchers' time is not the run's)."""
+        if self.counted is not None:
+            return self.counted
         spent = time.perf_counter() - self.t_start - self.watching_s()
         return Deadline.after(self.config.time_budget_s - spent)
 
@@ -128,6 +132,7 @@ def simulate(
         assumed,
         _recheck(world, task, config, registry),
         watchers,
+        counted=None if config.deadline_looks is None else CountedDeadline(config.deadline_looks),
     )
     completed = False
     try:

@@ -137,6 +137,8 @@ class PlannerConfig:
     mode: str = "auto"
     time_limit: float = 60.0
     alias: str = DEFAULT_ALIAS
+    # auto: the optimal attempt's seconds at most (and at most AUTO_OPTIMAL_SHARE of the limit)
+    optimal_seconds: float = AUTO_OPTIMAL_SECONDS
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -289,7 +291,7 @@ def _attempts(config: PlannerConfig) -> list[_Attempt]:
         return [satisficing]
     share = None
     if config.mode == "auto":
-        share = min(AUTO_OPTIMAL_SECONDS, config.time_limit * AUTO_OPTIMAL_SHARE)
+        share = min(config.optimal_seconds, config.time_limit * AUTO_OPTIMAL_SHARE)
     optimal = [
         _Attempt(
             search,

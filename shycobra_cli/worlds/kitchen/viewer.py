@@ -27,20 +27,26 @@ PANELS += ("COV_ENABLE_SEGMENTATION_MARK_PREVIEW",)
 
 
 class Pacer:
-    """Sleeps so that wall time follows a clock advanced by simulated seconds / speed."""
+    """Sleeps so that wall time follows a clock advanced by simulated seconds / speed
+    (``now`` and ``sleep``: the wall clock and how to wait on it)."""
 
-    def __init__(self, speed: float) -> None:
-        self.speed = speed
+    def __init__(
+        self,
+        speed: float,
+        now: Callable[[], float] = time.perf_counter,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
+        self.speed, self.now, self.sleep = speed, now, sleep
         self.restart()
 
     def restart(self) -> None:
-        self.start, self.clock = time.perf_counter(), 0.0
+        self.start, self.clock = self.now(), 0.0
 
     def advance(self, seconds: float) -> None:
         self.clock += seconds / self.speed
-        lag = self.start + self.clock - time.perf_counter()
+        lag = self.start + self.clock - self.now()
         if lag > 0:
-            time.sleep(lag)
+            self.sleep(lag)
         elif lag < -MAX_LAG:  # rendering is slower than the clock: do not race to catch up
             self.restart()
 
