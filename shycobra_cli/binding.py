@@ -18,6 +18,8 @@ from . import baseline, progress
 from .deadline import Deadline
 from .errors import InputError
 from .inference import InferenceResult, PMPNBPConfig, infer
+from .inference.memory import MemoryBudget, estimate_memory, require_within
+from .inference.specs import factor_specs
 from .language.syntax import ConditionalConstraint
 from .network import ConstraintNetwork, compile_network
 from .network.carry import carried_over
@@ -151,6 +153,7 @@ def plan_task(
     algorithm: str = "shycobra",
     deadline: Deadline | None = None,
     earlier: dict | None = None,
+    memory: MemoryBudget | None = None,
 ) -> BoundPlan:
     """Skeleton from Fast Downward, then (for a domain with continuous parameters) the network
     and PMPNBP (or ``algorithm="ss-replan"``: the sampling baseline) with
@@ -162,7 +165,9 @@ def plan_task(
     ``timeout``), and a plan bound too late to be validated in time is not validated (status
     ``timeout`` too). Past the deadline in Fast Downward: ``PlannerFailure``. ``earlier``: an
     earlier binding by step (``network.carry.keyed_values``) PMPNBP starts the steps both
-    plans share from (a replan); the sampling baseline draws afresh."""
+    plans share from (a replan); the sampling baseline draws afresh. ``memory``: the bound
+    the binding's estimated memory must stay within (``MemoryBudgetError``, exit 2, before
+    anything is allocated; None: unbounded)."""
     if algorithm not in ALGORITHMS:
         raise InputError(f"unknown algorithm '{algorithm}'; known: {', '.join(ALGORITHMS)}")
     world_name = task.problem.world.name if task.problem.world else None
@@ -181,7 +186,7 @@ def plan_task(
     timing["compile"] = time.perf_counter() - t0
     plan.world = world
     start = carried_over(plan.network, symbolic.skeleton, earlier) if earlier else None
-    infer(plan, task, config, seed, noise, registry, algorithm, deadline, start)
+    infer(plan, task, config, seed, noise, registry, algorithm, deadline, start, memory)
     if validate and plan.status == "solved" and hasattr(world, "validate"):
         if deadline is not None and deadline.expired():
             plan.unvalidated_at_deadline = True
@@ -202,11 +207,18 @@ def infer(
     algorithm: str = "shycobra",
     deadline: Deadline | None = None,
     start: dict[int, np.ndarray] | None = None,
+    memory: MemoryBudget | None = None,
 ) -> BoundPlan:
     """(Re)bind a compiled plan's network with ``numpy.random.default_rng(seed)``, stopping
     at ``deadline`` with the best binding so far: the inference's result replaces the plan's
-    and its stage times add to the plan's timing (a second attempt costs what it costs)."""
+    and its stage times add to the plan's timing (a second attempt costs what it costs).
+    Refused before it allocates when its estimated memory exceeds ``memory``."""
     world_name = task.problem.world.name if task.problem.world else None
+    noise_std = execution_noise(task, noise)
+    if memory is not None:
+        expensive = [s.expensive for s in factor_specs(plan.network, registry, world_name)]
+        needs = estimate_memory(plan.network, expensive, config, noise_std, algorithm)
+        require_within(needs, memory)
     progress.stage("generators" if algorithm == "shycobra" else "binding")
     result = ALGORITHMS[algorithm](
         plan.network,
@@ -215,7 +227,7 @@ def infer(
         world_name,
         np.random.default_rng(seed),
         config,
-        execution_noise(task, noise),
+        noise_std,
         deadline=deadline,
         **({"start": start} if start and algorithm == "shycobra" else {}),
     )

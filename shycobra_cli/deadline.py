@@ -8,7 +8,7 @@ SS-Replan*'s sampler look at it at their loop boundaries and stop with the best 
 
 A ``CountedDeadline`` passes after a number of those checks instead of at an instant: a plan
 or a run cut short at the same point on a fast machine and on a slow one (how the tests cut
-planning short; ``$SHYCOBRA_DEADLINE_LOOKS`` gives the commands one, cli/common.py).
+planning short; ``$SHYCOBRA_DEADLINE_LOOKS`` gives the commands one, cli/budgets.py).
 """
 
 from __future__ import annotations

@@ -22,7 +22,7 @@ from test_inference import _chain, line_registry
 from shycobra_cli import progress
 from shycobra_cli.baseline import bind
 from shycobra_cli.binding import plan_task
-from shycobra_cli.cli.common import DEADLINE_LOOKS
+from shycobra_cli.cli.budgets import DEADLINE_LOOKS
 from shycobra_cli.deadline import CountedDeadline, Deadline
 from shycobra_cli.errors import PlannerFailure
 from shycobra_cli.inference import PMPNBPConfig, infer

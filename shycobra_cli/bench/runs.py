@@ -114,6 +114,10 @@ class RunSpec:
     # the time budget passes after this many deadline checks instead of by the clock
     # (SimulationConfig.deadline_looks; tests: $SHYCOBRA_DEADLINE_LOOKS); None: by the clock
     deadline_looks: int | None = None
+    # the memory a binding of the run may take (bytes; 0: unbounded) and where that bound
+    # came from, for the message of a run refused over it
+    max_memory: int = 0
+    memory_source: str = ""
     # --record-failures: a video of the run goes to this directory (kept if the run fails
     # or makes an error) in this format and frame size
     record_dir: str = ""
@@ -200,35 +204,81 @@ def recording_path(spec: RunSpec) -> Path | None:
     return Path(spec.record_dir) / name
 
 
-def execute(spec: RunSpec) -> dict:
-    """Run ``spec`` in this process and return its row (the worker calls this). The library
-    is imported here, not at the top: the bench's own process only drives workers."""
-    from ..execution import NoiseModel, SimulationConfig, simulate
-    from ..execution.watching import Recording
-    from ..inference import PMPNBPConfig
+def _task(spec: RunSpec):
+    """The kitchen task of ``spec``'s generated problem."""
     from ..resources import domain_file
     from ..task import load_task
     from .problems import generate_problem
 
-    t0 = time.perf_counter()
-    video = recording_path(spec)
     generated = generate_problem(spec.task, spec.problem_seed)
     with tempfile.TemporaryDirectory(prefix="shycobra-bench-") as tmp:
         path = Path(tmp) / f"{spec.task}-{spec.problem_seed}.pddl"
         path.write_text(generated.text)
-        task = load_task(domain_file("kitchen"), path)
+        return load_task(domain_file("kitchen"), path)
+
+
+def _inference(spec: RunSpec):
+    from ..inference import PMPNBPConfig
+
+    return PMPNBPConfig(
+        samples=spec.samples,
+        iterations=spec.iterations,
+        noise_subsamples=spec.subsamples,
+        subsample_weights=spec.weights,
+    )
+
+
+def _memory(spec: RunSpec):
+    from ..inference.memory import MemoryBudget
+
+    return MemoryBudget(spec.max_memory, spec.memory_source) if spec.max_memory else None
+
+
+def require_memory(spec: RunSpec) -> None:
+    """Refuse (``MemoryBudgetError``, exit 2) a run whose first plan's binding is estimated
+    above its memory budget: its skeleton from Fast Downward, its network compiled, nothing
+    bound. The bench checks one run a task before it starts; each run checks its own."""
+    from ..binding import execution_noise
+    from ..inference.memory import estimate_memory, require_within
+    from ..inference.specs import factor_specs
+    from ..network import compile_network
+    from ..planner.symbolic import plan_skeleton
+    from ..plugins import REGISTRY
+
+    budget = _memory(spec)
+    if budget is None:
+        return
+    task = _task(spec)
+    symbolic = plan_skeleton(task)
+    if symbolic.status != "solved":
+        return
+    net = compile_network(task.domain, task.problem, symbolic.skeleton)
+    expensive = [s.expensive for s in factor_specs(net, REGISTRY, task.problem.world.name)]
+    # as a run's plans have it (execution/replanning.py): the joint noise on conf
+    noise = execution_noise(task, {"conf": spec.joint_noise} if spec.joint_noise > 0 else None)
+    needs = estimate_memory(net, expensive, _inference(spec), noise, spec.algorithm)
+    require_within(needs, budget)
+
+
+def execute(spec: RunSpec) -> dict:
+    """Run ``spec`` in this process and return its row (the worker calls this). The library
+    is imported here, not at the top: the bench's own process only drives workers. A run
+    whose binding would exceed its memory budget is a failed row saying so."""
+    from ..execution import NoiseModel, SimulationConfig, simulate
+    from ..execution.watching import Recording
+    from ..inference.memory import MemoryBudgetError
+
+    t0 = time.perf_counter()
+    video = recording_path(spec)
+    task = _task(spec)
     config = SimulationConfig(
-        PMPNBPConfig(
-            samples=spec.samples,
-            iterations=spec.iterations,
-            noise_subsamples=spec.subsamples,
-            subsample_weights=spec.weights,
-        ),
+        _inference(spec),
         NoiseModel(spec.pose_noise, spec.joint_noise, spec.ray_ratio, tuple(spec.camera)),
         max_steps=spec.max_steps,
         max_replans=spec.max_replans,
         time_budget_s=spec.time_budget_s,
         deadline_looks=spec.deadline_looks,
+        memory=_memory(spec),
         algorithm=spec.algorithm,
         recording=None
         if video is None
@@ -241,7 +291,10 @@ def execute(spec: RunSpec) -> dict:
             spec.record_frames,
         ),
     )
-    report = simulate(task, config, seed=spec.seed)
+    try:
+        report = simulate(task, config, seed=spec.seed)
+    except MemoryBudgetError as err:
+        return _row(spec, **_nothing_run(), reason=str(err), wall_time_s=time.perf_counter() - t0)
     kept = video is not None and (not report.success or report.errors > 0)
     if video is not None and not kept:
         video.unlink(missing_ok=True)
@@ -257,6 +310,20 @@ def execute(spec: RunSpec) -> dict:
         execution_time_s=report.execution_time_s,
         wall_time_s=time.perf_counter() - t0,
         recording=str(video) if kept else "",
+    )
+
+
+def _nothing_run() -> dict:
+    """The outcome columns of a run that did nothing (its reason and wall time aside)."""
+    return dict(
+        success=False,
+        errors=0,
+        replans=0,
+        steps=0,
+        error_steps="",
+        planning_time_s=0.0,
+        execution_time_s=0.0,
+        recording="",
     )
 
 
@@ -308,16 +375,8 @@ def run_isolated(spec_json: str) -> dict:
         return json.loads(proc.stdout.strip().splitlines()[-1])
     last = (proc.stderr.strip().splitlines() or ["no output"])[-1]
     video = recording_path(spec)
+    outcome = _nothing_run()
+    outcome["recording"] = str(video) if video is not None and video.exists() else ""
     return _row(
-        spec,
-        success=False,
-        reason=f"crashed (exit {proc.returncode}): {last}",
-        errors=0,
-        replans=0,
-        steps=0,
-        error_steps="",
-        planning_time_s=0.0,
-        execution_time_s=0.0,
-        wall_time_s=0.0,
-        recording=str(video) if video is not None and video.exists() else "",
+        spec, **outcome, reason=f"crashed (exit {proc.returncode}): {last}", wall_time_s=0.0
     )

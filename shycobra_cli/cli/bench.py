@@ -14,7 +14,7 @@ from rich.table import Table
 from ..bench.executors import run_dask, run_local
 from ..bench.plot import plot_sweep, pyplot
 from ..bench.problems import TASKS
-from ..bench.runs import COLUMNS, plan_runs, row_key, typed_row
+from ..bench.runs import COLUMNS, plan_runs, require_memory, row_key, typed_row
 from ..bench.summary import (
     SUMMARY_COLUMNS,
     RowLog,
@@ -26,9 +26,9 @@ from ..bench.summary import (
 from ..binding import ALGORITHMS
 from ..errors import InputError
 from ..video import FORMATS, require_encoder
+from .budgets import deadline_looks, max_memory_option, memory_budget
 from .common import (
     budget_options,
-    deadline_looks,
     noise_options,
     record_format_options,
     sampling_options,
@@ -165,6 +165,7 @@ def _sweep(ctx, param, values):
     help="Format of those videos (mp4: pip install 'shycobra[video]').",
 )
 @record_format_options
+@max_memory_option(" With --jobs N each of the N runs at once has 1/N of it.")
 @noise_options
 @sampling_options
 def bench_command(
@@ -193,6 +194,7 @@ def bench_command(
     record_size,
     record_fps,
     record_frames,
+    max_memory,
 ):
     """Simulate PROBLEMS random problems of each task with each algorithm on the same
     problems, seeds and noise; write one CSV row per run and the paper's Table I (mean ± std
@@ -230,12 +232,15 @@ def bench_command(
         max_steps=max_steps,
         time_budget_s=time_budget,
         deadline_looks=deadline_looks(),
+        **_memory_limits(max_memory, 1 if scheduler else jobs),
         **videos,
     )
     out_path = Path(out)
     kept = _kept_rows(out_path) if resume else {}
     keys = [row_key(s) for s in specs]
     todo = [s for s, key in zip(specs, keys) if key not in kept]
+    for task in dict.fromkeys(s.task for s in todo):  # before any run: one plan a task
+        require_memory(next(s for s in todo if s.task == task))
     err = Console(stderr=True)
     if kept:
         err.print(
@@ -283,6 +288,12 @@ def bench_command(
     if plot_file:
         plot_sweep(summary, next(iter(sweep)), Path(plot_file))
         err.print(f"wrote {plot_file}", soft_wrap=True)
+
+
+def _memory_limits(max_memory: str | None, runs: int) -> dict:
+    """RunSpec's memory fields: each run's share of --max-memory (or of the default)."""
+    budget = memory_budget(max_memory, runs)
+    return {"max_memory": budget.bytes, "memory_source": budget.source}
 
 
 def summary_table(summary: list[dict], title: str) -> Table:

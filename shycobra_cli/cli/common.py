@@ -11,8 +11,7 @@ from pathlib import Path
 import click
 from click.core import ParameterSource
 
-from ..deadline import CountedDeadline, Deadline
-from ..errors import EXIT_PLANNER_FAILURE, InputError, ShycobraError
+from ..errors import EXIT_PLANNER_FAILURE, ShycobraError
 from ..execution.config import SimulationConfig
 from ..execution.noise import (
     DEFAULT_CAMERA,
@@ -23,28 +22,6 @@ from ..execution.noise import (
 from ..execution.watching import Recording, Viewing
 from ..inference.pmpnbp import SUBSAMPLE_WEIGHTS, PMPNBPConfig
 from ..video import require_encoder
-
-# The environment variable that makes every budget a command is given pass after this many
-# deadline checks instead of by the clock (``deadline.CountedDeadline``): how the tests cut a
-# plan, a simulated run or a bench run short at the same point on any machine
-DEADLINE_LOOKS = "SHYCOBRA_DEADLINE_LOOKS"
-
-
-def deadline_looks() -> int | None:
-    """``$SHYCOBRA_DEADLINE_LOOKS`` as a number of checks, or None when it is not set."""
-    text = os.environ.get(DEADLINE_LOOKS, "").strip()
-    if not text:
-        return None
-    if not text.isdigit():
-        raise InputError(f"{DEADLINE_LOOKS}={text}: expected a whole number of deadline checks")
-    return int(text)
-
-
-def budget_deadline(seconds: float) -> Deadline | CountedDeadline:
-    """The deadline of a budget of ``seconds`` from now (or, with ``$SHYCOBRA_DEADLINE_LOOKS``
-    set, the one that passes after that many checks)."""
-    looks = deadline_looks()
-    return Deadline.after(seconds) if looks is None else CountedDeadline(looks)
 
 
 def emit_json(obj: dict) -> None:

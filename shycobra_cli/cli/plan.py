@@ -16,8 +16,8 @@ from ..inference import PMPNBPConfig
 from ..native_io import python_output_only
 from ..planner import PlannerConfig
 from ..task import load_task
+from .budgets import budget_deadline, max_memory_option, memory_budget
 from .common import (
-    budget_deadline,
     display_available,
     emit_json,
     inference_options,
@@ -209,6 +209,7 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     help="Write a headless picture (PNG) of the world at the end of the plan (kitchen).",
 )
 @click.option("--no-validate", is_flag=True, help="Skip the physics replay of the bound plan.")
+@max_memory_option()
 @view_options
 @click.option(
     "--skeleton-only",
@@ -238,6 +239,7 @@ def plan_command(
     graph_file,
     snapshot_file,
     no_validate,
+    max_memory,
     gui,
     speed,
     keep_open,
@@ -250,6 +252,7 @@ def plan_command(
     gui = display_available("plan", gui)
     t0 = time.perf_counter()
     deadline = budget_deadline(time_limit)
+    memory = memory_budget(max_memory)
     task = load_task(domain_file, problem_file)
     t_parse = time.perf_counter() - t0
     if gui:
@@ -274,6 +277,7 @@ def plan_command(
             validate=not no_validate,
             algorithm=algorithm,
             deadline=deadline,
+            memory=memory,
         )
     if graph_file:
         if plan.network is None:

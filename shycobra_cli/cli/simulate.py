@@ -16,9 +16,9 @@ from ..native_io import python_output_only
 from ..planner import PlannerConfig
 from ..resources import domain_file, problem_file
 from ..task import load_task
+from .budgets import deadline_looks, max_memory_option, memory_budget
 from .common import (
     budget_options,
-    deadline_looks,
     display_available,
     emit_json,
     inference_options,
@@ -70,6 +70,7 @@ from .live import live_progress
     help="A replan keeps the last plan's values that still hold and re-infers the rest "
     "from them (PMPNBP).",
 )
+@max_memory_option()
 @click.option(
     "--json", "as_json", is_flag=True, help="Print one JSON object instead of the report."
 )
@@ -102,6 +103,7 @@ def simulate_command(
     record_frames,
     snapshot_file,
     reuse,
+    max_memory,
     as_json,
 ):
     """Run PROBLEM (default: serve-meal in the packaged kitchen) in the physics simulation:
@@ -143,6 +145,7 @@ def simulate_command(
         video,
         reuse_bindings=reuse,
         deadline_looks=deadline_looks(),
+        memory=memory_budget(max_memory),
     )
     out = Console()
     world: list = []

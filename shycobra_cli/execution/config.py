@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..inference import PMPNBPConfig
+from ..inference.memory import MemoryBudget
 from ..planner import PlannerConfig
 from .noise import NoiseModel
 from .watching import Recording, Viewing
@@ -47,6 +48,9 @@ class SimulationConfig:
     # (``deadline.CountedDeadline``, one for the whole run): a run cut short at the same
     # point on any machine (tests; ``$SHYCOBRA_DEADLINE_LOOKS``). None: by the clock
     deadline_looks: int | None = None
+    # the memory every binding of the run must stay within (estimated before it allocates;
+    # over it: MemoryBudgetError, exit 2). None: unbounded
+    memory: MemoryBudget | None = None
 
 
 __all__ = ["SimulationConfig"]

@@ -37,6 +37,7 @@ def plan_bound(
         algorithm=config.algorithm,
         deadline=deadline,
         earlier=earlier,
+        memory=config.memory,
     )
     attempts = 1
     while (
@@ -53,6 +54,7 @@ def plan_bound(
             registry,
             config.algorithm,
             deadline,
+            memory=config.memory,
         )
         if excess(plan.inference) > excess(best):
             plan.inference = best

@@ -36,7 +36,7 @@ assignment seen; a world with a ``refine(bool)`` method (the kitchen)
 is asked to check finely while decoding and reporting.
 
 Anytime: at the ``deadline`` the iterations stop — at the top of an iteration, or between two
-variables' messages (that half-done iteration is dropped) — and the decoding at the next sweep
+messages (that half-done iteration is dropped) — and the decoding at the next sweep
 or variable, each keeping the best assignment so far; ``timed_out`` then says so.
 """
 
@@ -358,6 +358,8 @@ class _Inference(RobustWeights, Decoding):
                 cheap_total = np.zeros(cfg.samples) if priors[i] is None else priors[i].copy()
                 costly = []
                 for j in self.factors_of[i]:
+                    if self.out_of_time():  # a message of M x J rows can take long
+                        break
                     if self.specs[j].expensive and cfg.lazy_messages < cfg.samples:
                         costly.append(j)
                         continue
@@ -365,6 +367,8 @@ class _Inference(RobustWeights, Decoding):
                     if not self.soft[j]:
                         cheap_total += msgs[(j, i)]
                 for j in costly:
+                    if self.out_of_time():
+                        break
                     msgs[(j, i)] = self._lazy_message(j, i, support, best, xhat, cheap_total)
             if self.timed_out:  # the messages are half updated: the iteration is dropped
                 break
