@@ -7,6 +7,7 @@ Exit codes (documented in the README and ``shycobra --help``):
     3  planner failure: time limit, crash of Fast Downward, or no usable planner installed;
        or the time limit (budget) ran out during planning: status ``timeout``, the best
        binding found by then reported
+  130  interrupted (Ctrl-C); a bench keeps every finished row
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ EXIT_UNSOLVABLE = 1
 EXIT_BAD_INPUT = 2
 EXIT_PLANNER_FAILURE = 3
 EXIT_TIMEOUT = 3  # the deadline cut planning short (status timeout)
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports a process Ctrl-C ended
 
 
 class ShycobraError(Exception):
@@ -55,6 +57,12 @@ class UnsolvableError(ShycobraError):
     """The planner proved there is no plan."""
 
     exit_code = EXIT_UNSOLVABLE
+
+
+class Interrupted(ShycobraError):
+    """Ctrl-C stopped the command (after what it was doing was put in order)."""
+
+    exit_code = EXIT_INTERRUPTED
 
 
 class PlannerFailure(ShycobraError):

@@ -217,3 +217,38 @@ def test_console_script_reports_syntax_error_without_traceback(tmp_path):
     assert re.match(
         rf"shycobra check: error: {re.escape(str(dom))}:5:\d+: syntax error", proc.stderr
     )
+
+
+BOM = "\ufeff"
+
+
+def test_a_byte_order_mark_at_the_start_of_a_file_is_not_text(tmp_path):
+    # as Windows editors write UTF-8: the mark is read past, in the domain and the problem
+    domain = DOMAIN.replace("(Reach ?p2)", "(GraspH ?b ?p2)")
+    (tmp_path / "d.pddl").write_text(BOM + domain, encoding="utf-8")
+    (tmp_path / "p.pddl").write_text(BOM + PROBLEM, encoding="utf-8")
+    result = CliRunner().invoke(main, ["check", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")])
+    assert result.exit_code == 0, result.output
+    # and a file with one is read as the same file without it: an error's column is the same
+    broken = _break(domain, "(:types block - object)", "(:types block - )")
+    for name, text in (("bom.pddl", BOM + broken), ("plain.pddl", broken)):
+        (tmp_path / name).write_text(text, encoding="utf-8")
+    errors = [
+        CliRunner().invoke(main, ["check", str(tmp_path / name)]).stderr.split(": ", 2)[-1]
+        for name in ("bom.pddl", "plain.pddl")
+    ]
+    assert errors[0].replace("bom.pddl", "plain.pddl") == errors[1]
+
+
+def test_a_byte_order_mark_anywhere_else_is_still_refused(tmp_path):
+    dom = tmp_path / "domain.pddl"
+    dom.write_text(_break(DOMAIN, "(:requirements", BOM + "(:requirements"), encoding="utf-8")
+    result = CliRunner().invoke(main, ["check", str(dom)])
+    assert result.exit_code == 2
+    assert result.stderr.strip() == (
+        f"shycobra check: error: {dom}:2:3: syntax error: unexpected character '\\ufeff'"
+    )
+    # two marks: the first is the file's, the second a character the language has not
+    dom.write_text(BOM + BOM + DOMAIN, encoding="utf-8")
+    result = CliRunner().invoke(main, ["check", str(dom)])
+    assert result.exit_code == 2 and f"{dom}:1:1: syntax error" in result.stderr

@@ -360,20 +360,35 @@ def _row(spec: RunSpec, **outcome) -> dict:
     return {k: row[k] for k in COLUMNS}
 
 
-def run_isolated(spec_json: str) -> dict:
-    """Run one spec (as JSON) in a fresh Python process; its row. A run that crashes is a
-    failed row whose reason is the crash's last line — never a lost run."""
+def run_isolated(spec_json: str, interruption=None) -> dict | None:
+    """Run one spec (as JSON) in a fresh Python process, in its own session (a Ctrl-C at the
+    terminal is the bench's to answer: bench/interrupt.py); its row. A run that crashes is a
+    failed row whose reason is the crash's last line — never a lost run. With an
+    ``interruption``: no run starts after a Ctrl-C (None), and a run abandoned by a second
+    one has no row (None)."""
     spec = RunSpec.from_json(spec_json)
-    proc = subprocess.run(
-        [sys.executable, "-m", "shycobra_cli.bench.worker"],
-        input=spec_json,
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    if proc.returncode == 0 and proc.stdout.strip():
-        return json.loads(proc.stdout.strip().splitlines()[-1])
-    last = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+    if interruption is not None and not interruption.admit():
+        return None
+    proc = None
+    try:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "shycobra_cli.bench.worker"],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+        )
+        if interruption is not None:
+            interruption.started(proc)
+        stdout, stderr = proc.communicate(spec_json)
+    finally:
+        ended = interruption is None or interruption.finished(proc)
+    if not ended:
+        return None
+    if proc.returncode == 0 and stdout.strip():
+        return json.loads(stdout.strip().splitlines()[-1])
+    last = (stderr.strip().splitlines() or ["no output"])[-1]
     video = recording_path(spec)
     outcome = _nothing_run()
     outcome["recording"] = str(video) if video is not None and video.exists() else ""

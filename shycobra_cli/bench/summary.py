@@ -4,6 +4,7 @@ standard deviation of planning time and of the number of execution errors (N.E).
 from __future__ import annotations
 
 import csv
+import os
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,8 @@ SUMMARY_COLUMNS = (
     "errors_std",
     "replans_mean",
 )
+# summary columns added since the first benches (an older summary lacks them)
+SUMMARY_LATER = ("ray_ratio", "subsamples", "weights")
 
 
 def summarize(rows: list[dict]) -> list[dict]:
@@ -56,21 +59,26 @@ def _truth(value) -> bool:
 
 
 def write_csv(path: Path, rows: list[dict], columns) -> None:
-    with RowLog(path, columns, rows):
-        pass
+    """The rows as a CSV at ``path``, whole or not at all: written beside it and renamed over
+    it, so a write cut short (Ctrl-C) leaves the file as it was."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_name(f".{path.name}.partial")
+    with partial.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(columns))
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(partial, path)
 
 
 class RowLog:
     """A CSV written row by row as runs finish (flushed each time), so an interrupted bench
-    keeps what it measured; ``with RowLog(path, columns, first_rows) as log: log.add(row)``."""
+    keeps what it measured; ``with RowLog(path, columns, first_rows) as log: log.add(row)``.
+    The first rows (a resumed bench's) are written whole first (``write_csv``)."""
 
     def __init__(self, path: Path, columns, rows=()) -> None:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        self._handle = path.open("w", newline="")
+        write_csv(path, rows, columns)
+        self._handle = path.open("a", newline="")
         self._writer = csv.DictWriter(self._handle, fieldnames=list(columns))
-        self._writer.writeheader()
-        for row in rows:
-            self.add(row)
 
     def add(self, row: dict) -> None:
         self._writer.writerow(row)

@@ -12,11 +12,14 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from ..bench.executors import run_dask, run_local
+from ..bench.interrupt import Interruption
+from ..bench.outputs import require_own_csv
 from ..bench.plot import plot_sweep, pyplot
 from ..bench.problems import TASKS
-from ..bench.runs import COLUMNS, plan_runs, require_memory, row_key, typed_row
+from ..bench.runs import COLUMNS, LATER, plan_runs, require_memory, row_key, typed_row
 from ..bench.summary import (
     SUMMARY_COLUMNS,
+    SUMMARY_LATER,
     RowLog,
     read_csv,
     summarize,
@@ -24,7 +27,7 @@ from ..bench.summary import (
     write_csv,
 )
 from ..binding import ALGORITHMS
-from ..errors import InputError
+from ..errors import InputError, Interrupted
 from ..video import FORMATS, require_encoder
 from .budgets import deadline_looks, max_memory_option, memory_budget
 from .common import (
@@ -201,6 +204,10 @@ def bench_command(
     of planning time and execution errors per task and algorithm)."""
     if plot_file and not sweep:
         raise click.UsageError("--plot draws a --sweep; give one")
+    out_path = Path(out)
+    # a user's file is never overwritten: --out and its summary are a bench's own, or new
+    require_own_csv(out_path, COLUMNS, LATER, "a bench CSV")
+    require_own_csv(summary_path(out_path), SUMMARY_COLUMNS, SUMMARY_LATER, "a bench summary")
     if plot_file:
         pyplot()  # matplotlib is an extra: say so before the runs, not after
     videos = {}
@@ -235,7 +242,6 @@ def bench_command(
         **_memory_limits(max_memory, 1 if scheduler else jobs),
         **videos,
     )
-    out_path = Path(out)
     kept = _kept_rows(out_path) if resume else {}
     keys = [row_key(s) for s in specs]
     todo = [s for s, key in zip(specs, keys) if key not in kept]
@@ -270,7 +276,18 @@ def bench_command(
                 description=f"{spec.task} #{spec.problem} {spec.algorithm}: {verdict}",
             )
 
-        ran = run_dask(todo, scheduler, done) if scheduler else run_local(todo, jobs, done)
+        interruption = Interruption(lambda line: err.print(line, soft_wrap=True), bool(scheduler))
+        with interruption.handling():
+            if scheduler:
+                ran = run_dask(todo, scheduler, done, interruption)
+            else:
+                ran = run_local(todo, jobs, done, interruption)
+    if interruption.presses:
+        finished = sum(row is not None for row in ran)
+        raise Interrupted(
+            f"interrupted: {finished} of the {len(todo)} runs to do finished; every finished "
+            f"row is in {out_path} (--resume runs the rest)"
+        )
     ran_by_key = {row_key(s): row for s, row in zip(todo, ran)}
     rows = [kept.get(key) or ran_by_key[key] for key in keys]
     write_csv(out_path, rows, COLUMNS)  # in the runs' order, not the order they finished

@@ -11,7 +11,7 @@ from pathlib import Path
 import click
 from click.core import ParameterSource
 
-from ..errors import EXIT_PLANNER_FAILURE, ShycobraError
+from ..errors import EXIT_INTERRUPTED, EXIT_PLANNER_FAILURE, ShycobraError
 from ..execution.config import SimulationConfig
 from ..execution.noise import (
     DEFAULT_CAMERA,
@@ -39,7 +39,7 @@ class ShycobraGroup(click.Group):
         except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException):
             raise
         except KeyboardInterrupt:
-            self._fail(ctx, "interrupted", 130)
+            self._fail(ctx, "interrupted", EXIT_INTERRUPTED)
         except BrokenPipeError:  # e.g. `shycobra plan … | head`: the reader left, stop quietly
             devnull = os.open(os.devnull, os.O_WRONLY)
             os.dup2(devnull, sys.stdout.fileno())

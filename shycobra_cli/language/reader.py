@@ -151,7 +151,9 @@ def read_text(path: str | Path) -> str:
         raise InputError(f"not a file: {p}")
     check_size(p.stat().st_size, str(path))
     try:
-        return p.read_text(encoding="utf-8")
+        # utf-8-sig: a byte-order mark at the start (as Windows editors write) is not text;
+        # one anywhere else is, and the parser refuses it
+        return p.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError as err:
         raise InputError(f"{p}: not UTF-8 text ({err.reason} at byte {err.start})") from None
 
