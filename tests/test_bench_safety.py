@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+from shycobra_cli.bench.interrupt import Interruption
 from shycobra_cli.bench.runs import COLUMNS
 from shycobra_cli.bench.summary import SUMMARY_COLUMNS
 
@@ -209,3 +210,36 @@ def test_a_second_ctrl_c_abandons_the_runs_in_flight_and_keeps_every_finished_ro
     (row,) = _rows(out)
     assert row["algorithm"] == "ss-replan" and row["reason"]  # the finished row, whole
     assert not _is_worker(second)  # killed, not left running
+
+
+def test_a_second_ctrl_c_inside_the_first_ones_line_is_said_after_it_once():
+    # the second SIGINT's handler can run inside the first's print (a loaded machine), and a
+    # console print writes its buffer before it empties it (rich's does): printing from the
+    # inner handler wrote the first line twice. Each line is said once, in order
+    written: list[str] = []
+    buffer: list[str] = []
+
+    def say(line: str) -> None:  # a print as rich's Console makes one
+        buffer.append(line)
+        written.extend(buffer)
+        if len(written) == 1:
+            interruption.press()  # the second Ctrl-C, between the write and the emptying
+        buffer.clear()
+
+    interruption = Interruption(say)
+    assert interruption.admit()
+    interruption.press()
+    kinds = [line.split(": ")[1] for line in written]
+    assert kinds == ["interrupted", "abandoning the 1 run in flight"]
+
+
+def test_no_run_starts_after_a_ctrl_c_and_one_starting_after_the_second_is_killed():
+    interruption = Interruption(lambda line: None)
+    assert interruption.admit()  # in flight
+    interruption.press()
+    assert not interruption.admit()  # no more start
+    interruption.press()  # the one in flight had not started its process yet
+    proc = subprocess.Popen(["sleep", "60"], start_new_session=True)
+    interruption.started(proc)
+    assert proc.wait() == -signal.SIGKILL
+    assert interruption.finished(proc) is False  # abandoned: no row

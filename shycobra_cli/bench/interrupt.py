@@ -29,6 +29,8 @@ class Interruption:
         self._in_flight = 0  # runs admitted and not finished
         self._running: set[subprocess.Popen] = set()
         self._abandoned: set[int] = set()  # pids of the runs' processes killed
+        self._lines: list[str] = []  # to say, in order (``_tell``)
+        self._telling = False
 
     @property
     def stopping(self) -> bool:
@@ -76,19 +78,33 @@ class Interruption:
             if n or self.remote:
                 verb = "is" if n == 1 else "are"
                 them = "it" if n == 1 else "them"
-                self.say(
+                self._tell(
                     f"shycobra bench: interrupted: {runs} {verb} finishing and no more start, "
                     f"their rows kept (Ctrl-C again abandons {them})"
                 )
             else:
-                self.say("shycobra bench: interrupted: no more runs start")
+                self._tell("shycobra bench: interrupted: no more runs start")
             return
-        self.say(
+        self._tell(
             f"shycobra bench: abandoning {runs}: their rows are not written, the finished "
             "ones are kept (--resume runs the rest)"
         )
         if self.remote:
             raise KeyboardInterrupt
+
+    def _tell(self, line: str) -> None:
+        """Say ``line`` after what is being said. A second Ctrl-C can come while the first's
+        line is being printed: its handler runs inside that print, and printing there would
+        write the first line's buffer twice; it leaves its line to the first handler."""
+        self._lines.append(line)
+        if self._telling:
+            return
+        self._telling = True
+        try:
+            while self._lines:
+                self.say(self._lines.pop(0))
+        finally:
+            self._telling = False
 
     @contextlib.contextmanager
     def handling(self) -> Iterator[Interruption]:
