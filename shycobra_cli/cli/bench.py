@@ -12,13 +12,16 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from ..bench.executors import run_dask, run_local
+from ..bench.interrupt import Interruption
+from ..bench.outputs import require_own_csv
 from ..bench.plot import plot_sweep, pyplot
 from ..bench.problems import TASKS
 from ..bench.provenance import command_line, source_commit
-from ..bench.runs import COLUMNS, plan_runs, row_key, typed_row
+from ..bench.runs import COLUMNS, LATER, plan_runs, require_memory, row_key, typed_row
 from ..bench.summary import (
     PAIRED_COLUMNS,
     SUMMARY_COLUMNS,
+    SUMMARY_LATER,
     RowLog,
     paired,
     read_csv,
@@ -27,9 +30,15 @@ from ..bench.summary import (
     write_csv,
 )
 from ..binding import ALGORITHMS
-from ..errors import InputError
+from ..errors import InputError, Interrupted
 from ..video import FORMATS, require_encoder
-from .common import budget_options, noise_options, record_format_options, sampling_options
+from .budgets import deadline_looks, max_memory_option, memory_budget
+from .common import (
+    budget_options,
+    noise_options,
+    record_format_options,
+    sampling_options,
+)
 
 SWEEPABLE = {
     "pose-noise": "pose_noise",
@@ -163,6 +172,7 @@ def _sweep(ctx, param, values):
     help="Format of those videos (mp4: pip install 'shycobra[video]').",
 )
 @record_format_options
+@max_memory_option(" With --jobs N each of the N runs at once has 1/N of it.")
 @noise_options
 @sampling_options
 def bench_command(
@@ -191,6 +201,7 @@ def bench_command(
     record_size,
     record_fps,
     record_frames,
+    max_memory,
 ):
     """Simulate PROBLEMS random problems of each task with each algorithm on the same
     problems, seeds and noise; write one CSV row per run, the paper's Table I (mean ± standard
@@ -198,6 +209,12 @@ def bench_command(
     paired difference in errors on the same problems."""
     if plot_file and not sweep:
         raise click.UsageError("--plot draws a --sweep; give one")
+    out_path = Path(out)
+    # a user's file is never overwritten: --out and its summary are a bench's own, or new
+    require_own_csv(out_path, COLUMNS, LATER, "a bench CSV")
+    require_own_csv(summary_path(out_path), SUMMARY_COLUMNS, SUMMARY_LATER, "a bench summary")
+    paired_path = summary_path(out_path, "paired")
+    require_own_csv(paired_path, PAIRED_COLUMNS, (), "a bench's paired comparison")
     if plot_file:
         pyplot()  # matplotlib is an extra: say so before the runs, not after
     videos = {}
@@ -230,12 +247,15 @@ def bench_command(
         time_budget_s=time_budget,
         commit=source_commit(),
         command=command_line(),
+        deadline_looks=deadline_looks(),
+        **_memory_limits(max_memory, 1 if scheduler else jobs),
         **videos,
     )
-    out_path = Path(out)
     kept = _kept_rows(out_path) if resume else {}
     keys = [row_key(s) for s in specs]
     todo = [s for s, key in zip(specs, keys) if key not in kept]
+    for task in dict.fromkeys(s.task for s in todo):  # before any run: one plan a task
+        require_memory(next(s for s in todo if s.task == task))
     err = Console(stderr=True)
     if kept:
         err.print(
@@ -265,7 +285,18 @@ def bench_command(
                 description=f"{spec.task} #{spec.problem} {spec.algorithm}: {verdict}",
             )
 
-        ran = run_dask(todo, scheduler, done) if scheduler else run_local(todo, jobs, done)
+        interruption = Interruption(lambda line: err.print(line, soft_wrap=True), bool(scheduler))
+        with interruption.handling():
+            if scheduler:
+                ran = run_dask(todo, scheduler, done, interruption)
+            else:
+                ran = run_local(todo, jobs, done, interruption)
+    if interruption.presses:
+        finished = sum(row is not None for row in ran)
+        raise Interrupted(
+            f"interrupted: {finished} of the {len(todo)} runs to do finished; every finished "
+            f"row is in {out_path} (--resume runs the rest)"
+        )
     ran_by_key = {row_key(s): row for s, row in zip(todo, ran)}
     rows = [kept.get(key) or ran_by_key[key] for key in keys]
     write_csv(out_path, rows, COLUMNS)  # in the runs' order, not the order they finished
@@ -290,6 +321,12 @@ def bench_command(
     if plot_file:
         plot_sweep(summary, next(iter(sweep)), Path(plot_file), pairs)
         err.print(f"wrote {plot_file}", soft_wrap=True)
+
+
+def _memory_limits(max_memory: str | None, runs: int) -> dict:
+    """RunSpec's memory fields: each run's share of --max-memory (or of the default)."""
+    budget = memory_budget(max_memory, runs)
+    return {"max_memory": budget.bytes, "memory_source": budget.source}
 
 
 def _table(title: str, columns) -> Table:

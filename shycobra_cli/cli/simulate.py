@@ -16,6 +16,7 @@ from ..native_io import python_output_only
 from ..planner import PlannerConfig
 from ..resources import domain_file, problem_file
 from ..task import load_task
+from .budgets import deadline_looks, max_memory_option, memory_budget
 from .common import (
     budget_options,
     display_available,
@@ -69,6 +70,7 @@ from .live import live_progress
     help="A replan keeps the last plan's values that still hold and re-infers the rest "
     "from them (PMPNBP).",
 )
+@max_memory_option()
 @click.option(
     "--json", "as_json", is_flag=True, help="Print one JSON object instead of the report."
 )
@@ -101,6 +103,7 @@ def simulate_command(
     record_frames,
     snapshot_file,
     reuse,
+    max_memory,
     as_json,
 ):
     """Run PROBLEM (default: serve-meal in the packaged kitchen) in the physics simulation:
@@ -141,6 +144,8 @@ def simulate_command(
         Viewing(speed, keep_open),
         video,
         reuse_bindings=reuse,
+        deadline_looks=deadline_looks(),
+        memory=memory_budget(max_memory),
     )
     out = Console()
     world: list = []

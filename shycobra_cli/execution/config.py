@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..inference import PMPNBPConfig
+from ..inference.memory import MemoryBudget
 from ..planner import PlannerConfig
 from .noise import NoiseModel
 from .watching import Recording, Viewing
@@ -43,6 +44,13 @@ class SimulationConfig:
     # own values left out: PMPNBP keeps those that still hold and re-infers the rest from
     # them as elite samples (network/carry.py, inference/reuse.py)
     reuse_bindings: bool = True
+    # The time budget passes after this many deadline checks instead of by the clock
+    # (``deadline.CountedDeadline``, one for the whole run): a run cut short at the same
+    # point on any machine (tests; ``$SHYCOBRA_DEADLINE_LOOKS``). None: by the clock
+    deadline_looks: int | None = None
+    # the memory every binding of the run must stay within (estimated before it allocates;
+    # over it: MemoryBudgetError, exit 2). None: unbounded
+    memory: MemoryBudget | None = None
 
 
 __all__ = ["SimulationConfig"]
