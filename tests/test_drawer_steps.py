@@ -70,12 +70,15 @@ def test_a_push_that_loses_the_bar_leaves_the_hand_at_the_handle_of_the_open_dra
     assert world.arm.penetration(executor.q[None], "cabinet", "drawer2")[0] < 0.002
 
 
-def test_a_close_that_misses_the_bar_leaves_the_arm_known_at_the_grip_not_at_the_push_end():
-    # the fingers close 3 cm above the open drawer's bar: the push never happens, and the
-    # robot's state has its arm at the grip (it was once given the push's end, inside the
-    # drawer, and every replan's close-drawer started in collision)
-    outcome, world, executor, _, _ = _close_drawer2((0.0, 0.0, 0.03), (0.0, 0.0, 0.0))
+def test_a_close_that_misses_the_bar_backs_out_to_where_it_started_not_to_the_push_end():
+    # the fingers close 8 cm above the open drawer's bar, clear of it: the push never
+    # happens, and the arm backs out to where the step started, where the robot's state has it (it was once
+    # given the push's end, inside the drawer, and every replan's close-drawer started in
+    # collision; then the grip it never reached, and the next one ran from the stop)
+    outcome, world, executor, q, _ = _close_drawer2((0.0, 0.0, 0.08), (0.0, 0.0, 0.0))
     assert not outcome.ok and "missed the handle of drawer2" in outcome.detail
-    assert outcome.kept == ("robot-at",) and outcome.ended == (Atom("arm-at", ("?q",)),)
+    assert "backed out" in outcome.detail
+    assert outcome.kept == () and outcome.ended == ()  # arm-at stays the step's ?q0
     assert world.open_drawer == "drawer2"
+    assert np.max(np.abs(executor.q - q)) < 1e-9  # ?q0 = ?q here: it started at the grip
     assert world.arm.penetration(executor.q[None], "cabinet", "drawer2")[0] < 0.002

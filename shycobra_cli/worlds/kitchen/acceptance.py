@@ -12,7 +12,8 @@ KEPT = ("arm-at", "robot-at")  # what still happens when a step fails: the robot
 # a placement that went wrong still let go: the hand is empty, the object where it was seen
 LET_GO = (*KEPT, "handempty", "holding", "in-hand", "at")
 # a drawer step that failed before its pull or push (the arm hit something on the way, the
-# fingers missed the bar, the bar slipped out) left the arm at the end of its motion, the
+# bar slipped out; fingers that missed the bar back out to the step's start instead:
+# ``FixtureSteps._grip_handle``) left the arm at the end of its motion, the
 # grip (?q), not where the pull or push was to end (?q2, the effect's arm-at: a push's end
 # lies inside the open drawer, where a replan would start in collision): the base still
 # moved, and the arm is known to be at ?q (``StepOutcome.ended``)

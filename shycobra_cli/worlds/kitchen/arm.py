@@ -10,7 +10,7 @@ physics validation has them. Poses are world frame; the arm's root frame is the 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -24,7 +24,8 @@ from ..robots.kinematics import Chain
 from ..robots.spec import PANDA, joint_index
 from ..robots.spheres import SphereModel
 from ..robots.urdf import read_urdf
-from .obstacles import BASE, HANDLE, base_box, drawer_boxes, fixed_boxes, root_frame
+from .handle_sweep import straddles, turned_from_grip
+from .obstacles import BASE, HANDLE, base_box, drawer_boxes, fixed_boxes, handle_boxes, root_frame
 from .scene import Movable, Scene
 from .shapes import cloud
 
@@ -178,6 +179,73 @@ class KitchenArm:
             self._boxes[key] = Boxes.concat([near, base_box()])
         return self._boxes[key]
 
+    def bars(self, station: str, drawer: str | None) -> list[Boxes]:
+        """The drawers' handle bars within reach of the station (root frame, one Boxes a
+        bar), the drawers as ``drawer`` says."""
+        key = ("bars", station, drawer)
+        if key not in self._boxes:
+            r, t = self.to_root(station)
+            bars = handle_boxes(self.scene, drawer).transformed(r, t).near(np.zeros(3), REACH)
+            fields = (bars.centre, bars.rotation, bars.half, bars.group)
+            self._boxes[key] = [
+                Boxes(*(x[b : b + 1] for x in fields)) for b in range(len(bars.centre))
+            ]
+        return self._boxes[key]
+
+    @cached_property
+    def _hand_model(self) -> CollisionModel:
+        """The hand alone against the handle bars: every other pair allowed, no self-pairs."""
+        allowed = np.ones_like(self.model.allowed)
+        allowed[HAND_LINKS, HANDLE] = False
+        return replace(self.model, allowed=allowed, self_pairs=np.zeros((0, 2), dtype=np.int64))
+
+    def bar_sweep(
+        self, paths: np.ndarray, station: str, drawer: str | None, cap: float, floor: float
+    ) -> np.ndarray | None:
+        """Deepest penetration (m) of the hand into the handle bars along each path (N, S, 7)
+        at the states where it does not straddle the bar (``straddles``: handle_sweep.py),
+        signed down to -floor as ``penetration``; None where no bar is within reach. Only
+        the states whose grasp point is within the hand's reach of a bar are checked."""
+        bars = self.bars(station, drawer)
+        if not bars:
+            return None
+        n, s = paths.shape[:2]
+        flat = paths.reshape(-1, 7)
+        rotation, position = link_frame(self._arrays, TCP, flat)  # the root frame
+        centre = np.concatenate([b.centre for b in bars])
+        axes = np.concatenate([b.rotation for b in bars])
+        half = np.concatenate([b.half for b in bars])
+        local = np.einsum("nbk,bkj->nbj", position[:, None] - centre[None], axes)  # bar axes
+        near = np.linalg.norm(local, axis=2) < self._hand_reach + np.linalg.norm(half, axis=1)
+        rows = np.flatnonzero(near.any(axis=1))
+        out = np.full(n * s, -floor)
+        if not len(rows):
+            return out.reshape(n, s).max(axis=1)
+        r, _ = self.to_root(station)
+        turned = turned_from_grip(np.einsum("ji,njk->nik", r, rotation[rows]))
+        for b, bar in enumerate(bars):
+            astride = straddles(local[rows, b], half[b], turned)
+            counted = rows[near[rows, b] & ~astride]
+            if len(counted):
+                depth = self._hand_model.penetration(flat[counted], bar, None, cap, floor)
+                out[counted] = np.maximum(out[counted], depth)
+        return out.reshape(n, s).max(axis=1)
+
+    @cached_property
+    def _hand_reach(self) -> float:
+        """How far (m) from the grasp point any sphere of the hand reaches, at any q."""
+        q = np.zeros((1, 7))
+        _, tcp_p = link_frame(self._arrays, TCP, q)
+        far = 0.0
+        for link in np.flatnonzero(self._hand_model.link_group == HAND_LINKS):
+            r, p = link_frame(self._arrays, link - 1, q)
+            spheres = self.model.spheres
+            mine = spheres.link == link - 1
+            centres = np.einsum("ij,nj->ni", r[0], spheres.centre[mine]) + p[0]
+            reach = np.linalg.norm(centres - tcp_p[0], axis=1) + spheres.radius[mine]
+            far = max(far, float(reach.max(initial=0.0)))
+        return far
+
     def held_points(self, obj: str, g: np.ndarray) -> Held:
         """The object's surface points (its frame, chunked once an object) and, per grasp,
         the object's frame in the grasp point's: the inverse of the grasp frame."""
@@ -202,10 +270,15 @@ class KitchenArm:
         """Deepest penetration (m) of the arm — and of ``held`` = (object, grasps (N, 2), one
         a path; or their ``held_points``) — into the kitchen and into itself along each path
         (N, S, 7), or at each configuration (N, 7); movables are not obstacles, the hand may
-        touch the drawers' handle bars. With ``floor``, signed down to -floor (a clear path:
+        touch the drawers' handle bars where it is turned as a grip (``bar_sweep``). With ``floor``, signed down to -floor (a clear path:
         minus its clearance)."""
         points = held if held is None or isinstance(held, Held) else self.held_points(*held)
-        return self.model.penetration(paths, self.boxes(station, drawer), points, cap, floor)
+        paths = np.asarray(paths, dtype=float)
+        depth = self.model.penetration(paths, self.boxes(station, drawer), points, cap, floor)
+        swept = self.bar_sweep(
+            paths if paths.ndim == 3 else paths[:, None], station, drawer, cap, floor
+        )
+        return depth if swept is None else np.maximum(depth, swept)
 
     def joint_reach(self, held: tuple[str, np.ndarray] | Held | None = None) -> np.ndarray:
         """(7,) per joint, how far from its axis anything it moves may be (m): the arm's

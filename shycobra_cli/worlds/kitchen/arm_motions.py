@@ -33,6 +33,7 @@ class ArmMotions:
         the last APPROACH m of the hand's travel, cut from the dense path (FINE times as
         dense as the executed states)."""
         planned = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES)[0]
+        self.route = None
         if not driven:
             return self._follow(planned), None
         # a pick's standard approach: the trajectory (its via points) to the pre-grasp posture
@@ -42,12 +43,14 @@ class ArmMotions:
             pre, path = into
             states = dense_path(self.q[None], t[None], pre[None], per_segment=MOTION_STATES)[0]
             if self._as_clear(states, planned):
+                self.route = states
                 return self._follow(states), path
         fine = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES * FINE)[0]
         cut = approach_start(self.world.arm.tcp(fine, self.station)[0], APPROACH)
         states = fine[: cut + 1 : FINE]
         if cut % FINE:
             states = np.vstack([states, fine[cut]])
+        self.route = states
         return self._follow(states), fine[cut:]
 
     def _as_clear(self, states: np.ndarray, planned: np.ndarray) -> bool:
@@ -84,6 +87,19 @@ class ArmMotions:
         self.q = np.array(start, dtype=float)
         self.world.robot.set_arm(self.q)
         return StepOutcome(False, True, f"{detail}; it backed out", ())
+
+    def _retrace(self, approach: np.ndarray | None) -> None:
+        """Back the arm out the way it came: from where it is along the driven ``approach``
+        (from its state nearest the arm) back to its start, then along the motion's route
+        (``route``) back to where the motion started — the reflex's retreat after a guarded
+        move that stopped on something. The robot knows where it is then: where it was."""
+        back = [self.q[None]]
+        if approach is not None:
+            nearest = int(np.argmin(np.linalg.norm(approach - self.q, axis=1)))
+            back.append(approach[nearest::-1])
+        if self.route is not None:
+            back.append(self.route[::-1])
+        self._follow(np.vstack(back))
 
     def _follow(self, states: np.ndarray) -> float:
         """Set the arm (and what it holds) at each of the states in turn; the deepest

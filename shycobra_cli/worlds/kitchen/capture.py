@@ -55,12 +55,11 @@ import numpy as np
 
 from .approach import APPROACH
 from .arm import OPEN
+from .handle_sweep import HANDLE_TILT, PAD_HALF_WIDTH
 from .scene import HANDLE_DEPTH, PAD_INSET, PRESS_HEIGHT, Block, Movable
 
-PAD_HALF_WIDTH = 0.0085  # m: a Panda finger's pad is 17 mm wide at its tip (its mesh)
 # rad the hand may tilt off its approach axis and the step still take (measured, above)
 PICK_TILT = 0.1
-HANDLE_TILT = 0.3
 PRESS_TILT = 0.1
 # the Panda hand's geometry along its z from the grasp point: the fingertips reach 9.5 mm
 # beyond it (a press sent 9 mm short of a button's top touches it, 10 mm short does not:

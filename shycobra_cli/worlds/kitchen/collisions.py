@@ -12,6 +12,7 @@ import numpy as np
 from ...plugins import Clearance, constraint
 from ..via_points import dense_path, knots, path_length
 from .approach import APPROACH
+from .arm import SAME_BRANCH
 from .world import KitchenWorld
 
 # A path already this deep in collision is not checked further: its weight is ~0 whatever the
@@ -108,10 +109,19 @@ def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t
     return _path_penetration(world, station, drawer, q0, t, q1, held=(obj, g))
 
 
+WRIST = 6  # the arm's last joint: it turns the hand about its approach axis
+
+
 @constraint("Motion", world="kitchen", args=("conf", "traj", "conf"), scale=0.5, tolerance=np.inf)
 def shortest_motion(world: KitchenWorld, q0, t, q1) -> np.ndarray:
-    """Prefer short trajectories: joint-space length beyond the straight line (rad); soft."""
-    return np.maximum(path_length(knots(q0, t, q1)) - np.linalg.norm(q1 - q0, axis=-1), 0.0)
+    """Prefer short trajectories: joint-space length beyond the straight line, plus the
+    wrist's turn beyond SAME_BRANCH (rad); soft. A grip whose pose two IK branches reach
+    alike — the wrist wrapped by 5.5 rad, the hand where it was — is no longer a motion on
+    the straight line, but a turn of the hand through the bar it is at: close-drawer bound
+    that branch as often as the one the arm was on (retrieve, bench --seed 77 problem 3)."""
+    detour = path_length(knots(q0, t, q1)) - np.linalg.norm(q1 - q0, axis=-1)
+    turn = np.abs(q1[:, WRIST] - q0[:, WRIST]) - SAME_BRANCH
+    return np.maximum(detour, 0.0) + np.maximum(turn, 0.0)
 
 
 # --- the approach: the last APPROACH m of a pick's or a placement's hand travel

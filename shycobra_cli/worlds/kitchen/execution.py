@@ -77,6 +77,7 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
     gui: bool = False
     watchers: list[Watcher] = field(default_factory=list)
     executed: int = 0  # steps executed so far
+    route: np.ndarray | None = None  # the states the last motion followed, from its start
     watching_s: float = 0.0  # wall time the watchers took (not execution's)
     _saved: int | None = None
 
@@ -283,9 +284,9 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
                 else self._press(name, approach)
             )
             reached["?q"] = self.q
-            if not took.ok:  # the arm stays at the grip (?q), not where a pull was to end
+            if not took.ok:  # a missed grip backed out to the start; a press stays at ?q
                 self._drive(effects)
-                return at_grip(took) if "?q2" in v else took
+                return took
             approach = None
         if "?q2" in v:  # pulled or pushed a handle: the arm ends at the second configuration
             self.q = reached["?q2"] = self.noise.reach(v["?q2"], self.rng)

@@ -35,6 +35,7 @@ class FixtureSteps:
     station: str
     drawer: str | None
     held: tuple | None
+    route: np.ndarray | None
 
     def _slide_drawers(self) -> None:
         """Every drawer as the executor has it (``drawer`` pulled out, the others closed),
@@ -106,8 +107,12 @@ class FixtureSteps:
     def _grip_handle(self, drawer: str, approach: np.ndarray | None) -> StepOutcome:
         """Drive the open hand along ``approach`` into the drawer's handle (guarded), close
         the fingers on the bar with the hand's continuous force: gripped if both fingers
-        touch the bar; they stay closed for the pull. A miss opens them and leaves the
-        drawer as it was."""
+        touch the bar; they stay closed for the pull. A miss opens them, leaves the drawer
+        as it was and backs the arm out the way it came, to where the step started
+        (``_retrace``): where the guard stopped it is no configuration the robot's state
+        names. Left there, known at the grip it never reached, the next close-drawer was
+        bound from the grip (in place, by the belief) and ran from the stop, 1.2 rad away
+        on joint 5: four more misses on the same spot (cook, bench --seed 77 problem 2)."""
         w = self.world
         w.robot.set_arm(self.q)
         self._hold_fingers(OPEN, FINGER_HOLD)
@@ -122,12 +127,13 @@ class FixtureSteps:
         fingers = "no finger" if not any(on) else "one finger"
         target, _ = w.handle_targets(drawer)[0 if w.open_drawer != drawer else 1]
         off = np.linalg.norm(w.robot.tcp_pose(self.q)[0] - target)
+        self._retrace(approach)
         return StepOutcome(
             False,
             True,
             f"missed the handle of {drawer} ({fingers} on the bar; the hand "
-            f"{1000 * off:.0f} mm from the grip)",
-            KEPT,
+            f"{1000 * off:.0f} mm from the grip); it backed out",
+            (),
         )
 
     def _fingers_on_bar(self, drawer: str) -> list[bool]:

@@ -45,6 +45,16 @@ STOPPED_SHORT = 0.005
 FAULT_OFFSET = 0.25  # rad on the first joint: a forced grasp miss puts the hand ~15 cm off
 
 
+def _centre_height(frame: Frame, m) -> float:
+    """The height of the object's centre, half its height up its own axis from the bottom
+    centre its frame is at. An object that rises with the hand raises its centre; one that
+    falls over raises its bottom by its radius: a cup knocked over as the hand rose lay on
+    the counter 30 mm higher at its bottom, which counted as risen with the hand's 30 mm,
+    and every fill after planned for it upright in the hand (ten hits in a row: cook,
+    bench --seed 77 problem 1, the baseline)."""
+    return float(frame.position[2] + frame.rotation[2, 2] * m.height / 2)
+
+
 class ObjectSteps:
     world: KitchenWorld
     q: np.ndarray
@@ -137,7 +147,7 @@ class ObjectSteps:
                 obj, f"the hand rose only {1000 * lifted:.0f} mm to lift it", moving
             )
         frame = w.object_frame(obj)
-        rose = frame.position[2] - closing.position[2]
+        rose = _centre_height(frame, w.movable(obj)) - _centre_height(closing, w.movable(obj))
         if rose < LIFT_SHARE * lifted:
             return self._dropped(
                 obj, f"it rose {1000 * rose:.0f} of the hand's {1000 * lifted:.0f} mm", moving

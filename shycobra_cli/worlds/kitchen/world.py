@@ -22,6 +22,7 @@ from .geometry import (
     quaternion_from_matrix,
     yaw_matrix,
 )
+from .handle_sweep import HANDLE_GRASP
 from .obstacles import handle_boxes
 from .robot import Panda
 from .scene import (
@@ -37,14 +38,11 @@ from .snapshot import render, write_png
 from .spec_check import check_kitchen_spec
 from .validation import validate as validate_plan
 
+# a kitchen trajectory: 2 via points x 7 joints, offsets from the straight line
 VIA_POINTS = 2
 # m beyond a handle bar's faces where the hand's contacts with it do not count (PyBullet
 # reports a contact's point on the surface, to within its few-millimetre contact margin)
 HANDLE_ZONE = 0.005
-# gripper axes in the world: x → +y, y (finger travel) → +z, z (approach) → +x
-HANDLE_GRASP = np.array(
-    [0.5, 0.5, 0.5, 0.5]
-)  # a kitchen trajectory: 2 via points x 7 joints, offsets from the straight line
 
 
 def belief_mean(b) -> tuple[float, ...]:

@@ -1,0 +1,90 @@
+"""The systematic failures behind the benches' cascades, at their causes: close-drawer's grip
+on the far wrist branch (the fingers swept round the bar, which the arm model let the hand
+touch anywhere), and a cup knocked over by the lift that counted as picked (every fill after
+planned it upright in the hand)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shycobra_cli.plugins import REGISTRY
+from shycobra_cli.worlds.kitchen.collisions import collision_free_drawer, shortest_motion
+from shycobra_cli.worlds.kitchen.geometry import matrix_from_quaternion
+from shycobra_cli.worlds.kitchen.object_steps import LIFT, LIFT_SHARE, _centre_height
+from shycobra_cli.worlds.kitchen.world import KitchenWorld
+
+# drawer2's pulled-out grip on the two wrist branches close-drawer bound in retrieve
+# (bench --seed 77, problem 3): where open-drawer left the arm, and the grip bound after it,
+# joint 7 wrapped by 5.5 rad (rounded to 0.01 rad; IK puts them back on the grip)
+WHERE_OPEN_LEFT_IT = (-0.2, -1.47, 0.62, -3.14, 2.65, 2.92, -2.82)
+FAR_BRANCH = (-0.06, -1.38, 0.21, -3.08, 2.97, 3.0, 2.73)
+STILL = np.zeros((1, 14))  # the straight joint-space line
+
+
+@pytest.fixture(scope="module")
+def world():
+    w = KitchenWorld.create()
+    w.set_open_drawer("drawer2")
+    return w
+
+
+def _grip(world, near, offset=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """IK for drawer2's pulled-out grip (moved by ``offset``, m, world) from ``near``."""
+    _, (pulled, orn) = world.handle_targets("drawer2")
+    rotation = matrix_from_quaternion(orn)[None]
+    target = (pulled + np.asarray(offset))[None]
+    rng = np.random.default_rng(0)
+    q, err = world.arm.inverse(target, rotation, "cabinet", rng, near=np.asarray(near)[None])
+    assert err[0] < 0.001
+    return q
+
+
+def test_the_turn_to_the_far_wrist_branch_at_the_bar_is_a_collision(world):
+    here, far = _grip(world, WHERE_OPEN_LEFT_IT), _grip(world, FAR_BRANCH)
+    assert abs(far[0, 6] - here[0, 6]) > np.pi  # the same grip, the wrist wrapped
+    tolerance = REGISTRY.find_constraint("CFreeDrawer", "kitchen").tolerance
+    # the straight line between them turns the open fingers round the bar: 13-18 mm deep
+    # (the model let the hand touch a bar anywhere and saw 0)
+    assert collision_free_drawer(world, "drawer2", here, STILL, far)[0] > 0.01
+    # gripping in place is clear, and so is the far grip itself
+    assert collision_free_drawer(world, "drawer2", here, STILL, here)[0] <= tolerance
+    assert world.arm.penetration(far, "cabinet", "drawer2")[0] <= tolerance
+
+
+def test_the_motion_cost_sees_the_wrist_turn(world):
+    here, far = _grip(world, WHERE_OPEN_LEFT_IT), _grip(world, FAR_BRANCH)
+    assert shortest_motion(world, here, STILL, here)[0] == 0.0
+    assert shortest_motion(world, here, STILL, far)[0] > 3.0  # 5.5 rad, less a quarter turn
+    # a turn within a quarter turn costs nothing: a pick may turn the hand to its grasp
+    turned = here.copy()
+    turned[0, 6] += 1.0
+    assert shortest_motion(world, here, STILL, turned)[0] == 0.0
+
+
+def test_a_hand_over_the_bar_not_astride_it_meets_it(world):
+    # turned as a grip but 4 cm above the bar, the lower finger comes down on its top:
+    # the model counts it (it let the hand through any bar); astride it, at the grip and
+    # along its approach axis, it does not
+    above = _grip(world, WHERE_OPEN_LEFT_IT, (0.0, 0.0, 0.04))
+    here = _grip(world, WHERE_OPEN_LEFT_IT)
+    back = _grip(world, WHERE_OPEN_LEFT_IT, (-0.05, 0.0, 0.0))  # 5 cm back, astride
+    hand_in_bars = world.arm.bar_sweep(
+        np.stack([above, here, back]), "cabinet", "drawer2", np.inf, 0.0
+    )
+    assert hand_in_bars[0] > 0.005
+    assert np.all(hand_in_bars[1:] <= 0.0)
+
+
+def test_a_cup_knocked_onto_its_side_did_not_rise_with_the_hand():
+    # the lift's test measured the rise of the object's bottom: a cup knocked over as the
+    # hand rose lies with its bottom one radius up, as much as the hand's 30 mm lift asks
+    world = KitchenWorld.create()
+    cup = world.movable("cup")
+    x, y, z, _ = world.object_pose("cup")
+    upright = world.object_frame("cup")
+    on_its_side = (np.sin(np.pi / 4), 0.0, 0.0, np.cos(np.pi / 4))  # 90° about x
+    world.place_object("cup", (x, y + cup.height / 2, z + cup.radius), on_its_side)
+    lying = world.object_frame("cup")
+    assert lying.position[2] - upright.position[2] >= LIFT_SHARE * LIFT  # the old test: risen
+    assert _centre_height(lying, cup) - _centre_height(upright, cup) < 0.0
