@@ -21,6 +21,7 @@ from .inference import InferenceResult, PMPNBPConfig, infer
 from .language.syntax import ConditionalConstraint
 from .network import ConstraintNetwork, compile_network
 from .network.carry import carried_over
+from .network.exclusion import excluding
 from .planner import PlannerConfig
 from .planner.symbolic import SymbolicPlan, plan_skeleton
 from .plugins import REGISTRY, Registry
@@ -91,6 +92,7 @@ class BoundPlan:
     validation: object = None  # the world's replay report, where the world can validate
     # the deadline passed after binding, before the bound plan could be validated
     unvalidated_at_deadline: bool = False
+    excluded: list = field(default_factory=list)  # (exclusion, its variable's name) applied
 
     @property
     def timed_out(self) -> bool:
@@ -151,6 +153,7 @@ def plan_task(
     algorithm: str = "shycobra",
     deadline: Deadline | None = None,
     earlier: dict | None = None,
+    exclusions: list | None = None,
 ) -> BoundPlan:
     """Skeleton from Fast Downward, then (for a domain with continuous parameters) the network
     and PMPNBP (or ``algorithm="ss-replan"``: the sampling baseline) with
@@ -162,7 +165,9 @@ def plan_task(
     ``timeout``), and a plan bound too late to be validated in time is not validated (status
     ``timeout`` too). Past the deadline in Fast Downward: ``PlannerFailure``. ``earlier``: an
     earlier binding by step (``network.carry.keyed_values``) PMPNBP starts the steps both
-    plans share from (a replan); the sampling baseline draws afresh."""
+    plans share from (a replan); the sampling baseline draws afresh. ``exclusions``: values
+    failed steps must not be bound to again (execution/failures.py), for either algorithm:
+    ``Unlike`` factors on their steps' variables (network/exclusion.py)."""
     if algorithm not in ALGORITHMS:
         raise InputError(f"unknown algorithm '{algorithm}'; known: {', '.join(ALGORITHMS)}")
     world_name = task.problem.world.name if task.problem.world else None
@@ -178,6 +183,8 @@ def plan_task(
     t0 = time.perf_counter()
     world = world if world is not None else make_world(task, registry)
     plan.network = compile_network(task.domain, task.problem, symbolic.skeleton)
+    if exclusions:
+        plan.excluded = excluding(plan.network, symbolic.skeleton, exclusions, world)
     timing["compile"] = time.perf_counter() - t0
     plan.world = world
     start = carried_over(plan.network, symbolic.skeleton, earlier) if earlier else None

@@ -148,6 +148,7 @@ def simulate_command(
     def on_event(kind, record):
         if kind == "plan" and not as_json:
             why = "" if record.after_step == 0 else f" — {record.reason}"
+            why += f" — {record.rule}" if record.rule else ""
             bound = f" (bound {record.bindings} times)" if record.bindings > 1 else ""
             bound += f" ({record.kept} values kept)" if record.kept else ""
             more = " …" if len(record.violated) > 3 else ""

@@ -28,6 +28,7 @@ from ..plugins import REGISTRY, Registry
 from ..task import Task
 from .belief import Belief, ParticleSet
 from .config import SimulationConfig
+from .failures import FailureMemory, kept_out, rule_text
 from .observing import follow_location_changes, observe
 from .outcome import StepOutcome
 from .replanning import plan_bound
@@ -67,6 +68,8 @@ class _Run:
     # binding of it failed (each plan binds ``rebind_attempts`` + 1 times): the run ends
     # (serve-meal, a pear 6 mm from the drawer's wall: 6 such replans, 65 s each)
     refused: tuple[int, str] | None = None
+    # what failed steps were bound with, for the next plans to bind them otherwise
+    failures: FailureMemory = field(default_factory=FailureMemory)
 
     def notify(self, kind: str, record) -> None:
         if self.on_event is not None:
@@ -171,10 +174,13 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
         follow_location_changes(world, belief, state, run.assumed)
         progress.stage("plan", f"plan {len(report.plans) + 1}")
         problem = state.to_problem(task.problem, belief, continuous)
+        radius = getattr(world, "exclusion_radius", None)
+        exclusions = run.failures.exclusions(radius) if radius is not None else []
         try:
             plan, attempts = plan_bound(
-                Task(task.domain, problem), world, config, rng, registry, deadline, earlier
-            )
+                Task(task.domain, problem), world, config, rng, registry, deadline, earlier,
+                exclusions,
+            )  # fmt: skip
         except PlannerFailure:
             if not deadline.expired():
                 raise
@@ -191,6 +197,7 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
             tuple(f.label for f in plan.inference.violated) if plan.inference else (),
             attempts,
             plan.inference.kept if plan.inference else 0,
+            _rule(plan, run.failures),
         )
         for k, v in plan.timing.items():
             report.timing[k] = report.timing.get(k, 0.0) + v
@@ -218,6 +225,15 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
         if len(report.steps) >= config.max_steps:
             report.reason = f"step budget of {config.max_steps} spent"
             break
+
+
+def _rule(plan: BoundPlan, failures: FailureMemory) -> str:
+    """How the failed steps' exclusions changed the plan's binding, for its record."""
+    if not plan.excluded or plan.inference is None:
+        return ""
+    value = plan.inference.assignment
+    applied = [(e, kept_out(e, value[name])) for e, name in plan.excluded if name in value]
+    return rule_text(applied, failures.running)
 
 
 def _watchers(executor, config: SimulationConfig, task: Task) -> list[Watcher]:
@@ -298,6 +314,16 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> tuple[str | None, int]
         progress.step(len(report.steps) + 1, str(step))
         outcome: StepOutcome = executor.execute(step, step_values)
         env = {**step.symbolic, **names}
+        identity = (step.name, tuple(step.args))
+        if outcome.ok:
+            run.failures.success(identity)
+        else:  # the values the step chose itself, bound the way that failed
+            chosen = {
+                p: (net.variables[v].type, step_values[p])
+                for p, v in binding.items()
+                if net.variables[v].step == k
+            }
+            run.failures.failure(identity, chosen)
         if outcome.ok and outcome.expected:
             state.apply(step.action.effect, env)
         elif outcome.ok:

@@ -18,10 +18,12 @@ def plan_bound(
     registry: Registry,
     deadline: Deadline | None = None,
     earlier: dict | None = None,
+    exclusions: list | None = None,
 ):
     """Plan from the believed problem by ``deadline``, starting the steps it shares with the
-    last plan from ``earlier`` (its binding by step); a binding that leaves constraints
-    violated is bound again (``rebind_attempts``, while time remains), keeping the least
+    last plan from ``earlier`` (its binding by step), failed steps' values ``exclusions``
+    excluded (execution/failures.py); a binding that leaves constraints violated is bound
+    again (``rebind_attempts``, while time remains), keeping the least
     violated. The plan and how many bindings it took."""
     deadline = deadline or Deadline()
     noise = {"conf": config.noise.joint_std} if config.noise.joint_std > 0 else None
@@ -37,6 +39,7 @@ def plan_bound(
         algorithm=config.algorithm,
         deadline=deadline,
         earlier=earlier,
+        exclusions=exclusions,
     )
     attempts = 1
     while (

@@ -33,9 +33,12 @@ class ReplanRecord:
     violated: tuple[str, ...] = ()  # factors the inference left beyond tolerance
     bindings: int = 1  # inferences run on this skeleton (a violated binding is bound again)
     kept: int = 0  # the last plan's values kept as they were (inference/reuse.py)
+    # how failed steps changed this binding (execution/failures.py), '' when none did
+    rule: str = ""
 
     def to_dict(self) -> dict:
         return {
+            "rule": self.rule,
             "violated": list(self.violated),
             "bindings": self.bindings,
             "kept": self.kept,

@@ -56,6 +56,9 @@ RETRY_ROUNDS = 2
 # motion: the pre-grasps of the steps that worked turned joints 0.1-0.77 rad; another IK
 # branch is π or more away (a half turn of a joint)
 SAME_BRANCH = np.pi / 2
+# rad within which, on every joint, two postures are one (IK solutions to one target closer
+# than this are the same solution: generators._ik_fixed)
+DISTINCT_POSTURE = 0.1
 
 
 def _allowed() -> np.ndarray:

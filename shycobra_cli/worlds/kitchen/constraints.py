@@ -331,3 +331,16 @@ def moved_with(world: KitchenWorld, p2, p, pt, pt2) -> np.ndarray:
     expected = carried_pose(p, pt, pt2)
     yaw = np.angle(np.exp(1j * (p2[:, 3] - expected[:, 3])))
     return np.linalg.norm(p2[:, :3] - expected[:, :3], axis=-1) + ORIENTATION_WEIGHT * np.abs(yaw)
+
+
+# --- what a failed step must not be bound to again (execution/failures.py)
+UNLIKE_SCALE = 0.02  # rad: a posture inside an exclusion's 0.1 rad weighs as a factor 5 scales off
+
+
+@constraint("Unlike", world="kitchen", args=("conf", "failure"), scale=UNLIKE_SCALE)
+def unlike(world: KitchenWorld, q, failure: str) -> np.ndarray:
+    """The posture q is none of those a failed step was bound to (``KitchenWorld.exclude``):
+    how far inside the nearest one's radius it is, on the joint it differs most by (rad)."""
+    values, radius = world.excluded[failure]
+    gap = np.max(np.abs(q[:, None, :] - values[None]), axis=2).min(axis=1)
+    return np.maximum(radius - gap, 0.0)

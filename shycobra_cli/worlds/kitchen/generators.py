@@ -11,7 +11,7 @@ import numpy as np
 from ...plugins import GeneratorContext, generator
 from ..robots.collision import Held
 from ..via_points import dense_path, straight_line
-from .arm import yaw_matrices
+from .arm import DISTINCT_POSTURE, yaw_matrices
 from .constraints import FINGER_CLEARANCE, POUR_MARGIN
 from .geometry import (
     axis_angle_matrix,
@@ -81,7 +81,7 @@ def _ik_fixed(
         )  # fmt: skip
         found: list[np.ndarray] = []
         for qi in q[err < HANDLE_IK_TOLERANCE]:
-            if all(np.max(np.abs(qi - other)) > 0.1 for other in found):
+            if all(np.max(np.abs(qi - other)) > DISTINCT_POSTURE for other in found):
                 found.append(qi)
             if len(found) == distinct:
                 break

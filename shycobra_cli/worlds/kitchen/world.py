@@ -11,7 +11,7 @@ import numpy as np
 
 from ...errors import InputError
 from ...language.syntax import Gaussian, Known, Problem, Uniform, WeightedSamples, WorldSpec
-from .arm import DOWN, KitchenArm, grasp_frames
+from .arm import DISTINCT_POSTURE, DOWN, SAME_BRANCH, KitchenArm, grasp_frames
 from .builder import Bodies, build, new_workdir
 from .bullet import connect, pb
 from .execution import KitchenExecutor
@@ -74,11 +74,29 @@ class KitchenWorld:
     path_states: int = 3  # states per trajectory segment in collision checks (refine: 12)
     open_drawer: str | None = None
     grip_cache: dict = field(default_factory=dict)  # (object, grasp bytes) -> hand-to-centre
+    # values failed steps must not be bound to again: name -> (values (K, d), radius)
+    excluded: dict = field(default_factory=dict)
     # the movables that take part in collision detection now (see ``solid``); all at first
     solid_now: frozenset[str] = frozenset()
 
     def __post_init__(self) -> None:
         self.solid_now = frozenset(self.bodies.movables)
+
+    # ------------------------------------------------------------ failed values
+    def exclude(self, name: str, values: np.ndarray, radius: float) -> str:
+        """Hold ``values`` (K, d) under ``name`` for the ``Unlike`` constraint; the name."""
+        self.excluded[name] = (np.atleast_2d(np.asarray(values, float)), float(radius))
+        return name
+
+    def exclusion_radius(self, type_name: str, structural: bool) -> float | None:
+        """How near a failed value a value of the type is the same one (execution/
+        failures.py): postures within DISTINCT_POSTURE on every joint (the IK cache's test
+        of two solutions being one), or, ``structural``, within SAME_BRANCH (another IK
+        branch: a quarter turn of some joint away). Other types are not excluded: a grasp
+        or a trajectory moves the posture it ends at, and a pose is the belief's."""
+        if type_name != "conf":
+            return None
+        return SAME_BRANCH if structural else DISTINCT_POSTURE
 
     # ------------------------------------------------------------ construction
     @classmethod
