@@ -237,6 +237,37 @@ def test_a_rows_errors_are_counted_by_action_and_kind():
     assert error_kinds(steps[2:3]) == ""
 
 
+def test_a_rows_cascade_is_its_longest_run_of_one_error_kind_and_the_summary_counts_it():
+    from shycobra_cli.bench.runs import CASCADE, longest_cascade, typed_row
+    from shycobra_cli.execution.report import StepRecord
+
+    def steps(*kinds):
+        detail = {"grip": "missed the handle of drawer2 (no finger on the bar)",
+                  "grasp": "grasp missed pear (no finger on it)", "ok": ""}  # fmt: skip
+        return [
+            StepRecord(k, "close-drawer" if d == "grip" else "pick", (), "ok" if d == "ok"
+                       else "error", detail[d])
+            for k, d in enumerate(kinds, 1)
+        ]  # fmt: skip
+
+    assert longest_cascade(steps()) == 0 and longest_cascade(steps("ok", "ok")) == 0
+    assert longest_cascade(steps("grip", "grip", "grasp", "grip")) == 2  # another kind ends it
+    assert longest_cascade(steps("grip", "ok", "grip", "grip", "grip")) == 3  # a step between
+    assert longest_cascade(steps(*["grip"] * CASCADE, "ok")) == CASCADE
+    base = {"task": "cook", "algorithm": "shycobra", "pose_noise": 0.003, "joint_noise": 0.001,
+            "ray_ratio": 1.0, "subsamples": 16, "weights": "per-source", "success": True,
+            "planning_time_s": 1.0, "errors": 0, "replans": 0}  # fmt: skip
+    rows = [{**base, "cascade": c} for c in (0, CASCADE - 1, CASCADE, 11)]
+    assert summarize(rows)[0]["cascades"] == 2
+    # a row of a CSV from before the column: unknown, not 0, and not counted
+    old = {k: str(v) for k, v in {**base, "cascade": 0}.items() if k != "cascade"}
+    old.update(problem="1", problem_seed="1", seed="1", samples="100", iterations="10",
+               reason="", steps="3", execution_time_s="0", wall_time_s="0", error_steps="",
+               camera="0,0,1.2")  # fmt: skip
+    assert typed_row(old)["cascade"] == ""
+    assert summarize([old])[0]["cascades"] == ""
+
+
 def test_a_sweeps_error_bars_stop_at_zero():
     # planning time and errors are never negative: mean 0.33 ± 0.78 draws from 0 to 1.11
     from shycobra_cli.bench.plot import bars

@@ -42,6 +42,7 @@ COLUMNS = (
     "replans",
     "steps",
     "error_steps",  # errors by action and kind: "pick-from-drawer/grasp:2 open-drawer/Handle:1"
+    "cascade",  # the longest run of consecutive steps that were errors of one kind (0: none)
     "planning_time_s",
     "execution_time_s",
     "wall_time_s",
@@ -56,6 +57,7 @@ KEY = COLUMNS[: COLUMNS.index("success")]
 LATER = {
     "recording": "",
     "error_steps": "",
+    "cascade": "",  # not recorded before: the error kinds' counts do not keep their order
     "ray_ratio": "1",
     "camera": ",".join(f"{v:g}" for v in DEFAULT_CAMERA),
     "subsamples": "4",
@@ -74,6 +76,7 @@ _TYPES = {
         ("problem", "problem_seed", "seed", "samples", "iterations", "subsamples"), int
     ),
     **dict.fromkeys(("errors", "replans", "steps"), int),
+    "cascade": lambda v: "" if v in ("", None) else int(v),
     **dict.fromkeys(("pose_noise", "joint_noise", "ray_ratio"), float),
     **dict.fromkeys(("planning_time_s", "execution_time_s", "wall_time_s"), float),
     "success": lambda v: str(v).lower() == "true",
@@ -249,6 +252,7 @@ def execute(spec: RunSpec) -> dict:
         replans=report.replans,
         steps=len(report.steps),
         error_steps=error_kinds(report.steps),
+        cascade=longest_cascade(report.steps),
         planning_time_s=report.planning_time_s,
         execution_time_s=report.execution_time_s,
         wall_time_s=time.perf_counter() - t0,
@@ -256,28 +260,48 @@ def execute(spec: RunSpec) -> dict:
     )
 
 
+def error_kind(step) -> str:
+    """An error step's action and kind (what physics or a check said): a grasp that did not
+    hold, a constraint the reached configuration missed (Handle, Press…), a motion that hit
+    the kitchen, a placement that did not stay: "pick-from-drawer/grasp"."""
+    detail = step.detail
+    if detail.startswith("grasp missed"):
+        kind = "grasp"
+    elif detail.startswith("missed: "):
+        kind = detail[len("missed: ") :].split(" ")[0]
+    elif "hit the kitchen" in detail:
+        kind = "hit"
+    elif "did not stay" in detail:
+        kind = "placement"
+    else:
+        kind = detail.split(" ")[0] if detail else "error"
+    return f"{step.action}/{kind}"
+
+
 def error_kinds(steps) -> str:
-    """The run's errors counted by action and kind (what physics or a check said): a grasp
-    that did not hold, a constraint the reached configuration missed (Handle, Press…), a
-    motion that hit the kitchen, a placement that did not stay."""
+    """The run's errors counted by action and kind (``error_kind``)."""
     counts: dict[str, int] = {}
     for step in steps:
-        if step.outcome != "error":
-            continue
-        detail = step.detail
-        if detail.startswith("grasp missed"):
-            kind = "grasp"
-        elif detail.startswith("missed: "):
-            kind = detail[len("missed: ") :].split(" ")[0]
-        elif "hit the kitchen" in detail:
-            kind = "hit"
-        elif "did not stay" in detail:
-            kind = "placement"
-        else:
-            kind = detail.split(" ")[0] if detail else "error"
-        key = f"{step.action}/{kind}"
-        counts[key] = counts.get(key, 0) + 1
+        if step.outcome == "error":
+            key = error_kind(step)
+            counts[key] = counts.get(key, 0) + 1
     return " ".join(f"{k}:{n}" for k, n in counts.items())
+
+
+CASCADE = 4  # errors of one kind in a row that the bench's summary counts as a cascade
+
+
+def longest_cascade(steps) -> int:
+    """The longest run of consecutive executed steps that were all errors of one kind
+    (``error_kind``): the same failing binding or motion tried again and again. 0 without
+    errors; any other step between two errors ends the run."""
+    longest, run, last = 0, 0, None
+    for step in steps:
+        kind = error_kind(step) if step.outcome == "error" else None
+        run = run + 1 if kind is not None and kind == last else (1 if kind is not None else 0)
+        last = kind
+        longest = max(longest, run)
+    return longest
 
 
 def _row(spec: RunSpec, **outcome) -> dict:
@@ -312,6 +336,7 @@ def run_isolated(spec_json: str) -> dict:
         replans=0,
         steps=0,
         error_steps="",
+        cascade=0,
         planning_time_s=0.0,
         execution_time_s=0.0,
         wall_time_s=0.0,

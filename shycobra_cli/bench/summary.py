@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .runs import CASCADE
+
 GROUP = ("task", "algorithm", "pose_noise", "joint_noise", "ray_ratio", "subsamples", "weights")
 SUMMARY_COLUMNS = (
     *GROUP,
@@ -19,6 +21,7 @@ SUMMARY_COLUMNS = (
     "errors_mean",
     "errors_std",
     "replans_mean",
+    "cascades",  # runs with CASCADE or more errors of one kind in a row (of those recorded)
 )
 
 
@@ -34,6 +37,7 @@ def summarize(rows: list[dict]) -> list[dict]:
         errors = np.array([float(r["errors"]) for r in members])
         replans = np.array([float(r["replans"]) for r in members])
         successes = sum(_truth(r["success"]) for r in members)
+        recorded = [int(r["cascade"]) for r in members if str(r.get("cascade", "")) != ""]
         ddof = 1 if len(members) > 1 else 0
         out.append(
             {
@@ -46,6 +50,7 @@ def summarize(rows: list[dict]) -> list[dict]:
                 "errors_mean": round(float(errors.mean()), 3),
                 "errors_std": round(float(errors.std(ddof=ddof)), 3),
                 "replans_mean": round(float(replans.mean()), 3),
+                "cascades": sum(c >= CASCADE for c in recorded) if recorded else "",
             }
         )
     return out
