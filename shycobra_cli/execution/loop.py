@@ -3,7 +3,8 @@
 Plan from the believed state (Fast Downward for the skeleton, PMPNBP for its parameters),
 execute the steps one by one in the world's physics, observe, update the belief by Bayes'
 rule; when a step's effect did not happen (an error) or an observation contradicts the
-expected effect, replan from the believed state. Ends in success (the goal holds in the
+expected effect, replan from the believed state — a step that failed not bound the way it
+failed again (execution/failures.py). Ends in success (the goal holds in the
 believed state after the last step), or failure with the reason (step budget, replan budget,
 time budget, no plan). The time budget bounds the run, every plan included: each plan is made
 against the deadline of what remains of it (an inference cut short there ends the run, its
