@@ -8,8 +8,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from shycobra_cli.execution.belief import ParticleSet
+from shycobra_cli.execution.noise import NoiseModel
+from shycobra_cli.execution.outcome import ContactObservation, PoseObservation
 from shycobra_cli.plugins import REGISTRY
+from shycobra_cli.worlds.kitchen.approach import approach_into
 from shycobra_cli.worlds.kitchen.collisions import collision_free_drawer, shortest_motion
+from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
 from shycobra_cli.worlds.kitchen.geometry import matrix_from_quaternion
 from shycobra_cli.worlds.kitchen.object_steps import LIFT, LIFT_SHARE, _centre_height
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
@@ -88,3 +93,35 @@ def test_a_cup_knocked_onto_its_side_did_not_rise_with_the_hand():
     lying = world.object_frame("cup")
     assert lying.position[2] - upright.position[2] >= LIFT_SHARE * LIFT  # the old test: risen
     assert _centre_height(lying, cup) - _centre_height(upright, cup) < 0.0
+
+
+def test_a_pick_the_reflex_stopped_feels_the_object_was_not_between_the_fingers():
+    # the hand aimed 15 mm off the pear along its closing axis: a finger comes down on it;
+    # what it felt rules out the pear between the fingers (where the hand aimed), not where
+    # it is. Before, only the look after it informed the next pick: six stopped picks in a
+    # row, 3-7 mm off (retrieve, bench --seed 2027 problem 11, the baseline)
+    pear, grasp = np.array([0.42, -1.72, 0.9, 0.0]), np.array([[0.0, 0.065]])
+    world = KitchenWorld.create(poses={"pear": tuple(pear)})
+    world.at_station("stove")
+    position, rotation = world.arm.tcp_targets("pear", pear[None], grasp)
+    target = position + 0.015 * rotation[:, :, 1]
+    rng = np.random.default_rng(1)
+    q, err = world.arm.inverse(target, rotation, "stove", rng, restarts=8)
+    assert err[0] < 0.004
+    back, path = approach_into(world.arm, "stove", rng, q[0])
+    executor = KitchenExecutor(world, NoiseModel(0.0, 0.001), rng, back.copy(), "stove")
+    executor.restore(save=True)
+    outcome = executor._grasp("pear", path, (q[0], grasp[0]))
+    assert not outcome.ok and "a finger on it" in outcome.detail
+    felt = [o for o in outcome.observations if isinstance(o, ContactObservation)]
+    assert len(felt) == 1 and isinstance(outcome.observations[-1], PoseObservation)
+    between = pear + np.r_[0.015 * rotation[0, :, 1], 0.0]  # where the hand aimed
+    beside = pear + np.r_[0.015 * rotation[0, :, 1] * 2, 0.0]  # as far the other way
+    likelihood = felt[0].likelihood(np.stack([pear, between, beside]))
+    # soft by the hand's spread under 1 mrad of joint noise (~2 mm, bounded from above):
+    # a pad's 4 mm clearance two spreads away
+    assert likelihood[0] > 0.99 and likelihood[2] > 0.99 and likelihood[1] < 0.05
+    # the belief keeps where it could be, and drops where it could not
+    belief = ParticleSet(np.stack([pear, between]), np.full(2, 0.5))
+    belief.weigh(likelihood[:2])
+    assert belief.weights[0] > 0.95

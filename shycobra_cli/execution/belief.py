@@ -126,6 +126,15 @@ class ParticleSet:
         values[:, 3:] = z[3:]
         self.values, self.weights = values, np.full(n, 1 / n)
 
+    def weigh(self, likelihood: np.ndarray) -> None:
+        """Bayes' rule for what a failure felt (``ContactObservation``): each particle's
+        weight times the likelihood of it; a likelihood no particle has (what was felt
+        contradicts the whole belief) leaves the belief as it was. The look that follows
+        resamples."""
+        w = self.weights * np.asarray(likelihood, float)
+        if w.sum() > 0:
+            self.weights = w / w.sum()
+
     def shift(self, offset: np.ndarray) -> None:
         """Move every particle by ``offset`` (the object believed elsewhere: another drawer,
         whose floor its known height follows)."""

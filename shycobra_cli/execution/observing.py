@@ -5,7 +5,7 @@ location, categoricals that became certain turned into facts."""
 from __future__ import annotations
 
 from .belief import Belief
-from .outcome import FactObservation, PoseObservation, StepOutcome
+from .outcome import ContactObservation, FactObservation, PoseObservation, StepOutcome
 from .state import BelievedState
 
 
@@ -22,6 +22,13 @@ def observe(
             if cat is not None:
                 cat.observe(obs.fact, obs.holds)
     follow_location_changes(world, belief, state, assumed)
+    for obs in outcome.observations:  # what a failure felt, before what the robot then saw
+        if isinstance(obs, ContactObservation):
+            where = state.holder_of("at", obs.obj)
+            if where is not None and where in belief.continuous:
+                particles = belief.continuous[where]
+                particles.weigh(obs.likelihood(particles.values))
+                changed.add(where)
     for obs in outcome.observations:
         if isinstance(obs, PoseObservation):
             where = state.holder_of("at", obs.obj)

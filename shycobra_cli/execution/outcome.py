@@ -3,6 +3,7 @@ robot observed. Worlds that can act (the kitchen) return these from ``executor.e
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,13 +27,25 @@ class PoseObservation:
     disturbed: bool = False
 
 
+@dataclass(frozen=True)
+class ContactObservation:
+    """What a failure felt of an object's pose: ``likelihood`` (N, 4) poses -> (N,) the
+    probability of what happened were the object at each (a finger stopped on it: it was
+    not between the fingers). Weighs the object's pose belief before the step's looks."""
+
+    obj: str
+    likelihood: Callable[[np.ndarray], np.ndarray]
+
+
 @dataclass
 class StepOutcome:
     ok: bool = True  # the step's effect happened (False: an error, the paper's N.E)
     expected: bool = True  # the observations match the step's expected effect
     detail: str = ""
     kept: tuple[str, ...] = ()  # predicates of the effect that still happened on an error
-    observations: list[FactObservation | PoseObservation] = field(default_factory=list)
+    observations: list[FactObservation | PoseObservation | ContactObservation] = field(
+        default_factory=list
+    )
     # facts the world found to hold after an error: where an object it let go came to rest
     # (on a surface, in a container), so a later plan can pick it from there
     found: tuple[Atom, ...] = ()

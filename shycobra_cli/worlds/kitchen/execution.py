@@ -309,7 +309,7 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
             elif atom.predicate == "located" and positive:
                 return self._inspect(atom.args[0])
             elif atom.predicate == "holding" and positive:
-                result = self._grasp(atom.args[0], approach)
+                result = self._grasp(atom.args[0], approach, (v["?q"], v["?g"]))
                 if not result.ok:
                     return result
                 outcome.detail = result.detail

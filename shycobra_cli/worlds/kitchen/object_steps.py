@@ -9,18 +9,20 @@ end inside its target, or the world says where it came to rest (``resting_facts`
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...execution.outcome import StepOutcome
+from ...execution.outcome import ContactObservation, StepOutcome
 from ...execution.state import literals
 from ...language.syntax import Atom
 from ...plugins import REGISTRY
 from .acceptance import KEPT, LET_GO, SLACK
 from .approach import FINGER_HOLD, fixed_to_hand
 from .bullet import pb
+from .capture import Capture
 from .geometry import Frame
 from .in_hand import corrected_placement, held_depth, in_hand_offset
 from .robot import FINGERS, OPEN
@@ -42,6 +44,7 @@ SETTLE_STEPS = 480  # physics steps after a release (2 s)
 # 30-39 mm short (simulate seeds 0-2). Before, the fingers closed there on the pear's top,
 # and a pear pinched 6 mm below its top, tilted 91° in the hand, counted as held.
 STOPPED_SHORT = 0.005
+_erf = np.vectorize(math.erf, otypes=[float])
 FAULT_OFFSET = 0.25  # rad on the first joint: a forced grasp miss puts the hand ~15 cm off
 
 
@@ -105,12 +108,15 @@ class ObjectSteps:
         finally:
             pb.removeConstraint(cid, physicsClientId=w.client)
 
-    def _grasp(self, obj: str, approach: np.ndarray | None = None) -> StepOutcome:
+    def _grasp(
+        self, obj: str, approach: np.ndarray | None = None, aimed: tuple | None = None
+    ) -> StepOutcome:
         """Drive the hand along ``approach`` (a path from where the arm is, if given) into
         place in physics, the fingers held open and the object dynamic — a finger that lands
-        on it pushes it or stops the arm (then the pick has missed: STOPPED_SHORT) — then
-        close the fingers where the arm got to and lift: held only if both fingers touch the
-        object and it rises with the hand."""
+        on it pushes it or stops the arm (then the pick has missed: STOPPED_SHORT, and the
+        robot has felt that the object was not between its fingers where it ``aimed`` them:
+        the step's (?q, ?g), ``_stopped_on``) — then close the fingers where the arm got to
+        and lift: held only if both fingers touch the object and it rises with the hand."""
         w = self.world
         self.grasps += 1
         if f"grasp:{self.grasps}" in self.faults:
@@ -127,7 +133,8 @@ class ObjectSteps:
             short = self._approach(approach, moving, "approach", {w.robot.body})
             if short > STOPPED_SHORT:  # the reflex stopped it: the fingers do not close
                 why = f"the approach stopped {1000 * short:.0f} mm short, a finger on it"
-                return self._dropped(obj, why, moving, disturbed=False)
+                felt = () if aimed is None else (self._stopped_on(obj, *aimed),)
+                return self._dropped(obj, why, moving, disturbed=False, felt=felt)
         off = np.linalg.norm((before.inverse() * Frame.of(*w.robot.tcp_pose(self.q))).position[:2])
         closing = w.object_frame(obj)
         self._hold_fingers(0.0, w.movable(obj).grip_force)
@@ -174,7 +181,35 @@ class ObjectSteps:
         robot.set_arm(self.q)
         return hand, float(hand.position[2] - start.position[2])
 
-    def _dropped(self, obj: str, why: str, moving: set[str], disturbed: bool = True) -> StepOutcome:
+    def _stopped_on(self, obj: str, q: np.ndarray, g: np.ndarray) -> ContactObservation:
+        """What a pick the reflex stopped felt: a finger came down on the object, so it was
+        not between the fingers the hand at q (the bound posture: the robot does not know
+        its joint noise) held open with grasp g — its centre no nearer the hand's axis,
+        along the closing axis, than a pad's clearance (``Capture.closing``). The
+        likelihood of each pose: that clearance exceeded, given the hand's spread under the
+        joint noise (each joint's noise times the farthest the arm reaches from it, in
+        quadrature). Without it each retry aimed where the looks alone put the pear: six
+        stopped picks in a row 3-7 mm off it (retrieve, bench --seed 2027 problem 11, the
+        baseline)."""
+        w, m = self.world, self.world.movable(obj)
+        position, rotation = w.arm.tcp(np.asarray(q, float)[None], self.station)
+        closing = rotation[0, :, 1].copy()
+        closing[2] = 0.0
+        closing /= max(float(np.linalg.norm(closing)), 1e-12)
+        clearance = Capture.of(m).closing
+        spread = max(self.noise.joint_std * float(np.linalg.norm(w.arm.joint_reach())), 1e-4)
+
+        def likelihood(poses: np.ndarray) -> np.ndarray:
+            grasps = np.repeat(np.asarray(g, float)[None], len(poses), axis=0)
+            target, _ = w.arm.tcp_targets(obj, np.asarray(poses, float), grasps)
+            along = np.abs((position - target) @ closing)
+            return 0.5 * (1.0 + _erf((along - clearance) / (spread * np.sqrt(2.0))))
+
+        return ContactObservation(obj, likelihood)
+
+    def _dropped(
+        self, obj: str, why: str, moving: set[str], disturbed: bool = True, felt: tuple = ()
+    ) -> StepOutcome:
         """A grasp that did not take: the fingers open, what they moved settles, the robot
         looks at the object where it came to rest (and sees whether it tipped over). The
         look is of an object it ``disturbed`` (what it believed before says nothing) unless
@@ -188,7 +223,8 @@ class ObjectSteps:
         seen = replace(self._seen(obj), disturbed=disturbed)
         tipped = self._tipped(obj)
         detail = f"grasp missed {obj} ({why}){'; ' + tipped if tipped else ''}"
-        return StepOutcome(False, True, detail, KEPT, [seen], tipped=(obj,) if tipped else ())
+        observations = [*felt, seen]  # what it felt weighs the belief before the look
+        return StepOutcome(False, True, detail, KEPT, observations, tipped=(obj,) if tipped else ())
 
     def _tipped(self, obj: str) -> str:
         """How the object lies when it has settled beyond its tipping angle — atan(2r/h), a
