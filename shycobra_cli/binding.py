@@ -23,6 +23,7 @@ from .inference.specs import factor_specs
 from .language.syntax import ConditionalConstraint
 from .network import ConstraintNetwork, compile_network
 from .network.carry import carried_over
+from .network.exclusion import excluding
 from .planner import PlannerConfig
 from .planner.symbolic import SymbolicPlan, plan_skeleton
 from .plugins import REGISTRY, Registry
@@ -93,6 +94,7 @@ class BoundPlan:
     validation: object = None  # the world's replay report, where the world can validate
     # the deadline passed after binding, before the bound plan could be validated
     unvalidated_at_deadline: bool = False
+    excluded: list = field(default_factory=list)  # (exclusion, its variable's name) applied
 
     @property
     def timed_out(self) -> bool:
@@ -154,6 +156,7 @@ def plan_task(
     deadline: Deadline | None = None,
     earlier: dict | None = None,
     memory: MemoryBudget | None = None,
+    exclusions: list | None = None,
 ) -> BoundPlan:
     """Skeleton from Fast Downward, then (for a domain with continuous parameters) the network
     and PMPNBP (or ``algorithm="ss-replan"``: the sampling baseline) with
@@ -167,7 +170,9 @@ def plan_task(
     earlier binding by step (``network.carry.keyed_values``) PMPNBP starts the steps both
     plans share from (a replan); the sampling baseline draws afresh. ``memory``: the bound
     the binding's estimated memory must stay within (``MemoryBudgetError``, exit 2, before
-    anything is allocated; None: unbounded)."""
+    anything is allocated; None: unbounded). ``exclusions``: values failed steps must not be
+    bound to again (execution/failures.py), for either algorithm: ``Unlike`` factors on their
+    steps' variables (network/exclusion.py)."""
     if algorithm not in ALGORITHMS:
         raise InputError(f"unknown algorithm '{algorithm}'; known: {', '.join(ALGORITHMS)}")
     world_name = task.problem.world.name if task.problem.world else None
@@ -183,6 +188,8 @@ def plan_task(
     t0 = time.perf_counter()
     world = world if world is not None else make_world(task, registry)
     plan.network = compile_network(task.domain, task.problem, symbolic.skeleton)
+    if exclusions:
+        plan.excluded = excluding(plan.network, symbolic.skeleton, exclusions, world)
     timing["compile"] = time.perf_counter() - t0
     plan.world = world
     start = carried_over(plan.network, symbolic.skeleton, earlier) if earlier else None

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .runs import CASCADE
+
 GROUP = ("task", "algorithm", "pose_noise", "joint_noise", "ray_ratio", "subsamples", "weights")
 SUMMARY_COLUMNS = (
     *GROUP,
@@ -24,9 +26,17 @@ SUMMARY_COLUMNS = (
     "errors_std",
     "errors_se",
     "replans_mean",
+    "cascades",  # runs with CASCADE or more errors of one kind in a row (of those recorded)
 )
 # summary columns added since the first benches (an older summary lacks them)
-SUMMARY_LATER = ("ray_ratio", "subsamples", "weights", "planning_time_se_s", "errors_se")
+SUMMARY_LATER = (
+    "ray_ratio",
+    "subsamples",
+    "weights",
+    "planning_time_se_s",
+    "errors_se",
+    "cascades",
+)
 
 
 def summarize(rows: list[dict]) -> list[dict]:
@@ -42,6 +52,7 @@ def summarize(rows: list[dict]) -> list[dict]:
         errors = np.array([float(r["errors"]) for r in members])
         replans = np.array([float(r["replans"]) for r in members])
         successes = sum(_truth(r["success"]) for r in members)
+        recorded = [int(r["cascade"]) for r in members if str(r.get("cascade", "")) != ""]
         ddof = 1 if len(members) > 1 else 0
         root = math.sqrt(len(members))
         out.append(
@@ -57,6 +68,7 @@ def summarize(rows: list[dict]) -> list[dict]:
                 "errors_std": round(float(errors.std(ddof=ddof)), 3),
                 "errors_se": round(float(errors.std(ddof=ddof)) / root, 3),
                 "replans_mean": round(float(replans.mean()), 3),
+                "cascades": sum(c >= CASCADE for c in recorded) if recorded else "",
             }
         )
     return out

@@ -17,7 +17,7 @@ from ..bench.outputs import require_own_csv
 from ..bench.plot import plot_sweep, pyplot
 from ..bench.problems import TASKS
 from ..bench.provenance import command_line, source_commit
-from ..bench.runs import COLUMNS, LATER, plan_runs, require_memory, row_key, typed_row
+from ..bench.runs import CASCADE, COLUMNS, LATER, plan_runs, require_memory, row_key, typed_row
 from ..bench.summary import (
     PAIRED_COLUMNS,
     SUMMARY_COLUMNS,
@@ -350,7 +350,9 @@ def _noise(row: dict) -> tuple[str, str]:
 
 def summary_table(summary: list[dict], title: str) -> Table:
     """The summary rows as the paper's Table I, mean ± standard error."""
-    table = _table(title, ("task", "algorithm", "δp", "δc", "J", "ok", "planning (s)", "N.E"))
+    # ≥4: runs with a cascade (CASCADE or more errors of one kind in a row)
+    columns = ("task", "algorithm", "δp", "δc", "J", "ok", "planning (s)", "N.E", f"≥{CASCADE}")
+    table = _table(title, columns)
     for s in summary:
         table.add_row(
             s["task"],
@@ -360,6 +362,7 @@ def summary_table(summary: list[dict], title: str) -> Table:
             f"{s['successes']}/{s['runs']}",
             f"{s['planning_time_mean_s']:.1f} ± {s['planning_time_se_s']:.1f}",
             f"{s['errors_mean']:.2f} ± {s['errors_se']:.2f}",
+            str(s["cascades"]),
         )
     return table
 
