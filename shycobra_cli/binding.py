@@ -24,7 +24,12 @@ from .network.carry import carried_over
 from .planner import PlannerConfig
 from .planner.symbolic import SymbolicPlan, plan_skeleton
 from .plugins import REGISTRY, Registry
+from .repair import refusal_factors, with_factors, with_refusals
 from .task import Task
+
+# how many times a plan the physics replay refused is rebound with what it found, at most
+# (``plan_task``'s ``max_repairs``); within the deadline, whichever ends first
+MAX_REPAIRS = 8
 
 # How the continuous parameters of a skeleton are bound: SHY-COBRA's PMPNBP, or the SS-Replan*
 # baseline's sample-test-commit (baseline/ss_replan.py). Same signature, same result type.
@@ -91,6 +96,10 @@ class BoundPlan:
     validation: object = None  # the world's replay report, where the world can validate
     # the deadline passed after binding, before the bound plan could be validated
     unvalidated_at_deadline: bool = False
+    # how many times the physics replay refused the binding and it was bound again with the
+    # refusal (``repair.Refusal``) as factors; the refusals, in order
+    repairs: int = 0
+    refusals: list = field(default_factory=list)
 
     @property
     def timed_out(self) -> bool:
@@ -151,6 +160,7 @@ def plan_task(
     algorithm: str = "shycobra",
     deadline: Deadline | None = None,
     earlier: dict | None = None,
+    max_repairs: int = MAX_REPAIRS,
 ) -> BoundPlan:
     """Skeleton from Fast Downward, then (for a domain with continuous parameters) the network
     and PMPNBP (or ``algorithm="ss-replan"``: the sampling baseline) with
@@ -162,7 +172,9 @@ def plan_task(
     ``timeout``), and a plan bound too late to be validated in time is not validated (status
     ``timeout`` too). Past the deadline in Fast Downward: ``PlannerFailure``. ``earlier``: an
     earlier binding by step (``network.carry.keyed_values``) PMPNBP starts the steps both
-    plans share from (a replan); the sampling baseline draws afresh."""
+    plans share from (a replan); the sampling baseline draws afresh. A plan the replay
+    refuses is repaired (``repair``): bound again with what physics refused, at most
+    ``max_repairs`` times, within the deadline."""
     if algorithm not in ALGORITHMS:
         raise InputError(f"unknown algorithm '{algorithm}'; known: {', '.join(ALGORITHMS)}")
     world_name = task.problem.world.name if task.problem.world else None
@@ -189,14 +201,76 @@ def plan_task(
         progress.stage("validation")
         plan.validation = world.validate(task, plan)
         timing["validation"] = plan.validation.seconds
+        repair(plan, task, config, seed, noise, registry, algorithm, deadline, max_repairs)
     return plan
+
+
+def repair(
+    plan: BoundPlan,
+    task: Task,
+    config: PMPNBPConfig | None,
+    seed: int,
+    noise: dict[str, float] | None,
+    registry: Registry,
+    algorithm: str,
+    deadline: Deadline | None,
+    max_repairs: int = MAX_REPAIRS,
+) -> None:
+    """While the physics replay refuses the plan's binding, bind it again with every refusal
+    so far as a factor (``repair.Refusal``: the refused states excluded) and validate again —
+    at most ``max_repairs`` times, within ``deadline``. The k-th rebinding draws from
+    ``numpy.random.default_rng((seed, k))``; PMPNBP starts it from the last binding but for
+    the steps refused (the sampling baseline draws afresh). A rebinding the deadline cuts
+    short, or one left beyond tolerance, is no plan to keep: the last binding validated
+    stays, refused (status ``invalid``) — unless it was the deadline, past which the loop
+    ends."""
+    deadline = deadline or Deadline()
+    base = plan.network
+    world_name = task.problem.world.name if task.problem.world else None
+    added = None  # the validation whose refusals are in ``plan.refusals``
+    while (
+        plan.validation is not None
+        and not plan.validation.ok
+        and plan.repairs < max_repairs
+        and not deadline.expired()
+    ):
+        if plan.validation is not added:
+            found = list(getattr(plan.validation, "refusals", ()))
+            if not found:
+                return  # nothing the world can say of it as values to avoid
+            plan.refusals.extend(found)
+            added = plan.validation
+        plan.repairs += 1
+        kept = (plan.network, plan.inference, plan.validation)
+        refused_steps = {r.step for r in plan.refusals}
+        start = {
+            i: np.asarray(plan.inference.assignment[v.name], float)
+            for i, v in enumerate(base.variables)
+            if v.step not in refused_steps and v.name in plan.inference.assignment
+        }
+        plan.network = with_factors(base, refusal_factors(base, plan.refusals))
+        rebinding = with_refusals(registry, world_name, plan.refusals)
+        progress.stage("repair")
+        rng_seed = np.random.SeedSequence([seed, plan.repairs])
+        infer(plan, task, config, rng_seed, noise, rebinding, algorithm, deadline, start)
+        if plan.inference.timed_out or not plan.inference.solved or deadline.expired():
+            plan.network, plan.inference, plan.validation = kept
+            continue
+        plan.validation = world_validate(plan, task)
+
+
+def world_validate(plan: BoundPlan, task: Task):
+    """The plan's world's physics replay of it, its seconds added to the plan's timing."""
+    report = plan.world.validate(task, plan)
+    plan.timing["validation"] = plan.timing.get("validation", 0.0) + report.seconds
+    return report
 
 
 def infer(
     plan: BoundPlan,
     task: Task,
     config: PMPNBPConfig | None = None,
-    seed: int = 0,
+    seed: int | np.random.SeedSequence = 0,
     noise: dict[str, float] | None = None,
     registry: Registry = REGISTRY,
     algorithm: str = "shycobra",

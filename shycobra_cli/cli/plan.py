@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ..binding import BoundPlan, plan_task
+from ..binding import MAX_REPAIRS, BoundPlan, plan_task
 from ..deadline import Deadline
 from ..errors import EXIT_TIMEOUT, EXIT_UNSOLVABLE, InputError
 from ..execution.replay import replay, require_replayable
@@ -87,6 +87,8 @@ def plan_to_dict(plan: BoundPlan, timing: dict[str, float]) -> dict:
         out["iterations"] = inf.iterations
     if plan.validation is not None:
         out["validation"] = plan.validation.to_dict()
+    out["repairs"] = plan.repairs
+    out["refused"] = [f"step {r.step}: {r.reason}" for r in plan.refusals]
     out["timing"] = {k: round(v, 4) for k, v in timing.items()}
     return out
 
@@ -123,6 +125,10 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
         click.echo(f"; validation in physics: {v.checks} checks, {verdict} ({v.seconds:.2f}s)")
         for issue in v.issues:
             click.echo(f";   {issue}")
+    if plan.repairs:
+        click.echo(f"; repairs: bound {plan.repairs} more time(s), with what physics refused:")
+        for r in plan.refusals:
+            click.echo(f";   step {r.step}: {r.reason}")
     click.echo("; time " + " ".join(f"{k}={v:.3f}s" for k, v in timing.items()))
 
 
@@ -209,6 +215,14 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     help="Write a headless picture (PNG) of the world at the end of the plan (kitchen).",
 )
 @click.option("--no-validate", is_flag=True, help="Skip the physics replay of the bound plan.")
+@click.option(
+    "--max-repairs",
+    type=click.IntRange(min=0),
+    default=MAX_REPAIRS,
+    show_default=True,
+    help="Times a binding the physics replay refuses is bound again with what it refused "
+    "(within --time-limit; 0: report it invalid at once).",
+)
 @view_options
 @click.option(
     "--skeleton-only",
@@ -238,6 +252,7 @@ def plan_command(
     graph_file,
     snapshot_file,
     no_validate,
+    max_repairs,
     gui,
     speed,
     keep_open,
@@ -274,6 +289,7 @@ def plan_command(
             validate=not no_validate,
             algorithm=algorithm,
             deadline=deadline,
+            max_repairs=max_repairs,
         )
     if graph_file:
         if plan.network is None:

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ...language.syntax import effect_literals
+from ...repair import Refusal
 from ..via_points import dense_path
 from .bullet import pb
 from .capture import Capture
@@ -28,6 +29,7 @@ COLLISION_TOLERANCE = 0.004  # m
 # the object in, its edge measured to within 1-2 mm; benchmarks/capture.py)
 GRASP_TOLERANCE = 0.002
 PLACE_TOLERANCE = 0.02  # m the object may move while it settles
+SCALE = 0.003  # m: a refusal factor's scale, the collision constraints' (CFree's)
 
 
 @dataclass
@@ -35,6 +37,8 @@ class Issue:
     step: int
     action: str
     what: str
+    # what of the step's binding physics refused, as values a rebinding keeps out of
+    refusal: Refusal | None = field(default=None, repr=False, compare=False)
 
     def __str__(self) -> str:
         return f"step {self.step} ({self.action}): {self.what}"
@@ -49,6 +53,10 @@ class ValidationReport:
     @property
     def ok(self) -> bool:
         return not self.issues
+
+    @property
+    def refusals(self) -> list[Refusal]:
+        return [i.refusal for i in self.issues if i.refusal is not None]
 
     def to_dict(self) -> dict:
         return {
@@ -80,11 +88,12 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
         load = riders.get(held[0], []) if held is not None else []
         if {"?q0", "?t", "?q"} <= env.keys():
             report.checks += 1
-            depth = _fine_path_depth(world, env["?q0"], env["?t"], env["?q"], held, load)
+            states, depths = _fine_path_depths(world, env["?q0"], env["?t"], env["?q"], held, load)
+            depth = float(np.max(depths))
             if depth > COLLISION_TOLERANCE:
-                report.issues.append(
-                    Issue(k, name, f"trajectory in collision ({1000 * depth:.1f} mm deep)")
-                )
+                what = f"trajectory in collision ({1000 * depth:.1f} mm deep)"
+                refusal = _motion_refusal(world, k, states, depths, held, what)
+                report.issues.append(Issue(k, name, what, refusal))
         for positive, atom in effect_literals(step.action.effect):
             args = [env.get(a, a) for a in atom.args]
             if atom.predicate == "robot-at" and positive:
@@ -101,7 +110,9 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
                 obj, g = args
                 miss = pick_miss(world, obj, env["?q"], g)
                 if miss:
-                    report.issues.append(Issue(k, name, miss))
+                    outside = _capture_margin(world, obj, env["?q"], g)
+                    refusal = _hand_refusal(world, k, env["?q"], -outside - GRASP_TOLERANCE, miss)
+                    report.issues.append(Issue(k, name, miss, refusal))
                 held = (obj, g)
             elif atom.predicate == "at" and positive and held is not None and args[0] == held[0]:
                 report.checks += 1
@@ -122,31 +133,86 @@ def pick_miss(world: KitchenWorld, obj: str, q, g) -> str:
     along the grasp's. Before session 12 it was the grasp's axis for every object, and a pear
     approached turned, 18 mm off along the hand's pads — held in physics, 15 mm inside the
     region — read as "13 mm outside its capture region" (serve-meal seed 0)."""
+    margin = _capture_margin(world, obj, q, g)
+    if margin >= -GRASP_TOLERANCE:
+        return ""
+    pos, _ = world.robot.tcp_pose(q)
+    target, _ = world.tcp_target(obj, world.object_pose(obj), g)
+    miss = float(np.linalg.norm(pos - target))
+    return (
+        f"the hand closes {1000 * miss:.0f} mm from the grasp on {obj}, "
+        f"{-1000 * margin:.0f} mm outside its capture region"
+    )
+
+
+def _capture_margin(world: KitchenWorld, obj: str, q, g) -> float:
+    """How far (m) inside grasp g's capture region of the object where it is now the open
+    hand at q is (negative: outside), measured as ``pick_miss`` says."""
     pos, quaternion = world.robot.tcp_pose(q)
     target, target_q = world.tcp_target(obj, world.object_pose(obj), g)
     capture = Capture.of(world.movable(obj))
     axes = quaternion if capture.twist is None else target_q
     closing = matrix_from_quaternion(axes)[:, 1]
-    margin = capture.margin((pos - target)[None], closing[None], np.array([g[1]]))
-    if margin[0] >= -GRASP_TOLERANCE:
-        return ""
-    miss = float(np.linalg.norm(pos - target))
-    return (
-        f"the hand closes {1000 * miss:.0f} mm from the grasp on {obj}, "
-        f"{-1000 * margin[0]:.0f} mm outside its capture region"
+    return float(capture.margin((pos - target)[None], closing[None], np.array([g[1]]))[0])
+
+
+def _hand_refusal(world: KitchenWorld, k: int, q, radius: float, what: str) -> Refusal:
+    """The step's end configuration q refused within ``radius`` (m) of the hand's travel:
+    turning the joints by Δ moves the hand by at most Σ reach_j |Δ_j| (the arm's joint
+    reach), so a q that near puts the hand where q did, to within ``radius``."""
+    return Refusal(
+        step=k,
+        params=("?q",),
+        arg_types=("conf",),
+        states=np.asarray(q, float)[None],
+        radius=np.array([max(radius, 0.0)]),
+        weights=world.arm.joint_reach(),
+        trace=_as_state,
+        scale=SCALE,
+        reason=what,
     )
 
 
-def _fine_path_depth(world: KitchenWorld, q0, t, q1, held, load) -> float:
-    """Deepest penetration along the path, with the held object and what rides on it."""
-    states = dense_path(q0[None], t[None], q1[None], per_segment=FINE_STATES)[0]
-    deepest = 0.0
-    for q in states:
-        deepest = max(deepest, world.penetration_at(q, held))
+def _as_state(q: np.ndarray) -> np.ndarray:
+    return np.asarray(q)[:, None]
+
+
+def _fine_states(q0, t, q1) -> np.ndarray:
+    """(M, S, 7) the states validation checks along each path (M, ·)."""
+    return dense_path(q0, t, q1, per_segment=FINE_STATES)
+
+
+def _fine_path_depths(world: KitchenWorld, q0, t, q1, held, load):
+    """The path's states (S, 7) and the deepest penetration (S,) at each, of the arm, the
+    held object and what rides on it."""
+    states = _fine_states(q0[None], t[None], q1[None])[0]
+    depths = np.zeros(len(states))
+    for s, q in enumerate(states):
+        depths[s] = world.penetration_at(q, held)
         if load:
             world.place_load(held[0], load)
-            deepest = max(deepest, max(world.body_penetration(obj) for obj, _ in load))
-    return deepest
+            depths[s] = max(depths[s], max(world.body_penetration(obj) for obj, _ in load))
+    return states, depths
+
+
+def _motion_refusal(world: KitchenWorld, k: int, states, depths, held, what: str) -> Refusal:
+    """The motion's states physics found deeper than COLLISION_TOLERANCE, each refused
+    within a certificate: turning the joints by Δ moves the arm and what it holds by at most
+    Σ reach_j |Δ_j| (``KitchenArm.joint_reach``), so a state within (depth − tolerance) of
+    one in that metric is deeper than the tolerance too."""
+    bad = depths > COLLISION_TOLERANCE
+    points = None if held is None else world.arm.held_points(held[0], np.asarray(held[1])[None])
+    return Refusal(
+        step=k,
+        params=("?q0", "?t", "?q"),
+        arg_types=("conf", "traj", "conf"),
+        states=states[bad],
+        radius=depths[bad] - COLLISION_TOLERANCE,
+        weights=world.arm.joint_reach(points),
+        trace=_fine_states,
+        scale=SCALE,
+        reason=what,
+    )
 
 
 def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p, load) -> list[Issue]:
@@ -166,11 +232,13 @@ def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p, load) ->
     for o, where in expected.items():
         drift = float(np.linalg.norm(world.object_bottom(o) - where))
         if drift > PLACE_TOLERANCE:
-            issues.append(Issue(k, name, f"{o} settled {1000 * drift:.0f} mm from its placement"))
+            what = f"{o} settled {1000 * drift:.0f} mm from its placement"
+            # a release the hand makes within PLACE_TOLERANCE of this one is this placement
+            # to the validation's resolution
+            issues.append(Issue(k, name, what, _hand_refusal(world, k, q, PLACE_TOLERANCE, what)))
         body = world.bodies.movables[o]
         speed = np.linalg.norm(pb.getBaseVelocity(body, physicsClientId=world.client)[0])
         if speed > 0.01:
-            issues.append(
-                Issue(k, name, f"{o} is still moving ({speed:.2f} m/s) after the release")
-            )
+            what = f"{o} is still moving ({speed:.2f} m/s) after the release"
+            issues.append(Issue(k, name, what, _hand_refusal(world, k, q, PLACE_TOLERANCE, what)))
     return issues
