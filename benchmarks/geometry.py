@@ -1,9 +1,13 @@
 """The batched geometry layer measured in one fresh process: forward kinematics, collision
 (per configuration and per path state), PyBullet's per-configuration check on the same
-configurations, batched IK on reachable kitchen targets, and the agreement with PyBullet.
+configurations, batched IK on reachable kitchen targets, and the agreement with PyBullet —
+on random configurations and on the states of planned motions (``path_false_free``: every
+packaged kitchen task planned at seeds 0-9 by both algorithms, each motion's states as the
+physics replay checks them, with what the hand holds and what rides on it).
 
     python benchmarks/geometry.py           # a table, N = 1 … 10,000
     python benchmarks/geometry.py --json    # one JSON object (docs/kitchen.md, docs/benchmark.md)
+    python benchmarks/geometry.py --path-seeds 0-1   # fewer plans for the planned paths
 
 Times include nothing but the call (the numba kernel is compiled — or loaded from its cache —
 before; the import and first-call times are reported separately as ``import_s`` and
@@ -18,8 +22,12 @@ import time
 T0 = time.perf_counter()
 import numpy as np  # noqa: E402
 
-from shycobra_cli.worlds.kitchen.agreement import measure  # noqa: E402
+from shycobra_cli.binding import make_world, plan_task  # noqa: E402
+from shycobra_cli.resources import domain_file, problem_file  # noqa: E402
+from shycobra_cli.task import load_task  # noqa: E402
+from shycobra_cli.worlds.kitchen.agreement import measure, path_agreement  # noqa: E402
 from shycobra_cli.worlds.kitchen.arm import HOME  # noqa: E402
+from shycobra_cli.worlds.kitchen.validation import validate  # noqa: E402
 from shycobra_cli.worlds.kitchen.world import KitchenWorld  # noqa: E402
 
 IMPORT_S = time.perf_counter() - T0
@@ -33,11 +41,53 @@ def per_config_us(fn, n: int, seconds: float = 0.3) -> float:
     return (time.perf_counter() - start) / calls / n * 1e6
 
 
+TASKS = ("cook", "retrieve", "serve-meal", "wash")
+ALGORITHMS = ("shycobra", "ss-replan")
+
+
+def planned_path_agreement(seeds: list[int]):
+    """Every packaged kitchen task planned at each seed by both algorithms (a fresh world a
+    plan, as ``shycobra plan`` has; no repair: the bindings as first planned), each plan's
+    motions replayed in physics and measured by the batched model."""
+    rows, plans = [], 0
+    for name in TASKS:
+        task = load_task(domain_file("kitchen"), problem_file("kitchen", name))
+        for algorithm in ALGORITHMS:
+            for seed in seeds:
+                world = make_world(task)
+                plan = plan_task(task, seed=seed, algorithm=algorithm, world=world, validate=False)
+                if plan.inference is None:
+                    continue
+                motions = []
+                validate(world, task, plan, on_motion=motions.append)
+                rows.extend(path_agreement(world, motions))
+                plans += 1
+    merged = {}
+    for r in rows:
+        m = merged.setdefault(r.held, [0, 0, 0, 0, -np.inf])
+        m[0] += r.checked
+        m[1] += r.near_contact
+        m[2] += r.false_free
+        m[3] += r.false_collision
+        m[4] = max(m[4], r.worst_under)
+    return plans, merged
+
+
+def _seeds(text: str) -> list[int]:
+    if "-" in text:
+        low, high = (int(s) for s in text.split("-"))
+        return list(range(low, high + 1))
+    return [int(s) for s in text.split(",") if s.strip()]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--configs", type=int, default=2000, help="per station state")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--path-seeds", default="0-9", help="plan seeds for the planned paths (A-B or a,b)"
+    )
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
     world = KitchenWorld.create()
@@ -73,6 +123,8 @@ def main() -> None:
     agreement = measure(world, rng, args.configs)
     agreement += measure(world, rng, args.configs // 2, held="pear", path_states=12)
     checked = sum(a.checked for a in agreement)
+    plans, paths = planned_path_agreement(_seeds(args.path_seeds))
+    path_checked = sum(m[0] for m in paths.values())
     out = {
         "import_s": IMPORT_S,
         "first_call_s": first_call_s,
@@ -85,6 +137,22 @@ def main() -> None:
         "false_free": sum(a.false_free for a in agreement) / checked,
         "false_collision": sum(a.false_collision for a in agreement) / checked,
         "agreement_checked": checked,
+        "path_false_free": sum(m[2] for m in paths.values()) / max(path_checked, 1),
+        "path_false_collision": sum(m[3] for m in paths.values()) / max(path_checked, 1),
+        "path_states_checked": path_checked,
+        "path_near_contact": sum(m[1] for m in paths.values()),
+        "path_worst_under_mm": 1000 * max(m[4] for m in paths.values()),
+        "path_plans": plans,
+        "path_by_held": {
+            k: {
+                "checked": m[0],
+                "near_contact": m[1],
+                "false_free": m[2],
+                "false_collision": m[3],
+                "worst_under_mm": round(1000 * m[4], 2),
+            }
+            for k, m in paths.items()
+        },
     }
     if args.json:
         print(json.dumps(out))
@@ -102,6 +170,11 @@ def main() -> None:
             f"{a.colliding / a.checked:12.1%} {a.false_free_rate:10.2%} "
             f"{a.false_collision_rate:10.2%}"
         )
+    print(f"planned paths ({plans} plans): {'held':>14} {'states':>7} {'near':>6} "
+          f"{'false-free':>10} {'false-coll':>10} {'worst under mm':>14}")  # fmt: skip
+    for k, m in paths.items():
+        print(f"{'':>22} {k:>14} {m[0]:7d} {m[1]:6d} {m[2] / m[0]:10.2%} "
+              f"{m[3] / m[0]:10.2%} {1000 * m[4]:14.1f}")  # fmt: skip
     print(f"import {IMPORT_S:.2f} s, first call (compile or cache load) {first_call_s:.2f} s")
 
 

@@ -13,7 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...plugins import REGISTRY
 from ..via_points import dense_path
+from .validation import COLLISION_TOLERANCE
 from .world import KitchenWorld
 
 CLEAR = 0.002  # m: what the generators and the validation accept as clear
@@ -125,4 +127,83 @@ def measure(
     return out
 
 
-__all__ = ["CLEAR", "DEEP", "STATES", "Agreement", "compare", "measure"]
+@dataclass(frozen=True)
+class PathAgreement:
+    """The batched model against PyBullet on the states of planned motions (``Motion``s the
+    physics replay checked, as planned: held objects, loads, near contact), per held object
+    and load ("-": the empty hand). A state is *false-free* when the model accepts it — its
+    depth within the tolerance of the constraint that checked the motion (CFreeH's with an
+    object in hand, CFree's without) — and PyBullet refuses it (deeper than the replay's
+    COLLISION_TOLERANCE): what makes a plan the model bound invalid. *False-collision*: the
+    model refuses it, PyBullet finds no penetration. *Near contact*: PyBullet finds contact
+    or the model is within CLEAR of it. ``worst_under``: the largest PyBullet depth less the
+    model's (m)."""
+
+    held: str
+    checked: int
+    near_contact: int
+    false_free: int
+    false_collision: int
+    worst_under: float
+
+    @property
+    def false_free_rate(self) -> float:
+        return self.false_free / max(self.checked, 1)
+
+
+def model_depths(world: KitchenWorld, motion, floor: float = 0.0) -> np.ndarray:
+    """The batched model's depth (S,) at each state of a replayed ``Motion``, in the state
+    the replay checked it in (station, drawers, the held object by its grasp); signed down
+    to -floor (a clear state: minus its clearance)."""
+    held = None
+    if motion.held is not None:
+        obj, g = motion.held
+        held = (obj, np.tile(np.asarray(g, float), (len(motion.states), 1)))
+    return world.arm.penetration(motion.states, motion.station, motion.drawer, held, floor=floor)
+
+
+def accepted_depth(held: bool) -> float:
+    """The depth (m) the motion constraints accept: CFreeH's holding, CFree's not."""
+    return REGISTRY.find_constraint("CFreeH" if held else "CFree", "kitchen").tolerance
+
+
+def path_agreement(world: KitchenWorld, motions: list, clear: float = CLEAR) -> list[PathAgreement]:
+    """One PathAgreement per held object (with its load) over ``motions``."""
+    groups: dict[str, list[tuple[np.ndarray, np.ndarray, float]]] = {}
+    for motion in motions:
+        key = "-" if motion.held is None else motion.held[0]
+        key += "+" + "+".join(motion.load) if motion.load else ""
+        signed = model_depths(world, motion, floor=clear)
+        accepted = accepted_depth(motion.held is not None)
+        groups.setdefault(key, []).append((signed, motion.depths, accepted))
+    out = []
+    for key, rows in sorted(groups.items()):
+        signed = np.concatenate([b for b, _, _ in rows])
+        batched = np.maximum(signed, 0.0)
+        physics = np.concatenate([p for _, p, _ in rows])
+        accepted = np.concatenate([np.full(len(b), a) for b, _, a in rows])
+        out.append(
+            PathAgreement(
+                key,
+                len(batched),
+                int(np.sum((physics > 0.0) | (signed > -clear))),
+                int(np.sum((batched <= accepted) & (physics > COLLISION_TOLERANCE))),
+                int(np.sum((batched > accepted) & (physics <= 0.0))),
+                float(np.max(physics - batched)),
+            )
+        )
+    return out
+
+
+__all__ = [
+    "CLEAR",
+    "DEEP",
+    "STATES",
+    "Agreement",
+    "PathAgreement",
+    "accepted_depth",
+    "compare",
+    "measure",
+    "model_depths",
+    "path_agreement",
+]

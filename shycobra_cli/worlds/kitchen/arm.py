@@ -225,6 +225,7 @@ class KitchenArm:
         tolerance: float = 0.004,
         clear_of: str | bool | None = False,
         clearance: float = 0.002,
+        shared_restarts: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
         """IK for targets (N, 3) / (N, 3, 3) (world): from ``near`` (N, 7) or (7,) (else the
         home posture) first; the targets that start missed from ``restarts`` − 1 random
@@ -233,7 +234,11 @@ class KitchenArm:
         ``tolerance`` (pose error, m + 0.05 m/rad) and clear of the kitchen with its drawers
         as ``clear_of`` says (unless that is False); one that is not clear counts as
         ``tolerance`` worse. Returns each target's first solution that counts, else its least
-        wrong one, and that error (N,)."""
+        wrong one, and that error (N,). ``shared_restarts``: every missed target restarts
+        from the same random postures (one target's draws), so each target's solution is a
+        function of that target alone, not of the batch it comes in — as a constraint's
+        value must be (an approach found for a candidate among ten and not for it alone
+        left SS-Replan*'s binding of serve-meal seed 7 violated)."""
         target_p, target_r = np.atleast_2d(target_p), np.asarray(target_r).reshape(-1, 3, 3)
         n = len(target_p)
         r, t = self.to_root(station)
@@ -246,7 +251,9 @@ class KitchenArm:
             if not len(missed) or restarts < 2:
                 break
             count = restarts - 1 if attempt == 0 else restarts
-            again = rng.uniform(self.lower, self.upper, (len(missed), count, 7))
+            draws = 1 if shared_restarts else len(missed)
+            again = rng.uniform(self.lower, self.upper, (draws, count, 7))
+            again = np.broadcast_to(again, (len(missed), count, 7))
             q2, s2 = self._solve(
                 root_p[missed], root_r[missed], again, station, tolerance, clear_of, clearance
             )
@@ -278,7 +285,12 @@ class KitchenArm:
         return pose_error(position, rotation, target_p, target_r)
 
     def backed_off(
-        self, q: np.ndarray, distance: float, station: str, rng: np.random.Generator
+        self,
+        q: np.ndarray,
+        distance: float,
+        station: str,
+        rng: np.random.Generator,
+        shared_restarts: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Configurations near each q (N, 7) with the hand ``distance`` back along its
         approach axis (the gripper's z), same orientation — pre-grasp and retreat postures —
@@ -289,7 +301,9 @@ class KitchenArm:
         session-10 Table I, seven close-drawer hits in a row)."""
         position, rotation = self.tcp(q, station)
         back = position - distance * rotation[:, :, 2]
-        out, err = self.inverse(back, rotation, station, rng, near=q, restarts=2)
+        out, err = self.inverse(
+            back, rotation, station, rng, near=q, restarts=2, shared_restarts=shared_restarts
+        )
         same = np.max(np.abs(out - np.atleast_2d(q)), axis=1) <= SAME_BRANCH
         return out, (err < 0.01) & same
 

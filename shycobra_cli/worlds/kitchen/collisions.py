@@ -123,11 +123,13 @@ APPROACH_STATES = 8  # configurations along the joint-space line checked into a 
 def _approach_penetration(world: KitchenWorld, station: str, drawer, q, held=None) -> np.ndarray:
     """Deepest penetration along the approach the executor drives into each q: from the
     pre-grasp posture — IK for the hand APPROACH back along its approach axis
-    (``KitchenArm.backed_off``, from a fixed seed: the same postures at every call) — in to q
+    (``KitchenArm.backed_off``, from a fixed seed and the same restarts for every q: a q's
+    posture whatever batch it comes in) — in to q
     (the joint-space line, which the executor's Cartesian one bows 2-4 mm off). Where no
     pre-grasp is found the executor drives the trajectory's own last part instead, which
     no check here sees: it scores PENETRATION_CAP."""
-    pre, found = world.arm.backed_off(q, APPROACH, station, np.random.default_rng(0))
+    rng = np.random.default_rng(0)
+    pre, found = world.arm.backed_off(q, APPROACH, station, rng, shared_restarts=True)
     s = np.linspace(0.0, 1.0, APPROACH_STATES)[None, :, None]
     lines = pre[:, None] + s * (q - pre)[:, None]
     depth = world.arm.penetration(lines, station, drawer, held, cap=PENETRATION_CAP)

@@ -133,7 +133,8 @@ def feasible_later(world: KitchenWorld, station: str, obj: str, g, p) -> np.ndar
     """The grasp chosen now stays feasible for the object at a later pose p from the station:
     the IK residual (m) of holding it there with g."""
     rng = np.random.default_rng(0)  # deterministic restarts: a function of its arguments only
-    _, error = world.arm.inverse(*world.arm.tcp_targets(obj, p, g), station, rng, restarts=2)
+    target = world.arm.tcp_targets(obj, p, g)
+    _, error = world.arm.inverse(*target, station, rng, restarts=2, shared_restarts=True)
     return error
 
 

@@ -67,8 +67,25 @@ class ValidationReport:
         }
 
 
-def validate(world: KitchenWorld, task, plan) -> ValidationReport:
-    """Replay ``plan`` (a BoundPlan) from the task's initial state; collect what fails."""
+@dataclass(frozen=True)
+class Motion:
+    """A motion as the replay checked it: step k's states (S, 7) at the station, the drawers
+    as ``drawer`` says, holding ``held`` = (object, grasp) or nothing, with ``load`` riding on
+    the held carrier, and the deepest penetration physics found at each state (S,)."""
+
+    step: int
+    station: str
+    drawer: str | None
+    held: tuple[str, np.ndarray] | None
+    load: tuple[str, ...]
+    states: np.ndarray
+    depths: np.ndarray
+
+
+def validate(world: KitchenWorld, task, plan, on_motion=None) -> ValidationReport:
+    """Replay ``plan`` (a BoundPlan) from the task's initial state; collect what fails.
+    ``on_motion``: called with each ``Motion`` checked (benchmarks/geometry.py measures the
+    arm's model on them)."""
     t0 = time.perf_counter()
     report = ValidationReport()
     net, values = plan.network, plan.inference.assignment
@@ -90,6 +107,9 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
             report.checks += 1
             states, depths = _fine_path_depths(world, env["?q0"], env["?t"], env["?q"], held, load)
             depth = float(np.max(depths))
+            if on_motion is not None:
+                riding = tuple(obj for obj, _ in load)
+                on_motion(Motion(k, station, world.open_drawer, held, riding, states, depths))
             if depth > COLLISION_TOLERANCE:
                 what = f"trajectory in collision ({1000 * depth:.1f} mm deep)"
                 refusal = _motion_refusal(world, k, states, depths, held, what)
@@ -97,7 +117,8 @@ def validate(world: KitchenWorld, task, plan) -> ValidationReport:
         for positive, atom in effect_literals(step.action.effect):
             args = [env.get(a, a) for a in atom.args]
             if atom.predicate == "robot-at" and positive:
-                world.at_station(args[0])
+                station = args[0]
+                world.at_station(station)
             elif atom.predicate == "open":
                 world.set_open_drawer(args[0] if positive else None)
             elif atom.predicate == "loaded" and positive:
