@@ -10,7 +10,7 @@ physics validation has them. Poses are world frame; the arm's root frame is the 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -77,6 +77,26 @@ def grasp_frames(m: Movable, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     approach = np.column_stack([-c, -s, np.zeros(n)])
     fingers = np.column_stack([s, -c, np.zeros(n)])
     return position, np.stack([np.cross(fingers, approach), fingers, approach], axis=2)
+
+
+def load_envelope(scene: Scene, carrier: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """Where a carrier's load may be, as points (its frame) and their depths: the solid
+    cylinder over its load disc (``Movable.load_disc``, where OnTray keeps a load's
+    footprint) as tall as the tallest movable that fits in it, standing on its floor; None
+    for an object that carries nothing. The collision checks of a carried tray do not know
+    what rides on it, nor where: this holds whatever does (the pear on the tray, carried,
+    was 54.6 mm into the kitchen where the tray alone was clear: serve-meal seed 4,
+    SS-Replan*)."""
+    m = scene.movables[carrier]
+    if not m.rim:
+        return None
+    x, y, radius = m.load_disc()
+    riders = [o for n, o in scene.movables.items() if n != carrier and o.radius <= radius]
+    if not riders:
+        return None
+    tallest = max(riders, key=lambda o: o.height)
+    points, depth = cloud(replace(tallest, radius=radius, rim=0.0, handle=None))
+    return points + np.array([x, y, m.floor]), depth
 
 
 def yaw_matrices(yaw: np.ndarray) -> np.ndarray:
@@ -179,16 +199,23 @@ class KitchenArm:
         return self._boxes[key]
 
     def held_points(self, obj: str, g: np.ndarray) -> Held:
-        """The object's surface points (its frame, chunked once an object) and, per grasp,
-        the object's frame in the grasp point's: the inverse of the grasp frame."""
+        """The object's surface points (its frame, chunked once an object) — a carrier's with
+        its load's (``load_envelope``) — and, per grasp, the object's frame in the grasp
+        point's: the inverse of the grasp frame."""
         if obj not in self._points:
             points, depth = cloud(self.movable(obj))
+            envelope = load_envelope(self.scene, obj)
+            if envelope is not None:
+                points = np.concatenate([points, envelope[0]])
+                depth = np.concatenate([depth, envelope[1]])
             self._points[obj] = (points, *Held.chunks(points), depth)
         points, centre, radius, depth = self._points[obj]
         gp, gr = grasp_frames(self.movable(obj), np.atleast_2d(g))
         rotation = np.swapaxes(gr, 1, 2)
         offset = -np.einsum("nij,nj->ni", rotation, gp)
-        return Held(points, centre, radius, rotation, offset, TCP, depth)
+        m = self.movable(obj)
+        cylinder = None if m.rim else (m.radius, m.height)
+        return Held(points, centre, radius, rotation, offset, TCP, depth, cylinder)
 
     def penetration(
         self,

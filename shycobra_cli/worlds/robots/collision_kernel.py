@@ -134,12 +134,16 @@ def deepest(
     paths, origin_r, origin_t, axis, kind, parent, column, value, first, local, radius,
     self_radius, bound_c, bound_r, link_group, allowed, self_pairs, held_against, bx, box_g,
     points, chunk_c, chunk_r, depth_in, held_r, held_p, held_link, chunk, cap, floor,
+    cylinder, pad,
 ):  # fmt: skip
     """(N,) deepest penetration of each path (N, S, dof); ``local`` (3, spheres), ``bx``
     (15, B) (``box_rows``), ``points`` (3, H), ``chunk_c`` (3, C): one row a coordinate.
     Signed down to ``-floor``: a path clear of everything by c has -min(c, floor) (every
     depth compared is a radius minus a signed distance, so a clear pair's is minus its gap;
-    the culls skip only what cannot exceed the deepest so far, negative or not)."""
+    the culls skip only what cannot exceed the deepest so far, negative or not).
+    ``cylinder`` (radius, height; radius 0: none): the held object is that solid cylinder
+    on its frame's z axis, and a box its points reach is corrected up to ``pad`` deeper
+    (``_edge_corrected``)."""
     n, s_states = paths.shape[0], paths.shape[1]
     n_links = origin_r.shape[0] + 1
     n_boxes = bx.shape[1]
@@ -226,6 +230,9 @@ def deepest(
                             held_p, held_link, chunk, hw, cw, lo, hi, mid, orot, opos, placed,
                             near, obj_c, obj_r, ow, group_c, group_r,
                             gw)  # fmt: skip
+                if cylinder[0] > 0.0 and pad > 0.0:
+                    top = _edge_corrected(top, bx, points, chunk_r, depth_in, chunk, hw, cw,
+                                          orot, opos, placed, cylinder, pad)  # fmt: skip
             if top >= cap:
                 break
         out[i] = top
@@ -348,6 +355,58 @@ def _held(
                             d = depth_in[t]
                         if d > top:
                             top = d
+    return top
+
+
+@numba.njit(cache=True)
+def _cylinder_overlap(orot, opos, radius, height, bx, b) -> float:
+    """The least overlap of the projections of the cylinder (bottom centre opos[0], axis
+    orot[0][:, 2]) and box b on the box's three axes and the cylinder's: an upper bound on
+    how far the cylinder must move to leave the box (moving it that far along that axis
+    separates them; both are convex), <= 0 where an axis separates them."""
+    ax, ay, az = orot[0, 0, 2], orot[0, 1, 2], orot[0, 2, 2]
+    hh = height / 2
+    cx, cy, cz = opos[0, 0] + ax * hh, opos[0, 1] + ay * hh, opos[0, 2] + az * hh
+    dx, dy, dz = cx - bx[0, b], cy - bx[1, b], cz - bx[2, b]
+    best = np.inf
+    along_axis = 0.0  # the box's half width along the cylinder's axis
+    for i in range(3):
+        ux, uy, uz = bx[3 + i, b], bx[6 + i, b], bx[9 + i, b]
+        cos = ux * ax + uy * ay + uz * az
+        half = hh * abs(cos) + radius * np.sqrt(max(0.0, 1.0 - cos * cos))
+        best = min(best, half + bx[12 + i, b] - abs(ux * dx + uy * dy + uz * dz))
+        along_axis += bx[12 + i, b] * abs(cos)
+    return min(best, hh + along_axis - abs(ax * dx + ay * dy + az * dz))
+
+
+@numba.njit(cache=True)
+def _edge_corrected(top, bx, points, chunk_r, depth_in, chunk, hw, cw, orot, opos, placed,
+                    cylinder, pad) -> float:  # fmt: skip
+    """The deepest so far with each box the held cylinder's points reach corrected: its
+    depth there is at least the deepest point's d (the object must move that far for the
+    point to leave the box) and at most the projections' overlap (``_cylinder_overlap``);
+    the points read a box's edge or thin wall poking into the object between them short
+    (a point in an 8 mm wall is at most 4 mm from its faces, the object's way out far
+    longer: the pear's bottom edge over the saucepan's wall, 3.5 mm in the points, 8.3 mm
+    in PyBullet), so a box they reach counts min(overlap, d + pad) (``pad``: how short
+    they read on planned paths at worst). The overlap is tight where a face meets a face (an
+    object standing on a counter: d itself), so resting contact stays as it was."""
+    n_points, n_chunks = points.shape[1], chunk_r.shape[0]
+    for b in range(bx.shape[1]):
+        overlap = _cylinder_overlap(orot, opos, cylinder[0], cylinder[1], bx, b)
+        if overlap <= max(top, 0.0):
+            continue  # separated, or no deeper than the deepest so far whatever the points
+        d = 0.0
+        for c in range(n_chunks):
+            if _box_depth(cw[0, c], cw[1, c], cw[2, c], chunk_r[c], bx, b) <= 0.0:
+                continue
+            _place_chunk(c, chunk, n_points, placed, orot, opos, points, hw)
+            for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
+                e = _box_depth(hw[0, t], hw[1, t], hw[2, t], 0.0, bx, b)
+                if e > 0.0:
+                    d = max(d, e, depth_in[t])
+        if d > 0.0:
+            top = max(top, max(d, min(overlap, d + pad)))
     return top
 
 
