@@ -304,7 +304,9 @@ def test_a_pick_or_placement_without_a_pre_grasp_posture_is_rejected():
     rng = np.random.default_rng(3)
     q = rng.uniform(world.arm.lower, world.arm.upper, (300, 7))
     q = q[world.arm.penetration(q, "stove") == 0.0]
-    _, found = world.arm.backed_off(q, 0.08, "stove", np.random.default_rng(0))
+    # as the checks find pre-grasps: the same restarts for every posture
+    rng0 = np.random.default_rng(0)
+    _, found = world.arm.backed_off(q, 0.08, "stove", rng0, shared_restarts=True)
     assert found.any() and (~found).any()
     g = np.tile([0.0, 0.065], (len(q), 1))
     held = REGISTRY.find_constraint("ApproachH", "kitchen").function(world, "stove", "pear", g, q)

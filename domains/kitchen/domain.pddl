@@ -48,26 +48,30 @@
   ; --- moving the base: the arm first folds back to a configuration that is collision-free
   (:action move-base
     :parameters (?from ?to - station ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFree ?from ?q0 ?t ?q) (CFree ?to ?q ?t ?q))
+    :constraints (and (Motion ?q0 ?t ?q) (CFree ?from ?q0 ?t ?q) (CFree ?to ?q ?t ?q)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (Clear ?from ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at ?from) (arm-at ?q0) (handempty))
     :effect (and (robot-at ?to) (not (robot-at ?from)) (arm-at ?q) (not (arm-at ?q0))))
 
   (:action carry
     :parameters (?from ?to - station ?o - item ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFreeH ?from ?o ?g ?q0 ?t ?q) (CFreeH ?to ?o ?g ?q ?t ?q))
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH ?from ?o ?g ?q0 ?t ?q) (CFreeH ?to ?o ?g ?q ?t ?q)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (ClearH ?from ?o ?g ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at ?from) (arm-at ?q0) (holding ?o ?g))
     :effect (and (robot-at ?to) (not (robot-at ?from)) (arm-at ?q) (not (arm-at ?q0))))
 
   ; --- the grocery cabinet
   (:action open-drawer
     :parameters (?d - drawer ?q0 ?q ?q2 - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFree cabinet ?q0 ?t ?q) (Handle ?d ?q ?q2))
+    :constraints (and (Motion ?q0 ?t ?q) (CFree cabinet ?q0 ?t ?q) (Handle ?d ?q ?q2)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (Clear cabinet ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at cabinet) (arm-at ?q0) (handempty) (cabinet-closed))
     :effect (and (open ?d) (not (cabinet-closed)) (arm-at ?q2) (not (arm-at ?q0))))
 
   (:action close-drawer
     :parameters (?d - drawer ?q0 ?q ?q2 - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFreeDrawer ?d ?q0 ?t ?q) (Handle ?d ?q2 ?q))
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeDrawer ?d ?q0 ?t ?q) (Handle ?d ?q2 ?q)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (ClearDrawer ?d ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at cabinet) (arm-at ?q0) (handempty) (open ?d))
     :effect (and (cabinet-closed) (not (open ?d)) (arm-at ?q2) (not (arm-at ?q0))))
 
@@ -79,7 +83,8 @@
   (:action pick-from-drawer
     :parameters (?o - item ?d - drawer ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
     :constraints (and (Motion ?q0 ?t ?q) (CFreeDrawer ?d ?q0 ?t ?q) (ApproachDrawer ?d ?q)
-                      (GraspH ?o ?g) (Grip cabinet ?o ?q ?p ?g))
+                      (GraspH ?o ?g) (Grip cabinet ?o ?q ?p ?g)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (ClearDrawer ?d ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at cabinet) (open ?d) (in-drawer ?o ?d) (located ?o)
                        (at ?o ?p) (arm-at ?q0) (handempty))
     :effect (and (holding ?o ?g) (in-hand ?o) (not (in-drawer ?o ?d)) (not (at ?o ?p)) (not (handempty))
@@ -89,21 +94,24 @@
   (:action put-in-basin
     :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
     :constraints (and (Motion ?q0 ?t ?q) (CFreeH sink ?o ?g ?q0 ?t ?q) (ApproachH sink ?o ?g ?q)
-                      (InBasin ?o ?p) (Kin sink ?o ?q ?p ?g))
+                      (InBasin ?o ?p) (Kin sink ?o ?q ?p ?g)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (ClearH sink ?o ?g ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at sink) (arm-at ?q0) (holding ?o ?g))
     :effect (and (at ?o ?p) (in-basin ?o) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
                  (arm-at ?q) (not (arm-at ?q0))))
 
   (:action wash
     :parameters (?o - item ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFree sink ?q0 ?t ?q) (Press sink tap ?q))
+    :constraints (and (Motion ?q0 ?t ?q) (CFree sink ?q0 ?t ?q) (Press sink tap ?q)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (Clear sink ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at sink) (arm-at ?q0) (handempty) (in-basin ?o))
     :effect (and (clean ?o) (arm-at ?q) (not (arm-at ?q0))))
 
   (:action pick-from-basin
     :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
     :constraints (and (Motion ?q0 ?t ?q) (CFree sink ?q0 ?t ?q) (Approach sink ?q) (GraspH ?o ?g)
-                      (Grip sink ?o ?q ?p ?g))
+                      (Grip sink ?o ?q ?p ?g)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (Clear sink ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at sink) (arm-at ?q0) (handempty) (in-basin ?o) (at ?o ?p))
     :effect (and (holding ?o ?g) (in-hand ?o) (not (in-basin ?o)) (not (at ?o ?p)) (not (handempty))
                  (arm-at ?q) (not (arm-at ?q0))))
@@ -112,21 +120,24 @@
   (:action put-in-saucepan
     :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
     :constraints (and (Motion ?q0 ?t ?q) (CFreeH stove ?o ?g ?q0 ?t ?q) (ApproachH stove ?o ?g ?q)
-                      (InSaucepan ?o ?p) (Kin stove ?o ?q ?p ?g))
+                      (InSaucepan ?o ?p) (Kin stove ?o ?q ?p ?g)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (ClearH stove ?o ?g ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at stove) (arm-at ?q0) (holding ?o ?g) (clean ?o))
     :effect (and (at ?o ?p) (in-saucepan ?o) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
                  (arm-at ?q) (not (arm-at ?q0))))
 
   (:action cook
     :parameters (?o - item ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFree stove ?q0 ?t ?q) (Press stove cook ?q))
+    :constraints (and (Motion ?q0 ?t ?q) (CFree stove ?q0 ?t ?q) (Press stove cook ?q)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (Clear stove ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at stove) (arm-at ?q0) (handempty) (in-saucepan ?o) (water-in-saucepan))
     :effect (and (cooked ?o) (arm-at ?q) (not (arm-at ?q0))))
 
   (:action pick-from-saucepan
     :parameters (?o - item ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
     :constraints (and (Motion ?q0 ?t ?q) (CFree stove ?q0 ?t ?q) (Approach stove ?q) (GraspH ?o ?g)
-                      (Grip stove ?o ?q ?p ?g))
+                      (Grip stove ?o ?q ?p ?g)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (Clear stove ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at stove) (arm-at ?q0) (handempty) (in-saucepan ?o) (at ?o ?p))
     :effect (and (holding ?o ?g) (in-hand ?o) (not (in-saucepan ?o)) (not (at ?o ?p)) (not (handempty))
                  (arm-at ?q) (not (arm-at ?q0))))
@@ -135,7 +146,8 @@
   (:action place
     :parameters (?o - item ?s - surface ?st - station ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
     :constraints (and (Motion ?q0 ?t ?q) (CFreeH ?st ?o ?g ?q0 ?t ?q) (ApproachH ?st ?o ?g ?q)
-                      (Stable ?o ?p ?s) (Kin ?st ?o ?q ?p ?g))
+                      (Stable ?o ?p ?s) (Kin ?st ?o ?q ?p ?g)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (ClearH ?st ?o ?g ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at ?st) (surface-at ?s ?st) (arm-at ?q0) (holding ?o ?g))
     :effect (and (at ?o ?p) (on ?o ?s) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
                  (arm-at ?q) (not (arm-at ?q0))))
@@ -143,7 +155,8 @@
   (:action pick
     :parameters (?o - item ?s - surface ?st - station ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
     :constraints (and (Motion ?q0 ?t ?q) (CFree ?st ?q0 ?t ?q) (Approach ?st ?q) (GraspH ?o ?g)
-                      (Grip ?st ?o ?q ?p ?g))
+                      (Grip ?st ?o ?q ?p ?g)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (Clear ?st ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at ?st) (surface-at ?s ?st) (on ?o ?s) (at ?o ?p) (arm-at ?q0) (handempty))
     :effect (and (holding ?o ?g) (in-hand ?o) (not (on ?o ?s)) (not (at ?o ?p)) (not (handempty))
                  (arm-at ?q) (not (arm-at ?q0))))
@@ -151,13 +164,15 @@
   ; --- water for the saucepan: fill the cup under the tap, pour it out over the saucepan
   (:action fill
     :parameters (?v - vessel ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFreeH sink ?v ?g ?q0 ?t ?q) (Fill sink ?v ?g ?q))
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH sink ?v ?g ?q0 ?t ?q) (Fill sink ?v ?g ?q)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (ClearH sink ?v ?g ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at sink) (arm-at ?q0) (holding ?v ?g))
     :effect (and (filled ?v) (arm-at ?q) (not (arm-at ?q0))))
 
   (:action pour
     :parameters (?v - vessel ?g - grasp ?q0 ?q - conf ?t - traj)
-    :constraints (and (Motion ?q0 ?t ?q) (CFreeH stove ?v ?g ?q0 ?t ?q) (Pour stove ?v ?g ?q))
+    :constraints (and (Motion ?q0 ?t ?q) (CFreeH stove ?v ?g ?q0 ?t ?q) (Pour stove ?v ?g ?q)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (ClearH stove ?v ?g ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at stove) (arm-at ?q0) (holding ?v ?g) (filled ?v))
     :effect (and (water-in-saucepan) (not (filled ?v)) (arm-at ?q) (not (arm-at ?q0))))
 
@@ -167,7 +182,8 @@
   (:action put-on-tray
     :parameters (?o - item ?c - carrier ?s - surface ?p ?pc - pose ?g - grasp ?q0 ?q - conf ?t - traj)
     :constraints (and (Motion ?q0 ?t ?q) (CFreeH stove ?o ?g ?q0 ?t ?q) (ApproachH stove ?o ?g ?q)
-                      (OnTray ?o ?p ?c ?pc) (Kin stove ?o ?q ?p ?g))
+                      (OnTray ?o ?p ?c ?pc) (Kin stove ?o ?q ?p ?g)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (ClearH stove ?o ?g ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at stove) (surface-at ?s stove) (on ?c ?s) (at ?c ?pc) (arm-at ?q0)
                        (holding ?o ?g) (cooked ?o))
     :effect (and (at ?o ?p) (loaded ?o ?c ?pc) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))
@@ -177,7 +193,8 @@
     :parameters (?o - item ?c - carrier ?s - surface ?st - station ?p ?pc ?pc2 ?p2 - pose ?g - grasp
                  ?q0 ?q - conf ?t - traj)
     :constraints (and (Motion ?q0 ?t ?q) (CFree ?st ?q0 ?t ?q) (Approach ?st ?q) (GraspH ?o ?g) (Moved ?p2 ?p ?pc ?pc2)
-                      (Grip ?st ?o ?q ?p2 ?g))
+                      (Grip ?st ?o ?q ?p2 ?g)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (Clear ?st ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at ?st) (surface-at ?s ?st) (on ?c ?s) (at ?c ?pc2) (loaded ?o ?c ?pc)
                        (at ?o ?p) (arm-at ?q0) (handempty))
     :effect (and (holding ?o ?g) (in-hand ?o) (unloaded ?o ?st) (not (loaded ?o ?c ?pc)) (not (at ?o ?p))
@@ -186,7 +203,8 @@
   (:action serve
     :parameters (?o - item ?pl - plate ?p - pose ?g - grasp ?q0 ?q - conf ?t - traj)
     :constraints (and (Motion ?q0 ?t ?q) (CFreeH dining ?o ?g ?q0 ?t ?q) (ApproachH dining ?o ?g ?q)
-                      (Stable ?o ?p ?pl) (Kin dining ?o ?q ?p ?g))
+                      (Stable ?o ?p ?pl) (Kin dining ?o ?q ?p ?g)
+                      (forall (?o2 - item ?p2 - pose) (imply (at ?o2 ?p2) (ClearH dining ?o ?g ?o2 ?p2 ?q0 ?t ?q))))
     :precondition (and (robot-at dining) (plate-at ?pl dining) (arm-at ?q0) (holding ?o ?g)
                        (unloaded ?o dining))
     :effect (and (served ?o) (at ?o ?p) (on ?o ?pl) (handempty) (not (holding ?o ?g)) (not (in-hand ?o))

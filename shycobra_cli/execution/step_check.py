@@ -37,11 +37,16 @@ def step_violations(
 ) -> list[StepViolation]:
     """The step's constraints (those ``select(atom, types)`` keeps, types: parameter ->
     continuous type) whose value at ``values`` exceeds their tolerance plus ``slack``;
-    constraints over a parameter missing from ``values`` are skipped."""
+    constraints over a parameter missing from ``values`` are skipped, and so are the
+    conditional ones' (``(forall … (imply FACT C))``) over what they quantify: their factors
+    are the network's, one a matching fact."""
     types = {p.name: p.type[0] for p in step.continuous}
     found = []
     for item in step.action.constraints:
         atom = getattr(item, "constraint", item)  # a conditional constraint's atom
+        quantified = {v.name for v in getattr(item, "variables", ())}
+        if quantified & set(atom.args):
+            continue  # bound per fact of the state the step starts from: not by the step alone
         if any(a in types and a not in values for a in atom.args):
             continue
         if select is not None and not select(atom, types):

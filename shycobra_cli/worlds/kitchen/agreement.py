@@ -153,13 +153,25 @@ class PathAgreement:
 
 def model_depths(world: KitchenWorld, motion, floor: float = 0.0) -> np.ndarray:
     """The batched model's depth (S,) at each state of a replayed ``Motion``, in the state
-    the replay checked it in (station, drawers, the held object by its grasp); signed down
-    to -floor (a clear state: minus its clearance)."""
+    the replay checked it in (station, drawers, the held object by its grasp, the movables
+    where they were, the picked one left out of its approach as the replay leaves it);
+    signed down to -floor (a clear state: minus its clearance)."""
     held = None
+    n = len(motion.states)
     if motion.held is not None:
         obj, g = motion.held
-        held = (obj, np.tile(np.asarray(g, float), (len(motion.states), 1)))
-    return world.arm.penetration(motion.states, motion.station, motion.drawer, held, floor=floor)
+        held = (obj, np.tile(np.asarray(g, float), (n, 1)))
+    arm = world.arm
+    depth = arm.penetration(motion.states, motion.station, motion.drawer, held, floor=floor)
+    for obj, pose in motion.obstacles.items():
+        exempt = np.full(n, n)
+        if obj == motion.picked:
+            exempt = np.where(np.arange(n) < motion.approach, n, 0)
+        into = arm.obstacle_penetration(
+            motion.states[:, None], motion.station, obj, np.tile(pose, (n, 1)), held, exempt
+        )
+        depth = np.maximum(depth, into)
+    return depth
 
 
 def accepted_depth(held: bool) -> float:

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import InputError
-from ..robots.collision import Boxes, CollisionModel, Held
+from ..robots.collision import Boxes, CollisionModel, Held, Obstacle
 from ..robots.ik import pose_error, solve
 from ..robots.kernels import chain_arrays, link_frame
 from ..robots.kinematics import Chain
@@ -26,7 +26,7 @@ from ..robots.spheres import SphereModel
 from ..robots.urdf import read_urdf
 from .obstacles import BASE, HANDLE, base_box, drawer_boxes, fixed_boxes, root_frame
 from .scene import Movable, Scene
-from .shapes import cloud
+from .shapes import carrier_boxes, cloud
 
 ROBOT = PANDA  # the robot a kitchen world loads (``robots/data/panda.json``)
 SPHERES = ROBOT.spheres
@@ -113,6 +113,7 @@ class KitchenArm:
     model: CollisionModel
     _boxes: dict = field(default_factory=dict, repr=False)  # (station, drawer) -> Boxes
     _points: dict = field(default_factory=dict, repr=False)  # object -> points, chunks
+    _obstacles: dict = field(default_factory=dict, repr=False)  # object -> Obstacle
 
     @cached_property
     def _arrays(self) -> tuple[np.ndarray, ...]:
@@ -233,6 +234,80 @@ class KitchenArm:
         minus its clearance)."""
         points = held if held is None or isinstance(held, Held) else self.held_points(*held)
         return self.model.penetration(paths, self.boxes(station, drawer), points, cap, floor)
+
+    def obstacle(self, obj: str) -> Obstacle:
+        """The movable as an obstacle, its frame: a solid cylinder, or a carrier's floor (a
+        disc) with the boxes of its rim and handle (``shapes.carrier_boxes``, as PyBullet
+        has it)."""
+        if obj not in self._obstacles:
+            m = self.movable(obj)
+            if not m.rim:
+                self._obstacles[obj] = Obstacle(cylinder=(m.radius, m.height))
+            else:
+                parts = carrier_boxes(m)
+                centre = np.array([at for at, _, _ in parts]) + np.array([0, 0, m.height / 2])
+                half = np.array([size for _, size, _ in parts]) / 2
+                rotation = yaw_matrices(np.array([yaw for _, _, yaw in parts]))
+                groups = np.zeros(len(parts), dtype=np.int64)
+                boxes = Boxes(centre, rotation, half, groups)
+                self._obstacles[obj] = Obstacle((m.radius - m.rim / 2, m.floor), boxes)
+        return self._obstacles[obj]
+
+    def obstacle_penetration(
+        self,
+        paths: np.ndarray,
+        station: str,
+        obj: str,
+        poses: np.ndarray,
+        held: tuple[str, np.ndarray] | Held | None = None,
+        exempt: np.ndarray | None = None,
+        cap: float = np.inf,
+        fingers: bool | None = None,
+    ) -> np.ndarray:
+        """Deepest penetration (m) of the arm — and of ``held`` — along each path (N, S, 7)
+        at the station into the movable ``obj`` standing at ``poses`` (N, 4) (x, y, z, yaw of
+        its bottom centre, world), a pose a path; a path's states from ``exempt`` (N,) on
+        are not checked; ``fingers`` True: the fingers alone, False: all but them (None:
+        everything). Objects out of the arm's reach cost nothing."""
+        paths = np.asarray(paths, dtype=float)
+        if paths.ndim == 2:
+            paths = paths[:, None]
+        poses = np.broadcast_to(np.asarray(poses, float), (len(paths), 4))
+        r, t = self.to_root(station)
+        position = poses[:, :3] @ r.T + t
+        rotation = np.einsum("ij,njk->nik", r, yaw_matrices(poses[:, 3]))
+        obstacle = self.obstacle(obj)
+        points = held if held is None or isinstance(held, Held) else self.held_points(*held)
+        extra = 0.0 if points is None else float(np.max(np.linalg.norm(points.points, axis=1)))
+        near = np.linalg.norm(position, axis=1) <= REACH + obstacle.reach + extra
+        out = np.zeros(len(paths))
+        if not near.any():
+            return out
+        if points is not None:
+            rows = np.flatnonzero(near)
+            points = replace(
+                points,
+                rotation=np.broadcast_to(points.rotation, (len(paths), 3, 3))[rows],
+                offset=np.broadcast_to(points.offset, (len(paths), 3))[rows],
+            )
+        out[near] = self.model.obstacle_penetration(
+            paths[near],
+            rotation[near],
+            position[near],
+            obstacle,
+            points,
+            None if exempt is None else np.asarray(exempt)[near],
+            cap,
+            None if fingers is None else self._finger_links == fingers,
+        )
+        return out
+
+    @cached_property
+    def _finger_links(self) -> np.ndarray:
+        """(L + 1,) whether each link (kernel positions: the root first) is a finger."""
+        out = np.zeros(len(self.model.first) - 1, dtype=bool)
+        out[[f + 1 for f in FINGERS]] = True
+        return out
 
     def joint_reach(self, held: tuple[str, np.ndarray] | Held | None = None) -> np.ndarray:
         """(7,) per joint, how far from its axis anything it moves may be (m): the arm's

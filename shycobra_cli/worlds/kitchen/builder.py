@@ -23,6 +23,7 @@ from .scene import (
     counter_ring,
     handle_bar,
 )
+from .shapes import carrier_boxes
 
 
 @dataclass
@@ -142,33 +143,6 @@ def build(
         )
         pb.changeDynamics(movables[name], -1, lateralFriction=m.friction, physicsClientId=client)
     return Bodies(fixtures, containers, cabinet, drawer_joints, movables, buttons)
-
-
-MAX_SHAPES = 16  # parts of one PyBullet compound shape: more are dropped without a word
-
-
-Box = tuple[tuple[float, float, float], tuple[float, float, float], float]
-
-
-def carrier_boxes(m: Movable) -> list[Box]:
-    """(centre relative to the body's centre, full size, yaw) of the boxes that make a
-    carrier's rim, one a side as wide as the rim and as high as the carrier, and its handle."""
-    parts = 1 + m.sides + (m.handle is not None)  # the floor is a cylinder
-    if m.sides < 3 or parts > MAX_SHAPES:
-        raise ValueError(
-            f"a carrier is at most {MAX_SHAPES} parts (the floor, 3 or more sides, the "
-            f"handle), not {parts}"
-        )
-    r = m.radius - m.rim / 2
-    chord = 2 * m.radius * np.tan(np.pi / m.sides)
-    boxes = [
-        ((r * np.cos(a), r * np.sin(a), 0.0), (m.rim, chord, m.height), float(a))
-        for a in np.arange(m.sides) * 2 * np.pi / m.sides
-    ]
-    if m.handle is not None:
-        length, thickness, top = m.handle
-        boxes.append(((0.0, 0.0, (top - m.height) / 2), (length, thickness, top), 0.0))
-    return boxes
 
 
 def _carrier_parts(m: Movable) -> tuple[dict, list, list]:

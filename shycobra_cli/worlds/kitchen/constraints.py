@@ -30,6 +30,7 @@ from .world import KitchenWorld
 # the motions' collision constraints and the approaches' (CFree …, Approach …) are the
 # collisions module's; importing it here registers them with the rest of the kitchen's
 from . import collisions  # noqa: F401  isort: skip
+from . import movable_collisions  # noqa: F401  isort: skip
 
 
 def _fixed_target_error(world: KitchenWorld, q, station: str, target) -> np.ndarray:

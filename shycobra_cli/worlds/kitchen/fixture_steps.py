@@ -21,6 +21,7 @@ from .acceptance import KEPT, at_grip
 from .approach import FINGER_HOLD
 from .bullet import pb
 from .capture import FINGERTIP
+from .drawer_contents import in_drawer, slide_contents
 from .robot import FINGERS, OPEN
 
 if TYPE_CHECKING:
@@ -38,39 +39,9 @@ class FixtureSteps:
 
     def _slide_drawers(self) -> None:
         """Every drawer as the executor has it (``drawer`` pulled out, the others closed),
-        with what lies in it: the problem places a drawer's contents where they stand with
-        the drawer pulled out, so a closed drawer's contents slide in with it, drawer_travel
-        into the cabinet, and out again when it is opened. Left out there, they stood in
-        front of the closed drawer, where the hand reaching for its handle met them (the
-        grip's guarded approach stopped 63 mm short of the bar on the pear)."""
-        w = self.world
-        travel = np.array([w.scene.drawer_travel, 0.0, 0.0])
+        with what lies in it (``drawer_contents``)."""
         held = None if self.held is None else self.held[0]
-        for name in w.scene.drawers:
-            opened = name == self.drawer
-            for obj in w.scene.movables:
-                if obj != held and self._in_drawer(obj, name, pulled=not opened):
-                    self._shift(obj, -travel if opened else travel)
-        w.set_open_drawer(self.drawer)
-
-    def _in_drawer(self, obj: str, drawer: str, pulled: bool = True) -> bool:
-        """Whether the object stands in the drawer's footprint, the drawer pulled out (or
-        ``pulled=False``: closed)."""
-        w = self.world
-        d = w.scene.drawers[drawer]
-        pose = w.object_pose(obj)
-        centre = np.array([d.floor[0] - (w.scene.drawer_travel if pulled else 0.0), d.floor[1]])
-        return bool(
-            np.all(np.abs(pose[:2] - centre) <= np.array(d.inner[:2]) / 2)
-            and d.floor[2] - 0.01 <= pose[2] <= d.floor[2] + d.inner[2]
-        )
-
-    def _shift(self, obj: str, by: np.ndarray) -> None:
-        body, client = self.world.bodies.movables[obj], self.world.client
-        position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=client)
-        pb.resetBasePositionAndOrientation(
-            body, (np.asarray(position) + by).tolist(), orientation, physicsClientId=client
-        )
+        slide_contents(self.world, self.drawer, held)
 
     def _lost_handle(self, missed: str, grip: np.ndarray) -> StepOutcome:
         """A pull or push that ended with the bar out of the fingers' reach (the step's
@@ -89,7 +60,7 @@ class FixtureSteps:
         drawer = self.drawer
         if drawer is None:
             return StepOutcome(False, True, "nothing to look into: every drawer is closed", KEPT)
-        inside = self._in_drawer(obj, drawer)
+        inside = in_drawer(self.world, obj, drawer)
         fact = Atom("in-drawer", (obj, drawer))
         if not inside:
             return StepOutcome(

@@ -1,6 +1,6 @@
 """The movables' outer surfaces as clouds of points (their bottom centre the origin, z up), for
 the batched collision checks of a held object: a cylinder's side, bottom and top; a carrier's
-polygonal rim, floor and handle (``builder.carrier_boxes`` builds the same in PyBullet).
+polygonal rim, floor and handle (``carrier_boxes``: the boxes ``builder`` builds it of in PyBullet).
 Points are about SPACING apart: a box edge or corner poking into the surface between points is
 missed by at most about half that (docs/kitchen.md: the agreement with PyBullet)."""
 
@@ -59,6 +59,33 @@ def _box_surface(centre, size, spacing: float) -> np.ndarray:
     return grid[on] + np.asarray(centre)
 
 
+MAX_SHAPES = 16  # parts of one PyBullet compound shape: more are dropped without a word
+
+
+Box = tuple[tuple[float, float, float], tuple[float, float, float], float]
+
+
+def carrier_boxes(m: Movable) -> list[Box]:
+    """(centre relative to the body's centre, full size, yaw) of the boxes that make a
+    carrier's rim, one a side as wide as the rim and as high as the carrier, and its handle."""
+    parts = 1 + m.sides + (m.handle is not None)  # the floor is a cylinder
+    if m.sides < 3 or parts > MAX_SHAPES:
+        raise ValueError(
+            f"a carrier is at most {MAX_SHAPES} parts (the floor, 3 or more sides, the "
+            f"handle), not {parts}"
+        )
+    r = m.radius - m.rim / 2
+    chord = 2 * m.radius * np.tan(np.pi / m.sides)
+    boxes = [
+        ((r * np.cos(a), r * np.sin(a), 0.0), (m.rim, chord, m.height), float(a))
+        for a in np.arange(m.sides) * 2 * np.pi / m.sides
+    ]
+    if m.handle is not None:
+        length, thickness, top = m.handle
+        boxes.append(((0.0, 0.0, (top - m.height) / 2), (length, thickness, top), 0.0))
+    return boxes
+
+
 def surface_points(m: Movable, spacing: float = SPACING) -> np.ndarray:
     """(H, 3) points on the object's outer surface, in its frame (origin at its bottom
     centre)."""
@@ -105,4 +132,12 @@ def cloud(m: Movable, spacing: float = SPACING) -> tuple[np.ndarray, np.ndarray]
     return np.concatenate([surface, inside]), np.concatenate([np.zeros(len(surface)), depth])
 
 
-__all__ = ["INTERIOR", "SPACING", "cloud", "interior_points", "surface_points"]
+__all__ = [
+    "INTERIOR",
+    "MAX_SHAPES",
+    "SPACING",
+    "carrier_boxes",
+    "cloud",
+    "interior_points",
+    "surface_points",
+]

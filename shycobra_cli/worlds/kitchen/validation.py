@@ -13,8 +13,10 @@ import numpy as np
 from ...language.syntax import effect_literals
 from ...repair import Refusal
 from ..via_points import dense_path
+from .approach import APPROACH, approach_start
 from .bullet import pb
 from .capture import Capture
+from .drawer_contents import slide_contents
 from .geometry import Frame, matrix_from_quaternion
 from .robot import OPEN
 from .scene import RELEASE_OPENING
@@ -80,6 +82,11 @@ class Motion:
     load: tuple[str, ...]
     states: np.ndarray
     depths: np.ndarray
+    # the movables that were obstacles, and where (x, y, z, yaw); the object the motion
+    # picks is none from state ``approach`` on
+    obstacles: dict = field(default_factory=dict)
+    picked: str | None = None
+    approach: int = 0
 
 
 def validate(world: KitchenWorld, task, plan, on_motion=None) -> ValidationReport:
@@ -95,6 +102,7 @@ def validate(world: KitchenWorld, task, plan, on_motion=None) -> ValidationRepor
     for atom in task.problem.init:
         if atom.predicate == "at" and atom.args[1] in values:
             world.place_object(atom.args[0], values[atom.args[1]])
+    slide_contents(world, None, None)  # the drawers closed, with what lies in them
     held: tuple[str, np.ndarray] | None = None
     riders: dict[str, list[tuple[str, Frame]]] = {}  # carrier -> (object, frame on it)
     for k, (step, binding) in enumerate(
@@ -105,11 +113,27 @@ def validate(world: KitchenWorld, task, plan, on_motion=None) -> ValidationRepor
         load = riders.get(held[0], []) if held is not None else []
         if {"?q0", "?t", "?q"} <= env.keys():
             report.checks += 1
-            states, depths = _fine_path_depths(world, env["?q0"], env["?t"], env["?q"], held, load)
+            motion = (env["?q0"], env["?t"], env["?q"])
+            picked = _picked(step, env)
+            states, depths, cut = _fine_path_depths(world, *motion, held, load, station, picked)
             depth = float(np.max(depths))
             if on_motion is not None:
                 riding = tuple(obj for obj, _ in load)
-                on_motion(Motion(k, station, world.open_drawer, held, riding, states, depths))
+                others = {o: world.object_pose(o) for o in _obstacles(world, held, riding)}
+                on_motion(
+                    Motion(
+                        k,
+                        station,
+                        world.open_drawer,
+                        held,
+                        riding,
+                        states,
+                        depths,
+                        others,
+                        picked,
+                        cut,
+                    )
+                )
             if depth > COLLISION_TOLERANCE:
                 what = f"trajectory in collision ({1000 * depth:.1f} mm deep)"
                 refusal = _motion_refusal(world, k, states, depths, held, what)
@@ -120,7 +144,9 @@ def validate(world: KitchenWorld, task, plan, on_motion=None) -> ValidationRepor
                 station = args[0]
                 world.at_station(station)
             elif atom.predicate == "open":
-                world.set_open_drawer(args[0] if positive else None)
+                slide_contents(
+                    world, args[0] if positive else None, None if held is None else held[0]
+                )
             elif atom.predicate == "loaded" and positive:
                 obj, carrier = args[0], args[1]
                 riders.setdefault(carrier, []).append((obj, world.frame_on(carrier, obj)))
@@ -203,17 +229,42 @@ def _fine_states(q0, t, q1) -> np.ndarray:
     return dense_path(q0, t, q1, per_segment=FINE_STATES)
 
 
-def _fine_path_depths(world: KitchenWorld, q0, t, q1, held, load):
-    """The path's states (S, 7) and the deepest penetration (S,) at each, of the arm, the
-    held object and what rides on it."""
+def _picked(step, env) -> str | None:
+    """The object the step picks (its effect: holding it), if it picks one."""
+    for positive, atom in effect_literals(step.action.effect):
+        if atom.predicate == "holding" and positive:
+            return str(env.get(atom.args[0], atom.args[0]))
+    return None
+
+
+def _fine_path_depths(world: KitchenWorld, q0, t, q1, held, load, station: str, picked=None):
+    """The path's states (S, 7), the deepest penetration (S,) at each, of the arm, the held
+    object and what rides on it, into the kitchen and into every other movable — but the
+    object ``picked`` in the pick's last APPROACH m, where the fingers close around it (the
+    approach the executor drives in physics) — and the state that approach starts at."""
     states = _fine_states(q0[None], t[None], q1[None])[0]
+    riding = tuple(obj for obj, _ in load)
+    others = _obstacles(world, held, riding)
+    cut = len(states)
+    if picked is not None:
+        cut = approach_start(world.arm.tcp(states, station)[0], APPROACH)
     depths = np.zeros(len(states))
     for s, q in enumerate(states):
-        depths[s] = world.penetration_at(q, held)
-        if load:
+        obstacles = others if s < cut else tuple(o for o in others if o != picked)
+        if held is not None:
+            world.robot.set_arm(q)
+            world.place_held(held[0], q, held[1], arm_set=True)
             world.place_load(held[0], load)
-            depths[s] = max(depths[s], max(world.body_penetration(obj) for obj, _ in load))
-    return states, depths
+        depths[s] = world.penetration_at(q, held, obstacles, riding)
+        for obj in riding:
+            depths[s] = max(depths[s], world.body_penetration(obj, obstacles))
+    return states, depths, cut
+
+
+def _obstacles(world: KitchenWorld, held, riding) -> tuple[str, ...]:
+    """The movables a motion must keep out of: all but the one held and what rides on it."""
+    holding = None if held is None else held[0]
+    return tuple(o for o in world.scene.movables if o not in riding and o != holding)
 
 
 def _motion_refusal(world: KitchenWorld, k: int, states, depths, held, what: str) -> Refusal:

@@ -307,25 +307,32 @@ class KitchenWorld:
             )
         self.solid_now = names
 
-    def penetration_at(self, q, held: tuple[str, np.ndarray] | None = None) -> float:
+    def penetration_at(
+        self, q, held: tuple[str, np.ndarray] | None = None, obstacles=(), riders=()
+    ) -> float:
         """Deepest penetration (m) of the arm at q — and of the object ``held`` = (name, grasp)
-        — into the kitchen in its current state; movables are not obstacles, the fingers may
-        touch the drawers."""
-        ignore = set(self.bodies.movables.values())
-        self.solid(() if held is None else (held[0],))
+        — into the kitchen in its current state and into the movables ``obstacles`` (the
+        others are not obstacles); the ``riders`` on the held carrier are obstacles of the
+        arm, not of the carrier they stand on. The fingers may touch the drawers' handles."""
+        arm_hits = {self.bodies.movables[o] for o in (*obstacles, *riders)}
+        ignore = set(self.bodies.movables.values()) - arm_hits
+        self.solid((*obstacles, *riders, *(() if held is None else (held[0],))))
         self.robot.set_arm(q)
         body = self.place_held(held[0], q, held[1], arm_set=True) if held is not None else None
         depth = self.robot.penetration(ignore, self.bodies.cabinet, self.handle_zones())
         if body is not None:
-            depth = max(depth, self.robot.body_penetration(body, ignore | {body}))
+            rode = {self.bodies.movables[o] for o in riders}
+            depth = max(depth, self.robot.body_penetration(body, ignore | rode | {body}))
         return depth
 
-    def body_penetration(self, obj: str) -> float:
-        """Deepest penetration (m) of the movable object into the kitchen's fixed parts (other
-        movables and the hand do not count), in the current state."""
-        self.solid((obj,))
+    def body_penetration(self, obj: str, obstacles=()) -> float:
+        """Deepest penetration (m) of the movable object into the kitchen's fixed parts and
+        into the movables ``obstacles`` (other movables and the hand do not count), in the
+        current state."""
+        self.solid((obj, *obstacles))
         pb.performCollisionDetection(physicsClientId=self.client)
-        ignore = set(self.bodies.movables.values())
+        hit = {self.bodies.movables[o] for o in obstacles}
+        ignore = set(self.bodies.movables.values()) - hit
         return self.robot.body_penetration(self.bodies.movables[obj], ignore)
 
     def bounds(self, type_name: str):

@@ -26,6 +26,7 @@ import numpy as np
 from .collision_kernel import box_rows, deepest
 from .kernels import FIXED, PRISMATIC, REVOLUTE, kernel_array
 from .kinematics import Chain
+from .obstacle_kernel import obstacle_deepest
 from .spheres import SphereModel
 
 # Two links' spheres overlap by the sum of their overshoots (each 9-15 mm on the Panda's arm)
@@ -125,6 +126,34 @@ class Held:
             out_c.append(centre)
             out_r.append(float(np.max(np.linalg.norm(part - centre, axis=1))) + 1e-9)
         return np.array(out_c).reshape(-1, 3), np.array(out_r)
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A movable object as an obstacle, in its own frame (origin at its bottom centre, z up):
+    a solid upright cylinder standing on the origin (``cylinder`` = (radius, height)) and
+    boxes (``boxes``), either or both; ``reach``: how far from the origin any of it is."""
+
+    cylinder: tuple[float, float] | None = None
+    boxes: Boxes | None = None
+
+    @cached_property
+    def reach(self) -> float:
+        far = 0.0
+        if self.cylinder is not None:
+            far = float(np.hypot(*self.cylinder))
+        if self.boxes is not None and len(self.boxes.centre):
+            corners = np.abs(self.boxes.centre) + np.einsum(
+                "bij,bj->bi", np.abs(self.boxes.rotation), self.boxes.half
+            )
+            far = max(far, float(np.max(np.linalg.norm(corners, axis=1))))
+        return far
+
+    @cached_property
+    def kernel_shape(self) -> tuple[np.ndarray, np.ndarray]:
+        cylinder = np.zeros(2) if self.cylinder is None else np.asarray(self.cylinder, float)
+        boxes = np.zeros((15, 0)) if self.boxes is None else self.boxes.rows
+        return cylinder, boxes
 
 
 @dataclass(frozen=True)
@@ -258,6 +287,54 @@ class CollisionModel:
         out[self.column[active]] = reach[active]
         return out
 
+    def obstacle_penetration(
+        self,
+        paths: np.ndarray,
+        rotation: np.ndarray,
+        position: np.ndarray,
+        obstacle: Obstacle,
+        held: Held | None = None,
+        exempt: np.ndarray | None = None,
+        cap: float = np.inf,
+        links: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Deepest penetration (m, >= 0) of the robot and of ``held`` along each path (N, S,
+        dof) into the obstacle, its frame per path (``rotation`` (N, 3, 3), ``position``
+        (N, 3), robot root frame); each path's states from ``exempt`` (N,) on not checked;
+        ``links``: (L + 1,) which links count (kernel positions; None: all)."""
+        paths = np.asarray(paths, dtype=float)
+        if paths.ndim == 2:
+            paths = paths[:, None]
+        n = len(paths)
+        if held is None:
+            points, held_link, depth_in = np.zeros((0, 3)), -1, np.zeros(0)
+            chunk_c, chunk_r = np.zeros((0, 3)), np.zeros(0)
+            held_r, held_p = np.zeros((n, 3, 3)), np.zeros((n, 3))
+        else:
+            points, chunk_c, chunk_r = held.points, held.chunk_centre, held.chunk_radius
+            depth_in = np.zeros(len(points)) if held.depth is None else held.depth
+            held_r = kernel_array(np.broadcast_to(held.rotation, (n, 3, 3)))
+            held_p = kernel_array(np.broadcast_to(held.offset, (n, 3)))
+            held_link = held.link + 1
+        if exempt is None:
+            exempt = np.full(n, paths.shape[1])
+        cylinder, boxes = obstacle.kernel_shape
+        radius, bound_radius = self.radius, self.bound_radius
+        if links is not None:  # a link left out: spheres that never reach anything
+            bound_radius = np.where(links, self.bound_radius, -np.inf)
+            owner = np.repeat(np.arange(len(links)), np.diff(self.first))
+            radius = np.where(links[owner], self.radius, -np.inf)
+        return obstacle_deepest(
+            kernel_array(paths),
+            self.origin_r, self.origin_t, self.axis, self.kind, self.parent, self.column,
+            self.value, self.first, self.local, kernel_array(radius), self.bound_centre,
+            kernel_array(bound_radius), kernel_array(points.T), kernel_array(chunk_c.T),
+            kernel_array(chunk_r), kernel_array(depth_in), held_r, held_p, held_link, CHUNK,
+            kernel_array(np.broadcast_to(rotation, (n, 3, 3))),
+            kernel_array(np.broadcast_to(position, (n, 3))), cylinder, boxes,
+            obstacle.reach, kernel_array(exempt, np.int64), float(cap),
+        )  # fmt: skip
+
     def penetration(
         self,
         paths: np.ndarray,
@@ -298,4 +375,4 @@ class CollisionModel:
         )  # fmt: skip
 
 
-__all__ = ["Boxes", "CollisionModel", "Held"]
+__all__ = ["Boxes", "CollisionModel", "Held", "Obstacle"]

@@ -1,0 +1,57 @@
+"""What lies in the cabinet's drawers moves with them: the problem places a drawer's contents
+where they stand with the drawer pulled out, so a closed drawer's contents slide in with it,
+drawer_travel into the cabinet, and out again when it is opened. Left out there, they stood
+in front of the closed drawer, where the hand reaching for its handle met them (the grip's
+guarded approach stopped 63 mm short of the bar on the pear). The executor and the physics
+replay keep the drawers so."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .bullet import pb
+
+if TYPE_CHECKING:
+    from .world import KitchenWorld
+
+
+def in_drawer(world: KitchenWorld, obj: str, drawer: str, pulled: bool = True) -> bool:
+    """Whether the object stands in the drawer's footprint, the drawer pulled out (or
+    ``pulled=False``: closed)."""
+    d = world.scene.drawers[drawer]
+    pose = world.object_pose(obj)
+    return footprint_holds(world, drawer, pose, pulled) and bool(
+        d.floor[2] - 0.01 <= pose[2] <= d.floor[2] + d.inner[2]
+    )
+
+
+def footprint_holds(world: KitchenWorld, drawer: str, pose, pulled: bool = True) -> bool:
+    """Whether (x, y) of ``pose`` lies in the drawer's footprint (pulled out, or closed)."""
+    d = world.scene.drawers[drawer]
+    centre = np.array([d.floor[0] - (world.scene.drawer_travel if pulled else 0.0), d.floor[1]])
+    return bool(np.all(np.abs(np.asarray(pose)[:2] - centre) <= np.array(d.inner[:2]) / 2))
+
+
+def slide_contents(world: KitchenWorld, open_drawer: str | None, held: str | None) -> None:
+    """Every drawer as ``open_drawer`` says (None: all closed), with what lies in it (but the
+    object ``held``): pulled out with the open drawer, slid in with a closed one."""
+    travel = np.array([world.scene.drawer_travel, 0.0, 0.0])
+    for name in world.scene.drawers:
+        opened = name == open_drawer
+        for obj in world.scene.movables:
+            if obj != held and in_drawer(world, obj, name, pulled=not opened):
+                _shift(world, obj, -travel if opened else travel)
+    world.set_open_drawer(open_drawer)
+
+
+def _shift(world: KitchenWorld, obj: str, by: np.ndarray) -> None:
+    body, client = world.bodies.movables[obj], world.client
+    position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+    pb.resetBasePositionAndOrientation(
+        body, (np.asarray(position) + by).tolist(), orientation, physicsClientId=client
+    )
+
+
+__all__ = ["footprint_holds", "in_drawer", "slide_contents"]
