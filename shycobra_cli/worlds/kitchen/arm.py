@@ -278,8 +278,7 @@ class KitchenArm:
         rotation = np.einsum("ij,njk->nik", r, yaw_matrices(poses[:, 3]))
         obstacle = self.obstacle(obj)
         points = held if held is None or isinstance(held, Held) else self.held_points(*held)
-        extra = 0.0 if points is None else float(np.max(np.linalg.norm(points.points, axis=1)))
-        near = np.linalg.norm(position, axis=1) <= REACH + obstacle.reach + extra
+        near = self.within_reach(station, obj, poses, points)
         out = np.zeros(len(paths))
         if not near.any():
             return out
@@ -301,6 +300,17 @@ class KitchenArm:
             None if fingers is None else self._finger_links == fingers,
         )
         return out
+
+    def within_reach(self, station: str, obj: str, poses: np.ndarray, held=None) -> np.ndarray:
+        """(N,) whether the movable at each pose (N, 4) is near enough the station's arm
+        (REACH, and the reach of what it holds) for any part of them to meet."""
+        r, t = self.to_root(station)
+        position = np.asarray(poses, float)[:, :3] @ r.T + t
+        extra = 0.0
+        if held is not None:
+            points = held if isinstance(held, Held) else self.held_points(held[0], np.zeros(2))
+            extra = float(np.max(np.linalg.norm(points.points, axis=1)))
+        return np.linalg.norm(position, axis=1) <= REACH + self.obstacle(obj).reach + extra
 
     @cached_property
     def _finger_links(self) -> np.ndarray:

@@ -80,39 +80,45 @@ def _clear(world, station, drawer, obj2, p2, q0, t, q1, held=None, g=None):
     refused."""
     world.movable(obj2)  # a known object, else the one-line error
     p2 = np.asarray(p2, float)
-    paths = dense_path(q0, t, q1, per_segment=world.path_states)
-    n, s, _ = paths.shape
-    skip = _in_closed_drawer(world, p2, drawer)
+    out = np.zeros(len(p2))
+    skip = _in_closed_drawer(world, p2, drawer) | ~world.arm.within_reach(station, obj2, p2, held)
     if held is not None:
         skip |= _riding(world, station, held[0], g, q0, p2) | (obj2 == held[0])
+    rows = np.flatnonzero(~skip)
+    if not len(rows):
+        return out
+    paths = dense_path(q0[rows], t[rows], q1[rows], per_segment=world.path_states)
+    p2 = p2[rows]
+    held_g = None if held is None else np.asarray(held[1])[rows]
+    n, s, _ = paths.shape
     hand = world.arm.tcp(paths.reshape(-1, 7), station)[0].reshape(n, s, 3)
     start, end = _at_hand(world, obj2, p2, hand[:, 0]), _at_hand(world, obj2, p2, hand[:, -1])
-    out = np.zeros(n)
-    held_g = None if held is None else np.asarray(held[1])
-    whole = np.flatnonzero(~skip & ~start & ~end)
+    depth = np.zeros(n)
+    whole = np.flatnonzero(~start & ~end)
     if len(whole):
         points = None if held is None else (held[0], held_g[whole])
-        out[whole] = world.arm.obstacle_penetration(
+        depth[whole] = world.arm.obstacle_penetration(
             paths[whole], station, obj2, p2[whole], points, cap=PENETRATION_CAP
         )
-    ends = np.flatnonzero(~skip & (start | end))
+    ends = np.flatnonzero(start | end)
     if len(ends):  # state by state, the end states' depths subtracted in their approaches
         flat = paths[ends].reshape(-1, 1, 7)
         poses = np.repeat(p2[ends], s, axis=0)
         points = None if held is None else (held[0], np.repeat(held_g[ends], s, axis=0))
         arm = world.arm
         fingers = arm.obstacle_penetration(flat, station, obj2, poses, fingers=True)
-        depth = arm.obstacle_penetration(flat, station, obj2, poses, points, fingers=False)
-        depth = depth.reshape(len(ends), s)
+        each = arm.obstacle_penetration(flat, station, obj2, poses, points, fingers=False)
+        each = each.reshape(len(ends), s)
         travelled = _travelled(hand[ends])
         first = (travelled <= APPROACH) & start[ends, None]
         last = (travelled[:, -1:] - travelled <= APPROACH) & end[ends, None]
-        rest = np.where(first | last, 0.0, depth).max(axis=1)
-        out_first = np.where(first, depth - depth[:, :1], 0.0).max(axis=1)
-        out_last = np.where(last, depth - depth[:, -1:], 0.0).max(axis=1)
+        rest = np.where(first | last, 0.0, each).max(axis=1)
+        out_first = np.where(first, each - each[:, :1], 0.0).max(axis=1)
+        out_last = np.where(last, each - each[:, -1:], 0.0).max(axis=1)
         worst = np.maximum.reduce([fingers.reshape(len(ends), s).max(axis=1), rest, out_first,
                                    out_last])  # fmt: skip
-        out[ends] = np.minimum(worst, PENETRATION_CAP)
+        depth[ends] = np.minimum(worst, PENETRATION_CAP)
+    out[rows] = depth
     return out
 
 

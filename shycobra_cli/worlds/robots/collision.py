@@ -306,6 +306,7 @@ class CollisionModel:
         if paths.ndim == 2:
             paths = paths[:, None]
         n = len(paths)
+        held_c, held_rad = np.zeros(3), 0.0
         if held is None:
             points, held_link, depth_in = np.zeros((0, 3)), -1, np.zeros(0)
             chunk_c, chunk_r = np.zeros((0, 3)), np.zeros(0)
@@ -316,6 +317,8 @@ class CollisionModel:
             held_r = kernel_array(np.broadcast_to(held.rotation, (n, 3, 3)))
             held_p = kernel_array(np.broadcast_to(held.offset, (n, 3)))
             held_link = held.link + 1
+            held_c = (points.max(axis=0) + points.min(axis=0)) / 2
+            held_rad = float(np.max(np.linalg.norm(points - held_c, axis=1))) + 1e-9
         if exempt is None:
             exempt = np.full(n, paths.shape[1])
         cylinder, boxes = obstacle.kernel_shape
@@ -330,7 +333,7 @@ class CollisionModel:
             self.value, self.first, self.local, kernel_array(radius), self.bound_centre,
             kernel_array(bound_radius), kernel_array(points.T), kernel_array(chunk_c.T),
             kernel_array(chunk_r), kernel_array(depth_in), held_r, held_p, held_link, CHUNK,
-            kernel_array(np.broadcast_to(rotation, (n, 3, 3))),
+            kernel_array(held_c), held_rad, kernel_array(np.broadcast_to(rotation, (n, 3, 3))),
             kernel_array(np.broadcast_to(position, (n, 3))), cylinder, boxes,
             obstacle.reach, kernel_array(exempt, np.int64), float(cap),
         )  # fmt: skip

@@ -46,13 +46,15 @@ def _to_obstacle(x, y, z, rot, pos, i, out) -> None:
 def obstacle_deepest(
     paths, origin_r, origin_t, axis, kind, parent, column, value, first, local, radius,
     bound_c, bound_r, points, chunk_c, chunk_r, depth_in, held_r, held_p, held_link, chunk,
-    obstacle_r, obstacle_p, cylinder, boxes, reach, exempt, cap,
+    held_c, held_rad, obstacle_r, obstacle_p, cylinder, boxes, reach, exempt, cap,
 ):  # fmt: skip
     """(N,) deepest penetration (>= 0) of each path (N, S, dof) into row i's obstacle, its
     frame ``obstacle_r`` (N, 3, 3) / ``obstacle_p`` (N, 3) (root frame), its shape
     ``cylinder`` (radius, height; radius 0: none) and ``boxes`` (15, K) (obstacle frame),
     every part of it within ``reach`` of its origin; states from ``exempt`` (N,) on
-    skipped."""
+    skipped. The held
+    object lies within ``held_rad`` of ``held_c`` (its frame): it is tested only where that
+    sphere reaches deeper than the deepest so far."""
     n, s_states = paths.shape[0], paths.shape[1]
     n_links = origin_r.shape[0] + 1
     n_points, n_chunks = points.shape[1], chunk_r.shape[0]
@@ -96,7 +98,13 @@ def obstacle_deepest(
                                       + lr[h, x, 2] * held_r[i, 2, y])  # fmt: skip
                     opos[x] = (lr[h, x, 0] * held_p[i, 0] + lr[h, x, 1] * held_p[i, 1]
                                + lr[h, x, 2] * held_p[i, 2] + lp[h, x])  # fmt: skip
-                for c in range(n_chunks):
+                for a in range(3):
+                    world_p[a] = (orot[a, 0] * held_c[0] + orot[a, 1] * held_c[1]
+                                  + orot[a, 2] * held_c[2] + opos[a])  # fmt: skip
+                _to_obstacle(world_p[0], world_p[1], world_p[2], obstacle_r, obstacle_p, i,
+                             local_p)  # fmt: skip
+                gap = np.sqrt(local_p[0] ** 2 + local_p[1] ** 2 + local_p[2] ** 2)
+                for c in range(n_chunks if held_rad + reach - gap > top else 0):
                     for a in range(3):
                         world_p[a] = (orot[a, 0] * chunk_c[0, c] + orot[a, 1] * chunk_c[1, c]
                                       + orot[a, 2] * chunk_c[2, c] + opos[a])  # fmt: skip
