@@ -158,3 +158,30 @@ def test_the_rebinding_registry_adds_the_refusals_and_leaves_the_registry_alone(
     assert spec is not None and spec.arg_types == ("conf",) and spec.tolerance == 0.0
     assert rebinding.find_constraint("CFree", "kitchen") is not None
     assert REGISTRY.constraints == before
+
+
+def test_plan_json_says_how_many_repairs_and_what_physics_refused():
+    import json
+
+    from click.testing import CliRunner
+
+    from shycobra_cli.cli import main
+
+    result = CliRunner().invoke(main, ["plan", *map(str, RETRIEVE), "--json"])
+    out = json.loads(result.output)
+    assert isinstance(out["repairs"], int) and out["repairs"] >= 0
+    assert (out["repairs"] == 0) == (out["refused"] == [])  # a refusal each repair started
+    # solved means the binding kept is one the replay accepted
+    assert (out["status"] == "solved") == (result.exit_code == 0)
+    if out["status"] == "solved":
+        assert out["validation"]["ok"]
+
+
+def test_a_negative_repair_count_is_a_usage_error():
+    from click.testing import CliRunner
+
+    from shycobra_cli.cli import main
+
+    result = CliRunner().invoke(main, ["plan", *map(str, RETRIEVE), "--max-repairs", "-1"])
+    assert result.exit_code == 2
+    assert "--max-repairs" in result.output
