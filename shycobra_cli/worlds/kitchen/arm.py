@@ -10,23 +10,25 @@ physics validation has them. Poses are world frame; the arm's root frame is the 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
 from ...errors import InputError
-from ..robots.collision import Boxes, CollisionModel, Held, Obstacle
+from ..robots.collision import Boxes, CollisionModel, Held
 from ..robots.ik import pose_error, solve
 from ..robots.kernels import chain_arrays, link_frame
 from ..robots.kinematics import Chain
 from ..robots.spec import PANDA, joint_index
 from ..robots.spheres import SphereModel
 from ..robots.urdf import read_urdf
+from .arm_obstacles import REACH, ArmObstacles
+from .geometry import yaw_matrices
 from .obstacles import BASE, HANDLE, base_box, drawer_boxes, fixed_boxes, root_frame
 from .scene import Movable, Scene
-from .shapes import carrier_boxes, cloud
+from .shapes import cloud, load_envelope
 
 ROBOT = PANDA  # the robot a kitchen world loads (``robots/data/panda.json``)
 SPHERES = ROBOT.spheres
@@ -48,7 +50,6 @@ ARM_LINKS, HAND_LINKS, ROOT_LINK = 0, 1, 2
 IGNORED_PAIRS = {
     tuple(sorted((_DESCRIPTION.index(a), _DESCRIPTION.index(b)))) for a, b in ROBOT.ignored_pairs
 }
-REACH = 1.5  # m from the root beyond which no box can touch the arm or what it holds
 IK_ITERATIONS = 60  # damped least-squares steps (benchmarks/geometry.py: ik_ms, ik_success)
 RETRY_ROUNDS = 2
 # rad a joint may turn between a posture and its pre-grasp 8 cm back and still be the same
@@ -79,35 +80,8 @@ def grasp_frames(m: Movable, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return position, np.stack([np.cross(fingers, approach), fingers, approach], axis=2)
 
 
-def load_envelope(scene: Scene, carrier: str) -> tuple[np.ndarray, np.ndarray] | None:
-    """Where a carrier's load may be, as points (its frame) and their depths: the solid
-    cylinder over its load disc (``Movable.load_disc``, where OnTray keeps a load's
-    footprint) as tall as the tallest movable that fits in it, standing on its floor; None
-    for an object that carries nothing. The collision checks of a carried tray do not know
-    what rides on it, nor where: this holds whatever does (the pear on the tray, carried,
-    was 54.6 mm into the kitchen where the tray alone was clear: serve-meal seed 4,
-    SS-Replan*)."""
-    m = scene.movables[carrier]
-    if not m.rim:
-        return None
-    x, y, radius = m.load_disc()
-    riders = [o for n, o in scene.movables.items() if n != carrier and o.radius <= radius]
-    if not riders:
-        return None
-    tallest = max(riders, key=lambda o: o.height)
-    points, depth = cloud(replace(tallest, radius=radius, rim=0.0, handle=None))
-    return points + np.array([x, y, m.floor]), depth
-
-
-def yaw_matrices(yaw: np.ndarray) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    out = np.zeros((len(yaw), 3, 3))
-    out[:, 0, 0], out[:, 0, 1], out[:, 1, 0], out[:, 1, 1], out[:, 2, 2] = c, -s, s, c, 1.0
-    return out
-
-
 @dataclass
-class KitchenArm:
+class KitchenArm(ArmObstacles):
     scene: Scene
     chain: Chain
     model: CollisionModel
@@ -234,90 +208,6 @@ class KitchenArm:
         minus its clearance)."""
         points = held if held is None or isinstance(held, Held) else self.held_points(*held)
         return self.model.penetration(paths, self.boxes(station, drawer), points, cap, floor)
-
-    def obstacle(self, obj: str) -> Obstacle:
-        """The movable as an obstacle, its frame: a solid cylinder, or a carrier's floor (a
-        disc) with the boxes of its rim and handle (``shapes.carrier_boxes``, as PyBullet
-        has it)."""
-        if obj not in self._obstacles:
-            m = self.movable(obj)
-            if not m.rim:
-                self._obstacles[obj] = Obstacle(cylinder=(m.radius, m.height))
-            else:
-                parts = carrier_boxes(m)
-                centre = np.array([at for at, _, _ in parts]) + np.array([0, 0, m.height / 2])
-                half = np.array([size for _, size, _ in parts]) / 2
-                rotation = yaw_matrices(np.array([yaw for _, _, yaw in parts]))
-                groups = np.zeros(len(parts), dtype=np.int64)
-                boxes = Boxes(centre, rotation, half, groups)
-                self._obstacles[obj] = Obstacle((m.radius - m.rim / 2, m.floor), boxes)
-        return self._obstacles[obj]
-
-    def obstacle_penetration(
-        self,
-        paths: np.ndarray,
-        station: str,
-        obj: str,
-        poses: np.ndarray,
-        held: tuple[str, np.ndarray] | Held | None = None,
-        exempt: np.ndarray | None = None,
-        cap: float = np.inf,
-        fingers: bool | None = None,
-    ) -> np.ndarray:
-        """Deepest penetration (m) of the arm — and of ``held`` — along each path (N, S, 7)
-        at the station into the movable ``obj`` standing at ``poses`` (N, 4) (x, y, z, yaw of
-        its bottom centre, world), a pose a path; a path's states from ``exempt`` (N,) on
-        are not checked; ``fingers`` True: the fingers alone, False: all but them (None:
-        everything). Objects out of the arm's reach cost nothing."""
-        paths = np.asarray(paths, dtype=float)
-        if paths.ndim == 2:
-            paths = paths[:, None]
-        poses = np.broadcast_to(np.asarray(poses, float), (len(paths), 4))
-        r, t = self.to_root(station)
-        position = poses[:, :3] @ r.T + t
-        rotation = np.einsum("ij,njk->nik", r, yaw_matrices(poses[:, 3]))
-        obstacle = self.obstacle(obj)
-        points = held if held is None or isinstance(held, Held) else self.held_points(*held)
-        near = self.within_reach(station, obj, poses, points)
-        out = np.zeros(len(paths))
-        if not near.any():
-            return out
-        if points is not None:
-            rows = np.flatnonzero(near)
-            points = replace(
-                points,
-                rotation=np.broadcast_to(points.rotation, (len(paths), 3, 3))[rows],
-                offset=np.broadcast_to(points.offset, (len(paths), 3))[rows],
-            )
-        out[near] = self.model.obstacle_penetration(
-            paths[near],
-            rotation[near],
-            position[near],
-            obstacle,
-            points,
-            None if exempt is None else np.asarray(exempt)[near],
-            cap,
-            None if fingers is None else self._finger_links == fingers,
-        )
-        return out
-
-    def within_reach(self, station: str, obj: str, poses: np.ndarray, held=None) -> np.ndarray:
-        """(N,) whether the movable at each pose (N, 4) is near enough the station's arm
-        (REACH, and the reach of what it holds) for any part of them to meet."""
-        r, t = self.to_root(station)
-        position = np.asarray(poses, float)[:, :3] @ r.T + t
-        extra = 0.0
-        if held is not None:
-            points = held if isinstance(held, Held) else self.held_points(held[0], np.zeros(2))
-            extra = float(np.max(np.linalg.norm(points.points, axis=1)))
-        return np.linalg.norm(position, axis=1) <= REACH + self.obstacle(obj).reach + extra
-
-    @cached_property
-    def _finger_links(self) -> np.ndarray:
-        """(L + 1,) whether each link (kernel positions: the root first) is a finger."""
-        out = np.zeros(len(self.model.first) - 1, dtype=bool)
-        out[[f + 1 for f in FINGERS]] = True
-        return out
 
     def joint_reach(self, held: tuple[str, np.ndarray] | Held | None = None) -> np.ndarray:
         """(7,) per joint, how far from its axis anything it moves may be (m): the arm's

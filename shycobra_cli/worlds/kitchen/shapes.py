@@ -6,9 +6,11 @@ missed by at most about half that (docs/kitchen.md: the agreement with PyBullet)
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from .scene import Movable
+from .scene import Movable, Scene
 
 # m between neighbouring points: less than the thinnest wall a point cloud must not let slip
 # between its points (the saucepan's 8 mm; at 1 cm, with faces 3 cm apart inside, a held pear
@@ -84,6 +86,26 @@ def carrier_boxes(m: Movable) -> list[Box]:
         length, thickness, top = m.handle
         boxes.append(((0.0, 0.0, (top - m.height) / 2), (length, thickness, top), 0.0))
     return boxes
+
+
+def load_envelope(scene: Scene, carrier: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """Where a carrier's load may be, as points (its frame) and their depths: the solid
+    cylinder over its load disc (``Movable.load_disc``, where OnTray keeps a load's
+    footprint) as tall as the tallest movable that fits in it, standing on its floor; None
+    for an object that carries nothing. The collision checks of a carried tray do not know
+    what rides on it, nor where: this holds whatever does (the pear on the tray, carried,
+    was 54.6 mm into the kitchen where the tray alone was clear: serve-meal seed 4,
+    SS-Replan*)."""
+    m = scene.movables[carrier]
+    if not m.rim:
+        return None
+    x, y, radius = m.load_disc()
+    riders = [o for n, o in scene.movables.items() if n != carrier and o.radius <= radius]
+    if not riders:
+        return None
+    tallest = max(riders, key=lambda o: o.height)
+    points, depth = cloud(replace(tallest, radius=radius, rim=0.0, handle=None))
+    return points + np.array([x, y, m.floor]), depth
 
 
 def surface_points(m: Movable, spacing: float = SPACING) -> np.ndarray:
