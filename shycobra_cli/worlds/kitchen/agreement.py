@@ -170,8 +170,8 @@ def model_depths(world: KitchenWorld, motion, floor: float = 0.0) -> np.ndarray:
         into = arm.obstacle_penetration(
             motion.states[:, None], motion.station, obj, np.tile(pose, (n, 1)), held, exempt
         )
-        depth = np.maximum(depth, into)
-    return depth
+        depth = np.maximum(depth, np.where(into > 0.0, into, -np.inf))  # a signed clearance
+    return depth  # stays the kitchen's
 
 
 def accepted_depth(held: bool) -> float:

@@ -28,7 +28,7 @@ from .arm_obstacles import REACH, ArmObstacles
 from .geometry import yaw_matrices
 from .obstacles import BASE, HANDLE, base_box, drawer_boxes, fixed_boxes, root_frame
 from .scene import Movable, Scene
-from .shapes import cloud, load_envelope
+from .shapes import carrier_part_boxes, cloud, convex_cylinders, load_envelope
 
 ROBOT = PANDA  # the robot a kitchen world loads (``robots/data/panda.json``)
 SPHERES = ROBOT.spheres
@@ -189,8 +189,12 @@ class KitchenArm(ArmObstacles):
         rotation = np.swapaxes(gr, 1, 2)
         offset = -np.einsum("nij,nj->ni", rotation, gp)
         m = self.movable(obj)
-        cylinder = None if m.rim else (m.radius, m.height)
-        return Held(points, centre, radius, rotation, offset, TCP, depth, cylinder)
+        boxes = None
+        if m.rim:
+            centre_b, rotation_b, half_b = carrier_part_boxes(m)
+            boxes = Boxes(centre_b, rotation_b, half_b, np.zeros(len(half_b), dtype=np.int64))
+        cylinders = convex_cylinders(self.scene, obj)
+        return Held(points, centre, radius, rotation, offset, TCP, depth, cylinders, boxes)
 
     def penetration(
         self,

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..robots.collision import Boxes, Held, Obstacle
 from .geometry import yaw_matrices
-from .shapes import carrier_boxes
+from .shapes import carrier_part_boxes
 
 REACH = 1.5  # m from the root beyond which no box can touch the arm or what it holds
 
@@ -27,12 +27,8 @@ class ArmObstacles:
             if not m.rim:
                 self._obstacles[obj] = Obstacle(cylinder=(m.radius, m.height))
             else:
-                parts = carrier_boxes(m)
-                centre = np.array([at for at, _, _ in parts]) + np.array([0, 0, m.height / 2])
-                half = np.array([size for _, size, _ in parts]) / 2
-                rotation = yaw_matrices(np.array([yaw for _, _, yaw in parts]))
-                groups = np.zeros(len(parts), dtype=np.int64)
-                boxes = Boxes(centre, rotation, half, groups)
+                centre, rotation, half = carrier_part_boxes(m)
+                boxes = Boxes(centre, rotation, half, np.zeros(len(half), dtype=np.int64))
                 self._obstacles[obj] = Obstacle((m.radius - m.rim / 2, m.floor), boxes)
         return self._obstacles[obj]
 

@@ -97,15 +97,52 @@ def load_envelope(scene: Scene, carrier: str) -> tuple[np.ndarray, np.ndarray] |
     was 54.6 mm into the kitchen where the tray alone was clear: serve-meal seed 4,
     SS-Replan*)."""
     m = scene.movables[carrier]
-    if not m.rim:
+    envelope = _envelope_disc(scene, carrier) if m.rim else None
+    if envelope is None:
         return None
+    (x, y, radius), height = envelope
+    stand_in = replace(m, radius=radius, height=height, rim=0.0, handle=None)
+    points, depth = cloud(stand_in)
+    return points + np.array([x, y, m.floor]), depth
+
+
+def carrier_part_boxes(m: Movable) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The boxes of a carrier's rim and handle (``carrier_boxes``) in its frame (origin at
+    its bottom centre): centres (B, 3), rotations (B, 3, 3), half extents (B, 3)."""
+    parts = carrier_boxes(m)
+    centre = np.array([at for at, _, _ in parts]) + np.array([0.0, 0.0, m.height / 2])
+    half = np.array([size for _, size, _ in parts]) / 2
+    yaw = np.array([a for _, _, a in parts])
+    c, s = np.cos(yaw), np.sin(yaw)
+    rotation = np.zeros((len(parts), 3, 3))
+    rotation[:, 0, 0], rotation[:, 0, 1], rotation[:, 1, 0], rotation[:, 1, 1] = c, -s, s, c
+    rotation[:, 2, 2] = 1.0
+    return centre, rotation, half
+
+
+def convex_cylinders(scene: Scene, name: str) -> np.ndarray:
+    """(C, 5) the solid cylinders (radius, height, bottom centre x, y, z; axes along z) among
+    the convex parts of the movable as the arm holds it: a solid body itself; a carrier's
+    floor, and its load's envelope (``load_envelope``)."""
+    m = scene.movables[name]
+    if not m.rim:
+        return np.array([[m.radius, m.height, 0.0, 0.0, 0.0]])
+    out = [[m.radius - m.rim / 2, m.floor, 0.0, 0.0, 0.0]]
+    envelope = _envelope_disc(scene, name)
+    if envelope is not None:
+        (x, y, radius), height = envelope
+        out.append([radius, height, x, y, m.floor])
+    return np.array(out)
+
+
+def _envelope_disc(scene: Scene, carrier: str):
+    """((x, y, radius), height) of a carrier's load envelope, None if nothing fits on it."""
+    m = scene.movables[carrier]
     x, y, radius = m.load_disc()
     riders = [o for n, o in scene.movables.items() if n != carrier and o.radius <= radius]
     if not riders:
         return None
-    tallest = max(riders, key=lambda o: o.height)
-    points, depth = cloud(replace(tallest, radius=radius, rim=0.0, handle=None))
-    return points + np.array([x, y, m.floor]), depth
+    return (x, y, radius), max(o.height for o in riders)
 
 
 def surface_points(m: Movable, spacing: float = SPACING) -> np.ndarray:

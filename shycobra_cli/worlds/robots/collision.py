@@ -87,7 +87,7 @@ class Boxes:
 
 
 CHUNK = 16  # consecutive points of a held cloud share a bounding sphere
-# m: how much deeper than its deepest point a held cylinder may be in a box its points reach
+# m: how much deeper than its deepest point a held object may be in a box its points reach
 # — the worst under-estimate measured on the states of planned motions before the correction
 # (benchmarks/geometry.py, every packaged kitchen plan, seeds 0-9, both algorithms: 4.84 mm,
 # the held pear's bottom edge over the saucepan's 8 mm wall), rounded up to the millimetre
@@ -111,10 +111,11 @@ class Held:
     # (H,) each point's depth below the object's surface (0 on it): a box or sphere that
     # reaches a point penetrates the object at least that deep
     depth: np.ndarray | None = None
-    # (radius, height) of the solid cylinder the object is (on its frame's z axis, from its
-    # origin up), if it is one: a box its points reach is then corrected for the edges and
-    # thin walls the points read short, up to EDGE_PAD (collision_kernel._edge_corrected)
-    cylinder: tuple[float, float] | None = None
+    # the convex parts the object is made of, its frame: solid cylinders along its z axis
+    # (C, 5: radius, height, bottom centre) and boxes: a box its points reach is corrected
+    # for the edges and thin walls the points read short, up to EDGE_PAD (edge_kernel)
+    cylinders: np.ndarray | None = None
+    part_boxes: Boxes | None = None
 
     @staticmethod
     def chunks(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -354,9 +355,11 @@ class CollisionModel:
         if paths.ndim == 2:
             paths = paths[:, None]
         n = len(paths)
-        cylinder = np.zeros(2)
-        if held is not None and held.cylinder is not None:
-            cylinder = np.asarray(held.cylinder, dtype=float)
+        cylinders, part_boxes = np.zeros((5, 0)), np.zeros((15, 0))
+        if held is not None and held.cylinders is not None:
+            cylinders = kernel_array(np.asarray(held.cylinders, dtype=float).reshape(-1, 5).T)
+        if held is not None and held.part_boxes is not None:
+            part_boxes = held.part_boxes.rows
         if held is None:
             points, held_link, depth_in = np.zeros((0, 3)), -1, np.zeros(0)
             chunk_c, chunk_r = np.zeros((0, 3)), np.zeros(0)
@@ -374,7 +377,8 @@ class CollisionModel:
             self.bound_radius, self.link_group, self.allowed, self.self_pairs,
             self.held_against, boxes.rows, boxes.kernel_group, kernel_array(points.T),
             kernel_array(chunk_c.T), kernel_array(chunk_r), kernel_array(depth_in), held_r,
-            held_p, held_link, CHUNK, float(cap), float(floor), cylinder, EDGE_PAD,
+            held_p, held_link, CHUNK, float(cap), float(floor), cylinders, part_boxes,
+            EDGE_PAD,
         )  # fmt: skip
 
 

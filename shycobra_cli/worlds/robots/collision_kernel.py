@@ -24,7 +24,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .kernels import PRISMATIC, distance, forward
+from .edge_kernel import edge_corrected
+from .kernels import PRISMATIC, box_depth, distance, forward, place_all, place_chunk
 
 MARGIN = 1e-9  # m a bound must clear a test by before it skips it (rounding: ~1e-15 m)
 # consecutive chunks of a held cloud (neighbours on its surface) under one more bounding
@@ -42,24 +43,11 @@ def box_rows(centre: np.ndarray, rotation: np.ndarray, half: np.ndarray) -> np.n
 
 
 @numba.njit(cache=True)
-def _box_depth(px, py, pz, r, bx, b) -> float:
-    """Radius minus the signed distance of (px, py, pz) to box b (> 0: penetrating)."""
-    dx, dy, dz = px - bx[0, b], py - bx[1, b], pz - bx[2, b]
-    lx = abs(bx[3, b] * dx + bx[6, b] * dy + bx[9, b] * dz) - bx[12, b]
-    ly = abs(bx[4, b] * dx + bx[7, b] * dy + bx[10, b] * dz) - bx[13, b]
-    lz = abs(bx[5, b] * dx + bx[8, b] * dy + bx[11, b] * dz) - bx[14, b]
-    ox, oy, oz = max(lx, 0.0), max(ly, 0.0), max(lz, 0.0)
-    outside = np.sqrt(ox * ox + oy * oy + oz * oz)
-    inside = min(max(lx, max(ly, lz)), 0.0)
-    return r - (outside + inside)
-
-
-@numba.njit(cache=True)
 def _near_boxes(px, py, pz, r, rows, k, count, top, near) -> bool:
     """near[j]: whether a sphere may be deeper than ``top`` in box j of the first ``count`` of
     rows[k] (a (15, B) stack as ``box_rows``); whether any may. One vectorized pass without
     sqrt: a box counts as far only if the centre lies outside it by r - top + MARGIN, so no
-    box ``_box_depth`` would put deeper than ``top`` counts as far."""
+    box ``box_depth`` would put deeper than ``top`` counts as far."""
     need = r - top + MARGIN
     hit = False
     for b in range(count):
@@ -95,7 +83,7 @@ def _link_boxes(origin_t, parent, kind, column, value, bound_c, bound_r, link_gr
         reach = way[k] + np.sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) + bound_r[k] + MARGIN
         count[k] = 0
         for b in range(bx.shape[1]):
-            if allowed[link_group[k], box_g[b]] or _box_depth(0.0, 0.0, 0.0, reach, bx, b) <= 0.0:
+            if allowed[link_group[k], box_g[b]] or box_depth(0.0, 0.0, 0.0, reach, bx, b) <= 0.0:
                 continue
             for a in range(15):
                 rows[k, a, count[k]] = bx[a, b]
@@ -104,29 +92,11 @@ def _link_boxes(origin_t, parent, kind, column, value, bound_c, bound_r, link_gr
 
 
 @numba.njit(cache=True)
-def _place_all(r, p, k, local, lo, hi, out) -> None:
-    """out[:, lo:hi] = r[k] · local[:, lo:hi] + p[k], as ``kernels.place`` sums it (frames by
-    index, not as views: a view handed to a function costs a reference count)."""
-    for t in range(lo, hi):
-        x, y, z = local[0, t], local[1, t], local[2, t]
-        for a in range(3):
-            out[a, t] = r[k, a, 0] * x + r[k, a, 1] * y + r[k, a, 2] * z + p[k, a]
-
-
-@numba.njit(cache=True)
 def _ready(k, ready, lr, lp, first, local, sw) -> None:
     """Place link k's spheres (once a state)."""
     if not ready[k]:
-        _place_all(lr, lp, k, local, first[k], first[k + 1], sw)
+        place_all(lr, lp, k, local, first[k], first[k + 1], sw)
         ready[k] = True
-
-
-@numba.njit(cache=True)
-def _place_chunk(c, chunk, n_points, placed, hr, hp, local, out) -> None:
-    """Place chunk c's points (once a state)."""
-    if not placed[c]:
-        _place_all(hr, hp, 0, local, c * chunk, min(n_points, (c + 1) * chunk), out)
-        placed[c] = True
 
 
 @numba.njit(cache=True)
@@ -134,16 +104,16 @@ def deepest(
     paths, origin_r, origin_t, axis, kind, parent, column, value, first, local, radius,
     self_radius, bound_c, bound_r, link_group, allowed, self_pairs, held_against, bx, box_g,
     points, chunk_c, chunk_r, depth_in, held_r, held_p, held_link, chunk, cap, floor,
-    cylinder, pad,
+    cylinders, part_boxes, pad,
 ):  # fmt: skip
     """(N,) deepest penetration of each path (N, S, dof); ``local`` (3, spheres), ``bx``
     (15, B) (``box_rows``), ``points`` (3, H), ``chunk_c`` (3, C): one row a coordinate.
     Signed down to ``-floor``: a path clear of everything by c has -min(c, floor) (every
     depth compared is a radius minus a signed distance, so a clear pair's is minus its gap;
     the culls skip only what cannot exceed the deepest so far, negative or not).
-    ``cylinder`` (radius, height; radius 0: none): the held object is that solid cylinder
-    on its frame's z axis, and a box its points reach is corrected up to ``pad`` deeper
-    (``_edge_corrected``)."""
+    ``cylinders`` (5, C: radius, height, bottom centre; axes along its frame's z) and
+    ``part_boxes`` (15, P) (its frame): the convex parts the held object is made of; a box
+    its points reach is corrected up to ``pad`` deeper (``edge_kernel.edge_corrected``)."""
     n, s_states = paths.shape[0], paths.shape[1]
     n_links = origin_r.shape[0] + 1
     n_boxes = bx.shape[1]
@@ -196,11 +166,11 @@ def deepest(
                     continue
                 for j in range(n_near[k]):
                     b = link_box[k, j]
-                    if not near[j] or _box_depth(x, y, z, r, bx, b) <= top:
+                    if not near[j] or box_depth(x, y, z, r, bx, b) <= top:
                         continue
                     _ready(k, ready, lr, lp, first, local, sw)
                     for t in range(first[k], first[k + 1]):
-                        d = _box_depth(sw[0, t], sw[1, t], sw[2, t], radius[t], bx, b)
+                        d = box_depth(sw[0, t], sw[1, t], sw[2, t], radius[t], bx, b)
                         if d > top:
                             top = d
             # the robot against itself; a sphere of one link too far from the other link's
@@ -230,9 +200,10 @@ def deepest(
                             held_p, held_link, chunk, hw, cw, lo, hi, mid, orot, opos, placed,
                             near, obj_c, obj_r, ow, group_c, group_r,
                             gw)  # fmt: skip
-                if cylinder[0] > 0.0 and pad > 0.0:
-                    top = _edge_corrected(top, bx, points, chunk_r, depth_in, chunk, hw, cw,
-                                          orot, opos, placed, cylinder, pad)  # fmt: skip
+                if cylinders.shape[1] + part_boxes.shape[1] > 0 and pad > 0.0:
+                    top = edge_corrected(top, bx, points, chunk_r, depth_in, chunk, hw, cw,
+                                         orot, opos, placed, cylinders, part_boxes,
+                                         pad)  # fmt: skip
             if top >= cap:
                 break
         out[i] = top
@@ -292,9 +263,9 @@ def _held(
                              + lr[h, x, 2] * held_r[i, 2, y])  # fmt: skip
         opos[0, x] = (lr[h, x, 0] * held_p[i, 0] + lr[h, x, 1] * held_p[i, 1]
                       + lr[h, x, 2] * held_p[i, 2] + lp[h, x])  # fmt: skip
-    _place_all(orot, opos, 0, chunk_c, 0, n_chunks, cw)
-    _place_all(orot, opos, 0, group_c, 0, n_groups, gw)
-    _place_all(orot, opos, 0, obj_c, 0, 1, ow)
+    place_all(orot, opos, 0, chunk_c, 0, n_chunks, cw)
+    place_all(orot, opos, 0, group_c, 0, n_groups, gw)
+    place_all(orot, opos, 0, obj_c, 0, 1, ow)
     placed[:] = False
     for d3 in range(3):  # in locals: lo and hi in memory were a store per chunk, a µs a state
         a, b = np.inf, -np.inf
@@ -309,19 +280,19 @@ def _held(
     for b in range(n_boxes if hit else 0):
         if (
             not near[b]
-            or _box_depth(mid[0], mid[1], mid[2], reach, bx, b) <= top
-            or _box_depth(ow[0, 0], ow[1, 0], ow[2, 0], obj_r[0], bx, b) <= top - MARGIN
+            or box_depth(mid[0], mid[1], mid[2], reach, bx, b) <= top
+            or box_depth(ow[0, 0], ow[1, 0], ow[2, 0], obj_r[0], bx, b) <= top - MARGIN
         ):
             continue
         for g in range(n_groups):
-            if _box_depth(gw[0, g], gw[1, g], gw[2, g], group_r[g], bx, b) <= top - MARGIN:
+            if box_depth(gw[0, g], gw[1, g], gw[2, g], group_r[g], bx, b) <= top - MARGIN:
                 continue
             for c in range(g * GROUP, min(n_chunks, (g + 1) * GROUP)):
-                if _box_depth(cw[0, c], cw[1, c], cw[2, c], chunk_r[c], bx, b) <= top:
+                if box_depth(cw[0, c], cw[1, c], cw[2, c], chunk_r[c], bx, b) <= top:
                     continue
-                _place_chunk(c, chunk, n_points, placed, orot, opos, points, hw)
+                place_chunk(c, chunk, n_points, placed, orot, opos, points, hw)
                 for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
-                    d = _box_depth(hw[0, t], hw[1, t], hw[2, t], 0.0, bx, b)
+                    d = box_depth(hw[0, t], hw[1, t], hw[2, t], 0.0, bx, b)
                     if d > 0.0 and depth_in[t] > d:
                         d = depth_in[t]
                     if d > top:
@@ -347,7 +318,7 @@ def _held(
                     dx, dy, dz = x - cw[0, c], y - cw[1, c], z - cw[2, c]
                     if radius[ta] + chunk_r[c] - np.sqrt(dx * dx + dy * dy + dz * dz) <= top:
                         continue
-                    _place_chunk(c, chunk, n_points, placed, orot, opos, points, hw)
+                    place_chunk(c, chunk, n_points, placed, orot, opos, points, hw)
                     for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
                         dx, dy, dz = x - hw[0, t], y - hw[1, t], z - hw[2, t]
                         d = radius[ta] - np.sqrt(dx * dx + dy * dy + dz * dz)
@@ -355,58 +326,6 @@ def _held(
                             d = depth_in[t]
                         if d > top:
                             top = d
-    return top
-
-
-@numba.njit(cache=True)
-def _cylinder_overlap(orot, opos, radius, height, bx, b) -> float:
-    """The least overlap of the projections of the cylinder (bottom centre opos[0], axis
-    orot[0][:, 2]) and box b on the box's three axes and the cylinder's: an upper bound on
-    how far the cylinder must move to leave the box (moving it that far along that axis
-    separates them; both are convex), <= 0 where an axis separates them."""
-    ax, ay, az = orot[0, 0, 2], orot[0, 1, 2], orot[0, 2, 2]
-    hh = height / 2
-    cx, cy, cz = opos[0, 0] + ax * hh, opos[0, 1] + ay * hh, opos[0, 2] + az * hh
-    dx, dy, dz = cx - bx[0, b], cy - bx[1, b], cz - bx[2, b]
-    best = np.inf
-    along_axis = 0.0  # the box's half width along the cylinder's axis
-    for i in range(3):
-        ux, uy, uz = bx[3 + i, b], bx[6 + i, b], bx[9 + i, b]
-        cos = ux * ax + uy * ay + uz * az
-        half = hh * abs(cos) + radius * np.sqrt(max(0.0, 1.0 - cos * cos))
-        best = min(best, half + bx[12 + i, b] - abs(ux * dx + uy * dy + uz * dz))
-        along_axis += bx[12 + i, b] * abs(cos)
-    return min(best, hh + along_axis - abs(ax * dx + ay * dy + az * dz))
-
-
-@numba.njit(cache=True)
-def _edge_corrected(top, bx, points, chunk_r, depth_in, chunk, hw, cw, orot, opos, placed,
-                    cylinder, pad) -> float:  # fmt: skip
-    """The deepest so far with each box the held cylinder's points reach corrected: its
-    depth there is at least the deepest point's d (the object must move that far for the
-    point to leave the box) and at most the projections' overlap (``_cylinder_overlap``);
-    the points read a box's edge or thin wall poking into the object between them short
-    (a point in an 8 mm wall is at most 4 mm from its faces, the object's way out far
-    longer: the pear's bottom edge over the saucepan's wall, 3.5 mm in the points, 8.3 mm
-    in PyBullet), so a box they reach counts min(overlap, d + pad) (``pad``: how short
-    they read on planned paths at worst). The overlap is tight where a face meets a face (an
-    object standing on a counter: d itself), so resting contact stays as it was."""
-    n_points, n_chunks = points.shape[1], chunk_r.shape[0]
-    for b in range(bx.shape[1]):
-        overlap = _cylinder_overlap(orot, opos, cylinder[0], cylinder[1], bx, b)
-        if overlap <= max(top, 0.0):
-            continue  # separated, or no deeper than the deepest so far whatever the points
-        d = 0.0
-        for c in range(n_chunks):
-            if _box_depth(cw[0, c], cw[1, c], cw[2, c], chunk_r[c], bx, b) <= 0.0:
-                continue
-            _place_chunk(c, chunk, n_points, placed, orot, opos, points, hw)
-            for t in range(c * chunk, min(n_points, (c + 1) * chunk)):
-                e = _box_depth(hw[0, t], hw[1, t], hw[2, t], 0.0, bx, b)
-                if e > 0.0:
-                    d = max(d, e, depth_in[t])
-        if d > 0.0:
-            top = max(top, max(d, min(overlap, d + pad)))
     return top
 
 

@@ -68,6 +68,37 @@ def forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m,
                                      + rj[x, 2] * axis[j, 2])  # fmt: skip
 
 
+@numba.njit(cache=True)
+def box_depth(px, py, pz, r, bx, b) -> float:
+    """Radius minus the signed distance of (px, py, pz) to box b (> 0: penetrating)."""
+    dx, dy, dz = px - bx[0, b], py - bx[1, b], pz - bx[2, b]
+    lx = abs(bx[3, b] * dx + bx[6, b] * dy + bx[9, b] * dz) - bx[12, b]
+    ly = abs(bx[4, b] * dx + bx[7, b] * dy + bx[10, b] * dz) - bx[13, b]
+    lz = abs(bx[5, b] * dx + bx[8, b] * dy + bx[11, b] * dz) - bx[14, b]
+    ox, oy, oz = max(lx, 0.0), max(ly, 0.0), max(lz, 0.0)
+    outside = np.sqrt(ox * ox + oy * oy + oz * oz)
+    inside = min(max(lx, max(ly, lz)), 0.0)
+    return r - (outside + inside)
+
+
+@numba.njit(cache=True)
+def place_all(r, p, k, local, lo, hi, out) -> None:
+    """out[:, lo:hi] = r[k] · local[:, lo:hi] + p[k], as ``kernels.place`` sums it (frames by
+    index, not as views: a view handed to a function costs a reference count)."""
+    for t in range(lo, hi):
+        x, y, z = local[0, t], local[1, t], local[2, t]
+        for a in range(3):
+            out[a, t] = r[k, a, 0] * x + r[k, a, 1] * y + r[k, a, 2] * z + p[k, a]
+
+
+@numba.njit(cache=True)
+def place_chunk(c, chunk, n_points, placed, hr, hp, local, out) -> None:
+    """Place chunk c's points (once a state)."""
+    if not placed[c]:
+        place_all(hr, hp, 0, local, c * chunk, min(n_points, (c + 1) * chunk), out)
+        placed[c] = True
+
+
 def kernel_array(x, dtype=float) -> np.ndarray:
     """``x`` as a kernel argument: C-contiguous and writable. A read-only array (a
     ``broadcast_to`` view) is another numba signature, compiled and loaded from the cache
@@ -116,9 +147,12 @@ __all__ = [
     "FIXED",
     "PRISMATIC",
     "REVOLUTE",
+    "box_depth",
     "chain_arrays",
     "distance",
     "forward",
     "kernel_array",
     "link_frame",
+    "place_all",
+    "place_chunk",
 ]

@@ -15,8 +15,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .collision_kernel import _box_depth
-from .kernels import forward
+from .kernels import box_depth, forward
 
 
 @numba.njit(cache=True)
@@ -30,7 +29,7 @@ def _depth_in_obstacle(x, y, z, r, cylinder, boxes) -> float:
         ox, oz = max(radial, 0.0), max(axial, 0.0)
         deepest = r - (np.sqrt(ox * ox + oz * oz) + min(max(radial, axial), 0.0))
     for b in range(boxes.shape[1]):
-        deepest = max(deepest, _box_depth(x, y, z, r, boxes, b))
+        deepest = max(deepest, box_depth(x, y, z, r, boxes, b))
     return deepest
 
 
