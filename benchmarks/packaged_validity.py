@@ -9,7 +9,7 @@ Each plan is one ``shycobra plan DOMAIN PROBLEM --seed S [--algorithm A] --json`
 a user runs it, one after another (the plans are not run in parallel: their times are what
 one plan costs). ``status`` is the plan's; ``repairs`` how many times the physics replay
 refused the binding and the planner rebound it with that finding (``--json``'s
-``repairs``); ``total_s`` the plan's own ``timing.total``."""
+``repairs``; ``refused``: what it refused); ``total_s`` the plan's own ``timing.total``."""
 
 from __future__ import annotations
 
@@ -38,7 +38,14 @@ def run_plan(task: str, seed: int, algorithm: str, time_limit: float | None) -> 
         plan = json.loads(done.stdout)
     except json.JSONDecodeError:
         tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
-        return {**row, "status": "error", "repairs": None, "total_s": None, "issue": tail}
+        return {
+            **row,
+            "status": "error",
+            "repairs": None,
+            "total_s": None,
+            "issue": tail,
+            "refused": [],
+        }
     issues = (plan.get("validation") or {}).get("issues") or []
     return {
         **row,
@@ -46,6 +53,7 @@ def run_plan(task: str, seed: int, algorithm: str, time_limit: float | None) -> 
         "repairs": plan.get("repairs", 0),
         "total_s": (plan.get("timing") or {}).get("total"),
         "issue": issues[0] if issues else "",
+        "refused": plan.get("refused", []),
     }
 
 
@@ -69,7 +77,7 @@ def main() -> None:
     rows = []
     if not args.json:
         print(f"{'task':<11} {'algorithm':<10} {'seed':>4} {'status':<9} {'repairs':>7} "
-              f"{'total s':>8}  first issue")  # fmt: skip
+              f"{'total s':>8}  first issue (or what the repairs refused)")  # fmt: skip
     for task in _csv(args.tasks):
         for algorithm in _csv(args.algorithms):
             for seed in seeds:
@@ -80,7 +88,7 @@ def main() -> None:
                     print(
                         f"{task:<11} {algorithm:<10} {seed:>4} {row['status']:<9} "
                         f"{row['repairs'] if row['repairs'] is not None else '-':>7} "
-                        f"{total:>8}  {row['issue']}",
+                        f"{total:>8}  {row['issue'] or '; '.join(row['refused'])}",
                         flush=True,
                     )
     valid = sum(r["status"] == "solved" for r in rows)
