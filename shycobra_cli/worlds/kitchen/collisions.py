@@ -21,9 +21,15 @@ PENETRATION_CAP = 0.02
 
 def _path_penetration(world: KitchenWorld, station: str, drawer, q0, t, q1, held=None, floor=0.0):
     """Deepest penetration along each path at the station with the drawers as ``drawer``
-    says; ``held`` = (object, grasp samples) moves with the hand; signed down to -floor."""
+    says, and into the movables no plan moves (``KitchenWorld.resting``: the plates);
+    ``held`` = (object, grasp samples) moves with the hand; signed down to -floor."""
     paths = dense_path(q0, t, q1, per_segment=world.path_states)
-    return world.arm.penetration(paths, station, drawer, held, cap=PENETRATION_CAP, floor=floor)
+    arm = world.arm
+    depth = arm.penetration(paths, station, drawer, held, cap=PENETRATION_CAP, floor=floor)
+    for obj, pose in world.resting.items():
+        into = arm.obstacle_penetration(paths, station, obj, pose[None], held, cap=PENETRATION_CAP)
+        depth = np.where(into > 0.0, np.maximum(depth, into), depth)
+    return depth
 
 
 def _path_reach(world: KitchenWorld, n: int, held, ends: tuple[int, int]):

@@ -18,6 +18,7 @@ import numpy as np
 from ...plugins import constraint
 from ..via_points import dense_path
 from .approach import APPROACH
+from .arm import OPEN
 from .collisions import PENETRATION_CAP
 from .world import KitchenWorld
 
@@ -50,15 +51,23 @@ def _riding(world: KitchenWorld, station: str, carrier: str, g, q0, p2) -> np.nd
 
 
 def _at_hand(world: KitchenWorld, obj2: str, p2: np.ndarray, hand: np.ndarray) -> np.ndarray:
-    """(M,) whether the grasp point ``hand`` (M, 3) lies inside the object at p2 (its
-    cylinder, up to its handle's top): the hand has it between its fingers — the object a
-    pick ends on, or a placement released where the next motion starts."""
+    """(M,) whether the grasp point ``hand`` (M, 3) lies inside the object at p2 (a solid
+    body's cylinder; a carrier's handle, within the open fingers' reach OPEN of it): the
+    hand has it between its fingers — the object a pick ends on, or a placement released
+    where the next motion starts. A hand over a carrier's floor holds what stands on it."""
     m = world.movable(obj2)
-    top = max(m.height, m.handle[2] if m.handle else 0.0)
     c, s = np.cos(p2[:, 3]), np.sin(p2[:, 3])
     d = hand - p2[:, :3]
     x, y = c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]
-    return (np.hypot(x, y) <= m.radius) & (d[:, 2] >= 0.0) & (d[:, 2] <= top)
+    if m.handle is not None:
+        length, thickness, top = m.handle
+        return (
+            (np.abs(x) <= length / 2 + OPEN)
+            & (np.abs(y) <= thickness / 2 + OPEN)
+            & (d[:, 2] >= 0.0)
+            & (d[:, 2] <= top + OPEN)
+        )
+    return (np.hypot(x, y) <= m.radius) & (d[:, 2] >= 0.0) & (d[:, 2] <= m.height)
 
 
 def _travelled(hand: np.ndarray) -> np.ndarray:

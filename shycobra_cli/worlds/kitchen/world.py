@@ -78,6 +78,9 @@ class KitchenWorld:
     grip_cache: dict = field(default_factory=dict)  # (object, grasp bytes) -> hand-to-centre
     # the movables that take part in collision detection now (see ``solid``); all at first
     solid_now: frozenset[str] = frozenset()
+    # movables no plan moves, where they stand (x, y, z, yaw): obstacles of the arm's motions
+    # in the collision constraints (the others are obstacles by the domain's Clear factors)
+    resting: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.solid_now = frozenset(self.bodies.movables)
@@ -106,7 +109,16 @@ class KitchenWorld:
                     spec.loc,
                 )
             poses[entry[1]] = tuple(float(v) for v in entry[3])
-        return cls.create(scene, poses, gui)
+        world = cls.create(scene, poses, gui)
+        # the movables the problem gives no pose (the plates; the tray where no task moves
+        # it) stay where the scene has them: obstacles of every motion, as in physics
+        placed = {a.args[0] for a in problem.init if a.predicate == "at" and len(a.args) == 2}
+        world.resting = {
+            name: np.r_[np.asarray(poses[name], dtype=float), 0.0][:4]  # yaw 0 if not given
+            for name in scene.movables
+            if name not in placed and name in poses
+        }
+        return world
 
     @classmethod
     def create(cls, scene: Scene | None = None, poses=None, gui: bool = False) -> KitchenWorld:

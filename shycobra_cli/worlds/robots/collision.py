@@ -320,6 +320,11 @@ class CollisionModel:
             held_link = held.link + 1
             held_c = (points.max(axis=0) + points.min(axis=0)) / 2
             held_rad = float(np.max(np.linalg.norm(points - held_c, axis=1))) + 1e-9
+        held_cylinders, held_parts = np.zeros((5, 0)), np.zeros((15, 0))
+        if held is not None and held.cylinders is not None:
+            held_cylinders = kernel_array(np.asarray(held.cylinders, float).reshape(-1, 5).T)
+        if held is not None and held.part_boxes is not None:
+            held_parts = held.part_boxes.rows
         if exempt is None:
             exempt = np.full(n, paths.shape[1])
         cylinder, boxes = obstacle.kernel_shape
@@ -336,7 +341,8 @@ class CollisionModel:
             kernel_array(chunk_r), kernel_array(depth_in), held_r, held_p, held_link, CHUNK,
             kernel_array(held_c), held_rad, kernel_array(np.broadcast_to(rotation, (n, 3, 3))),
             kernel_array(np.broadcast_to(position, (n, 3))), cylinder, boxes,
-            obstacle.reach, kernel_array(exempt, np.int64), float(cap),
+            obstacle.reach, kernel_array(exempt, np.int64), float(cap), held_cylinders,
+            held_parts, EDGE_PAD,
         )  # fmt: skip
 
     def penetration(

@@ -15,7 +15,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .kernels import box_depth, forward
+from .edge_kernel import edge_corrected
+from .kernels import box_depth, forward, place_all
 
 
 @numba.njit(cache=True)
@@ -46,6 +47,7 @@ def obstacle_deepest(
     paths, origin_r, origin_t, axis, kind, parent, column, value, first, local, radius,
     bound_c, bound_r, points, chunk_c, chunk_r, depth_in, held_r, held_p, held_link, chunk,
     held_c, held_rad, obstacle_r, obstacle_p, cylinder, boxes, reach, exempt, cap,
+    held_cylinders, held_parts, pad,
 ):  # fmt: skip
     """(N,) deepest penetration (>= 0) of each path (N, S, dof) into row i's obstacle, its
     frame ``obstacle_r`` (N, 3, 3) / ``obstacle_p`` (N, 3) (root frame), its shape
@@ -64,8 +66,26 @@ def obstacle_deepest(
     rj = np.empty((3, 3))
     local_p, world_p = np.empty(3), np.empty(3)
     orot, opos = np.empty((3, 3)), np.empty(3)
+    # for the held object's edge correction (edge_kernel): the obstacle's boxes in the root
+    # frame, a path's; the object's frame and chunk centres as that kernel takes them
+    n_boxes = boxes.shape[1]
+    bx = np.empty((15, n_boxes))
+    frame_r, frame_p = np.empty((1, 3, 3)), np.empty((1, 3))
+    hw, cw = np.empty((3, n_points)), np.empty((3, n_chunks))
+    placed = np.zeros(n_chunks, dtype=np.bool_)
+    correct = pad > 0.0 and n_boxes > 0 and held_cylinders.shape[1] + held_parts.shape[1] > 0
     for i in range(n):
         top = 0.0
+        for b in range(n_boxes):
+            for a in range(3):
+                bx[a, b] = (obstacle_r[i, a, 0] * boxes[0, b] + obstacle_r[i, a, 1] * boxes[1, b]
+                            + obstacle_r[i, a, 2] * boxes[2, b] + obstacle_p[i, a])  # fmt: skip
+                for c in range(3):  # column c of the box's axes: rows 3 + c, 6 + c, 9 + c
+                    bx[3 + 3 * a + c, b] = (obstacle_r[i, a, 0] * boxes[3 + c, b]
+                                            + obstacle_r[i, a, 1] * boxes[6 + c, b]
+                                            + obstacle_r[i, a, 2] * boxes[9 + c, b])  # fmt: skip
+            for a in range(3):
+                bx[12 + a, b] = boxes[12 + a, b]
         for st in range(min(s_states, exempt[i])):
             forward(paths[i, st], origin_r, origin_t, axis, kind, parent, column, value, lr,
                     lp, m, rj)  # fmt: skip
@@ -123,6 +143,16 @@ def obstacle_deepest(
                         if d > 0.0 and depth_in[t] > d:
                             d = depth_in[t]
                         top = max(top, d)
+                if correct:
+                    for x in range(3):
+                        frame_p[0, x] = opos[x]
+                        for y in range(3):
+                            frame_r[0, x, y] = orot[x, y]
+                    place_all(frame_r, frame_p, 0, chunk_c, 0, n_chunks, cw)
+                    placed[:] = False
+                    top = edge_corrected(top, bx, points, chunk_r, depth_in, chunk, hw, cw,
+                                         frame_r, frame_p, placed, held_cylinders, held_parts,
+                                         pad)  # fmt: skip
             if top >= cap:
                 break
         out[i] = top
