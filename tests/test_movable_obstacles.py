@@ -164,3 +164,31 @@ def test_a_held_pears_edge_over_a_thin_wall_is_no_shallower_in_the_model(world):
     assert not np.any((physics > COLLISION_TOLERANCE) & (model <= accepted))
     # resting on the wall's top face (no tilt, a face on a face) it stays as deep as it is
     assert np.mean(model[physics <= 0.0] <= accepted) > 0.5
+
+
+def test_the_movables_no_problem_moves_are_obstacles_of_every_motion():
+    from shycobra_cli.binding import make_world
+    from shycobra_cli.resources import domain_file, problem_file
+    from shycobra_cli.task import load_task
+
+    serve = make_world(load_task(domain_file("kitchen"), problem_file("kitchen", "serve-meal")))
+    cook = make_world(load_task(domain_file("kitchen"), problem_file("kitchen", "cook")))
+    assert set(serve.resting) == {"plate1", "plate2"}  # the pear, cup and tray have poses
+    assert "tray" in cook.resting and "cup" not in cook.resting  # cook never moves the tray
+    # a motion whose hand passes through plate1, at the dining table: CFree refuses it
+    rng = np.random.default_rng(5)
+    q = rng.uniform(serve.arm.lower, serve.arm.upper, (4000, 2, 7))
+    t = np.zeros((len(q), 14))
+    paths = dense_path(q[:, 0], t, q[:, 1], per_segment=12)
+    plate = serve.resting["plate1"]
+    hand = serve.arm.tcp(paths.reshape(-1, 7), "dining")[0].reshape(len(q), -1, 3)
+    near = np.linalg.norm(hand - plate[:3], axis=2).min(axis=1) < 0.03  # within the plate
+    assert near.sum() >= 3
+    without = dict(serve.resting)
+    cfree = REGISTRY.find_constraint("CFree", "kitchen").function
+    serve.refine(True)
+    with_plates = cfree(serve, "dining", q[near, 0], t[near], q[near, 1])
+    serve.resting = {}
+    bare = cfree(serve, "dining", q[near, 0], t[near], q[near, 1])
+    serve.resting = without
+    assert np.all(with_plates >= bare) and np.any(with_plates > bare + 0.002)
