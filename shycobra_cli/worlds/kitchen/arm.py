@@ -24,10 +24,12 @@ from ..robots.kinematics import Chain
 from ..robots.spec import PANDA, joint_index
 from ..robots.spheres import SphereModel
 from ..robots.urdf import read_urdf
+from .arm_obstacles import REACH, ArmObstacles
+from .geometry import yaw_matrices
 from .handle_sweep import straddles, turned_from_grip
 from .obstacles import BASE, HANDLE, base_box, drawer_boxes, fixed_boxes, handle_boxes, root_frame
 from .scene import Movable, Scene
-from .shapes import cloud
+from .shapes import carrier_part_boxes, cloud, convex_cylinders, load_envelope
 
 ROBOT = PANDA  # the robot a kitchen world loads (``robots/data/panda.json``)
 SPHERES = ROBOT.spheres
@@ -49,7 +51,6 @@ ARM_LINKS, HAND_LINKS, ROOT_LINK = 0, 1, 2
 IGNORED_PAIRS = {
     tuple(sorted((_DESCRIPTION.index(a), _DESCRIPTION.index(b)))) for a, b in ROBOT.ignored_pairs
 }
-REACH = 1.5  # m from the root beyond which no box can touch the arm or what it holds
 IK_ITERATIONS = 60  # damped least-squares steps (benchmarks/geometry.py: ik_ms, ik_success)
 RETRY_ROUNDS = 2
 # rad a joint may turn between a posture and its pre-grasp 8 cm back and still be the same
@@ -83,20 +84,14 @@ def grasp_frames(m: Movable, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return position, np.stack([np.cross(fingers, approach), fingers, approach], axis=2)
 
 
-def yaw_matrices(yaw: np.ndarray) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    out = np.zeros((len(yaw), 3, 3))
-    out[:, 0, 0], out[:, 0, 1], out[:, 1, 0], out[:, 1, 1], out[:, 2, 2] = c, -s, s, c, 1.0
-    return out
-
-
 @dataclass
-class KitchenArm:
+class KitchenArm(ArmObstacles):
     scene: Scene
     chain: Chain
     model: CollisionModel
     _boxes: dict = field(default_factory=dict, repr=False)  # (station, drawer) -> Boxes
     _points: dict = field(default_factory=dict, repr=False)  # object -> points, chunks
+    _obstacles: dict = field(default_factory=dict, repr=False)  # object -> Obstacle
 
     @cached_property
     def _arrays(self) -> tuple[np.ndarray, ...]:
@@ -250,16 +245,27 @@ class KitchenArm:
         return far
 
     def held_points(self, obj: str, g: np.ndarray) -> Held:
-        """The object's surface points (its frame, chunked once an object) and, per grasp,
-        the object's frame in the grasp point's: the inverse of the grasp frame."""
+        """The object's surface points (its frame, chunked once an object) — a carrier's with
+        its load's (``load_envelope``) — and, per grasp, the object's frame in the grasp
+        point's: the inverse of the grasp frame."""
         if obj not in self._points:
             points, depth = cloud(self.movable(obj))
+            envelope = load_envelope(self.scene, obj)
+            if envelope is not None:
+                points = np.concatenate([points, envelope[0]])
+                depth = np.concatenate([depth, envelope[1]])
             self._points[obj] = (points, *Held.chunks(points), depth)
         points, centre, radius, depth = self._points[obj]
         gp, gr = grasp_frames(self.movable(obj), np.atleast_2d(g))
         rotation = np.swapaxes(gr, 1, 2)
         offset = -np.einsum("nij,nj->ni", rotation, gp)
-        return Held(points, centre, radius, rotation, offset, TCP, depth)
+        m = self.movable(obj)
+        boxes = None
+        if m.rim:
+            centre_b, rotation_b, half_b = carrier_part_boxes(m)
+            boxes = Boxes(centre_b, rotation_b, half_b, np.zeros(len(half_b), dtype=np.int64))
+        cylinders = convex_cylinders(self.scene, obj)
+        return Held(points, centre, radius, rotation, offset, TCP, depth, cylinders, boxes)
 
     def penetration(
         self,
@@ -301,6 +307,7 @@ class KitchenArm:
         tolerance: float = 0.004,
         clear_of: str | bool | None = False,
         clearance: float = 0.002,
+        shared_restarts: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
         """IK for targets (N, 3) / (N, 3, 3) (world): from ``near`` (N, 7) or (7,) (else the
         home posture) first; the targets that start missed from ``restarts`` − 1 random
@@ -309,7 +316,11 @@ class KitchenArm:
         ``tolerance`` (pose error, m + 0.05 m/rad) and clear of the kitchen with its drawers
         as ``clear_of`` says (unless that is False); one that is not clear counts as
         ``tolerance`` worse. Returns each target's first solution that counts, else its least
-        wrong one, and that error (N,)."""
+        wrong one, and that error (N,). ``shared_restarts``: every missed target restarts
+        from the same random postures (one target's draws), so each target's solution is a
+        function of that target alone, not of the batch it comes in — as a constraint's
+        value must be (an approach found for a candidate among ten and not for it alone
+        left SS-Replan*'s binding of serve-meal seed 7 violated)."""
         target_p, target_r = np.atleast_2d(target_p), np.asarray(target_r).reshape(-1, 3, 3)
         n = len(target_p)
         r, t = self.to_root(station)
@@ -322,7 +333,9 @@ class KitchenArm:
             if not len(missed) or restarts < 2:
                 break
             count = restarts - 1 if attempt == 0 else restarts
-            again = rng.uniform(self.lower, self.upper, (len(missed), count, 7))
+            draws = 1 if shared_restarts else len(missed)
+            again = rng.uniform(self.lower, self.upper, (draws, count, 7))
+            again = np.broadcast_to(again, (len(missed), count, 7))
             q2, s2 = self._solve(
                 root_p[missed], root_r[missed], again, station, tolerance, clear_of, clearance
             )
@@ -354,7 +367,12 @@ class KitchenArm:
         return pose_error(position, rotation, target_p, target_r)
 
     def backed_off(
-        self, q: np.ndarray, distance: float, station: str, rng: np.random.Generator
+        self,
+        q: np.ndarray,
+        distance: float,
+        station: str,
+        rng: np.random.Generator,
+        shared_restarts: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Configurations near each q (N, 7) with the hand ``distance`` back along its
         approach axis (the gripper's z), same orientation — pre-grasp and retreat postures —
@@ -365,7 +383,9 @@ class KitchenArm:
         at drawer2: seven hits in a row)."""
         position, rotation = self.tcp(q, station)
         back = position - distance * rotation[:, :, 2]
-        out, err = self.inverse(back, rotation, station, rng, near=q, restarts=2)
+        out, err = self.inverse(
+            back, rotation, station, rng, near=q, restarts=2, shared_restarts=shared_restarts
+        )
         same = np.max(np.abs(out - np.atleast_2d(q)), axis=1) <= SAME_BRANCH
         return out, (err < 0.01) & same
 

@@ -30,6 +30,7 @@ from .world import KitchenWorld
 # the motions' collision constraints and the approaches' (CFree …, Approach …) are the
 # collisions module's; importing it here registers them with the rest of the kitchen's
 from . import collisions  # noqa: F401  isort: skip
+from . import movable_collisions  # noqa: F401  isort: skip
 
 
 def _fixed_target_error(world: KitchenWorld, q, station: str, target) -> np.ndarray:
@@ -133,7 +134,8 @@ def feasible_later(world: KitchenWorld, station: str, obj: str, g, p) -> np.ndar
     """The grasp chosen now stays feasible for the object at a later pose p from the station:
     the IK residual (m) of holding it there with g."""
     rng = np.random.default_rng(0)  # deterministic restarts: a function of its arguments only
-    _, error = world.arm.inverse(*world.arm.tcp_targets(obj, p, g), station, rng, restarts=2)
+    target = world.arm.tcp_targets(obj, p, g)
+    _, error = world.arm.inverse(*target, station, rng, restarts=2, shared_restarts=True)
     return error
 
 

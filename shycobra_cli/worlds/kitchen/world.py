@@ -78,6 +78,9 @@ class KitchenWorld:
     excluded: dict = field(default_factory=dict)
     # the movables that take part in collision detection now (see ``solid``); all at first
     solid_now: frozenset[str] = frozenset()
+    # movables no plan moves, where they stand (x, y, z, yaw): obstacles of the arm's motions
+    # in the collision constraints (the others are obstacles by the domain's Clear factors)
+    resting: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.solid_now = frozenset(self.bodies.movables)
@@ -122,7 +125,16 @@ class KitchenWorld:
                     spec.loc,
                 )
             poses[entry[1]] = tuple(float(v) for v in entry[3])
-        return cls.create(scene, poses, gui)
+        world = cls.create(scene, poses, gui)
+        # the movables the problem gives no pose (the plates; the tray where no task moves
+        # it) stay where the scene has them: obstacles of every motion, as in physics
+        placed = {a.args[0] for a in problem.init if a.predicate == "at" and len(a.args) == 2}
+        world.resting = {
+            name: np.r_[np.asarray(poses[name], dtype=float), 0.0][:4]  # yaw 0 if not given
+            for name in scene.movables
+            if name not in placed and name in poses
+        }
+        return world
 
     @classmethod
     def create(cls, scene: Scene | None = None, poses=None, gui: bool = False) -> KitchenWorld:
@@ -323,25 +335,32 @@ class KitchenWorld:
             )
         self.solid_now = names
 
-    def penetration_at(self, q, held: tuple[str, np.ndarray] | None = None) -> float:
+    def penetration_at(
+        self, q, held: tuple[str, np.ndarray] | None = None, obstacles=(), riders=()
+    ) -> float:
         """Deepest penetration (m) of the arm at q — and of the object ``held`` = (name, grasp)
-        — into the kitchen in its current state; movables are not obstacles, the fingers may
-        touch the drawers."""
-        ignore = set(self.bodies.movables.values())
-        self.solid(() if held is None else (held[0],))
+        — into the kitchen in its current state and into the movables ``obstacles`` (the
+        others are not obstacles); the ``riders`` on the held carrier are obstacles of the
+        arm, not of the carrier they stand on. The fingers may touch the drawers' handles."""
+        arm_hits = {self.bodies.movables[o] for o in (*obstacles, *riders)}
+        ignore = set(self.bodies.movables.values()) - arm_hits
+        self.solid((*obstacles, *riders, *(() if held is None else (held[0],))))
         self.robot.set_arm(q)
         body = self.place_held(held[0], q, held[1], arm_set=True) if held is not None else None
         depth = self.robot.penetration(ignore, self.bodies.cabinet, self.handle_zones())
         if body is not None:
-            depth = max(depth, self.robot.body_penetration(body, ignore | {body}))
+            rode = {self.bodies.movables[o] for o in riders}
+            depth = max(depth, self.robot.body_penetration(body, ignore | rode | {body}))
         return depth
 
-    def body_penetration(self, obj: str) -> float:
-        """Deepest penetration (m) of the movable object into the kitchen's fixed parts (other
-        movables and the hand do not count), in the current state."""
-        self.solid((obj,))
+    def body_penetration(self, obj: str, obstacles=()) -> float:
+        """Deepest penetration (m) of the movable object into the kitchen's fixed parts and
+        into the movables ``obstacles`` (other movables and the hand do not count), in the
+        current state."""
+        self.solid((obj, *obstacles))
         pb.performCollisionDetection(physicsClientId=self.client)
-        ignore = set(self.bodies.movables.values())
+        hit = {self.bodies.movables[o] for o in obstacles}
+        ignore = set(self.bodies.movables.values()) - hit
         return self.robot.body_penetration(self.bodies.movables[obj], ignore)
 
     def bounds(self, type_name: str):
