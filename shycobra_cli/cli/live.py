@@ -21,7 +21,7 @@ from .. import progress
 STAGES = {
     "fast_downward": "Fast Downward",
     "compile": "compiling the network",
-    "generators": "generators (initial samples, warm start)",
+    "generators": "generators (initial samples)",
     "binding": "binding (SS-Replan*)",
     "validation": "validating in physics",
 }

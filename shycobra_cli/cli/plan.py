@@ -85,6 +85,8 @@ def plan_to_dict(plan: BoundPlan, timing: dict[str, float]) -> dict:
         ]
         out["violated"] = [{"name": f.label, "variables": list(f.variables)} for f in inf.violated]
         out["iterations"] = inf.iterations
+        if inf.stop:  # PMPNBP's: the iteration it stopped at and why (docs/algorithm.md)
+            out["stop"] = {"iteration": inf.iterations, "reason": inf.stop}
     if plan.validation is not None:
         out["validation"] = plan.validation.to_dict()
     out["timing"] = {k: round(v, 4) for k, v in timing.items()}
@@ -106,6 +108,8 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
         click.echo("; timeout: the time limit cut planning short; the best binding found by then:")
     if plan.inference is not None:
         inf = plan.inference
+        if inf.stop:
+            click.echo(f"; PMPNBP stopped at iteration {inf.iterations}: {inf.stop}")
         click.echo(
             f"; factors after {inf.iterations} PMPNBP iterations "
             "(weight as planned, robust weight over the noise, violation):"
@@ -192,9 +196,11 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     help="Bind the skeleton in windows of this many steps (0: all at once; docs/algorithm.md).",
 )
 @click.option(
-    "--no-warm-start",
-    is_flag=True,
-    help="Start PMPNBP from generator samples only, as the paper (no sample-test-commit pass).",
+    "--warm-start/--no-warm-start",
+    default=PMPNBPConfig.warm_start,
+    show_default=True,
+    help="Ablation: start PMPNBP from the SS-Replan* binder's binding and fall back to it where "
+    "PMPNBP's leaves a factor violated (timing then shows warm_start). Off: PMPNBP alone.",
 )
 @click.option(
     "--graph",
@@ -234,7 +240,7 @@ def plan_command(
     subsamples,
     subsample_weights,
     window,
-    no_warm_start,
+    warm_start,
     graph_file,
     snapshot_file,
     no_validate,
@@ -265,7 +271,7 @@ def plan_command(
                 subsample_weights=subsample_weights,
                 window=window,
                 window_commit=max(1, window // 2),
-                warm_start=not no_warm_start,
+                warm_start=warm_start,
             ),
             seed=seed,
             noise=parse_noise(noise),

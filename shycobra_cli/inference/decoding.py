@@ -15,6 +15,11 @@ from .result import FactorReport
 from .weights import LOG_FLOOR
 
 FOLLOW_TOP = 12  # decoding candidates also tried with their followers moved along
+# ... and, for a variable on a violated factor or with a follower on one, this many more by
+# the score without the factors tying it to its followers: new (grasp, posture) or (placement,
+# posture) pairs where the current ones collide
+WIDE_FOLLOW = 24
+PATH_OPTIONS = 3  # draws of a path's generator a wide block move weighs against its current one
 
 
 class Decoding:
@@ -60,6 +65,7 @@ class Decoding:
                 break
             progress.decode_sweep(refine, self.cfg.decode_sweeps if sweeps is None else sweeps)
             changed, gain, moved = False, 0.0, set()
+            hot = self._hot(assign) if refine else set()
             for i in self.free:
                 if self.out_of_time():
                     break
@@ -83,8 +89,9 @@ class Decoding:
                 cand = np.concatenate([*parts, *([planned] if planned is not None else [])])
                 must = np.arange(len(cand) - (0 if planned is None else len(planned)), len(cand))
                 score, rows = self._score(
-                    i, cand, assign, self.cfg.lazy_top if lazy is None else lazy, must, refine
-                )
+                    i, cand, assign, self.cfg.lazy_top if lazy is None else lazy, must, refine,
+                    wide=i in hot,
+                )  # fmt: skip
                 k = int(np.argmax(score))
                 if k != 0 and score[k] > score[0] + 1e-12:
                     changed, gain = True, gain + float(score[k] - score[0])
@@ -97,6 +104,17 @@ class Decoding:
                 break  # every factor within tolerance: later sweeps only polish
             dirty = {n for v in moved for n in self._neighbours(v)}
         return assign
+
+    def _hot(self, assign) -> set[int]:
+        """The free variables on a factor beyond tolerance at ``assign``, and those with a
+        follower (``_followers``) among them."""
+        on = {
+            a
+            for r, f in zip(self.reports(assign), self.net.factors)
+            if not r.satisfied
+            for a in f.variables
+        }
+        return {i for i in self.free if i in on or any(k in on for _, k, _ in self._followers(i))}
 
     def _neighbours(self, i: int) -> set[int]:
         """i and the variables it shares a factor with."""
@@ -132,7 +150,14 @@ class Decoding:
         return values
 
     def _score(
-        self, i: int, cand: np.ndarray, assign: list[np.ndarray], lazy: int, must=(), follow=True
+        self,
+        i: int,
+        cand: np.ndarray,
+        assign: list[np.ndarray],
+        lazy: int,
+        must=(),
+        follow=True,
+        wide: bool = False,
     ) -> tuple[np.ndarray, dict[int, np.ndarray]]:
         """Joint log weight of each candidate value of variable i, the others fixed. With
         ``follow``, the ``FOLLOW_TOP`` best candidates are tried once more with i's followers
@@ -140,18 +165,94 @@ class Decoding:
         that changes (i, and its followers in the extra rows)."""
         score = self._score_rows({i: cand}, assign, lazy, must)
         followers = self._followers(i) if follow else []
-        if not followers:
+        paths = self._paths_near(i, followers) if follow and wide else []
+        if not followers and not paths:
             return score, {i: cand}
-        top = np.unique(np.concatenate([[0], np.argsort(-score)[:FOLLOW_TOP]])).astype(int)
+        # the block moves try the best candidates by the joint score and, as many, the best by
+        # the score without the factors that tie i to its followers: those are re-satisfied by
+        # moving the followers along, and ranked with them a candidate far from the current
+        # value never gets tried (a cup placement whose IK posture collides is left only for
+        # placements next to it, whose postures collide too)
+        tied = {j for j, _, _ in followers}
+        loose = self._cheap_rows(i, cand, assign, tied)
+        half = FOLLOW_TOP // 2
+        top = np.unique(
+            np.concatenate(
+                [
+                    [0],
+                    np.argsort(-score)[:half],
+                    self._ranked(loose)[: WIDE_FOLLOW if wide else half],
+                ]
+            )
+        ).astype(int)
         moved = {i: cand[top]}
         for j, k, gen in followers:
             moved[k] = self._follow(j, k, gen, i, cand[top], assign)
+        for k in paths:
+            moved[k] = self._best_path(k, moved, assign)
         extra = self._score_rows(moved, assign, lazy, np.arange(len(top)))
         rows = {i: np.concatenate([cand, cand[top]])}
         for k in moved:
             if k != i:
                 rows[k] = np.concatenate([np.tile(assign[k], (len(cand), 1)), moved[k]])
         return np.concatenate([score, extra]), rows
+
+    def _paths_near(self, i: int, followers) -> list[int]:
+        """The free variables a planner proposes (an expensive generator: paths) that share a
+        factor with i or one of its followers: a block move that moves their ends re-chooses
+        them too (``_best_path``)."""
+        ends = {i} | {k for _, k, _ in followers}
+        return sorted(
+            {
+                k
+                for e in ends
+                for k in self._neighbours(e)
+                if k not in ends
+                and k in self.free
+                and self.type_generators[k] is not None
+                and any(g.expensive for _, g in self.proposers[k])
+            }
+        )
+
+    def _best_path(self, k: int, moved: dict[int, np.ndarray], assign) -> np.ndarray:
+        """Per row of a block move (``moved``: values by variable, row-aligned), the best value
+        of path k by its own factors among its current one and ``PATH_OPTIONS`` draws of its
+        type's generator (for the via-point paths, half of them the straight line): a path
+        follows its ends' move as it is encoded, and where that shape no longer clears, a
+        straight or another bent one may."""
+        n = len(next(iter(moved.values())))
+        gen = self.type_generators[k]
+        options = [np.tile(assign[k], (n, 1))] + [
+            self._clip(
+                k, np.asarray(gen.function(self.world, self.rng, n, GeneratorContext()), float)
+            )
+            for _ in range(PATH_OPTIONS)
+        ]
+        scores = []
+        for option in options:
+            rows = {**moved, k: option}
+            total = np.zeros(n)
+            for j in self.factors_of[k]:
+                f = self.net.factors[j]
+                values = {a: rows.get(a, assign[a]) for a in f.variables}
+                total += self._robust(j, values, None, n)
+            scores.append(total)
+        pick = np.argmax(np.stack(scores), axis=0)
+        return np.stack(options)[pick, np.arange(n)]
+
+    def _cheap_rows(self, i: int, cand: np.ndarray, assign, exclude: set[int]) -> np.ndarray:
+        """The hard cheap factors' and the prior's log weight of each candidate of i, the
+        others at ``assign``, without the factors ``exclude``: a ranking that the expensive
+        factors' lazy evaluation (on the best rows only) does not skew."""
+        score = np.zeros(len(cand))
+        for j in self.factors_of[i]:
+            if j in exclude or self.soft[j] or self.specs[j].expensive:
+                continue
+            f = self.net.factors[j]
+            values = {a: (cand if a == i else assign[a]) for a in f.variables}
+            score += self._robust(j, values, None, len(cand))
+        p = self._prior(i, cand)
+        return score if p is None else score + p
 
     def _score_rows(self, rows: dict[int, np.ndarray], assign, lazy: int, must=()) -> np.ndarray:
         """Joint log weight of the factors and priors touching the variables in ``rows`` (each

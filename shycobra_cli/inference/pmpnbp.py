@@ -62,6 +62,17 @@ WARM_START = SequentialConfig(budget=100)  # batches the warm start may spend (o
 
 SUBSAMPLE_WEIGHTS = ("per-source", "density", "mean")  # PMPNBPConfig.subsample_weights
 
+# why the iterations stopped (``InferenceResult.stop``): the best assignment satisfies every
+# factor and the hard part of its joint weight has not risen by ``min_gain`` for ``patience``
+# iterations; it has not, but the warm start's feasible binding is there to fall back on (the
+# ablation only); K iterations run; the deadline
+STOP_CONVERGED, STOP_SETTLED, STOP_CEILING, STOP_DEADLINE = (
+    "converged",
+    "settled",
+    "ceiling",
+    "deadline",
+)
+
 
 @dataclass(frozen=True)
 class PMPNBPConfig:
@@ -125,9 +136,10 @@ class PMPNBPConfig:
     # bound in windows of that many steps, ``window_commit`` apart; 0 binds everything at once
     window: int = 0
     window_commit: int = 4
-    # start from a sequential sample-test-commit binding (inference/sequential.py) as the
-    # elite sample, where one is found: our addition to the paper's initialisation
-    warm_start: bool = True
+    # an ablation, off by default: start from a sequential sample-test-commit binding (the
+    # baseline's binder, inference/sequential.py) as the elite sample, where one is found,
+    # and return it where PMPNBP's own decoded binding leaves a factor violated
+    warm_start: bool = False
     # a replan keeps the carried values that still hold and re-infers only what the change
     # touches (inference/reuse.py); False: every value is inferred again, from the carried
     # ones as elite samples
@@ -141,6 +153,7 @@ class _Inference(RobustWeights, Decoding):
         self.net, self.world, self.rng, self.cfg = net, world, rng, config
         self.deadline = deadline or Deadline()
         self.timed_out = False  # a loop stopped at the deadline (out_of_time)
+        self.stop = STOP_CEILING  # why ``run`` stopped (STOP_*)
         self.specs: list[ConstraintSpec] = factor_specs(net, registry, world_name)
         # each factor's log weight at its tolerance (-inf for a soft one)
         self.edges = [
@@ -162,6 +175,10 @@ class _Inference(RobustWeights, Decoding):
             world.bounds(v.type) if hasattr(world, "bounds") else None for v in net.variables
         ]
         self._draw_noise(net, rng, config.noise_subsamples, noise)
+        # each variable's type's own generator (no via constraint), where there is one
+        self.type_generators = [
+            registry.find_generator(v.type, world_name, None) for v in net.variables
+        ]
         # generators that propose a variable from a factor's other arguments
         self.proposers = [
             [
@@ -329,8 +346,10 @@ class _Inference(RobustWeights, Decoding):
         best = [s[0].copy() for s in init]
         best_hard, best_soft = self.joint_parts(best)
         best_joint, history, stall, done = best_hard + best_soft, [], 0, 0
+        self.stop = STOP_CEILING
         for it in range(1, cfg.iterations + 1):
             if self.out_of_time():
+                self.stop = STOP_DEADLINE
                 break
             progress.iteration(it, cfg.iterations, best_joint)
             # 1. variable -> constraint: the best sample of the combined other messages
@@ -365,8 +384,14 @@ class _Inference(RobustWeights, Decoding):
                     if not self.soft[j]:
                         cheap_total += msgs[(j, i)]
                 for j in costly:
+                    # ranked by the cheap messages and the expensive ones evaluated before it:
+                    # the expensive factors of a variable then look at the same samples, so a
+                    # sample clear of one is checked against the next (on rows picked apart,
+                    # a sample known clear of all of a transit posture's three paths was rare)
                     msgs[(j, i)] = self._lazy_message(j, i, support, best, xhat, cheap_total)
+                    cheap_total = cheap_total + msgs[(j, i)]
             if self.timed_out:  # the messages are half updated: the iteration is dropped
+                self.stop = STOP_DEADLINE
                 break
             # 3. beliefs: combined incoming messages, resampled
             current = [b.copy() for b in best]
@@ -398,6 +423,11 @@ class _Inference(RobustWeights, Decoding):
                 stall += 1
             history.append(best_joint)
             done = it
-            if stall >= cfg.patience and (settle or self.feasible(best)):
-                break
+            if stall >= cfg.patience:
+                if self.feasible(best):
+                    self.stop = STOP_CONVERGED
+                    break
+                if settle:
+                    self.stop = STOP_SETTLED
+                    break
         return best, history, done, [np.concatenate([s, b]) for s, b in zip(support, belief)]

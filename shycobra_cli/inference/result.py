@@ -40,6 +40,9 @@ class InferenceResult:
     timed_out: bool = False
     # a replan's carried values kept as they were (inference/reuse.py), not re-inferred
     kept: int = 0
+    # why PMPNBP's iterations stopped (pmpnbp.STOP_*: converged, settled, ceiling, deadline);
+    # "" for a binding not made by PMPNBP (the SS-Replan* baseline's)
+    stop: str = ""
 
     @property
     def violated(self) -> list[FactorReport]:

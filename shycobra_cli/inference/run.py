@@ -75,6 +75,7 @@ def _infer_whole(
             "decode": t3 - t2,
         },
         timed_out=timed_out,
+        stop=engine.stop,
     )
 
 
@@ -109,7 +110,7 @@ def _infer_windowed(
     of the windows not reached get a generator sample each."""
     chosen = choice_steps(net)
     committed: dict[int, np.ndarray] = {}
-    history, iterations, seconds, timed_out = [], 0, {}, False
+    history, iterations, seconds, timed_out, stop = [], 0, {}, False, ""
     for window in windows(steps_of(net), config.window, config.window_commit):
         if deadline.expired():
             timed_out = True
@@ -123,6 +124,7 @@ def _infer_windowed(
             result = _infer_whole(sub, registry, world, world_name, rng, config, noise, deadline)
             history.extend(result.history)
             iterations += result.iterations
+            stop = result.stop
             for key, value in result.seconds.items():
                 seconds[key] = seconds.get(key, 0.0) + value
             if result.solved or result.timed_out:
@@ -158,6 +160,7 @@ def _infer_windowed(
         history,
         seconds,
         timed_out=timed_out,
+        stop=stop,
     )
 
 
