@@ -19,6 +19,7 @@ FOLLOW_TOP = 12  # decoding candidates also tried with their followers moved alo
 # the score without the factors tying it to its followers: new (grasp, posture) or (placement,
 # posture) pairs where the current ones collide
 WIDE_FOLLOW = 24
+FOLLOW_DEPTH = 3  # levels of followers of followers a block move moves along
 PATH_OPTIONS = 3  # draws of a path's generator a wide block move weighs against its current one
 
 
@@ -60,12 +61,12 @@ class Decoding:
     def _ascend(self, start, candidates, sweeps, refine, lazy):
         assign = [x.copy() for x in start]
         dirty = set(self.free)
+        hot = self._hot(assign) if refine else set()
         for _ in range(self.cfg.decode_sweeps if sweeps is None else sweeps):
             if self.out_of_time():  # the deadline: the best assignment so far
                 break
             progress.decode_sweep(refine, self.cfg.decode_sweeps if sweeps is None else sweeps)
             changed, gain, moved = False, 0.0, set()
-            hot = self._hot(assign) if refine else set()
             for i in self.free:
                 if self.out_of_time():
                     break
@@ -98,11 +99,15 @@ class Decoding:
                     for v, values in rows.items():
                         assign[v] = values[k].copy()
                         moved.add(v)
+            dirty = {n for v in moved for n in self._neighbours(v)}
+            hot = self._hot(assign) if refine else set()
+            if hot:  # a factor beyond tolerance: the next sweep tries fresh candidates there
+                dirty |= hot
+                continue
             if not changed or (refine and gain < self.cfg.decode_min_gain):
                 break
-            if refine and gain < self.cfg.decode_settled_gain and self.feasible(assign):
+            if refine and gain < self.cfg.decode_settled_gain:
                 break  # every factor within tolerance: later sweeps only polish
-            dirty = {n for v in moved for n in self._neighbours(v)}
         return assign
 
     def _hot(self, assign) -> set[int]:
@@ -114,7 +119,7 @@ class Decoding:
             if not r.satisfied
             for a in f.variables
         }
-        return {i for i in self.free if i in on or any(k in on for _, k, _ in self._followers(i))}
+        return {i for i in self.free if i in on or any(k in on for _, k, _ in self._chain(i))}
 
     def _neighbours(self, i: int) -> set[int]:
         """i and the variables it shares a factor with."""
@@ -134,14 +139,35 @@ class Decoding:
                         out.append((j, k, gen))
         return out
 
-    def _follow(self, j: int, k: int, gen, i: int, cand: np.ndarray, assign) -> np.ndarray:
-        """Values of follower k for each candidate of i (row 0 keeps k's current value)."""
+    def _chain(self, i: int) -> list[tuple[int, int, object]]:
+        """i's followers (``_followers``), then theirs, ``FOLLOW_DEPTH`` levels deep, each
+        variable once, in the order they are derived: a tray placed elsewhere moves the pear
+        on it (Moved) and the posture that picks the pear up there (Grip)."""
+        out, seen, level = [], {i}, [i]
+        for _ in range(FOLLOW_DEPTH):
+            nxt = []
+            for v in level:
+                for j, k, gen in self._followers(v):
+                    if k not in seen:
+                        seen.add(k)
+                        out.append((j, k, gen))
+                        nxt.append(k)
+            level = nxt
+        return out
+
+    def _follow(self, j: int, k: int, gen, moved: dict[int, np.ndarray], assign) -> np.ndarray:
+        """Values of follower k for each row of ``moved`` (values by variable, row-aligned),
+        the others at ``assign`` (row 0 keeps k's current value)."""
         f = self.net.factors[j]
-        n = len(cand)
+        n = len(next(iter(moved.values())))
         args = tuple(
             None
             if a == k
-            else ((cand if a == i else np.tile(assign[a], (n, 1))) if isinstance(a, int) else a)
+            else (
+                (moved[a] if a in moved else np.tile(assign[a], (n, 1)))
+                if isinstance(a, int)
+                else a
+            )
             for a in f.arguments
         )
         ctx = GeneratorContext(args, f.arguments.index(k))
@@ -164,7 +190,7 @@ class Decoding:
         moved along (block moves). Returns the scores and the scored rows of every variable
         that changes (i, and its followers in the extra rows)."""
         score = self._score_rows({i: cand}, assign, lazy, must)
-        followers = self._followers(i) if follow else []
+        followers = self._chain(i) if follow else []
         paths = self._paths_near(i, followers) if follow and wide else []
         if not followers and not paths:
             return score, {i: cand}
@@ -173,7 +199,7 @@ class Decoding:
         # moving the followers along, and ranked with them a candidate far from the current
         # value never gets tried (a cup placement whose IK posture collides is left only for
         # placements next to it, whose postures collide too)
-        tied = {j for j, _, _ in followers}
+        tied = {j for j, _, _ in self._followers(i)}
         loose = self._cheap_rows(i, cand, assign, tied)
         half = FOLLOW_TOP // 2
         top = np.unique(
@@ -187,7 +213,7 @@ class Decoding:
         ).astype(int)
         moved = {i: cand[top]}
         for j, k, gen in followers:
-            moved[k] = self._follow(j, k, gen, i, cand[top], assign)
+            moved[k] = self._follow(j, k, gen, moved, assign)
         for k in paths:
             moved[k] = self._best_path(k, moved, assign)
         extra = self._score_rows(moved, assign, lazy, np.arange(len(top)))
