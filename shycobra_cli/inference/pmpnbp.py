@@ -28,7 +28,8 @@ After each iteration the max-product assignment (one coordinate-ascent sweep ove
 samples) is scored by its joint log weight Σ_f log σ_f (+ log priors) and the best is kept;
 inference stops after K iterations, or once the hard factors' and priors' part of that maximum
 joint belief has not passed its best (by ``min_gain``) for ``patience`` iterations and the best
-satisfies every factor (or a feasible warm start is there to fall back on). The final
+satisfies every factor (or, in the ``warm_start`` ablation, a feasible warm start is there
+to fall back on); ``stop`` then says which (STOP_*), and the iteration. The final
 assignment is decoded by
 coordinate ascent over the final sample sets, generator proposals and local perturbations,
 with block moves of a variable and its generator-derived followers, starting from the best
