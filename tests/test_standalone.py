@@ -9,10 +9,10 @@ import json
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from test_deadline import AfterChecks
 
 from shycobra_cli.binding import make_world
 from shycobra_cli.cli import main
+from shycobra_cli.deadline import CountedDeadline
 from shycobra_cli.inference import PMPNBPConfig, infer
 from shycobra_cli.inference import run as inference_run
 from shycobra_cli.inference.pmpnbp import STOP_CEILING, STOP_CONVERGED, STOP_DEADLINE
@@ -125,6 +125,6 @@ def test_the_ceiling_and_the_deadline_are_reported(pick_place):
     assert capped.stop == STOP_CEILING and capped.iterations == 2
     cut = infer(
         net, REGISTRY, world, "planar", np.random.default_rng(0), PMPNBPConfig(),
-        deadline=AfterChecks(12),
+        deadline=CountedDeadline(12),
     )  # fmt: skip
     assert cut.timed_out and cut.stop == STOP_DEADLINE and cut.iterations < 10
