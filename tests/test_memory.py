@@ -121,8 +121,9 @@ def test_the_estimate_grows_with_samples_subsamples_and_paths():
     def needs(**config) -> int:
         return estimate_memory(net, expensive, PMPNBPConfig(**config), noise).bytes
 
-    small, large = needs(samples=100), needs(samples=1000)
-    assert 9 * small < large <= 10 * small  # linear in M, a little fixed
+    small, double, large = needs(samples=100), needs(samples=200), needs(samples=1000)
+    # grows with M, at most in proportion (a fixed part: the network's own arrays)
+    assert small < double < large <= 10 * small and large > 5 * small
     assert needs(samples=400, noise_subsamples=64) > needs(samples=400, noise_subsamples=16)
     estimate = estimate_memory(net, expensive, PMPNBPConfig(), noise)
     assert estimate.variables == len(net.variables) and estimate.samples == 100

@@ -17,7 +17,7 @@ from rich.console import Console
 
 from shycobra_cli import progress
 from shycobra_cli.binding import plan_task
-from shycobra_cli.cli.bench import summary_table
+from shycobra_cli.cli.bench import paired_tables, summary_table
 from shycobra_cli.cli.simulate import timing_table
 from shycobra_cli.execution.watching import spread
 from shycobra_cli.resources import domain_file, problem_file
@@ -135,11 +135,18 @@ def test_timing_and_bench_tables_fit_80_columns():
     row = {"task": "serve-meal", "algorithm": "ss-replan", "pose_noise": 0.005}
     row |= {"joint_noise": 0.001, "ray_ratio": 3.0, "subsamples": 100}
     row |= {"successes": 10, "runs": 12, "planning_time_mean_s": 1291.5}
-    row |= {"planning_time_se_s": 195.9, "errors_mean": 10.5, "errors_se": 11.0}
+    row |= {"planning_time_se_s": 195.9, "errors_mean": 10.5, "errors_se": 11.0, "cascades": 3}
     console.print(summary_table([row], "bench"))
+    pair = {"task": "serve-meal", "algorithm": "shycobra", "against": "ss-replan"}
+    pair |= {"pose_noise": 0.005, "joint_noise": 0.001, "ray_ratio": 3.0, "subsamples": 100}
+    pair |= {"errors_diff_mean": -12.333, "errors_diff_se": 11.04, "fewer_errors": 10}
+    pair |= {"more_errors": 12, "sign_test_p": 0.0215, "successes": 11, "against_successes": 12}
+    for table in paired_tables([pair]):
+        console.print(table)
     text = console.export_text()
     assert "…" not in text and max(len(line) for line in text.splitlines()) <= 80
-    for word in (*timing, "1291.5 ± 195.9", "10.50 ± 11.00", "serve-meal", "planning (s)"):
+    words = ("1291.5 ± 195.9", "10.50 ± 11.00", "serve-meal", "planning (s)", "-12.33 ± 11.04")
+    for word in (*timing, *words, "shycobra − ss-replan", "10/12", "11/12"):
         assert word in text
 
 

@@ -306,8 +306,8 @@ def bench_command(
     write_csv(summary_path(out_path, "paired"), pairs, PAIRED_COLUMNS)
     title = f"shycobra bench — {len(rows)} runs, {time.perf_counter() - t0:.0f} s"
     Console().print(summary_table(summary, title))
-    if pairs:
-        Console().print(paired_table(pairs))
+    for table in paired_tables(pairs):
+        Console().print(table)
     err.print(
         f"wrote {out_path}, {summary_path(out_path)} and {summary_path(out_path, 'paired')}",
         soft_wrap=True,
@@ -333,7 +333,12 @@ def _table(title: str, columns) -> Table:
     """A table without side borders and with the padding collapsed, so it fits an 80-column
     terminal."""
     table = Table(
-        title=title, box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, collapse_padding=True
+        title=title,
+        box=box.SIMPLE_HEAD,
+        show_edge=False,
+        pad_edge=False,
+        collapse_padding=True,
+        padding=(0, 0),  # the columns one space apart: Table I with its cascades in 80
     )
     for column in columns:
         table.add_column(column, no_wrap=True)
@@ -368,25 +373,34 @@ def summary_table(summary: list[dict], title: str) -> Table:
 
 
 def paired_table(pairs: list[dict]) -> Table:
-    """The paired comparison: errors a run, this algorithm minus the other on the same
-    problems, ± its standard error; problems with fewer / more errors and the sign test."""
+    """The paired comparison: errors a run, one algorithm minus the other on the same
+    problems, ± its standard error; the problems with fewer / more errors, the sign test's p,
+    and both success counts. The two algorithms are named in the title (each pair of them
+    gets a table of its own: ``paired_tables``)."""
+    first = pairs[0]
     table = _table(
-        "paired by problem: N.E difference ± SE",
-        ("task", "δp", "δc", "algorithm", "J", "− against", "ΔN.E", "fewer/more", "p", "ok"),
+        f"paired by problem: {first['algorithm']} − {first['against']}",
+        ("task", "δp", "δc", "J", "ΔN.E", "fewer/more", "p", "ok"),
     )
     for s in pairs:
         table.add_row(
             s["task"],
             *_noise(s),
-            s["algorithm"],
             str(s["subsamples"]),
-            s["against"],
             f"{s['errors_diff_mean']:+.2f} ± {s['errors_diff_se']:.2f}",
             f"{s['fewer_errors']}/{s['more_errors']}",
             f"{s['sign_test_p']:.2g}",
             f"{s['successes']}/{s['against_successes']}",
         )
     return table
+
+
+def paired_tables(pairs: list[dict]) -> list[Table]:
+    """One ``paired_table`` for each pair of algorithms compared."""
+    by_pair: dict[tuple[str, str], list[dict]] = {}
+    for s in pairs:
+        by_pair.setdefault((s["algorithm"], s["against"]), []).append(s)
+    return [paired_table(rows) for rows in by_pair.values()]
 
 
 def _kept_rows(path: Path) -> dict[tuple, dict]:
