@@ -125,3 +125,36 @@ def test_a_pick_the_reflex_stopped_feels_the_object_was_not_between_the_fingers(
     belief = ParticleSet(np.stack([pear, between]), np.full(2, 0.5))
     belief.weigh(likelihood[:2])
     assert belief.weights[0] > 0.95
+
+
+def test_a_placement_that_missed_and_ran_into_the_counter_backs_out():
+    # ?q puts the held pear 30 mm into the stove's counter: the placement misses ApproachH
+    # (the descent is not clear), and followed as commanded it runs the pear in. It
+    # backs out to where the step started; left there, every later motion started in
+    # collision (eight hits in a row: serve-meal, --seed 2027 --joint-noise 0.010, problem 8)
+    from shycobra_cli.planner.skeleton import skeleton_from_plan
+    from shycobra_cli.resources import domain_file
+    from shycobra_cli.task import load_domain
+
+    pear, grasp = np.array([0.42, -1.72, 0.9, 0.0]), np.array([0.3, 0.065])
+    step = skeleton_from_plan(
+        load_domain(domain_file("kitchen")), [("place", ("pear", "stove-top", "stove"))], 1.0
+    ).steps[0]
+    world = KitchenWorld.create(poses={"pear": tuple(pear + [0.0, 0.0, 0.2, 0.0])})
+    world.at_station("stove")
+    rng = np.random.default_rng(0)
+    low = pear - [0.0, 0.0, 0.03, 0.0]
+    position, rotation = world.arm.tcp_targets("pear", low[None], grasp[None])
+    q, err = world.arm.inverse(position, rotation, "stove", rng, restarts=8)
+    up = world.arm.tcp_targets("pear", (pear + [0.0, 0.0, 0.1, 0.0])[None], grasp[None])
+    q0, err0 = world.arm.inverse(*up, "stove", rng, near=q, restarts=8)
+    assert err[0] < 0.002 and err0[0] < 0.002
+    executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), rng, q0[0].copy(), "stove")
+    executor.held = ("pear", world.grasp_frame("pear", grasp).inverse())
+    executor.restore(save=True)
+    values = {"?q0": q0[0], "?t": np.zeros(14), "?q": q[0], "?g": grasp, "?p": pear}
+    outcome = executor.execute(step, values)
+    assert not outcome.ok and "backed out" in outcome.detail, outcome.detail
+    assert outcome.kept == ()  # the state keeps its arm at ?q0, where it is
+    assert np.allclose(executor.q, q0[0])
+    assert world.body_penetration("pear") < 0.002

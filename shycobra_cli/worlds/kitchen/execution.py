@@ -298,8 +298,17 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
         if missed.lower().startswith("handle") and "?q2" in reached:
             return self._lost_handle(missed, reached["?q"])
         if missed:
-            if approach is not None:  # not picking nor placing: the motion ends as commanded
-                self._follow(approach)
+            # not picking nor placing: the motion ends as commanded — unless its last part,
+            # followed as it was to be driven, runs the arm or what it holds into the kitchen:
+            # then it stops and backs out, as a motion that hit does. Left there, the tray 20
+            # mm into the dining table after a placement that missed ApproachH, every motion
+            # after started in collision: eight hits in a row, whatever the replans bound
+            # (serve-meal, bench --seed 2027 --joint-noise 0.010 problem 8)
+            if approach is not None:
+                depth = self._follow(approach)
+                if depth > COLLISION_LIMIT and "?q2" not in v and destination(effects) is None:
+                    why = f"missed: {missed}; the arm hit the kitchen ({1000 * depth:.0f} mm deep)"
+                    return self._back_out(reached["?q0"], why)
             return StepOutcome(False, True, f"missed: {missed}", KEPT)
         outcome = StepOutcome()
         for positive, atom in effects:
