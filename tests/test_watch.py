@@ -137,7 +137,6 @@ def test_timing_and_bench_tables_fit_80_columns():
     row |= {"joint_noise": 0.001, "ray_ratio": 3.0, "subsamples": 100}
     row |= {"successes": 10, "runs": 12, "planning_time_mean_s": 1291.5}
     row |= {"planning_time_std_s": 195.9, "errors_mean": 10.5, "errors_std": 11.0}
-    row |= {"cascades": 12}  # runs with 4 or more errors of one kind in a row
     console.print(summary_table([row], "bench"))
     text = console.export_text()
     assert "…" not in text and max(len(line) for line in text.splitlines()) <= 80

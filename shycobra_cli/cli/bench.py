@@ -14,7 +14,7 @@ from rich.table import Table
 from ..bench.executors import run_dask, run_local
 from ..bench.plot import plot_sweep, pyplot
 from ..bench.problems import TASKS
-from ..bench.runs import CASCADE, COLUMNS, plan_runs, row_key, typed_row
+from ..bench.runs import COLUMNS, plan_runs, row_key, typed_row
 from ..bench.summary import (
     SUMMARY_COLUMNS,
     RowLog,
@@ -285,9 +285,9 @@ def summary_table(summary: list[dict], title: str) -> Table:
         title=title, box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, collapse_padding=True
     )
     # δp with the ray ratio beside it where one is not 1 ("0.01×3": 3 times that along the ray)
-    # ≥4: runs with a cascade (CASCADE or more errors of one kind in a row)
-    columns = ("task", "algorithm", "δp", "δc", "J", "ok", "planning (s)", "N.E", f"≥{CASCADE}")
-    for column in columns:
+    # the runs with a cascade (CASCADE or more errors of one kind in a row) are the summary
+    # CSV's ``cascades``: a column more would not fit 80 columns
+    for column in ("task", "algorithm", "δp", "δc", "J", "ok", "planning (s)", "N.E"):
         table.add_column(column, no_wrap=True)
     for s in summary:
         ratio = float(s["ray_ratio"])
@@ -300,7 +300,6 @@ def summary_table(summary: list[dict], title: str) -> Table:
             f"{s['successes']}/{s['runs']}",
             f"{s['planning_time_mean_s']:.1f} ± {s['planning_time_std_s']:.1f}",
             f"{s['errors_mean']:.2f} ± {s['errors_std']:.2f}",
-            str(s["cascades"]),
         )
     return table
 
