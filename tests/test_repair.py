@@ -5,10 +5,9 @@ each with a ball no rebinding may come back into)."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
+from test_deadline import Switch
 
 from shycobra_cli.binding import plan_task
 from shycobra_cli.plugins import REGISTRY
@@ -20,19 +19,6 @@ from shycobra_cli.worlds.kitchen.validation import validate as replay
 
 RETRIEVE = (domain_file("kitchen"), problem_file("kitchen", "retrieve"))
 PICK = 3  # retrieve's (pick-from-drawer pear drawer2): its motion is the one refused
-
-
-class Switch:
-    """A deadline that passes when the test says so (``on``)."""
-
-    def __init__(self) -> None:
-        self.on = False
-
-    def expired(self) -> bool:
-        return self.on
-
-    def remaining(self) -> float:
-        return 0.0 if self.on else math.inf
 
 
 def _motion(plan, step: int) -> tuple[np.ndarray, ...]:

@@ -308,16 +308,8 @@ class CollisionModel:
             paths = paths[:, None]
         n = len(paths)
         held_c, held_rad = np.zeros(3), 0.0
-        if held is None:
-            points, held_link, depth_in = np.zeros((0, 3)), -1, np.zeros(0)
-            chunk_c, chunk_r = np.zeros((0, 3)), np.zeros(0)
-            held_r, held_p = np.zeros((n, 3, 3)), np.zeros((n, 3))
-        else:
-            points, chunk_c, chunk_r = held.points, held.chunk_centre, held.chunk_radius
-            depth_in = np.zeros(len(points)) if held.depth is None else held.depth
-            held_r = kernel_array(np.broadcast_to(held.rotation, (n, 3, 3)))
-            held_p = kernel_array(np.broadcast_to(held.offset, (n, 3)))
-            held_link = held.link + 1
+        points, held_link, depth_in, chunk_c, chunk_r, held_r, held_p = _held_arrays(held, n)
+        if held is not None:
             held_c = (points.max(axis=0) + points.min(axis=0)) / 2
             held_rad = float(np.max(np.linalg.norm(points - held_c, axis=1))) + 1e-9
         held_cylinders, held_parts = np.zeros((5, 0)), np.zeros((15, 0))
@@ -366,16 +358,7 @@ class CollisionModel:
             cylinders = kernel_array(np.asarray(held.cylinders, dtype=float).reshape(-1, 5).T)
         if held is not None and held.part_boxes is not None:
             part_boxes = held.part_boxes.rows
-        if held is None:
-            points, held_link, depth_in = np.zeros((0, 3)), -1, np.zeros(0)
-            chunk_c, chunk_r = np.zeros((0, 3)), np.zeros(0)
-            held_r, held_p = np.zeros((n, 3, 3)), np.zeros((n, 3))
-        else:
-            points, chunk_c, chunk_r = held.points, held.chunk_centre, held.chunk_radius
-            depth_in = np.zeros(len(points)) if held.depth is None else held.depth
-            held_r = kernel_array(np.broadcast_to(held.rotation, (n, 3, 3)))
-            held_p = kernel_array(np.broadcast_to(held.offset, (n, 3)))
-            held_link = held.link + 1
+        points, held_link, depth_in, chunk_c, chunk_r, held_r, held_p = _held_arrays(held, n)
         return deepest(
             kernel_array(paths),
             self.origin_r, self.origin_t, self.axis, self.kind, self.parent, self.column,
@@ -389,3 +372,29 @@ class CollisionModel:
 
 
 __all__ = ["Boxes", "CollisionModel", "Held", "Obstacle"]
+
+
+def _held_arrays(held: Held | None, n: int):
+    """The held object's arrays as the kernels take them, for ``n`` paths: its points, the
+    kernel position of the link holding it (-1: none), each point's depth below the surface,
+    its chunks' centres and radii, and its pose in that link's frame per path."""
+    if held is None:
+        return (
+            np.zeros((0, 3)),
+            -1,
+            np.zeros(0),
+            np.zeros((0, 3)),
+            np.zeros(0),
+            np.zeros((n, 3, 3)),
+            np.zeros((n, 3)),
+        )
+    points = held.points
+    return (
+        points,
+        held.link + 1,
+        np.zeros(len(points)) if held.depth is None else held.depth,
+        held.chunk_centre,
+        held.chunk_radius,
+        kernel_array(np.broadcast_to(held.rotation, (n, 3, 3))),
+        kernel_array(np.broadcast_to(held.offset, (n, 3))),
+    )
