@@ -339,3 +339,18 @@ def test_the_belief_margin_decides_whether_a_pick_the_belief_moved_is_executed()
     assert violated(0.01) == []  # 10 mm of Grip's value against its 4 mm tolerance + 1 cm
     values["?p"] = pose  # where it was bound: holds
     assert violated(0.0) == []
+
+
+def test_simulate_binds_with_pmpnbp_alone_unless_the_warm_start_is_asked_for(tmp_path):
+    # the ablation's flag reaches every plan of the run: only then does the sequential
+    # binder run (its time is in the breakdown)
+    problem = _retrieve_with_pear_at(tmp_path, -0.26)
+    cmd = [sys.executable, "-m", "shycobra_cli", "simulate", str(DOMAIN), str(problem), "--json"]
+    cmd += ["--max-steps", "2"]
+    alone, warm = (
+        subprocess.run(cmd + extra, capture_output=True, text=True)
+        for extra in ([], ["--warm-start"])
+    )
+    breakdowns = [json.loads(r.stdout)["planning_breakdown_s"] for r in (alone, warm)]
+    assert "warm_start" not in breakdowns[0] and "pmpnbp" in breakdowns[0]
+    assert "warm_start" in breakdowns[1]

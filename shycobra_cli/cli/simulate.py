@@ -70,6 +70,13 @@ from .live import live_progress
     help="A replan keeps the last plan's values that still hold and re-infers the rest "
     "from them (PMPNBP).",
 )
+@click.option(
+    "--warm-start/--no-warm-start",
+    default=PMPNBPConfig.warm_start,
+    show_default=True,
+    help="Ablation: every plan starts PMPNBP from the SS-Replan* binder's binding and falls "
+    "back to it where PMPNBP's leaves a factor violated. Off: PMPNBP alone.",
+)
 @max_memory_option()
 @click.option(
     "--json", "as_json", is_flag=True, help="Print one JSON object instead of the report."
@@ -103,6 +110,7 @@ def simulate_command(
     record_frames,
     snapshot_file,
     reuse,
+    warm_start,
     max_memory,
     as_json,
 ):
@@ -132,6 +140,7 @@ def simulate_command(
             iterations=iterations,
             noise_subsamples=subsamples,
             subsample_weights=subsample_weights,
+            warm_start=warm_start,
         ),
         perception_noise(ctx, task.problem, pose_noise, joint_noise, ray_ratio, camera),
         PlannerConfig(),
