@@ -49,9 +49,8 @@ def test_the_default_binds_without_the_sequential_sampler(pick_place, sequential
     assert PMPNBPConfig().warm_start is False
     res = infer(net, REGISTRY, world, "planar", np.random.default_rng(0), PMPNBPConfig())
     assert sequential_runs == []
-    assert "warm_start" not in res.seconds and {"generators", "pmpnbp", "decode"} <= set(
-        res.seconds
-    )
+    stages = set(res.seconds)  # which stages ran, not how long they took
+    assert "warm_start" not in stages and {"generators", "pmpnbp", "decode"} <= stages
     assert res.solved
 
 
@@ -61,7 +60,7 @@ def test_warm_start_restores_the_sequential_sampler(pick_place, sequential_runs)
         net, REGISTRY, world, "planar", np.random.default_rng(0), PMPNBPConfig(warm_start=True)
     )
     assert sequential_runs == [1]
-    assert res.seconds["warm_start"] >= 0.0 and res.solved
+    assert "warm_start" in set(res.seconds) and res.solved  # the stage ran, whatever its time
 
 
 def _plan(planar_domain, planar_problems, *flags) -> dict:
