@@ -3,11 +3,15 @@ values carried into the new network, and PMPNBP starts from them."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from shycobra_cli.binding import plan_task
 from shycobra_cli.inference import PMPNBPConfig
+from shycobra_cli.inference.pmpnbp import _Inference
 from shycobra_cli.network.carry import carried_over, keyed_values, variable_keys
+from shycobra_cli.plugins import REGISTRY
 from shycobra_cli.resources import data_root
 from shycobra_cli.task import load_task
 
@@ -48,17 +52,20 @@ def test_the_same_plan_carries_every_value_over_and_another_only_what_it_shares(
 
 
 def test_pmpnbp_starts_from_an_earlier_binding():
-    """Started from its own solved binding, a replan of the same problem (another seed)
-    holds a far better joint weight from its first iteration and stops earlier (once nothing
-    improves) than the same seed from scratch."""
-    _, first = _plan("two-discs.pddl", seed=1)
+    """Started from its own solved binding (the plan's values, keep_holding off so that every
+    value is inferred again), a replan of the same problem (another seed) holds from its
+    first iteration at least the joint weight of that binding: it is the elite sample, or
+    the forward pass's particle is heavier still."""
+    task, first = _plan("two-discs.pddl", seed=1)
     assert first.status == "solved"
     earlier = keyed_values(first.network, first.symbolic.skeleton, first.inference.assignment)
-    _, fresh = _plan("two-discs.pddl", seed=2)
-    _, reused = _plan("two-discs.pddl", seed=2, earlier=earlier)
+    config = replace(CONFIG, keep_holding=False)
+    reused = plan_task(task, config, seed=2, earlier=earlier)
     assert reused.status == "solved"
-    assert reused.inference.iterations < fresh.inference.iterations
-    assert reused.inference.history[0] > fresh.inference.history[0] + 1.0
+    net, world = reused.network, reused.world
+    engine = _Inference(net, REGISTRY, world, "planar", np.random.default_rng(0), config, {})
+    then = [np.asarray(first.inference.assignment[v.name], float) for v in net.variables]
+    assert reused.inference.history[0] >= sum(engine.joint_parts(then)) - 1e-6
 
 
 def test_a_replan_keeps_every_value_that_still_holds():

@@ -141,6 +141,10 @@ class PMPNBPConfig:
     # baseline's binder, inference/sequential.py) as the elite sample, where one is found,
     # and return it where PMPNBP's own decoded binding leaves a factor violated
     warm_start: bool = False
+    # the initial samples as M particles swept along the skeleton once, each step's factors
+    # checked and the failed particles drawn again or replaced (inference/forward.py); False:
+    # each variable drawn from its generators without a check (``initial_samples``)
+    forward_pass: bool = True
     # a replan keeps the carried values that still hold and re-infers only what the change
     # touches (inference/reuse.py); False: every value is inferred again, from the carried
     # ones as elite samples
@@ -345,7 +349,8 @@ class _Inference(RobustWeights, Decoding):
         msgs = {(j, i): np.zeros(cfg.samples) for i in self.free for j in self.factors_of[i]}
         priors = {i: self._prior(i, support[i]) for i in self.free}
         best = [s[0].copy() for s in init]
-        best_hard, best_soft = self.joint_parts(best)
+        with self.finely():
+            best_hard, best_soft = self.joint_parts(best)
         best_joint, history, stall, done = best_hard + best_soft, [], 0, 0
         self.stop = STOP_CEILING
         for it in range(1, cfg.iterations + 1):
@@ -414,7 +419,8 @@ class _Inference(RobustWeights, Decoding):
                 current = self.decode(
                     current, support, sweeps=cfg.iteration_sweeps, refine=False, lazy=1
                 )
-            hard, soft = self.joint_parts(current)
+            with self.finely():  # the best is judged as the replay judges it
+                hard, soft = self.joint_parts(current)
             joint = hard + soft
             if joint > best_joint + 1e-9:
                 # kept; an iteration that did not raise the hard factors' and priors' part
@@ -429,7 +435,9 @@ class _Inference(RobustWeights, Decoding):
             history.append(best_joint)
             done = it
             if stall >= cfg.patience:
-                if self.feasible(best):
+                with self.finely():
+                    feasible = self.feasible(best)
+                if feasible:
                     self.stop = STOP_CONVERGED
                     break
                 if settle:

@@ -180,6 +180,23 @@ class RobustWeights:
             if before is not None:  # a world's refine that does not say what it was
                 refine(before)
 
+    @contextmanager
+    def finely(self):
+        """The world checking finely (a world with ``refine``: the kitchen's paths at the
+        validation's resolution): where a binding is judged as a whole — the forward pass's
+        particles, each iteration's best, the decoding and the reports — it is judged as the
+        physics replay will judge it; the messages check coarsely."""
+        refine = getattr(self.world, "refine", None)
+        if refine is None:
+            yield
+            return
+        before = refine(True)
+        try:
+            yield
+        finally:
+            if before is not None:
+                refine(before)
+
     def _remembered(self, j: int, values: dict[int, np.ndarray], noisy: list[int], n: int, weigh):
         """An expensive factor's log weights, each row's computed once (by ``weigh``) while
         decoding, which scores the current assignment and the best candidates again and

@@ -14,6 +14,7 @@ from ..deadline import Deadline
 from ..errors import InputError
 from ..network.graph import ConstraintNetwork
 from ..plugins import Registry
+from .forward import forward_pass
 from .initialization import initial_samples
 from .pmpnbp import SUBSAMPLE_WEIGHTS, WARM_START, PMPNBPConfig, _Inference
 from .priors import sample_belief
@@ -28,7 +29,11 @@ def _infer_whole(
 ) -> InferenceResult:
     t0 = time.perf_counter()
     engine = _Inference(net, registry, world, world_name, rng, config, noise, deadline)
-    init = initial_samples(net, registry, world, world_name, rng, config.samples, deadline)
+    if config.forward_pass:
+        forward = forward_pass(engine, registry, world_name, config.samples, deadline)
+        init = forward.samples
+    else:
+        init = initial_samples(net, registry, world, world_name, rng, config.samples, deadline)
     for i, (value, _) in engine.believed.items():  # held at its most likely value
         init[i][0] = value
     seconds, warm = {}, None
@@ -45,10 +50,8 @@ def _infer_whole(
             warm = [init[i][0].copy() for i in range(len(net.variables))]
         seconds["warm_start"] = time.perf_counter() - t
     # an earlier binding's values (a replan's ``start``) join as the next elite sample
-    slot = 1 if warm is not None else 0
-    for i, x in (start or {}).items():
-        if not engine.fixed[i] and len(init[i]) > slot:
-            init[i][slot] = x
+    if start:
+        _join_start(engine, init, start, slot=1 if warm is not None else 0)
     t1 = time.perf_counter()
     best, history, iterations, candidates = engine.run(init, settle=warm is not None)
     t2 = time.perf_counter()
@@ -77,6 +80,30 @@ def _infer_whole(
         timed_out=timed_out,
         stop=engine.stop,
     )
+
+
+def _join_start(engine, init: list[np.ndarray], start: dict[int, np.ndarray], slot: int) -> None:
+    """Put the elite with a replan's earlier values (``start``) in place of its own at
+    ``slot`` of the samples, and the elite as it was behind it — or, where the elite as it
+    was holds the heavier joint weight (the forward pass's particle beats what an observation
+    left of the earlier binding), the other way round."""
+    elite = [s[slot].copy() for s in init]
+    started = [
+        (x if (x := start.get(i)) is not None and not engine.fixed[i] else elite[i])
+        for i in range(len(init))
+    ]
+    with engine.finely():
+        first, second = (
+            (started, elite)
+            if sum(engine.joint_parts(started)) >= sum(engine.joint_parts(elite))
+            else (elite, started)
+        )
+    for i, s in enumerate(init):
+        if engine.fixed[i] or len(s) <= slot:
+            continue
+        s[slot] = first[i]
+        if len(s) > slot + 1:
+            s[slot + 1] = second[i]
 
 
 @contextmanager

@@ -1,0 +1,126 @@
+"""The forward pass (inference/forward.py): PMPNBP's initial samples as M particles swept along
+the skeleton, each step's factors checked and the failed particles drawn again or replaced."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shycobra_cli.binding import make_world
+from shycobra_cli.inference import PMPNBPConfig, infer
+from shycobra_cli.inference import run as inference_run
+from shycobra_cli.inference.forward import forward_pass
+from shycobra_cli.inference.pmpnbp import _Inference
+from shycobra_cli.network import compile_network
+from shycobra_cli.planner.symbolic import plan_skeleton
+from shycobra_cli.plugins import REGISTRY
+from shycobra_cli.resources import data_root
+from shycobra_cli.task import load_task
+
+UNREACHABLE = """(define (problem unreachable)
+  (:domain planar)
+  (:objects d1 - disc goal - region q-init - conf p-d1 - pose)
+  (:init (arm-at q-init) (handempty) (at d1 p-d1))
+  (:goal (in d1 goal))
+  (:belief (known q-init :value (1.2 0.3)) (known p-d1 :value (-0.35 0.45)))
+  (:world planar
+    (arm :links (0.5 0.4) :limits ((-3.1 3.1) (-2.6 2.6)))
+    (table :low (-3 -3) :high (3 3))
+    (disc d1 :radius 0.05)
+    (region goal :low (2.0 2.0) :high (2.2 2.2))))
+"""
+
+
+def network(domain, problem):
+    task = load_task(domain, problem)
+    return compile_network(task.domain, task.problem, plan_skeleton(task).skeleton), make_world(
+        task
+    )
+
+
+def engine(net, world, world_name, seed=0):
+    return _Inference(
+        net, REGISTRY, world, world_name, np.random.default_rng(seed), PMPNBPConfig(), {}
+    )
+
+
+@pytest.fixture(scope="module")
+def cook():
+    root = data_root()
+    return network(root / "domains/kitchen/domain.pddl", root / "problems/kitchen/cook.pddl")
+
+
+def holding_particles_satisfy_every_factor(net, world, world_name, m=100):
+    eng = engine(net, world, world_name)
+    out = forward_pass(eng, REGISTRY, world_name, m, eng.deadline)
+    assert all(s.shape == (m, v.dimension) for s, v in zip(out.samples, net.variables))
+    assert out.holding > 0  # a feasible problem: some particle holds every step
+    # the particles counted as holding come first after the elite only by chance: check the
+    # elite and every particle identical in all free values to a holding one, by checking
+    # each particle on its own and counting
+    held = []
+    for k in range(m):
+        assign = [
+            eng.believed[i][0] if i in eng.believed else s[k] for i, s in enumerate(out.samples)
+        ]
+        with eng.finely():
+            held.append(all(r.satisfied for r in eng.reports(assign)))
+    assert held[0]  # the elite holds
+    assert sum(held) >= out.holding  # as many hold as it says (a copy of one holds too)
+    return out
+
+
+def test_the_planar_forward_pass_particles_that_hold_satisfy_every_factor(
+    planar_domain, planar_problems
+):
+    net, world = network(planar_domain, planar_problems / "pick-place.pddl")
+    holding_particles_satisfy_every_factor(net, world, "planar")
+
+
+def test_the_kitchen_forward_pass_elite_satisfies_every_factor_as_the_replay_checks(cook):
+    net, world = cook
+    out = holding_particles_satisfy_every_factor(net, world, "kitchen")
+    assert out.redrawn >= 0
+
+
+def test_a_step_no_particle_satisfies_leaves_them_all_swept_and_the_binding_reported_violated(
+    planar_domain, tmp_path
+):
+    problem = tmp_path / "unreachable.pddl"
+    problem.write_text(UNREACHABLE)
+    net, world = network(planar_domain, problem)
+    eng = engine(net, world, "planar")
+    out = forward_pass(eng, REGISTRY, "planar", 30, eng.deadline)
+    assert out.holding == 0
+    assert all(np.all(np.isfinite(s)) for s in out.samples)
+    res = infer(net, REGISTRY, world, "planar", np.random.default_rng(0), PMPNBPConfig(samples=30))
+    assert not res.solved  # the arm's reach ends 0.9 from its base: no pose there is reached
+    assert {f.constraint.lower() for f in res.violated} & {"kin", "stable"}
+
+
+def test_the_forward_pass_is_the_default_and_unchecked_samples_the_ablation(
+    planar_domain, planar_problems, monkeypatch
+):
+    calls = []
+    real = inference_run.initial_samples
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(inference_run, "initial_samples", counted)
+    net, world = network(planar_domain, planar_problems / "pick-place.pddl")
+    assert PMPNBPConfig().forward_pass
+    infer(net, REGISTRY, world, "planar", np.random.default_rng(0), PMPNBPConfig())
+    assert calls == []
+    infer(net, REGISTRY, world, "planar", np.random.default_rng(0), PMPNBPConfig(forward_pass=False))
+    assert calls == [1]
+
+
+def test_the_same_seed_sweeps_the_same_particles(planar_domain, planar_problems):
+    net, world = network(planar_domain, planar_problems / "pick-place.pddl")
+    runs = []
+    for _ in range(2):
+        eng = engine(net, world, "planar", seed=7)
+        runs.append(forward_pass(eng, REGISTRY, "planar", 40, eng.deadline).samples)
+    assert all(np.array_equal(a, b) for a, b in zip(*runs))
