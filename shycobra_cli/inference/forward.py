@@ -8,7 +8,7 @@ grasp and pose already drawn, a path between the postures already drawn), and th
 factors are evaluated on the M rows as planned (sub-sample 0), cheap ones first, the expensive
 ones only on the rows that hold so far. A particle that leaves a hard factor of its step beyond
 tolerance draws that step again — ``RETRIES`` times, the last from the planners where a path
-has one — and then the M particles are resampled from those that hold, by the step's weight
+has one, for ``PLANNED_ROWS`` of them one at a time — and then the M particles are resampled from those that hold, by the step's weight
 (its soft factors: a short path is drawn more often than a detour). A step that no
 particle satisfies is drawn again with the step before it, ``LOOKBACK`` times at most.
 No single binding is searched for, and nothing backtracks further: a step that no particle
@@ -41,6 +41,7 @@ from .weights import LOG_FLOOR, systematic
 from .windowed import choice_steps, steps_of
 
 RETRIES = 3  # draws of a step again for the particles it leaves violated; the last planned
+PLANNED_ROWS = 4  # particles (of distinct values) the last draw plans a path for, one by one
 LOOKBACK = 2  # rounds of drawing the step before again with a step no particle satisfies
 FAILED = -1e3  # log weight of a factor a row was not evaluated on (an earlier one failed)
 
@@ -160,13 +161,26 @@ class _Sweep:
         ok, logw, soft = out
         todo, redrawn = at, 0
         for attempt in range(RETRIES + 1):
-            self._draw(self.per_step[s], rows, todo, planners=attempt == RETRIES)
+            if attempt == RETRIES:  # planned one particle at a time, a few of them
+                todo = self._distinct(todo, rows, self.per_step[s])[:PLANNED_ROWS]
+                for k in todo:
+                    self._draw(self.per_step[s], rows, np.array([k]), planners=True)
+            else:
+                self._draw(self.per_step[s], rows, todo, planners=False)
             ok[todo], logw[todo], soft[todo] = self._weigh(self.factors[s], rows, todo)
             todo = todo[~ok[todo]]
             if not len(todo):
                 break
             redrawn += len(todo) if attempt < RETRIES else 0
         return redrawn
+
+    def _distinct(self, at: np.ndarray, rows, drawing) -> np.ndarray:
+        """The particles of ``at`` with distinct values before the step ``drawing`` its
+        variables (resampling copies particles: a planner asked twice from the same values
+        plans alike), in random order."""
+        keys = np.concatenate([rows[a][at] for a in sorted(rows) if a not in drawing], axis=1)
+        _, first = np.unique(keys, axis=0, return_index=True)
+        return self.rng.permutation(at[first])
 
     # ------------------------------------------------------------ the sweep
     def run(self) -> ForwardResult:
@@ -217,16 +231,16 @@ class _Sweep:
                 out[1][:] += back[1] - before
             ok, step_lw, soft = out
             logw += step_lw
+            # resampling: M particles of those that hold (or, where none has held every step
+            # so far, of those that hold this one), the short paths first
             good = np.flatnonzero(ok & holding)
-            if len(good):  # resampling: M particles of those that hold, the short paths first
-                src = good[systematic(rng, soft[good], m)]
-                for a in rows:  # (a held value's rows are all alike)
-                    rows[a] = rows[a][src]
-                logw = logw[src]
-                holding[:] = True
-            else:
-                holding[:] = False
-            previous, previous_lw = s, (step_lw[src] if len(good) else step_lw)
+            if not len(good):
+                good = np.flatnonzero(ok)
+            src = good[systematic(rng, soft[good], m)] if len(good) else everyone
+            for a in rows:  # (a held value's rows are all alike)
+                rows[a] = rows[a][src]
+            logw, holding = logw[src], holding[src] & ok[src]
+            previous, previous_lw = s, step_lw[src]
         order = np.lexsort((-logw, ~holding))  # those that hold first, heaviest first
         elite = int(order[0])
         for i in range(len(net.variables)):
