@@ -113,7 +113,9 @@ def test_the_forward_pass_is_the_default_and_unchecked_samples_the_ablation(
     assert PMPNBPConfig().forward_pass
     infer(net, REGISTRY, world, "planar", np.random.default_rng(0), PMPNBPConfig())
     assert calls == []
-    infer(net, REGISTRY, world, "planar", np.random.default_rng(0), PMPNBPConfig(forward_pass=False))
+    infer(
+        net, REGISTRY, world, "planar", np.random.default_rng(0), PMPNBPConfig(forward_pass=False)
+    )
     assert calls == [1]
 
 

@@ -7,9 +7,10 @@ the values before it (a generator's proposals conditioned on its incoming values
 grasp and pose already drawn, a path between the postures already drawn), and the step's
 factors are evaluated on the M rows as planned (sub-sample 0), cheap ones first, the expensive
 ones only on the rows that hold so far. A particle that leaves a hard factor of its step beyond
-tolerance draws that step again — ``RETRIES`` times, the last from the planners where a path
-has one, for ``PLANNED_ROWS`` of them one at a time — and then the M particles are resampled from those that hold, by the step's weight
-(its soft factors: a short path is drawn more often than a detour). A step that no
+tolerance draws that step again, ``RETRIES`` times — ``PLANNED_ROWS`` of them (of distinct
+values) each time from the planners where a path has one, one particle at a time. Then the
+particles that still fail are replaced by copies of those that hold, the short paths (the
+soft factors' weight) copied more often; those that hold stay as they are. A step that no
 particle satisfies is drawn again with the step before it, ``LOOKBACK`` times at most.
 No single binding is searched for, and nothing backtracks further: a step that no particle
 satisfies even then leaves them all as they are, ranked by their log weights, for the
@@ -40,8 +41,8 @@ from .priors import most_likely, sample_belief
 from .weights import LOG_FLOOR, systematic
 from .windowed import choice_steps, steps_of
 
-RETRIES = 3  # draws of a step again for the particles it leaves violated; the last planned
-PLANNED_ROWS = 4  # particles (of distinct values) the last draw plans a path for, one by one
+RETRIES = 3  # draws of a step again for the particles it leaves violated
+PLANNED_ROWS = 4  # particles (of distinct values) a draw again plans paths for, one by one
 LOOKBACK = 2  # rounds of drawing the step before again with a step no particle satisfies
 FAILED = -1e3  # log weight of a factor a row was not evaluated on (an earlier one failed)
 
@@ -161,12 +162,10 @@ class _Sweep:
         ok, logw, soft = out
         todo, redrawn = at, 0
         for attempt in range(RETRIES + 1):
-            if attempt == RETRIES:  # planned one particle at a time, a few of them
-                todo = self._distinct(todo, rows, self.per_step[s])[:PLANNED_ROWS]
-                for k in todo:
-                    self._draw(self.per_step[s], rows, np.array([k]), planners=True)
-            else:
-                self._draw(self.per_step[s], rows, todo, planners=False)
+            planned = self._distinct(todo, rows, self.per_step[s])[:PLANNED_ROWS] if attempt else []
+            self._draw(self.per_step[s], rows, np.setdiff1d(todo, planned), planners=False)
+            for k in planned:  # a path planned for each of these particles on its own
+                self._draw(self.per_step[s], rows, np.array([k]), planners=True)
             ok[todo], logw[todo], soft[todo] = self._weigh(self.factors[s], rows, todo)
             todo = todo[~ok[todo]]
             if not len(todo):
@@ -231,12 +230,17 @@ class _Sweep:
                 out[1][:] += back[1] - before
             ok, step_lw, soft = out
             logw += step_lw
-            # resampling: M particles of those that hold (or, where none has held every step
-            # so far, of those that hold this one), the short paths first
+            # resampling: the particles that fail are replaced by copies of those that hold
+            # (or, where none has held every step so far, of those that hold this one), the
+            # short paths copied more often; those that hold stay as they are (copies of a
+            # few would leave the next step a few postures to start from)
             good = np.flatnonzero(ok & holding)
             if not len(good):
                 good = np.flatnonzero(ok)
-            src = good[systematic(rng, soft[good], m)] if len(good) else everyone
+            src = everyone.copy()
+            bad = np.setdiff1d(everyone, good)
+            if len(good) and len(bad):
+                src[bad] = good[systematic(rng, soft[good], len(bad))]
             for a in rows:  # (a held value's rows are all alike)
                 rows[a] = rows[a][src]
             logw, holding = logw[src], holding[src] & ok[src]

@@ -17,6 +17,12 @@ from ..errors import ShycobraError
 from .priors import most_likely, sample_belief
 from .weights import LOG_FLOOR, logsumexp, normalise
 
+# log weight a factor loses beyond its tolerance as planned (sub-sample 0; its noisy copies
+# are weighed as they are): a binding that violates a factor ranks below one that holds it, whatever it gains elsewhere — a Grip's robust margin, a
+# shorter path — and among violating bindings the smaller violation still ranks higher (a
+# path 0.3 mm too deep weighed more than a collision-free detour; cook's decoding took it)
+VIOLATED = 100.0
+
 
 def mirrored(offsets: np.ndarray) -> np.ndarray:
     """The offsets (J, d) with every second one from the second on replaced by the negative
@@ -153,13 +159,22 @@ class RobustWeights:
             # a soft factor (a preference, never violated: the kitchen's and the planar
             # world's short Motion) weighs the binding as planned: noise cannot make a
             # preference fail, and its 16 copies were 1.7 s of a serve-meal run's 21
-            if (not noisy and not believed) or np.isinf(self.specs[j].tolerance):
+            if np.isinf(self.specs[j].tolerance):
                 return self._call(j, rows, m)
+            if not noisy and not believed:
+                return self._beyond(j, self._call(j, rows, m))
             return self._mixed(j, rows, noisy, believed, m)
 
         if self.specs[j].expensive and self.memo is not None:
             return self._remembered(j, values, noisy, n, weigh)
         return weigh(values, n)
+
+    def _beyond(self, j: int, lw: np.ndarray) -> np.ndarray:
+        """Log weights as planned, ``VIOLATED`` lower where beyond factor j's tolerance (a
+        physical margin; a zero tolerance asks for an exact fit, graded by the weight alone)."""
+        if self.specs[j].tolerance <= 0.0:
+            return lw
+        return np.maximum(np.where(lw < self.edges[j], lw - VIOLATED, lw), LOG_FLOOR)
 
     @contextmanager
     def _coarsely(self):
@@ -320,7 +335,7 @@ class RobustWeights:
         # holding for robustness, and a binding that fails as planned gains nothing from
         # sub-samples that happen to hold
         fails = lw[:, 0] < edge
-        robust = np.where(fails, lw[:, 0] + logp[0] + (lw[:, 0] - edge), robust)
+        robust = np.where(fails, self._beyond(j, lw[:, 0]) + logp[0] + (lw[:, 0] - edge), robust)
         return np.maximum(robust, LOG_FLOOR)
 
 
