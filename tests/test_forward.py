@@ -126,3 +126,28 @@ def test_the_same_seed_sweeps_the_same_particles(planar_domain, planar_problems)
         eng = engine(net, world, "planar", seed=7)
         runs.append(forward_pass(eng, REGISTRY, "planar", 40, eng.deadline).samples)
     assert all(np.array_equal(a, b) for a, b in zip(*runs))
+
+
+def test_plan_no_forward_pass_draws_the_initial_samples_unchecked(
+    planar_domain, planar_problems, monkeypatch
+):
+    import json
+
+    from click.testing import CliRunner
+
+    from shycobra_cli.cli import main
+
+    calls = []
+    real = inference_run.initial_samples
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(inference_run, "initial_samples", counted)
+    args = ["plan", str(planar_domain), str(planar_problems / "pick-place.pddl"), "--json"]
+    for extra, expected in (([], []), (["--no-forward-pass"], [1])):
+        calls.clear()
+        out = CliRunner().invoke(main, args + extra)
+        assert out.exit_code == 0, out.output
+        assert json.loads(out.output)["status"] == "solved" and calls == expected

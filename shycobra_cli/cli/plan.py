@@ -202,6 +202,12 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     help="Bind the skeleton in windows of this many steps (0: all at once; docs/algorithm.md).",
 )
 @click.option(
+    "--forward-pass/--no-forward-pass",
+    default=PMPNBPConfig.forward_pass,
+    show_default=True,
+    help="Ablation off: PMPNBP's initial samples drawn from the generators unchecked, instead of M particles swept along the skeleton with each step's factors checked (the forward pass, docs/algorithm.md).",
+)
+@click.option(
     "--warm-start/--no-warm-start",
     default=PMPNBPConfig.warm_start,
     show_default=True,
@@ -256,6 +262,7 @@ def plan_command(
     subsample_weights,
     window,
     warm_start,
+    forward_pass,
     graph_file,
     snapshot_file,
     no_validate,
@@ -290,6 +297,7 @@ def plan_command(
                 window=window,
                 window_commit=max(1, window // 2),
                 warm_start=warm_start,
+                forward_pass=forward_pass,
             ),
             seed=seed,
             noise=parse_noise(noise),

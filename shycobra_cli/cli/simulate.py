@@ -71,6 +71,12 @@ from .live import live_progress
     "from them (PMPNBP).",
 )
 @click.option(
+    "--forward-pass/--no-forward-pass",
+    default=PMPNBPConfig.forward_pass,
+    show_default=True,
+    help="Ablation off: every plan's initial samples drawn from the generators unchecked, instead of M particles swept along the skeleton with each step's factors checked (the forward pass, docs/algorithm.md).",
+)
+@click.option(
     "--warm-start/--no-warm-start",
     default=PMPNBPConfig.warm_start,
     show_default=True,
@@ -111,6 +117,7 @@ def simulate_command(
     snapshot_file,
     reuse,
     warm_start,
+    forward_pass,
     max_memory,
     as_json,
 ):
@@ -141,6 +148,7 @@ def simulate_command(
             noise_subsamples=subsamples,
             subsample_weights=subsample_weights,
             warm_start=warm_start,
+            forward_pass=forward_pass,
         ),
         perception_noise(ctx, task.problem, pose_noise, joint_noise, ray_ratio, camera),
         PlannerConfig(),

@@ -73,15 +73,12 @@ class _Sweep:
         """(factor, generator) proposing variable i from bound values: a cheap one first
         (IK, placements), a planner only when ``planners`` or when nothing else proposes
         it; (None, type generator) when no via-generator is ready."""
-        v = self.net.variables[i]
         cheap, planned = [], []
-        for j in self.net.factors_of(i):
+        for j, gen in self.engine.proposers[i]:
             f = self.net.factors[j]
-            pos = f.arguments.index(i)
-            gen = self.registry.find_generator(v.type, self.world_name, f.constraint, pos)
-            if gen is not None and gen.ready(f.arguments, pos, bound):
+            if gen.ready(f.arguments, f.arguments.index(i), bound):
                 (planned if gen.expensive else cheap).append((j, gen))
-        own = self.registry.find_generator(v.type, self.world_name, None)
+        own = self.engine.type_generators[i]
         if planners and planned:
             return planned[0]
         if cheap:
@@ -141,9 +138,7 @@ class _Sweep:
                 logw += FAILED
                 continue
             args = [rows[a][at[where]] if isinstance(a, int) else a for a in f.arguments]
-            with self.engine.finely():  # as the replay checks a path
-                v = np.asarray(spec.function(self.world, *args), float)
-            v = np.where(np.isnan(v), np.inf, v)
+            v = self._violation(spec, args, len(where))
             lw = np.full(len(at), FAILED)
             lw[where] = np.maximum(spec.log_weight(v), LOG_FLOOR)
             logw += lw
@@ -154,6 +149,24 @@ class _Sweep:
             else:
                 soft += lw
         return holds, logw, soft
+
+    def _violation(self, spec, args, n: int) -> np.ndarray:
+        """A factor's violations (n,) as the replay checks them. An expensive one (a path)
+        is checked coarsely first and finely only where that holds: the coarse states are
+        among the fine ones (the kitchen's 3 a segment of 12), so a coarse collision is a fine
+        one too (but for the approach a contact check cuts by the hand's travel, which the
+        coarse states measure a little shorter)."""
+        v = np.asarray(spec.function(self.world, *args), float)
+        v = np.where(np.isnan(v), np.inf, v)
+        if not spec.expensive:
+            return v
+        fine = np.flatnonzero(v <= spec.tolerance)
+        if len(fine):
+            sub = [a[fine] if isinstance(a, np.ndarray) and len(a) == n else a for a in args]
+            with self.engine.finely():
+                w = np.asarray(spec.function(self.world, *sub), float)
+            v[fine] = np.where(np.isnan(w), np.inf, w)
+        return v
 
     def _step(self, s: int, rows, at: np.ndarray, out) -> int:
         """Draw step s for the particles ``at`` and again, ``RETRIES`` times, for those it
