@@ -29,6 +29,7 @@ from .planner.symbolic import SymbolicPlan, plan_skeleton
 from .plugins import REGISTRY, Registry
 from .repair import refusal_factors, with_factors, with_refusals
 from .task import Task
+from .worlds.contract import Validating, ValidationReport, World
 
 # how many times a plan the physics replay refused is rebound with what it found, at most
 # (``plan_task``'s ``max_repairs``); within the deadline, whichever ends first
@@ -70,7 +71,7 @@ def check_constraints(domain, world_name: str | None, registry: Registry = REGIS
             )
 
 
-def make_world(task: Task, registry: Registry = REGISTRY, gui: bool = False):
+def make_world(task: Task, registry: Registry = REGISTRY, gui: bool = False) -> World:
     """The world object the problem's ``(:world NAME …)`` names, built by its plugin (with a
     window when ``gui`` and the world has one)."""
     spec = task.problem.world
@@ -95,8 +96,8 @@ class BoundPlan:
     network: ConstraintNetwork | None = None
     inference: InferenceResult | None = None
     timing: dict[str, float] = field(default_factory=dict)
-    world: object = None
-    validation: object = None  # the world's replay report, where the world can validate
+    world: World | None = None
+    validation: ValidationReport | None = None  # the world's replay, where it can validate
     # the deadline passed after binding, before the bound plan could be validated
     unvalidated_at_deadline: bool = False
     excluded: list = field(default_factory=list)  # (exclusion, its variable's name) applied
@@ -206,7 +207,7 @@ def plan_task(
     plan.world = world
     start = carried_over(plan.network, symbolic.skeleton, earlier) if earlier else None
     infer(plan, task, config, seed, noise, registry, algorithm, deadline, start, memory)
-    if validate and plan.status == "solved" and hasattr(world, "validate"):
+    if validate and plan.status == "solved" and isinstance(world, Validating):
         if deadline is not None and deadline.expired():
             plan.unvalidated_at_deadline = True
             return plan
@@ -247,7 +248,7 @@ def repair(
         and not deadline.expired()
     ):
         if plan.validation is not added:
-            found = list(getattr(plan.validation, "refusals", ()))
+            found = list(plan.validation.refusals)
             if not found:
                 return  # nothing the world can say of it as values to avoid
             plan.refusals.extend(found)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from shycobra_cli.execution.noise import NoiseModel
+from shycobra_cli.execution.outcome import ErrorKind
 from shycobra_cli.execution.watching import Watcher
 from shycobra_cli.worlds.kitchen.approach import approach_into, approach_start
 from shycobra_cli.worlds.kitchen.capture import HandRegion
@@ -63,7 +64,7 @@ def test_the_nominal_pick_holds_and_the_arm_ends_where_physics_drove_it():
 def test_a_hand_15_mm_off_along_the_closing_axis_lands_a_finger_on_the_pear(off):
     outcome, world, target, executor = _pick(off)
     assert not outcome.ok and outcome.expected and executor.held is None
-    assert "grasp missed pear" in outcome.detail
+    assert "grasp missed pear" in outcome.detail and outcome.error is ErrorKind.GRASP
     # the robot looks at the pear it touched; the reflex stopped the finger on its top, which
     # moves it by under a millimetre, so the look adds to what it believed
     assert [o.disturbed for o in outcome.observations] == [False]

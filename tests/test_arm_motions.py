@@ -8,6 +8,7 @@ import numpy as np
 
 from shycobra_cli.binding import make_world
 from shycobra_cli.execution import NoiseModel
+from shycobra_cli.execution.outcome import ErrorKind
 from shycobra_cli.planner.skeleton import skeleton_from_plan
 from shycobra_cli.resources import domain_file, problem_file
 from shycobra_cli.task import load_task
@@ -41,6 +42,7 @@ def test_a_motion_that_hits_the_kitchen_backs_out_to_where_it_started():
     }
     outcome = executor.execute(step, values)
     assert not outcome.ok and "hit the kitchen" in outcome.detail
+    assert outcome.error is ErrorKind.HIT and outcome.error_kind is ErrorKind.HIT
     assert "backed out" in outcome.detail
     assert outcome.kept == () and outcome.ended == ()  # the state keeps its arm at ?q0
     assert np.array_equal(executor.q, start) and executor.held is None

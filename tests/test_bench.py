@@ -297,33 +297,38 @@ def test_two_algorithms_on_the_same_problems_are_compared_pair_by_pair():
 
 
 def test_a_rows_errors_are_counted_by_action_and_kind():
-    from shycobra_cli.bench.runs import error_kinds
+    from shycobra_cli.bench.error_kinds import error_kinds
+    from shycobra_cli.execution.outcome import ErrorKind
     from shycobra_cli.execution.report import StepRecord
 
+    missed, grasp, hit = ErrorKind.CONSTRAINT, ErrorKind.GRASP, ErrorKind.HIT
     steps = [
-        StepRecord(1, "open-drawer", ("drawer2",), "error", "missed: Handle off by 14 mm"),
-        StepRecord(2, "pick", ("pear",), "error", "grasp missed pear (one finger on it; …)"),
+        StepRecord(1, "open-drawer", ("drawer2",), "error", "off by 14 mm", missed, "Handle"),
+        StepRecord(2, "pick", ("pear",), "error", "one finger on it", grasp),
         StepRecord(3, "pick", ("pear",), "ok", "holding pear"),
-        StepRecord(4, "pick", ("pear",), "error", "grasp missed pear (no finger on it)"),
-        StepRecord(5, "move-base", (), "error", "the arm hit the kitchen (12 mm deep)"),
-        StepRecord(6, "place", ("pear",), "error", "pear did not stay: Stable off by 30 mm"),
+        StepRecord(4, "pick", ("pear",), "error", "no finger on it", grasp),
+        StepRecord(5, "move-base", (), "error", "12 mm deep", hit),
+        StepRecord(6, "place", ("pear",), "error", "Stable off by 30 mm", ErrorKind.PLACEMENT),
+        StepRecord(7, "press", ("b",), "error", "grasp missed: no kind given"),
     ]
+    # the kind is the executor's, whatever the detail says (the last: no kind, "error")
     assert error_kinds(steps) == (
-        "open-drawer/Handle:1 pick/grasp:2 move-base/hit:1 place/placement:1"
+        "open-drawer/Handle:1 pick/grasp:2 move-base/hit:1 place/placement:1 press/error:1"
     )
     assert error_kinds(steps[2:3]) == ""
 
 
 def test_a_rows_cascade_is_its_longest_run_of_one_error_kind_and_the_summary_counts_it():
-    from shycobra_cli.bench.runs import CASCADE, longest_cascade, typed_row
+    from shycobra_cli.bench.error_kinds import CASCADE, longest_cascade
+    from shycobra_cli.bench.runs import typed_row
+    from shycobra_cli.execution.outcome import ErrorKind
     from shycobra_cli.execution.report import StepRecord
 
     def steps(*kinds):
-        detail = {"grip": "missed the handle of drawer2 (no finger on the bar)",
-                  "grasp": "grasp missed pear (no finger on it)", "ok": ""}  # fmt: skip
+        error = {"grip": ErrorKind.GRIP, "grasp": ErrorKind.GRASP, "ok": ErrorKind.NONE}
         return [
             StepRecord(k, "close-drawer" if d == "grip" else "pick", (), "ok" if d == "ok"
-                       else "error", detail[d])
+                       else "error", "", error[d])
             for k, d in enumerate(kinds, 1)
         ]  # fmt: skip
 

@@ -90,3 +90,92 @@ def test_wrong_constraint_arity_is_reported(tmp_path, planar_domain):
     result = CliRunner().invoke(main, ["check", str(dom)])
     assert result.exit_code == 2
     assert re.search(r"\(GraspH \w+ grasp\) takes 2 argument\(s\), given 3", result.stderr)
+
+
+def _world_without(member: str) -> type:
+    """A class with every method of the World protocol but ``member`` (not a WorldBase)."""
+    from shycobra_cli.worlds.contract import World, WorldBase, protocol_members
+    from shycobra_cli.worlds.planar.world import PlanarWorld
+
+    methods = {
+        name: getattr(WorldBase, name, None)
+        for name in protocol_members(World)
+        if name not in ("from_spec", member)
+    }
+    if member != "from_spec":
+        methods["from_spec"] = classmethod(
+            lambda cls, spec, problem: PlanarWorld.from_spec(spec, problem)
+        )
+    return type(f"No_{member}", (), methods)
+
+
+@pytest.mark.parametrize(
+    "member",
+    [
+        "from_spec",
+        "bounds",
+        "refine",
+        "perceived_as",
+        "location_offset",
+        "exclusion_radius",
+        "exclude",
+    ],
+)
+def test_a_world_class_missing_a_protocol_method_is_refused_naming_it(member):
+    from shycobra_cli.errors import InputError
+    from shycobra_cli.worlds.contract import World, protocol_members
+
+    assert member in protocol_members(World)
+    reg = Registry(loaded=True)
+    reg.world("mylab")(_world_without(member))
+    with pytest.raises(InputError) as err:
+        reg.find_world("mylab")
+    assert "world 'mylab'" in str(err.value) and f"no method '{member}'" in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def test_both_packaged_worlds_are_worlds_by_the_protocol():
+    from shycobra_cli.worlds.contract import Executable, Snapshotting, Validating, World
+
+    planar, kitchen = REGISTRY.find_world("planar"), REGISTRY.find_world("kitchen")
+    assert issubclass(planar, World) and issubclass(kitchen, World)
+    # the planar world has no physics: it says so through its type
+    assert not any(issubclass(planar, c) for c in (Executable, Validating, Snapshotting))
+    assert all(issubclass(kitchen, c) for c in (Executable, Validating, Snapshotting))
+
+
+def test_planning_in_an_incomplete_world_exits_2_with_one_line_naming_the_method(
+    planar_domain, planar_problems, monkeypatch
+):
+    monkeypatch.setitem(REGISTRY.worlds, "planar", _world_without("refine"))
+    monkeypatch.setattr(REGISTRY, "checked_worlds", set())
+    problem = planar_problems / "pick-place.pddl"
+    result = CliRunner().invoke(main, ["plan", str(planar_domain), str(problem)])
+    assert result.exit_code == 2
+    (line,) = result.stderr.strip().splitlines()
+    assert "world 'planar'" in line and "no method 'refine'" in line
+    assert "Traceback" not in result.output
+
+
+def test_an_executor_missing_a_protocol_member_is_refused_naming_it(planar_domain, planar_problems):
+    from shycobra_cli.errors import InputError
+    from shycobra_cli.execution import simulate
+    from shycobra_cli.task import load_task
+    from shycobra_cli.worlds.planar.world import PlanarWorld
+
+    class HalfExecutor:  # executes, but neither watches nor keeps time
+        def execute(self, step, values):
+            raise AssertionError("never called")
+
+        def restore(self, save=False):
+            pass
+
+    class Acting(PlanarWorld):
+        def executor(self, task, noise, rng):
+            return HalfExecutor()
+
+    reg = Registry(loaded=True)
+    reg.world("planar")(Acting)
+    task = load_task(planar_domain, planar_problems / "pick-place.pddl")
+    with pytest.raises(InputError, match="has no 'watch' of the Executor protocol"):
+        simulate(task, registry=reg)

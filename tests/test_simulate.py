@@ -12,6 +12,7 @@ import pytest
 from shycobra_cli.binding import make_world
 from shycobra_cli.execution import NoiseModel, SimulationConfig, simulate
 from shycobra_cli.execution.belief import CategoricalBelief, ParticleSet
+from shycobra_cli.execution.outcome import ErrorKind
 from shycobra_cli.execution.replanning import excess as _excess
 from shycobra_cli.execution.replanning import plan_bound as _plan
 from shycobra_cli.execution.step_check import step_violations
@@ -136,6 +137,7 @@ def test_a_missed_placement_says_where_the_object_came_to_rest():
     values = {"?p": basin, "?g": grasp, "?q0": q, "?q": q, "?t": np.zeros(14)}
     outcome = executor.execute(step, values)
     assert not outcome.ok and "did not stay" in outcome.detail
+    assert outcome.error is ErrorKind.PLACEMENT  # the kind the bench counts
     assert outcome.found == (Atom("on", ("pear", "sink-top")),)
     assert executor.held is None and "handempty" in outcome.kept
 
@@ -300,6 +302,7 @@ def test_a_step_bound_in_violation_is_not_executed(tmp_path, recheck):
         assert len(report.plans) == 2 and "not executed" in report.plans[1].reason
     else:  # executed, it hits the cabinet: an error (after which the arm is elsewhere)
         assert report.errors >= 1 and "hit the kitchen" in report.steps[0].detail
+        assert report.steps[0].error is ErrorKind.HIT  # the record carries the kind
 
 
 def test_a_pick_the_inspection_moved_out_of_its_capture_region_is_replanned(tmp_path):

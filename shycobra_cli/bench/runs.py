@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..execution.noise import DEFAULT_CAMERA
+from .error_kinds import error_kinds, longest_cascade
 from .problems import TASKS
 
 # The CSV's columns, in order. Timing columns end in _s; the others are what a run decides.
@@ -336,50 +337,6 @@ def _nothing_run() -> dict:
         execution_time_s=0.0,
         recording="",
     )
-
-
-def error_kind(step) -> str:
-    """An error step's action and kind (what physics or a check said): a grasp that did not
-    hold, a constraint the reached configuration missed (Handle, Press…), a motion that hit
-    the kitchen, a placement that did not stay: "pick-from-drawer/grasp"."""
-    detail = step.detail
-    if detail.startswith("grasp missed"):
-        kind = "grasp"
-    elif detail.startswith("missed: "):
-        kind = detail[len("missed: ") :].split(" ")[0]
-    elif "hit the kitchen" in detail:
-        kind = "hit"
-    elif "did not stay" in detail:
-        kind = "placement"
-    else:
-        kind = detail.split(" ")[0] if detail else "error"
-    return f"{step.action}/{kind}"
-
-
-def error_kinds(steps) -> str:
-    """The run's errors counted by action and kind (``error_kind``)."""
-    counts: dict[str, int] = {}
-    for step in steps:
-        if step.outcome == "error":
-            key = error_kind(step)
-            counts[key] = counts.get(key, 0) + 1
-    return " ".join(f"{k}:{n}" for k, n in counts.items())
-
-
-CASCADE = 4  # errors of one kind in a row that the bench's summary counts as a cascade
-
-
-def longest_cascade(steps) -> int:
-    """The longest run of consecutive executed steps that were all errors of one kind
-    (``error_kind``): the same failing binding or motion tried again and again. 0 without
-    errors; any other step between two errors ends the run."""
-    longest, run, last = 0, 0, None
-    for step in steps:
-        kind = error_kind(step) if step.outcome == "error" else None
-        run = run + 1 if kind is not None and kind == last else (1 if kind is not None else 0)
-        last = kind
-        longest = max(longest, run)
-    return longest
 
 
 def _row(spec: RunSpec, **outcome) -> dict:

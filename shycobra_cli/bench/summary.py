@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .runs import CASCADE
+from .error_kinds import CASCADE
 
 GROUP = ("task", "algorithm", "pose_noise", "joint_noise", "ray_ratio", "subsamples", "weights")
 SUMMARY_COLUMNS = (

@@ -11,13 +11,14 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from ..bench.error_kinds import CASCADE
 from ..bench.executors import run_dask, run_local
 from ..bench.interrupt import Interruption
 from ..bench.outputs import require_own_csv
 from ..bench.plot import plot_sweep, pyplot
 from ..bench.problems import TASKS
 from ..bench.provenance import command_line, source_commit
-from ..bench.runs import CASCADE, COLUMNS, LATER, plan_runs, require_memory, row_key, typed_row
+from ..bench.runs import COLUMNS, LATER, plan_runs, require_memory, row_key, typed_row
 from ..bench.summary import (
     PAIRED_COLUMNS,
     SUMMARY_COLUMNS,

@@ -16,6 +16,7 @@ from ..inference import PMPNBPConfig
 from ..native_io import python_output_only
 from ..planner import PlannerConfig
 from ..task import load_task
+from ..worlds.contract import Snapshotting
 from .budgets import budget_deadline, max_memory_option, memory_budget
 from .common import (
     display_available,
@@ -308,7 +309,7 @@ def plan_command(
             )
         Path(graph_file).write_text(plan.network.to_dot())
     if snapshot_file:
-        if plan.world is None or not hasattr(plan.world, "snapshot"):
+        if not isinstance(plan.world, Snapshotting):
             raise InputError("--snapshot needs a world that renders (the kitchen) and a bound plan")
         plan.world.snapshot(snapshot_file)
     timing = {"parse": t_parse, **plan.timing, "total": time.perf_counter() - t0}

@@ -27,11 +27,12 @@ from ..language.syntax import Atom
 from ..network.carry import keyed_values
 from ..plugins import REGISTRY, Registry
 from ..task import Task
+from ..worlds.contract import Executable, World, missing_member
 from .belief import Belief, ParticleSet
 from .config import SimulationConfig
 from .failures import FailureMemory, kept_out, rule_text
 from .observing import follow_location_changes, observe
-from .outcome import StepOutcome
+from .outcome import Executor, StepOutcome
 from .replanning import plan_bound
 from .report import ReplanRecord, SimulationReport, StepRecord
 from .state import BelievedState, holds
@@ -48,7 +49,7 @@ class _Run:
     """What one simulated run carries from step to step."""
 
     config: SimulationConfig
-    executor: object  # the world's executor (the true state, physics)
+    executor: Executor  # the world's executor (the true state, physics)
     state: BelievedState
     belief: Belief
     report: SimulationReport
@@ -84,7 +85,7 @@ class _Run:
 
     def watching_s(self) -> float:
         """Wall time the watchers took (a window's pacing, a video's frames): not the run's."""
-        return self.watched_s + getattr(self.executor, "watching_s", 0.0)
+        return self.watched_s + self.executor.watching_s
 
     def deadline(self) -> Deadline | CountedDeadline:
         """The end of the run's time budget, as of now (the watchers' time is not the run's)."""
@@ -117,11 +118,18 @@ def simulate(
     world = make_world(task, registry, gui=config.gui)
     if world_out is not None:
         world_out.append(world)
-    if not hasattr(world, "executor"):
-        raise InputError(f"world '{task.problem.world.name}' cannot execute plans (no executor)")
+    name = task.problem.world.name
+    if not isinstance(world, Executable):
+        raise InputError(f"world '{name}' cannot execute plans (no executor)")
     executor = world.executor(task, config.noise, np.random.default_rng(rng.integers(2**32)))
+    missing = missing_member(executor, Executor)
+    if missing is not None:
+        raise InputError(
+            f"world '{name}': its executor ({type(executor).__name__}) has no '{missing}' "
+            "of the Executor protocol (shycobra_cli/execution/outcome.py)"
+        )
     executor.faults = list(config.faults)
-    watchers = _watchers(executor, config, task)
+    watchers = _watchers(executor, config)
     belief = Belief.from_problem(task.problem, rng)
     state = BelievedState.from_problem(task.problem)
     report = SimulationReport(seed=seed)
@@ -154,7 +162,7 @@ def simulate(
     return report
 
 
-def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
+def _act(run: _Run, task: Task, world: World, rng, registry: Registry) -> None:
     """Plan, execute, observe and replan until the run ends; its outcome in the report."""
     config, executor, state, belief, report = (
         run.config,
@@ -180,8 +188,7 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
         follow_location_changes(world, belief, state, run.assumed)
         progress.stage("plan", f"plan {len(report.plans) + 1}")
         problem = state.to_problem(task.problem, belief, continuous)
-        radius = getattr(world, "exclusion_radius", None)
-        exclusions = run.failures.exclusions(radius) if radius is not None else []
+        exclusions = run.failures.exclusions(world.exclusion_radius)
         try:
             plan, attempts = plan_bound(
                 Task(task.domain, problem), world, config, rng, registry, deadline, earlier,
@@ -215,7 +222,7 @@ def _act(run: _Run, task: Task, world, rng, registry: Registry) -> None:
         if plan.status == "unsolvable":
             report.reason = "infeasible: no plan reaches the goal from the believed state"
             break
-        reason, stopped = _execute(run, plan, len(report.plans))
+        reason, stopped = _execute(run, plan, len(report.plans), world)
         if run.stuck is not None:
             report.reason = run.stuck
             break
@@ -242,13 +249,11 @@ def _rule(plan: BoundPlan, failures: FailureMemory) -> str:
     return rule_text(applied, failures.running)
 
 
-def _watchers(executor, config: SimulationConfig, task: Task) -> list[Watcher]:
+def _watchers(executor: Executor, config: SimulationConfig) -> list[Watcher]:
     """The window (when ``gui``) and the video (when ``recording``) watching the run."""
     viewing = config.viewing if config.gui else None
     if viewing is None and config.recording is None:
         return []
-    if not hasattr(executor, "watch"):
-        raise InputError(f"world '{task.problem.world.name}' cannot be watched or recorded")
     return list(executor.watch(viewing, config.recording))
 
 
@@ -267,7 +272,7 @@ def _recheck(world, task: Task, config: SimulationConfig, registry: Registry):
     return check
 
 
-def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> tuple[str | None, int]:
+def _execute(run: _Run, plan: BoundPlan, plan_no: int, world: World) -> tuple[str | None, int]:
     """Run the plan's steps; the reason to replan (None when every step went as expected)
     and the (0-based) step it stopped at: the one that failed, or was not executed."""
     config, executor, state, belief, report = (
@@ -343,11 +348,14 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int) -> tuple[str | None, int]
                 state.facts -= {f for f in state.facts if f.predicate == atom.predicate}
                 state.facts.add(Atom(atom.predicate, tuple(env.get(a, a) for a in atom.args)))
         run.tipped |= set(outcome.tipped)
-        observed |= observe(outcome, state, belief, config.noise, executor, run.assumed)
+        observed |= observe(outcome, state, belief, config.noise, world, executor.rng, run.assumed)
         kind = (
             "ok" if outcome.ok and outcome.expected else ("unexpected" if outcome.ok else "error")
         )
-        rec = StepRecord(len(report.steps) + 1, step.name, step.args, kind, outcome.detail)
+        rec = StepRecord(
+            len(report.steps) + 1, step.name, step.args, kind, outcome.detail,
+            outcome.error_kind, outcome.missed,
+        )  # fmt: skip
         report.steps.append(rec)
         run.notify("step", rec)
         if kind != "ok":

@@ -10,6 +10,7 @@ from ..binding import BoundPlan, make_world
 from ..errors import InputError
 from ..plugins import REGISTRY, Registry
 from ..task import Task
+from ..worlds.contract import Executable
 from .noise import NoiseModel
 from .report import SimulationReport, StepRecord
 from .watching import Viewing
@@ -19,7 +20,7 @@ def require_replayable(task: Task, registry: Registry = REGISTRY) -> None:
     """Refuse, before any planning, a problem whose world cannot execute plans."""
     spec = task.problem.world
     factory = registry.find_world(spec.name) if spec is not None else None
-    if factory is None or not hasattr(factory, "executor"):
+    if factory is None or not issubclass(factory, Executable):
         name = spec.name if spec is not None else "none"
         raise InputError(f"--gui shows a plan executing: world '{name}' cannot execute plans")
 
@@ -44,7 +45,10 @@ def replay(
             step_values = {p: values[net.variables[v].name] for p, v in binding.items()}
             outcome = executor.execute(step, step_values)
             kind = "error" if not outcome.ok else ("ok" if outcome.expected else "unexpected")
-            record = StepRecord(len(report.steps) + 1, step.name, step.args, kind, outcome.detail)
+            record = StepRecord(
+                len(report.steps) + 1, step.name, step.args, kind, outcome.detail,
+                outcome.error_kind, outcome.missed,
+            )  # fmt: skip
             report.steps.append(record)
             report.errors += not outcome.ok
             for watcher in watchers:

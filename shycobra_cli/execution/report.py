@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .outcome import ErrorKind
+
 
 @dataclass
 class StepRecord:
@@ -12,6 +14,8 @@ class StepRecord:
     args: tuple[str, ...]
     outcome: str  # ok | unexpected | error
     detail: str = ""
+    error: ErrorKind = ErrorKind.NONE  # an error's kind (StepOutcome.error_kind)
+    missed: str = ""  # the constraint a CONSTRAINT error missed
 
     def to_dict(self) -> dict:
         return {

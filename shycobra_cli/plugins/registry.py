@@ -17,7 +17,7 @@ Other packages add plugins without editing shycobra, through entry points::
     [project.entry-points."shycobra.constraints"]
     mylab = "mylab.constraints"          # a module that uses @constraint / @generator
     [project.entry-points."shycobra.worlds"]
-    mylab = "mylab.world:MyWorld"        # a class with from_spec(spec, problem)
+    mylab = "mylab.world:MyWorld"        # a World (worlds/contract.py): from_spec(spec, problem)…
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from ..worlds.contract import check_world_class
 
 ENTRY_POINT_GROUPS = ("shycobra.constraints", "shycobra.generators", "shycobra.worlds")
 
@@ -113,6 +114,7 @@ class Registry:
     worlds: dict[str, Callable] = field(default_factory=dict)
     loaded: bool = False  # every advertised plugin imported
     loaded_worlds: set[str] = field(default_factory=set)
+    checked_worlds: set[str] = field(default_factory=set)  # found to be ``World``s
 
     # ------------------------------------------------------------ registration
     def constraint(
@@ -175,7 +177,8 @@ class Registry:
         return register
 
     def world(self, name: str):
-        """Register a world class (``from_spec(spec, problem)`` builds it)."""
+        """Register a world class: a ``World`` (``worlds/contract.py``; ``from_spec(spec,
+        problem)`` builds it), checked when ``find_world`` hands it out."""
 
         def register(cls):
             self.worlds[name] = cls
@@ -229,8 +232,15 @@ class Registry:
         return spec
 
     def find_world(self, name: str):
+        """The world class registered as ``name`` (None: none is), checked against the
+        ``World`` protocol: a class that lacks one of its methods is an ``InputError`` (exit 2)
+        naming it."""
         self.load_plugins(name)
-        return self.worlds.get(name)
+        cls = self.worlds.get(name)
+        if cls is not None and name not in self.checked_worlds:
+            check_world_class(name, cls)
+            self.checked_worlds.add(name)
+        return cls
 
     def all_constraints(self) -> list[ConstraintSpec]:
         self.load_plugins()

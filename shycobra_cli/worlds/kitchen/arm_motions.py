@@ -11,7 +11,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ...execution.outcome import StepOutcome
+from ...execution.outcome import ErrorKind, StepOutcome
 from ...plugins import REGISTRY
 from ..via_points import dense_path
 from .acceptance import SLACK
@@ -78,7 +78,9 @@ class ArmMotions:
         accepted = REGISTRY.find_constraint("CFree", "kitchen").tolerance + SLACK
         return depth[0] <= max(accepted, depth[1])
 
-    def _back_out(self, start: np.ndarray, detail: str) -> StepOutcome:
+    def _back_out(
+        self, start: np.ndarray, detail: str, error: ErrorKind, missed: str = ""
+    ) -> StepOutcome:
         """A motion that hit the kitchen, at one station: the arm stops at the contact and
         backs out the way it came, to where it started (``start``), as a guarded motion's
         reflex does; nothing of the step happened. Before, the arm was left at the motion's
@@ -86,7 +88,7 @@ class ArmMotions:
         collision there, whatever the replans chose (serve-meal: 8 hits in a row)."""
         self.q = np.array(start, dtype=float)
         self.world.robot.set_arm(self.q)
-        return StepOutcome(False, True, f"{detail}; it backed out", ())
+        return StepOutcome(False, True, f"{detail}; it backed out", (), error=error, missed=missed)
 
     def _retrace(self, approach: np.ndarray | None) -> None:
         """Back the arm out the way it came: from where it is along the driven ``approach``

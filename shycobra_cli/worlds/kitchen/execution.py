@@ -27,9 +27,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ...execution.noise import NoiseModel
-from ...execution.outcome import PoseObservation, StepOutcome
+from ...execution.outcome import ErrorKind, PoseObservation, StepOutcome
 from ...execution.state import literals
-from ...execution.step_check import step_violations
+from ...execution.step_check import StepViolation, step_violations
 from ...execution.watching import Recording, Viewing, Watcher
 from ...language.syntax import Atom
 from .acceptance import KEPT, SLACK, at_grip
@@ -52,6 +52,11 @@ if TYPE_CHECKING:  # the world imports its executor and validation, not the reve
     from .world import KitchenWorld
 
 COLLISION_LIMIT = 0.01  # m of penetration along an executed motion that counts as a crash
+
+
+def shown(found: StepViolation | None) -> str:
+    """A violation as an outcome's detail says it: "Handle off by 14 mm" ('' for None)."""
+    return "" if found is None else f"{found.constraint} off by {1000 * found.amount:.0f} mm"
 
 
 def destination(effects) -> str | None:
@@ -270,10 +275,10 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
             if depth > COLLISION_LIMIT:
                 detail = f"the arm hit the kitchen ({1000 * depth:.0f} mm deep)"
                 if "?q2" not in v and destination(effects) is None:
-                    return self._back_out(reached["?q0"], detail)
+                    return self._back_out(reached["?q0"], detail, ErrorKind.HIT)
                 self.q = end
                 self._drive(effects)  # the base still went where it was going (KEPT)
-                hit = StepOutcome(False, True, detail, KEPT)
+                hit = StepOutcome(False, True, detail, KEPT, error=ErrorKind.HIT)
                 # a drawer step's arm stays at the grip, not where its pull was to end
                 return at_grip(hit) if "?q2" in v else hit
         if fixture is not None:  # the approach into the handle or onto the button, in physics
@@ -294,10 +299,11 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
         if fixture is not None:
             self._open_fingers()  # let go of the bar
         self._drive(effects)
-        missed = self._violated(step, {**v, **reached}, ("conf",))
-        if missed.lower().startswith("handle") and "?q2" in reached:
-            return self._lost_handle(missed, reached["?q"])
-        if missed:
+        found = self._first_violation(step, {**v, **reached}, ("conf",))
+        missed = shown(found)
+        if found is not None and found.constraint.lower().startswith("handle") and "?q2" in reached:
+            return self._lost_handle(found, reached["?q"])
+        if found is not None:
             # not picking nor placing: the motion ends as commanded — unless its last part,
             # followed as it was to be driven, runs the arm or what it holds into the kitchen:
             # then it stops and backs out, as a motion that hit does. Left there, the tray 20
@@ -308,8 +314,13 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
                 depth = self._follow(approach)
                 if depth > COLLISION_LIMIT and "?q2" not in v and destination(effects) is None:
                     why = f"missed: {missed}; the arm hit the kitchen ({1000 * depth:.0f} mm deep)"
-                    return self._back_out(reached["?q0"], why)
-            return StepOutcome(False, True, f"missed: {missed}", KEPT)
+                    return self._back_out(
+                        reached["?q0"], why, ErrorKind.CONSTRAINT, found.constraint
+                    )
+            return StepOutcome(
+                False, True, f"missed: {missed}", KEPT,
+                error=ErrorKind.CONSTRAINT, missed=found.constraint,
+            )  # fmt: skip
         outcome = StepOutcome()
         for positive, atom in effects:
             if atom.predicate == "open":
@@ -326,7 +337,11 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
                 if self.held is None or self.held[0] != atom.args[0]:
                     holds = "nothing" if self.held is None else self.held[0]
                     return StepOutcome(
-                        False, True, f"cannot put {atom.args[0]} down: the hand holds {holds}", KEPT
+                        False,
+                        True,
+                        f"cannot put {atom.args[0]} down: the hand holds {holds}",
+                        KEPT,
+                        error=ErrorKind.NOT_HELD,
                     )
                 result = self._release(step, v, effects, approach)
                 result.detail += note
@@ -352,8 +367,14 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
         )
 
     def _violated(self, step, values, kinds: tuple[str, ...], involving: str | None = None):
+        """A description of ``_first_violation``'s (``shown``), else ''."""
+        return shown(self._first_violation(step, values, kinds, involving))
+
+    def _first_violation(
+        self, step, values, kinds: tuple[str, ...], involving: str | None = None
+    ) -> StepViolation | None:
         """The step's constraints over ``kinds`` (and grasps) only, evaluated at ``values``:
-        a description of the first one beyond its tolerance plus the slack, else ''."""
+        the first one beyond its tolerance plus the slack, else None."""
 
         def select(atom, types) -> bool:
             continuous = [types[a] for a in atom.args if a in types]
@@ -365,7 +386,7 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
             )
 
         found = step_violations(step, values, self.world, "kitchen", select=select, slack=SLACK)
-        return f"{found[0].constraint} off by {1000 * found[0].amount:.0f} mm" if found else ""
+        return found[0] if found else None
 
     def _seen(self, obj: str) -> PoseObservation:
         """A perception of the object from the robot's camera where it stands: its noise

@@ -15,7 +15,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...execution.outcome import FactObservation, StepOutcome
+from ...execution.outcome import ErrorKind, FactObservation, StepOutcome
+from ...execution.step_check import StepViolation
 from ...language.syntax import Atom
 from .acceptance import KEPT, at_grip
 from .approach import FINGER_HOLD
@@ -44,7 +45,7 @@ class FixtureSteps:
         held = None if self.held is None else self.held[0]
         slide_contents(self.world, self.drawer, held)
 
-    def _lost_handle(self, missed: str, grip: np.ndarray) -> StepOutcome:
+    def _lost_handle(self, missed: StepViolation, grip: np.ndarray) -> StepOutcome:
         """A pull or push that ended with the bar out of the fingers' reach (the step's
         Handle constraint at the configuration reached): the drawer did not follow, and the
         hand is not where the pull or push was to end — a push's end lies inside the open
@@ -53,14 +54,22 @@ class FixtureSteps:
         there (``ended``)."""
         self.q = grip
         self.world.robot.set_arm(self.q)
-        detail = f"missed: {missed} (the drawer did not follow: the hand let go at the handle)"
-        return at_grip(StepOutcome(False, True, detail))
+        off = f"{missed.constraint} off by {1000 * missed.amount:.0f} mm"
+        detail = f"missed: {off} (the drawer did not follow: the hand let go at the handle)"
+        error = ErrorKind.CONSTRAINT
+        return at_grip(StepOutcome(False, True, detail, error=error, missed=missed.constraint))
 
     def _inspect(self, obj: str) -> StepOutcome:
         """Look into the pulled-out drawer for the object."""
         drawer = self.drawer
         if drawer is None:
-            return StepOutcome(False, True, "nothing to look into: every drawer is closed", KEPT)
+            return StepOutcome(
+                False,
+                True,
+                "nothing to look into: every drawer is closed",
+                KEPT,
+                error=ErrorKind.NOTHING_SEEN,
+            )
         inside = in_drawer(self.world, obj, drawer)
         fact = Atom("in-drawer", (obj, drawer))
         if not inside:
@@ -105,6 +114,7 @@ class FixtureSteps:
             f"missed the handle of {drawer} ({fingers} on the bar; the hand "
             f"{1000 * off:.0f} mm from the grip); it backed out",
             (),
+            error=ErrorKind.GRIP,
         )
 
     def _fingers_on_bar(self, drawer: str) -> list[bool]:
@@ -153,6 +163,7 @@ class FixtureSteps:
             f"pressed nothing: the fingers stopped {1000 * (tips - top):.0f} mm from the "
             f"{button} button's top",
             KEPT,
+            error=ErrorKind.PRESS,
         )
 
 

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...execution.outcome import ContactObservation, StepOutcome
+from ...execution.outcome import ContactObservation, ErrorKind, StepOutcome
 from ...execution.state import literals
 from ...language.syntax import Atom
 from ...plugins import REGISTRY
@@ -224,7 +224,15 @@ class ObjectSteps:
         tipped = self._tipped(obj)
         detail = f"grasp missed {obj} ({why}){'; ' + tipped if tipped else ''}"
         observations = [*felt, seen]  # what it felt weighs the belief before the look
-        return StepOutcome(False, True, detail, KEPT, observations, tipped=(obj,) if tipped else ())
+        return StepOutcome(
+            False,
+            True,
+            detail,
+            KEPT,
+            observations,
+            tipped=(obj,) if tipped else (),
+            error=ErrorKind.GRASP,
+        )
 
     def _tipped(self, obj: str) -> str:
         """How the object lies when it has settled beyond its tipping angle — atan(2r/h), a
@@ -270,7 +278,10 @@ class ObjectSteps:
             if carrier is not None and w.stands_in(obj, carrier):  # on it, out of its area
                 self.riders.setdefault(carrier, []).append((obj, w.frame_on(carrier, obj)))
                 detail = f"{obj} did not stay: {missed}; it rests on {carrier}"
-                return StepOutcome(False, True, detail, (*LET_GO, "loaded"), observations)
+                kept = (*LET_GO, "loaded")
+                return StepOutcome(
+                    False, True, detail, kept, observations, error=ErrorKind.PLACEMENT
+                )
             rest = resting_facts(w, obj, pose)
             where = f"; it rests {' and '.join(map(str, rest))}" if rest else ""
             tipped = self._tipped(obj)
@@ -283,6 +294,7 @@ class ObjectSteps:
                 observations,
                 rest,
                 tipped=(obj,) if tipped else (),
+                error=ErrorKind.PLACEMENT,
             )
         return StepOutcome(detail=f"{obj} placed", observations=observations)
 

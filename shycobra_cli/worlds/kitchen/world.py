@@ -11,6 +11,7 @@ import numpy as np
 
 from ...errors import InputError
 from ...language.syntax import Gaussian, Known, Problem, Uniform, WeightedSamples, WorldSpec
+from ..contract import WorldBase
 from .arm import DISTINCT_POSTURE, DOWN, SAME_BRANCH, KitchenArm, grasp_frames
 from .builder import Bodies, build, new_workdir
 from .bullet import connect, pb
@@ -59,7 +60,7 @@ def belief_mean(b) -> tuple[float, ...]:
 
 
 @dataclass
-class KitchenWorld:
+class KitchenWorld(WorldBase):
     """The kitchen: its scene, the batched robot model inference evaluates on (``arm``) and
     the PyBullet session that executes, validates and renders (``client``, ``robot``)."""
 

@@ -8,6 +8,7 @@ import numpy as np
 
 from ...errors import InputError
 from ...language.syntax import Problem, WorldSpec, location_of
+from ..contract import WorldBase
 from ..values import Entry, SpecReader, check_beliefs_inside
 
 
@@ -31,7 +32,10 @@ class Pillar:
 
 
 @dataclass
-class PlanarWorld:
+class PlanarWorld(WorldBase):
+    """A 2-link arm over a table with discs, regions and pillars; no physics (it neither
+    validates nor executes plans): the ``World`` protocol's defaults but ``bounds``."""
+
     arm: Arm
     table: Box
     discs: dict[str, float] = field(default_factory=dict)  # name -> radius
