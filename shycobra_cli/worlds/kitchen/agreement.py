@@ -15,8 +15,8 @@ import numpy as np
 
 from ...plugins import REGISTRY
 from ..via_points import dense_path
+from .session import KitchenSession
 from .validation import COLLISION_TOLERANCE
-from .world import KitchenWorld
 
 CLEAR = 0.002  # m: what the generators and the validation accept as clear
 DEEP = 0.002  # m: PyBullet depth past which a configuration the model calls clear is wrong
@@ -55,7 +55,7 @@ class Agreement:
 
 
 def compare(
-    world: KitchenWorld,
+    world: KitchenSession,
     station: str,
     drawer: str | None,
     configs: np.ndarray,
@@ -83,7 +83,7 @@ def compare(
 
 
 def measure(
-    world: KitchenWorld,
+    world: KitchenSession,
     rng: np.random.Generator,
     configs: int,
     held: str | None = None,
@@ -151,7 +151,7 @@ class PathAgreement:
         return self.false_free / max(self.checked, 1)
 
 
-def model_depths(world: KitchenWorld, motion, floor: float = 0.0) -> np.ndarray:
+def model_depths(world: KitchenSession, motion, floor: float = 0.0) -> np.ndarray:
     """The batched model's depth (S,) at each state of a replayed ``Motion``, in the state
     the replay checked it in (station, drawers, the held object by its grasp, the movables
     where they were, the picked one left out of its approach as the replay leaves it);
@@ -179,7 +179,9 @@ def accepted_depth(held: bool) -> float:
     return REGISTRY.find_constraint("CFreeH" if held else "CFree", "kitchen").tolerance
 
 
-def path_agreement(world: KitchenWorld, motions: list, clear: float = CLEAR) -> list[PathAgreement]:
+def path_agreement(
+    world: KitchenSession, motions: list, clear: float = CLEAR
+) -> list[PathAgreement]:
     """One PathAgreement per held object (with its load) over ``motions``."""
     groups: dict[str, list[tuple[np.ndarray, np.ndarray, float]]] = {}
     for motion in motions:

@@ -71,7 +71,7 @@ def _allowed() -> np.ndarray:
 
 def grasp_frames(m: Movable, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Grasp points (N, 3) and hand rotations (N, 3, 3) in the object's frame for grasps g
-    (N, 2) = (yaw, height): the batched ``KitchenWorld.grasp_frame``."""
+    (N, 2) = (yaw, height): the batched ``KitchenSession.grasp_frame``."""
     a, h = g[:, 0], g[:, 1]
     n = len(g)
     position = np.column_stack([np.zeros(n), np.zeros(n), h])

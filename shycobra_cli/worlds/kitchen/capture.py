@@ -124,7 +124,7 @@ class HandRegion:
     @classmethod
     def of_handle(cls, bar: tuple[float, float, float]) -> HandRegion:
         """A drawer's handle bar of full size ``bar`` (standoff, length, thickness; x, y, z
-        of the world as the cabinet faces +x), gripped as ``KitchenWorld.handle_targets``
+        of the world as the cabinet faces +x), gripped as ``KitchenSession.handle_targets``
         sends the hand."""
         standoff, length, thickness = bar
         along = length / 2 + PAD_HALF_WIDTH

@@ -22,7 +22,7 @@ PENETRATION_CAP = 0.02
 
 def _path_penetration(world: KitchenWorld, station: str, drawer, q0, t, q1, held=None, floor=0.0):
     """Deepest penetration along each path at the station with the drawers as ``drawer``
-    says, and into the movables no plan moves (``KitchenWorld.resting``: the plates);
+    says, and into the movables no plan moves (``KitchenSession.resting``: the plates);
     ``held`` = (object, grasp samples) moves with the hand; signed down to -floor."""
     paths = dense_path(q0, t, q1, per_segment=world.path_states)
     arm = world.arm

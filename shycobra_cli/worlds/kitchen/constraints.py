@@ -25,7 +25,7 @@ from .geometry import (
     surface_top,
 )
 from .scene import handle_bar
-from .world import KitchenWorld
+from .session import KitchenSession
 
 # the motions' collision constraints and the approaches' (CFree …, Approach …) are the
 # collisions module's; importing it here registers them with the rest of the kitchen's
@@ -33,7 +33,7 @@ from . import collisions  # noqa: F401  isort: skip
 from . import movable_collisions  # noqa: F401  isort: skip
 
 
-def _fixed_target_error(world: KitchenWorld, q, station: str, target) -> np.ndarray:
+def _fixed_target_error(world: KitchenSession, q, station: str, target) -> np.ndarray:
     """Pose error (m + 0.05 m/rad) of the hand at each q from one fixed (position,
     quaternion) target."""
     position, quaternion = target
@@ -48,7 +48,7 @@ def _fixed_target_error(world: KitchenWorld, q, station: str, target) -> np.ndar
     scale=0.003,
     tolerance=0.005,
 )
-def kinematic(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarray:
+def kinematic(world: KitchenSession, station: str, obj: str, q, p, g) -> np.ndarray:
     """At the station, the hand at q holds the object at pose p (x, y, z, yaw) with grasp g
     (pose error, m)."""
     return world.arm.pose_errors(q, station, *world.arm.tcp_targets(obj, p, g))
@@ -69,7 +69,7 @@ GRIP_EDGE = 0.004
     scale=0.002,
     tolerance=GRIP_EDGE,
 )
-def grip(world: KitchenWorld, station: str, obj: str, q, p, g) -> np.ndarray:
+def grip(world: KitchenSession, station: str, obj: str, q, p, g) -> np.ndarray:
     """At the station, the open hand at q has the object at pose p between its fingers, as
     grasp g has it, with margin to spare: how much of the capture region (capture.py) the
     hand's offset from the grasp uses (along the hand's own closing axis, on a round body),
@@ -99,7 +99,7 @@ def _capture_used(margin: np.ndarray, centred: float, angle: np.ndarray, limit: 
     return np.where(used <= 1.0, GRIP_EDGE * np.maximum(used, 0.0), GRIP_EDGE + beyond)
 
 
-def _region_value(world: KitchenWorld, q, station: str, target, region: HandRegion):
+def _region_value(world: KitchenSession, q, station: str, target, region: HandRegion):
     """How much of ``region`` (a box in the hand's frame around the fixed (position,
     quaternion) target) and of its tilt the hand at each q uses, as ``_capture_used``."""
     target_p, quaternion = target
@@ -112,7 +112,7 @@ def _region_value(world: KitchenWorld, q, station: str, target, region: HandRegi
 
 
 @constraint("GraspH", world="kitchen", args=("item", "grasp"), scale=0.002, tolerance=0.001)
-def stable_grasp(world: KitchenWorld, obj: str, g) -> np.ndarray:
+def stable_grasp(world: KitchenSession, obj: str, g) -> np.ndarray:
     """The fingers close within the object's graspable band of heights, the hand coming from
     within the object's spread of its front (the arc beyond it counts, m)."""
     m = world.movable(obj)
@@ -130,7 +130,7 @@ def stable_grasp(world: KitchenWorld, obj: str, g) -> np.ndarray:
     tolerance=0.005,
     expensive=True,
 )
-def feasible_later(world: KitchenWorld, station: str, obj: str, g, p) -> np.ndarray:
+def feasible_later(world: KitchenSession, station: str, obj: str, g, p) -> np.ndarray:
     """The grasp chosen now stays feasible for the object at a later pose p from the station:
     the IK residual (m) of holding it there with g."""
     rng = np.random.default_rng(0)  # deterministic restarts: a function of its arguments only
@@ -148,7 +148,7 @@ PLACE_EDGE = 0.002  # the placements' tolerance: every placement inside its regi
 
 
 def _stable_on(
-    world: KitchenWorld, obj: str, p, low, high, z, clearance: float = 0.0
+    world: KitchenSession, obj: str, p, low, high, z, clearance: float = 0.0
 ) -> np.ndarray:
     radius = world.movable(obj).radius + clearance
     return placement_value(p, low, high, z, radius, PLACE_EDGE, PLACE_MARGIN)
@@ -161,7 +161,7 @@ FINGER_CLEARANCE = 0.02
 @constraint(
     "Stable", world="kitchen", args=("item", "pose", "surface"), scale=0.002, tolerance=0.002
 )
-def stable(world: KitchenWorld, obj: str, p, surface: str) -> np.ndarray:
+def stable(world: KitchenSession, obj: str, p, surface: str) -> np.ndarray:
     """The object stands on the surface with its whole footprint on it."""
     if surface not in world.scene.surfaces:
         raise InputError(
@@ -171,7 +171,7 @@ def stable(world: KitchenWorld, obj: str, p, surface: str) -> np.ndarray:
 
 
 @constraint("InBasin", world="kitchen", args=("item", "pose"), scale=0.002, tolerance=0.002)
-def in_basin(world: KitchenWorld, obj: str, p) -> np.ndarray:
+def in_basin(world: KitchenSession, obj: str, p) -> np.ndarray:
     """The object stands on the floor of the sink's basin, its walls clear of the fingers."""
     return _stable_on(
         world, obj, p, *container_floor(world.scene.containers["basin"]), FINGER_CLEARANCE
@@ -179,7 +179,7 @@ def in_basin(world: KitchenWorld, obj: str, p) -> np.ndarray:
 
 
 @constraint("InSaucepan", world="kitchen", args=("item", "pose"), scale=0.002, tolerance=0.002)
-def in_saucepan(world: KitchenWorld, obj: str, p) -> np.ndarray:
+def in_saucepan(world: KitchenSession, obj: str, p) -> np.ndarray:
     """The object stands on the floor of the saucepan, its walls clear of the fingers."""
     return _stable_on(
         world, obj, p, *container_floor(world.scene.containers["saucepan"]), FINGER_CLEARANCE
@@ -189,7 +189,7 @@ def in_saucepan(world: KitchenWorld, obj: str, p) -> np.ndarray:
 @constraint(
     "Handle", world="kitchen", args=("drawer", "conf", "conf"), scale=0.002, tolerance=GRIP_EDGE
 )
-def drawer_handle(world: KitchenWorld, drawer: str, q_closed, q_open) -> np.ndarray:
+def drawer_handle(world: KitchenSession, drawer: str, q_closed, q_open) -> np.ndarray:
     """From the cabinet, the open hand at q_closed has the drawer's handle bar between its
     fingers with margin to spare, and at q_open the same bar pulled out by the drawer's
     travel: the larger of the two grips' use of the bar's capture region (capture.py,
@@ -210,7 +210,7 @@ def drawer_handle(world: KitchenWorld, drawer: str, q_closed, q_open) -> np.ndar
     scale=0.003,
     tolerance=0.005,
 )
-def drawer_handle_pose(world: KitchenWorld, drawer: str, q_closed, q_open) -> np.ndarray:
+def drawer_handle_pose(world: KitchenSession, drawer: str, q_closed, q_open) -> np.ndarray:
     """The exact-match variant of Handle: the sum of the hand's pose errors (m + 0.05 m/rad)
     from the handle's grip closed and pulled out."""
     closed, opened = world.handle_targets(drawer)
@@ -222,7 +222,7 @@ def drawer_handle_pose(world: KitchenWorld, drawer: str, q_closed, q_open) -> np
 @constraint(
     "Press", world="kitchen", args=("station", "button", "conf"), scale=0.002, tolerance=GRIP_EDGE
 )
-def press_button(world: KitchenWorld, station: str, button: str, q) -> np.ndarray:
+def press_button(world: KitchenSession, station: str, button: str, q) -> np.ndarray:
     """At the station, the hand pointing down over the button, its closed fingertips on the
     top face and sent PRESS_HEIGHT above it: the use of the press's capture region
     (capture.py, ``HandRegion.of_button``, and of the 0.1 rad tilt; m, as Handle's)."""
@@ -233,7 +233,7 @@ def press_button(world: KitchenWorld, station: str, button: str, q) -> np.ndarra
 @constraint(
     "PressPose", world="kitchen", args=("station", "button", "conf"), scale=0.003, tolerance=0.005
 )
-def press_button_pose(world: KitchenWorld, station: str, button: str, q) -> np.ndarray:
+def press_button_pose(world: KitchenSession, station: str, button: str, q) -> np.ndarray:
     """The exact-match variant of Press: the hand's pose error from the press (m)."""
     return _fixed_target_error(world, q, station, world.button_target(button))
 
@@ -247,7 +247,7 @@ POUR_GAP = (0.03, 0.15)  # m from the saucepan's rim up to the cup's mouth
 POUR_MARGIN = 0.03  # m the mouth stays inside the saucepan's walls
 
 
-def _held_axis_mouth(world: KitchenWorld, obj: str, q, g, station: str):
+def _held_axis_mouth(world: KitchenSession, obj: str, q, g, station: str):
     """Axes (unit, world) and mouths (centres of the tops) of the object held at q with g."""
     position, rotation = world.arm.held_frames(obj, q, g, station)
     axis = rotation[:, :, 2]
@@ -265,7 +265,7 @@ def _band(x, low: float, high: float) -> np.ndarray:
     scale=0.003,
     tolerance=0.005,
 )
-def under_tap(world: KitchenWorld, station: str, obj: str, g, q) -> np.ndarray:
+def under_tap(world: KitchenSession, station: str, obj: str, g, q) -> np.ndarray:
     """At the station, the object held with g at q stands upright with its mouth under the
     tap's spout: off-axis distance beyond 1.5 cm, gap to the spout outside 2-10 cm and lean
     beyond 0.15 rad (5 cm per radian), summed (m)."""
@@ -286,7 +286,7 @@ def under_tap(world: KitchenWorld, station: str, obj: str, g, q) -> np.ndarray:
     scale=0.003,
     tolerance=0.005,
 )
-def pour(world: KitchenWorld, station: str, obj: str, g, q) -> np.ndarray:
+def pour(world: KitchenSession, station: str, obj: str, g, q) -> np.ndarray:
     """At the station, the object held with g at q is tipped past horizontal (1.6 rad) with
     its mouth over the saucepan, inside its walls by 3 cm and 3-15 cm above its rim (m)."""
     pan = world.scene.containers["saucepan"]
@@ -310,7 +310,7 @@ def pour(world: KitchenWorld, station: str, obj: str, g, q) -> np.ndarray:
 @constraint(
     "OnTray", world="kitchen", args=("item", "pose", "item", "pose"), scale=0.002, tolerance=0.002
 )
-def on_tray(world: KitchenWorld, obj: str, p, tray: str, pt) -> np.ndarray:
+def on_tray(world: KitchenSession, obj: str, p, tray: str, pt) -> np.ndarray:
     """The object stands on the tray's floor at pose pt, its footprint inside the tray's
     load area (``Movable.load_disc``: clear of the rim and of the hand that holds it) (m)."""
     t, m = world.movable(tray), world.movable(obj)
@@ -327,7 +327,7 @@ def on_tray(world: KitchenWorld, obj: str, p, tray: str, pt) -> np.ndarray:
     scale=0.002,
     tolerance=0.002,
 )
-def moved_with(world: KitchenWorld, p2, p, pt, pt2) -> np.ndarray:
+def moved_with(world: KitchenSession, p2, p, pt, pt2) -> np.ndarray:
     """p2 is where an object standing at p on a tray at pt went when the tray moved to pt2
     (position error plus 5 cm per radian of yaw error, m)."""
     expected = carried_pose(p, pt, pt2)
@@ -340,8 +340,8 @@ UNLIKE_SCALE = 0.02  # rad: a posture inside an exclusion's 0.1 rad weighs as a 
 
 
 @constraint("Unlike", world="kitchen", args=("conf", "failure"), scale=UNLIKE_SCALE)
-def unlike(world: KitchenWorld, q, failure: str) -> np.ndarray:
-    """The posture q is none of those a failed step was bound to (``KitchenWorld.exclude``):
+def unlike(world: KitchenSession, q, failure: str) -> np.ndarray:
+    """The posture q is none of those a failed step was bound to (``KitchenSession.exclude``):
     how far inside the nearest one's radius it is, on the joint it differs most by (rad)."""
     values, radius = world.excluded[failure]
     gap = np.max(np.abs(q[:, None, :] - values[None]), axis=2).min(axis=1)

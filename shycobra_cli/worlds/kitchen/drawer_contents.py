@@ -7,17 +7,13 @@ replay keep the drawers so."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from .bullet import pb
-
-if TYPE_CHECKING:
-    from .world import KitchenWorld
+from .session import KitchenSession
 
 
-def in_drawer(world: KitchenWorld, obj: str, drawer: str, pulled: bool = True) -> bool:
+def in_drawer(world: KitchenSession, obj: str, drawer: str, pulled: bool = True) -> bool:
     """Whether the object stands in the drawer's footprint, the drawer pulled out (or
     ``pulled=False``: closed)."""
     d = world.scene.drawers[drawer]
@@ -27,14 +23,14 @@ def in_drawer(world: KitchenWorld, obj: str, drawer: str, pulled: bool = True) -
     )
 
 
-def footprint_holds(world: KitchenWorld, drawer: str, pose, pulled: bool = True) -> bool:
+def footprint_holds(world: KitchenSession, drawer: str, pose, pulled: bool = True) -> bool:
     """Whether (x, y) of ``pose`` lies in the drawer's footprint (pulled out, or closed)."""
     d = world.scene.drawers[drawer]
     centre = np.array([d.floor[0] - (world.scene.drawer_travel if pulled else 0.0), d.floor[1]])
     return bool(np.all(np.abs(np.asarray(pose)[:2] - centre) <= np.array(d.inner[:2]) / 2))
 
 
-def slide_contents(world: KitchenWorld, open_drawer: str | None, held: str | None) -> None:
+def slide_contents(world: KitchenSession, open_drawer: str | None, held: str | None) -> None:
     """Every drawer as ``open_drawer`` says (None: all closed), with what lies in it (but the
     object ``held``): pulled out with the open drawer, slid in with a closed one."""
     travel = np.array([world.scene.drawer_travel, 0.0, 0.0])
@@ -46,7 +42,7 @@ def slide_contents(world: KitchenWorld, open_drawer: str | None, held: str | Non
     world.set_open_drawer(open_drawer)
 
 
-def _shift(world: KitchenWorld, obj: str, by: np.ndarray) -> None:
+def _shift(world: KitchenSession, obj: str, by: np.ndarray) -> None:
     body, client = world.bodies.movables[obj], world.client
     position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=client)
     pb.resetBasePositionAndOrientation(

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -47,9 +46,7 @@ from .fixture_steps import FixtureSteps, fixture_of
 from .geometry import Frame
 from .object_steps import ObjectSteps, lets_go
 from .robot import ARM, FINGERS, OPEN
-
-if TYPE_CHECKING:  # the world imports its executor and validation, not the reverse
-    from .world import KitchenWorld
+from .session import KitchenSession
 
 COLLISION_LIMIT = 0.01  # m of penetration along an executed motion that counts as a crash
 
@@ -68,7 +65,7 @@ def destination(effects) -> str | None:
 
 @dataclass
 class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
-    world: KitchenWorld
+    world: KitchenSession
     noise: NoiseModel
     rng: np.random.Generator
     q: np.ndarray  # where the arm really is
@@ -87,7 +84,7 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
     _saved: int | None = None
 
     @classmethod
-    def start(cls, world: KitchenWorld, task, noise: NoiseModel, rng) -> KitchenExecutor:
+    def start(cls, world: KitchenSession, task, noise: NoiseModel, rng) -> KitchenExecutor:
         problem = task.problem
         station = next(a.args[0] for a in problem.init if a.predicate == "robot-at")
         arm = next(a.args[0] for a in problem.init if a.predicate == "arm-at")

@@ -11,8 +11,6 @@ Handle constraint, checked at the configuration reached)."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from ...execution.outcome import ErrorKind, FactObservation, StepOutcome
@@ -24,15 +22,13 @@ from .bullet import pb
 from .capture import FINGERTIP
 from .drawer_contents import in_drawer, slide_contents
 from .robot import FINGERS, OPEN
-
-if TYPE_CHECKING:
-    from .world import KitchenWorld
+from .session import KitchenSession
 
 CLOSE_STEPS = 120  # physics steps while the fingers close on a handle bar (0.5 s)
 
 
 class FixtureSteps:
-    world: KitchenWorld
+    world: KitchenSession
     q: np.ndarray
     station: str
     drawer: str | None
@@ -119,7 +115,7 @@ class FixtureSteps:
 
     def _fingers_on_bar(self, drawer: str) -> list[bool]:
         """Whether each finger touches the drawer's handle bar (as the drawers are now):
-        a contact with the drawer inside the bar's zone (``KitchenWorld.handle_zones``)."""
+        a contact with the drawer inside the bar's zone (``KitchenSession.handle_zones``)."""
         w = self.world
         low, high = w.handle_zones()[list(w.scene.drawers).index(drawer)]
         link = w.bodies.drawer_joints[drawer]

@@ -24,7 +24,7 @@ from .geometry import (
 )
 from .motion import offsets_from_path, plan_path
 from .robot import HOME
-from .world import VIA_POINTS, KitchenWorld
+from .session import VIA_POINTS, KitchenSession
 
 # m ahead of the base (along the station's facing) that a side grasp reaches without folding
 # the elbow into the base (measured: benchmarks/kitchen_primitives.py --reach)
@@ -36,12 +36,12 @@ HANDLE_IK_TOLERANCE = 0.0024  # m of penetration an IK solution may have and sti
 
 
 @generator("conf", world="kitchen")
-def near_home(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def near_home(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Postures around the folded home posture."""
     return np.clip(HOME + 0.3 * rng.standard_normal((n, 7)), world.arm.lower, world.arm.upper)
 
 
-def _ik_rows(world: KitchenWorld, rng, station: str, target_p, target_r) -> np.ndarray:
+def _ik_rows(world: KitchenSession, rng, station: str, target_p, target_r) -> np.ndarray:
     """One IK solution per target, preferring ones where the arm is clear of the kitchen
     (drawers closed): IK from the home posture alone lands on one branch, which may fold the
     arm into its base."""
@@ -50,7 +50,7 @@ def _ik_rows(world: KitchenWorld, rng, station: str, target_p, target_r) -> np.n
 
 
 def _ik_fixed(
-    world: KitchenWorld,
+    world: KitchenSession,
     rng,
     key,
     station: str,
@@ -98,7 +98,7 @@ def _ik_fixed(
 
 @generator("conf", world="kitchen", via="Kin")
 @generator("conf", world="kitchen", via="Grip")
-def ik_for_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def ik_for_grasp(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK to hold the object at each (pose, grasp) sample."""
     station, obj, _, p, g = ctx.args
     return _ik_rows(world, rng, station, *world.arm.tcp_targets(obj, p, g))
@@ -106,7 +106,7 @@ def ik_for_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.
 
 @generator("conf", world="kitchen", via="Handle", uses=(0,))
 @generator("conf", world="kitchen", via="HandlePose", uses=(0,))
-def ik_for_handle(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def ik_for_handle(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK to the drawer's handle, closed or pulled out."""
     drawer = ctx.args[0]
     closed, pulled = world.handle_targets(drawer)
@@ -127,7 +127,7 @@ def ik_for_handle(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np
 PULL_STEPS = 4  # IK waypoints along a drawer's pull
 
 
-def _follow(world: KitchenWorld, rng, q: np.ndarray, start, end) -> np.ndarray:
+def _follow(world: KitchenSession, rng, q: np.ndarray, start, end) -> np.ndarray:
     """IK for the hand moved from pose ``start`` to ``end`` (same orientation) in
     PULL_STEPS steps, each from the last solution: configurations on each q's (rows)
     branch near end."""
@@ -141,7 +141,7 @@ def _follow(world: KitchenWorld, rng, q: np.ndarray, start, end) -> np.ndarray:
 
 @generator("conf", world="kitchen", via="Press")
 @generator("conf", world="kitchen", via="PressPose")
-def ik_for_button(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def ik_for_button(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK to the top of the button."""
     station, button, _ = ctx.args
     target = world.button_target(button)
@@ -149,13 +149,13 @@ def ik_for_button(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np
 
 
 @generator("grasp", world="kitchen")
-def any_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def any_grasp(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Top grasps: yaw uniform, height 5 cm."""
     return np.stack([rng.uniform(-np.pi, np.pi, n), np.full(n, 0.05)], axis=-1)
 
 
 @generator("grasp", world="kitchen", via="GraspH")
-def top_grasp(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def top_grasp(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Grasps of this object: direction uniform within its spread, height uniform in its
     graspable band."""
     m = world.movable(ctx.args[0])
@@ -172,21 +172,21 @@ def _uniform_on(world, rng, n, obj, low, high, z, clearance: float = 0.0) -> np.
 
 
 @generator("pose", world="kitchen", via="InBasin")
-def basin_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def basin_pose(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Placements on the basin's floor."""
     floor = container_floor(world.scene.containers["basin"])
     return _uniform_on(world, rng, n, ctx.args[0], *floor, FINGER_CLEARANCE)
 
 
 @generator("pose", world="kitchen", via="InSaucepan")
-def saucepan_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def saucepan_pose(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Placements on the saucepan's floor."""
     floor = container_floor(world.scene.containers["saucepan"])
     return _uniform_on(world, rng, n, ctx.args[0], *floor, FINGER_CLEARANCE)
 
 
 @generator("pose", world="kitchen", via="Stable")
-def surface_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def surface_pose(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Placements on the named surface; an object held by its front is put down with the
     front (give or take 0.5 rad) towards the station nearest the surface, where the robot
     will stand to pick it up again."""
@@ -206,7 +206,7 @@ def surface_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.
 
 
 @generator("pose", world="kitchen", via="OnTray", position=1)
-def tray_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def tray_pose(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Placements in the tray's load area at each of its pose samples."""
     obj, _, tray, pt = ctx.args
     t = world.movable(tray)
@@ -218,13 +218,13 @@ def tray_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.nda
 
 
 @generator("pose", world="kitchen", via="Moved", position=0)
-def tray_moved_pose(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def tray_moved_pose(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Where the object on the tray went with it (exact)."""
     _, p, pt, pt2 = ctx.args
     return carried_pose(p, pt, pt2)
 
 
-def _facing_yaw(world: KitchenWorld, rng, station: str, obj: str, g) -> np.ndarray:
+def _facing_yaw(world: KitchenSession, rng, station: str, obj: str, g) -> np.ndarray:
     """Object yaws that put a side or edge grasp's hand in front of the base (the hand comes
     from direction g[0] about the object's axis, so it faces the station's way when the
     object's yaw is the station's yaw + pi - g[0]), give or take 0.6 rad."""
@@ -235,7 +235,7 @@ def _facing_yaw(world: KitchenWorld, rng, station: str, obj: str, g) -> np.ndarr
 
 
 @generator("conf", world="kitchen", via="Fill")
-def ik_under_tap(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def ik_under_tap(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK holding the object upright with its mouth 3-7 cm under the spout."""
     station, obj, g, _ = ctx.args
     spout = np.array(world.scene.spout)
@@ -247,7 +247,7 @@ def ik_under_tap(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.
 
 
 @generator("conf", world="kitchen", via="Pour")
-def ik_pouring(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def ik_pouring(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK holding the object tipped 1.7-2.1 rad about the hand's approach axis, its mouth
     over the saucepan, 5-10 cm above the rim."""
     station, obj, g, _ = ctx.args
@@ -271,7 +271,7 @@ def ik_pouring(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.nd
 
 
 @generator("traj", world="kitchen")
-def any_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def any_traj(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Via-point offsets from the straight joint-space line: half straight, half bent by
     N(0, 0.3²) rad."""
     size = rng.choice([0.0, 0.3], size=(n, 1))
@@ -284,7 +284,7 @@ PLANNED = 2  # RRT-Connect paths per generator call; the other samples perturb t
 RETREAT = 0.08  # m the hand backs off along its approach axis before and after a motion
 
 
-def _retreat_approach(world: KitchenWorld, rng, q0, q1, free: FreeSpace) -> np.ndarray | None:
+def _retreat_approach(world: KitchenSession, rng, q0, q1, free: FreeSpace) -> np.ndarray | None:
     """Via points that back the hand out of q0 and into q1 along its approach axis (the way a
     hand leaves a handle or a drawer), if that path is collision-free."""
     backs, found = world.arm.backed_off(np.stack([q0, q1]), RETREAT, free.station, rng)
@@ -295,7 +295,7 @@ def _retreat_approach(world: KitchenWorld, rng, q0, q1, free: FreeSpace) -> np.n
     return offsets if free.all(states) else None
 
 
-def _planned(world: KitchenWorld, rng, n: int, q0s, q1s, free: FreeSpace) -> np.ndarray:
+def _planned(world: KitchenSession, rng, n: int, q0s, q1s, free: FreeSpace) -> np.ndarray:
     """Collision-free trajectories: backing out of q0 and into q1 along the hand's approach
     axis where that is free, else straight where the straight line is free, else from
     RRT-Connect; planned for a few (q0, q1) rows, the rest perturbed copies (offsets transfer
@@ -324,7 +324,7 @@ class FreeSpace:
     """The configurations where the arm (holding ``held`` = (object, grasp)) is clear of the
     kitchen at the station, the drawers as ``drawer`` says: the batched check."""
 
-    world: KitchenWorld
+    world: KitchenSession
     station: str
     drawer: str | None
     held: tuple[str, np.ndarray] | None = None
@@ -349,21 +349,21 @@ class FreeSpace:
 
 
 @generator("traj", world="kitchen", via="CFree", expensive=True)
-def free_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def free_traj(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Collision-free arm trajectories at the station (drawers closed)."""
     station, q0, _, q1 = ctx.args
     return _planned(world, rng, n, q0, q1, FreeSpace(world, station, None))
 
 
 @generator("traj", world="kitchen", via="CFreeDrawer", expensive=True)
-def free_drawer_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def free_drawer_traj(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Collision-free arm trajectories at the cabinet with this drawer pulled out."""
     drawer, q0, _, q1 = ctx.args
     return _planned(world, rng, n, q0, q1, FreeSpace(world, "cabinet", drawer))
 
 
 @generator("traj", world="kitchen", via="CFreeH", expensive=True)
-def free_holding_traj(world: KitchenWorld, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
+def free_holding_traj(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Collision-free trajectories carrying the object with the grasp of the first row."""
     station, obj, g, q0, _, q1 = ctx.args
     drawer = "*" if station == "cabinet" else None

@@ -22,7 +22,7 @@ import numpy as np
 from .geometry import matrix_from_quaternion
 
 # gripper axes in the world at a handle's grip: x → +y, y (finger travel) → +z, z (approach)
-# → +x (``KitchenWorld.handle_targets``)
+# → +x (``KitchenSession.handle_targets``)
 HANDLE_GRASP = np.array([0.5, 0.5, 0.5, 0.5])
 GRIP_ROTATION = matrix_from_quaternion(HANDLE_GRASP)
 # rad the hand may tilt off a handle grip's approach axis and the grip still take (capture.py)

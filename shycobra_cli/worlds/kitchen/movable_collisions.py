@@ -20,10 +20,10 @@ from ..via_points import dense_path
 from .approach import APPROACH
 from .arm import OPEN
 from .collisions import PENETRATION_CAP
-from .world import KitchenWorld
+from .session import KitchenSession
 
 
-def _in_closed_drawer(world: KitchenWorld, p2: np.ndarray, drawer: str | None) -> np.ndarray:
+def _in_closed_drawer(world: KitchenSession, p2: np.ndarray, drawer: str | None) -> np.ndarray:
     """(M,) whether each pose stands in a drawer the check has closed (drawer None: all
     closed; "*": all open; else only that one open) — the problem gives a drawer's contents
     where they stand with it pulled out."""
@@ -38,7 +38,7 @@ def _in_closed_drawer(world: KitchenWorld, p2: np.ndarray, drawer: str | None) -
     return out
 
 
-def _riding(world: KitchenWorld, station: str, carrier: str, g, q0, p2) -> np.ndarray:
+def _riding(world: KitchenSession, station: str, carrier: str, g, q0, p2) -> np.ndarray:
     """(M,) whether each pose stands on the carrier held with g at q0 (inside its rim, on its
     floor): a load, which moves with it."""
     m = world.movable(carrier)
@@ -50,7 +50,7 @@ def _riding(world: KitchenWorld, station: str, carrier: str, g, q0, p2) -> np.nd
     return inside & (np.abs(local[:, 2] - m.floor) <= 0.01)
 
 
-def _at_hand(world: KitchenWorld, obj2: str, p2: np.ndarray, hand: np.ndarray) -> np.ndarray:
+def _at_hand(world: KitchenSession, obj2: str, p2: np.ndarray, hand: np.ndarray) -> np.ndarray:
     """(M,) whether the grasp point ``hand`` (M, 3) lies inside the object at p2 (a solid
     body's cylinder; a carrier's handle, within the open fingers' reach OPEN of it): the
     hand has it between its fingers — the object a pick ends on, or a placement released
@@ -138,7 +138,7 @@ ARGS = ("item", "pose", "conf", "traj", "conf")
     "Clear", world="kitchen", args=("station", *ARGS), scale=0.003, tolerance=0.002,
     expensive=True,
 )  # fmt: skip
-def clear_of(world: KitchenWorld, station: str, obj2: str, p2, q0, t, q1) -> np.ndarray:
+def clear_of(world: KitchenSession, station: str, obj2: str, p2, q0, t, q1) -> np.ndarray:
     """At the station (drawers closed), the arm moving q0 → t → q1 keeps out of the movable
     obj2 standing at p2 (deepest penetration into it along the path, m)."""
     return _clear(world, station, None, obj2, p2, q0, t, q1)
@@ -148,7 +148,7 @@ def clear_of(world: KitchenWorld, station: str, obj2: str, p2, q0, t, q1) -> np.
     "ClearDrawer", world="kitchen", args=("drawer", *ARGS), scale=0.003, tolerance=0.002,
     expensive=True,
 )  # fmt: skip
-def clear_of_drawer(world: KitchenWorld, drawer: str, obj2: str, p2, q0, t, q1) -> np.ndarray:
+def clear_of_drawer(world: KitchenSession, drawer: str, obj2: str, p2, q0, t, q1) -> np.ndarray:
     """As Clear at the cabinet, with this drawer pulled out."""
     world.drawer(drawer)  # a known drawer, else the one-line error
     return _clear(world, "cabinet", drawer, obj2, p2, q0, t, q1)
@@ -159,7 +159,7 @@ def clear_of_drawer(world: KitchenWorld, drawer: str, obj2: str, p2, q0, t, q1) 
     tolerance=0.004, expensive=True,
 )  # fmt: skip
 def clear_of_holding(
-    world: KitchenWorld, station: str, obj: str, g, obj2: str, p2, q0, t, q1
+    world: KitchenSession, station: str, obj: str, g, obj2: str, p2, q0, t, q1
 ) -> np.ndarray:
     """As Clear, with the object held by grasp g (and what rides on it) kept out of obj2 too
     (at the cabinet with every drawer pulled out, as CFreeH)."""

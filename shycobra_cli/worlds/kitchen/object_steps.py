@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,9 +26,7 @@ from .geometry import Frame
 from .in_hand import corrected_placement, held_depth, in_hand_offset
 from .robot import FINGERS, OPEN
 from .scene import RELEASE_OPENING
-
-if TYPE_CHECKING:
-    from .world import KitchenWorld
+from .session import KitchenSession
 
 GRASP_STEPS = 120  # physics steps while the fingers close (0.5 s)
 LIFT = 0.03  # m the closed hand rises to see that the object comes with it
@@ -59,7 +56,7 @@ def _centre_height(frame: Frame, m) -> float:
 
 
 class ObjectSteps:
-    world: KitchenWorld
+    world: KitchenSession
     q: np.ndarray
     station: str
 
@@ -304,7 +301,7 @@ def lets_go(effects, obj: str) -> bool:
     return any(not pos and a.predicate == "holding" and a.args[0] == obj for pos, a in effects)
 
 
-def resting_facts(world: KitchenWorld, obj: str, pose: np.ndarray) -> tuple[Atom, ...]:
+def resting_facts(world: KitchenSession, obj: str, pose: np.ndarray) -> tuple[Atom, ...]:
     """Where the object at ``pose`` (settled) stands, as the domain's facts: in the basin or
     the saucepan, on a surface — each by its placement constraint within its tolerance plus
     the execution's slack. A missed placement's object is then where a pick can find it."""

@@ -46,7 +46,7 @@ def fixed_boxes(scene: Scene) -> Boxes:
 def drawer_boxes(scene: Scene, drawer: str | None) -> Boxes:
     """The drawers' floors, walls (group DRAWER) and handle bars (HANDLE), world frame, with
     ``drawer`` pulled out by the travel (None: all closed; "*": all out) — as
-    ``KitchenWorld.set_open_drawer``."""
+    ``KitchenSession.set_open_drawer``."""
     parts = []
     for name, d in scene.drawers.items():
         out = scene.drawer_travel if drawer in (name, "*") else 0.0

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,9 +19,7 @@ from .drawer_contents import slide_contents
 from .geometry import Frame, matrix_from_quaternion
 from .robot import OPEN
 from .scene import RELEASE_OPENING
-
-if TYPE_CHECKING:  # the world imports its executor and validation, not the reverse
-    from .world import KitchenWorld
+from .session import KitchenSession
 
 FINE_STATES = 12  # states per trajectory segment in validation (inference uses 2)
 SETTLE_STEPS = 480  # 2 s of physics at 240 Hz after a release
@@ -89,7 +86,7 @@ class Motion:
     approach: int = 0
 
 
-def validate(world: KitchenWorld, task, plan, on_motion=None) -> ValidationReport:
+def validate(world: KitchenSession, task, plan, on_motion=None) -> ValidationReport:
     """Replay ``plan`` (a BoundPlan) from the task's initial state; collect what fails.
     ``on_motion``: called with each ``Motion`` checked (benchmarks/geometry.py measures the
     arm's model on them)."""
@@ -172,7 +169,7 @@ def validate(world: KitchenWorld, task, plan, on_motion=None) -> ValidationRepor
     return report
 
 
-def pick_miss(world: KitchenWorld, obj: str, q, g) -> str:
+def pick_miss(world: KitchenSession, obj: str, q, g) -> str:
     """Why the open hand at q does not have the object, where it is now, inside the capture
     region of grasp g (capture.py, within GRASP_TOLERANCE), else ''. The offset is measured
     as Grip measures it: on a round body along the hand's own closing axis (the fingers close
@@ -192,7 +189,7 @@ def pick_miss(world: KitchenWorld, obj: str, q, g) -> str:
     )
 
 
-def _capture_margin(world: KitchenWorld, obj: str, q, g) -> float:
+def _capture_margin(world: KitchenSession, obj: str, q, g) -> float:
     """How far (m) inside grasp g's capture region of the object where it is now the open
     hand at q is (negative: outside), measured as ``pick_miss`` says."""
     pos, quaternion = world.robot.tcp_pose(q)
@@ -203,7 +200,7 @@ def _capture_margin(world: KitchenWorld, obj: str, q, g) -> float:
     return float(capture.margin((pos - target)[None], closing[None], np.array([g[1]]))[0])
 
 
-def _hand_refusal(world: KitchenWorld, k: int, q, radius: float, what: str) -> Refusal:
+def _hand_refusal(world: KitchenSession, k: int, q, radius: float, what: str) -> Refusal:
     """The step's end configuration q refused within ``radius`` (m) of the hand's travel:
     turning the joints by Δ moves the hand by at most Σ reach_j |Δ_j| (the arm's joint
     reach), so a q that near puts the hand where q did, to within ``radius``."""
@@ -237,7 +234,7 @@ def _picked(step, env) -> str | None:
     return None
 
 
-def _fine_path_depths(world: KitchenWorld, q0, t, q1, held, load, station: str, picked=None):
+def _fine_path_depths(world: KitchenSession, q0, t, q1, held, load, station: str, picked=None):
     """The path's states (S, 7), the deepest penetration (S,) at each, of the arm, the held
     object and what rides on it, into the kitchen and into every other movable — but the
     object ``picked`` in the pick's last APPROACH m, where the fingers close around it (the
@@ -261,13 +258,13 @@ def _fine_path_depths(world: KitchenWorld, q0, t, q1, held, load, station: str, 
     return states, depths, cut
 
 
-def _obstacles(world: KitchenWorld, held, riding) -> tuple[str, ...]:
+def _obstacles(world: KitchenSession, held, riding) -> tuple[str, ...]:
     """The movables a motion must keep out of: all but the one held and what rides on it."""
     holding = None if held is None else held[0]
     return tuple(o for o in world.scene.movables if o not in riding and o != holding)
 
 
-def _motion_refusal(world: KitchenWorld, k: int, states, depths, held, what: str) -> Refusal:
+def _motion_refusal(world: KitchenSession, k: int, states, depths, held, what: str) -> Refusal:
     """The motion's states physics found deeper than COLLISION_TOLERANCE, each refused
     within a certificate: turning the joints by Δ moves the arm and what it holds by at most
     Σ reach_j |Δ_j| (``KitchenArm.joint_reach``), so a state within (depth − tolerance) of
@@ -287,7 +284,7 @@ def _motion_refusal(world: KitchenWorld, k: int, states, depths, held, what: str
     )
 
 
-def _release(world: KitchenWorld, k: int, name: str, obj: str, g, q, p, load) -> list[Issue]:
+def _release(world: KitchenSession, k: int, name: str, obj: str, g, q, p, load) -> list[Issue]:
     """Open the hand at q, let physics run, check the object (and what rides on it) settled
     at (near) where it was placed."""
     frame = world.release_frame(obj, world.held_frame(obj, q, g))
