@@ -17,7 +17,7 @@ from rich.console import Console
 
 from shycobra_cli import progress
 from shycobra_cli.binding import plan_task
-from shycobra_cli.cli.bench import paired_tables, summary_table
+from shycobra_cli.cli.bench_tables import paired_tables, summary_table
 from shycobra_cli.cli.simulate import timing_table
 from shycobra_cli.execution.watching import spread
 from shycobra_cli.resources import domain_file, problem_file

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from ..errors import PDDLSemanticError
+from .belief_checks import check_continuous_belief, check_execution_noise, check_perception
 from .syntax import (
     Action,
     And,
@@ -24,9 +25,7 @@ from .syntax import (
     Exists,
     Forall,
     FunctionTerm,
-    Gaussian,
     Imply,
-    Known,
     Location,
     Not,
     NumericEffect,
@@ -35,10 +34,7 @@ from .syntax import (
     Perception,
     Problem,
     TypedName,
-    Uniform,
-    WeightedSamples,
     When,
-    location_of,
 )
 
 BUILTIN_TYPES = {"object", "number"}
@@ -289,50 +285,6 @@ def check_domain(domain: Domain) -> None:
         _check_formula(d.body, scope, types, d.loc)
 
 
-def _check_vector(
-    values: tuple[float, ...], dim: int, what: str, loc: Location, allow_scalar=False
-):
-    at = location_of(values, loc)
-    if len(values) != dim and not (allow_scalar and len(values) == 1):
-        raise PDDLSemanticError(
-            f"{what} has {len(values)} number(s), the type has dimension {dim}", at
-        )
-    for v in values:
-        if not math.isfinite(v):
-            raise PDDLSemanticError(f"{what} must be finite", location_of(v, at))
-
-
-def _check_std(std: tuple[float, ...], loc: Location) -> None:
-    at = location_of(std, loc)
-    for s in std:
-        if s < 0:
-            raise PDDLSemanticError(
-                f":std must not be negative (0 is exact on its axis), found {s:g}",
-                location_of(s, at),
-            )
-
-
-def _check_perception(entry: Perception, dims: dict[str, int]) -> None:
-    if entry.type not in dims:
-        raise PDDLSemanticError(
-            f"(perception {entry.type} …) must name a continuous type of the domain", entry.loc
-        )
-    if not math.isfinite(entry.std) or entry.std < 0:
-        raise PDDLSemanticError(
-            f":std must be a number >= 0, found {entry.std:g}", location_of(entry.std, entry.loc)
-        )
-    if not math.isfinite(entry.ray_ratio) or entry.ray_ratio <= 0:
-        raise PDDLSemanticError(
-            f":ray-ratio must be a number > 0, found {entry.ray_ratio:g}",
-            location_of(entry.ray_ratio, entry.loc),
-        )
-    if entry.camera is not None and len(entry.camera) != 3:
-        raise PDDLSemanticError(
-            f":camera must be three numbers (x y z), found {len(entry.camera)}",
-            location_of(entry.camera, entry.loc),
-        )
-
-
 def check_problem(problem: Problem, domain: Domain) -> None:
     """Raise ``PDDLSemanticError`` at the first inconsistency of ``problem`` against ``domain``."""
     if problem.domain_name != domain.name:
@@ -368,15 +320,10 @@ def check_problem(problem: Problem, domain: Domain) -> None:
                 )
             continue
         if isinstance(entry, Perception):
-            _check_perception(entry, dims)
+            check_perception(entry, dims)
             continue
         if isinstance(entry, ExecutionNoise):
-            if entry.type not in dims:
-                raise PDDLSemanticError(
-                    f"(noise {entry.type} …) must name a continuous type of the domain", entry.loc
-                )
-            _check_vector(entry.std, dims[entry.type], ":std", entry.loc, allow_scalar=True)
-            _check_std(entry.std, entry.loc)
+            check_execution_noise(entry, dims)
             continue
         target = entry.target
         if target not in objects:
@@ -389,32 +336,7 @@ def check_problem(problem: Problem, domain: Domain) -> None:
         if target in believed:
             raise PDDLSemanticError(f"'{target}' has two beliefs", entry.loc)
         believed.add(target)
-        dim = dims[ctype]
-        if isinstance(entry, Gaussian):
-            _check_vector(entry.mean, dim, ":mean", entry.loc)
-            _check_vector(entry.std, dim, ":std", entry.loc, allow_scalar=True)
-            _check_std(entry.std, entry.loc)
-        elif isinstance(entry, Uniform):
-            _check_vector(entry.low, dim, ":low", entry.loc)
-            _check_vector(entry.high, dim, ":high", entry.loc)
-            for axis, (lo, hi) in enumerate(zip(entry.low, entry.high)):
-                if lo > hi:
-                    raise PDDLSemanticError(
-                        f":high is below :low on axis {axis} ({hi:g} < {lo:g})",
-                        location_of(hi, location_of(entry.high, entry.loc)),
-                    )
-        elif isinstance(entry, Known):
-            _check_vector(entry.value, dim, ":value", entry.loc)
-        elif isinstance(entry, WeightedSamples):
-            for row in entry.values:
-                _check_vector(row, dim, "a sample", entry.loc)
-            at = location_of(entry.weights, entry.loc)
-            if len(entry.weights) != len(entry.values):
-                raise PDDLSemanticError(
-                    f"{len(entry.values)} samples but {len(entry.weights)} weights", at
-                )
-            if any(w < 0 for w in entry.weights) or sum(entry.weights) <= 0:
-                raise PDDLSemanticError("weights must be non-negative with a positive sum", at)
+        check_continuous_belief(entry, dims[ctype])
     for o in problem.objects:
         if domain.is_continuous(o.type) and o.name not in believed:
             raise PDDLSemanticError(
