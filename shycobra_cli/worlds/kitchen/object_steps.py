@@ -11,11 +11,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...execution.outcome import ContactObservation, StepOutcome
+from ...execution.outcome import ContactObservation, ErrorKind, StepOutcome
 from ...execution.state import literals
 from ...language.syntax import Atom
 from ...plugins import REGISTRY
@@ -27,9 +26,7 @@ from .geometry import Frame
 from .in_hand import corrected_placement, held_depth, in_hand_offset
 from .robot import FINGERS, OPEN
 from .scene import RELEASE_OPENING
-
-if TYPE_CHECKING:
-    from .world import KitchenWorld
+from .session import KitchenSession
 
 GRASP_STEPS = 120  # physics steps while the fingers close (0.5 s)
 LIFT = 0.03  # m the closed hand rises to see that the object comes with it
@@ -59,7 +56,7 @@ def _centre_height(frame: Frame, m) -> float:
 
 
 class ObjectSteps:
-    world: KitchenWorld
+    world: KitchenSession
     q: np.ndarray
     station: str
 
@@ -224,7 +221,15 @@ class ObjectSteps:
         tipped = self._tipped(obj)
         detail = f"grasp missed {obj} ({why}){'; ' + tipped if tipped else ''}"
         observations = [*felt, seen]  # what it felt weighs the belief before the look
-        return StepOutcome(False, True, detail, KEPT, observations, tipped=(obj,) if tipped else ())
+        return StepOutcome(
+            False,
+            True,
+            detail,
+            KEPT,
+            observations,
+            tipped=(obj,) if tipped else (),
+            error=ErrorKind.GRASP,
+        )
 
     def _tipped(self, obj: str) -> str:
         """How the object lies when it has settled beyond its tipping angle — atan(2r/h), a
@@ -270,7 +275,10 @@ class ObjectSteps:
             if carrier is not None and w.stands_in(obj, carrier):  # on it, out of its area
                 self.riders.setdefault(carrier, []).append((obj, w.frame_on(carrier, obj)))
                 detail = f"{obj} did not stay: {missed}; it rests on {carrier}"
-                return StepOutcome(False, True, detail, (*LET_GO, "loaded"), observations)
+                kept = (*LET_GO, "loaded")
+                return StepOutcome(
+                    False, True, detail, kept, observations, error=ErrorKind.PLACEMENT
+                )
             rest = resting_facts(w, obj, pose)
             where = f"; it rests {' and '.join(map(str, rest))}" if rest else ""
             tipped = self._tipped(obj)
@@ -283,6 +291,7 @@ class ObjectSteps:
                 observations,
                 rest,
                 tipped=(obj,) if tipped else (),
+                error=ErrorKind.PLACEMENT,
             )
         return StepOutcome(detail=f"{obj} placed", observations=observations)
 
@@ -292,7 +301,7 @@ def lets_go(effects, obj: str) -> bool:
     return any(not pos and a.predicate == "holding" and a.args[0] == obj for pos, a in effects)
 
 
-def resting_facts(world: KitchenWorld, obj: str, pose: np.ndarray) -> tuple[Atom, ...]:
+def resting_facts(world: KitchenSession, obj: str, pose: np.ndarray) -> tuple[Atom, ...]:
     """Where the object at ``pose`` (settled) stands, as the domain's facts: in the basin or
     the saucepan, on a surface — each by its placement constraint within its tolerance plus
     the execution's slack. A missed placement's object is then where a pick can find it."""
