@@ -132,7 +132,11 @@ def test_iterations_stop_at_the_deadline_and_the_half_done_one_is_dropped():
 
 
 def test_decoding_stops_at_the_deadline_with_the_best_assignment_so_far():
-    short = PMPNBPConfig(samples=50, iterations=2, patience=99, decode_min_gain=0.0)
+    # unchecked initial samples: the forward pass's particles bind this chain exactly (its
+    # generators solve each factor), which would leave the decoding nothing to change
+    short = PMPNBPConfig(
+        samples=50, iterations=2, patience=99, decode_min_gain=0.0, forward_pass=False
+    )
     free = Counting(Switch())
     _, full = _infer(short, free)
     assert free.sweeps >= 2, "the check needs a decoding of more than one sweep"
