@@ -13,9 +13,8 @@ import shycobra_cli
 PACKAGE = Path(shycobra_cli.__file__).parent
 ROOT = PACKAGE.parent
 MAX_LINES = 450
-# modules another branch is rewriting, allowed over MAX_LINES until it lands: the lead's
-# rewrite of the inference removes this entry
-KNOWN_LONG = {"shycobra_cli.inference.pmpnbp"}
+# modules allowed over MAX_LINES (none)
+KNOWN_LONG: set[str] = set()
 
 
 def module_files(package: Path = PACKAGE) -> dict[str, tuple[Path, bool]]:
