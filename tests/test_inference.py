@@ -12,9 +12,10 @@ from shycobra_cli.inference import PMPNBPConfig, infer
 from shycobra_cli.language.syntax import Gaussian
 from shycobra_cli.network import ConstraintNetwork, Factor, Variable
 from shycobra_cli.plugins import Clearance, Registry
+from shycobra_cli.worlds.contract import WorldBase
 
 
-class LineWorld:
+class LineWorld(WorldBase):
     """Offsets for the Diff constraint, named by symbols; values live in [-5, 5]."""
 
     def __init__(self, offsets: dict[str, float]):

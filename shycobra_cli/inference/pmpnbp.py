@@ -92,9 +92,7 @@ class _Inference(RobustWeights, Decoding):
         self._draw_believed(net, rng, config)
         self.free = [i for i in range(n) if not self.fixed[i]]
         self.factors_of = [net.factors_of(i) for i in range(n)]
-        self.bounds = [
-            world.bounds(v.type) if hasattr(world, "bounds") else None for v in net.variables
-        ]
+        self.bounds = [world.bounds(v.type) for v in net.variables]
         self._draw_noise(net, rng, config.noise_subsamples, noise)
         # each variable's type's own generator (no via constraint), where there is one
         self.type_generators = [

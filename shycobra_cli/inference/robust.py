@@ -184,16 +184,11 @@ class RobustWeights:
         resolution: what the inference reports is what the physics replay checks; the
         copies only rank how robust a binding is (cook's decoding: CFreeH's copies were
         5.1 s of a 21 s run)."""
-        refine = getattr(self.world, "refine", None)
-        if refine is None:
-            yield
-            return
-        before = refine(False)
+        before = self.world.refine(False)
         try:
             yield
         finally:
-            if before is not None:  # a world's refine that does not say what it was
-                refine(before)
+            self.world.refine(before)
 
     @contextmanager
     def finely(self):
@@ -201,16 +196,11 @@ class RobustWeights:
         validation's resolution): where a binding is judged as a whole — the forward pass's
         particles, each iteration's best, the decoding and the reports — it is judged as the
         physics replay will judge it; the messages check coarsely."""
-        refine = getattr(self.world, "refine", None)
-        if refine is None:
-            yield
-            return
-        before = refine(True)
+        before = self.world.refine(True)
         try:
             yield
         finally:
-            if before is not None:
-                refine(before)
+            self.world.refine(before)
 
     def _remembered(self, j: int, values: dict[int, np.ndarray], noisy: list[int], n: int, weigh):
         """An expensive factor's log weights, each row's computed once (by ``weigh``) while

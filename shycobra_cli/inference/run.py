@@ -108,15 +108,13 @@ def _join_start(engine, init: list[np.ndarray], start: dict[int, np.ndarray], sl
 
 @contextmanager
 def refined(world):
-    """A world with ``refine(bool)`` (the kitchen) checks finely while decoding and reporting."""
-    refine = getattr(world, "refine", None)
-    if refine:
-        refine(True)
+    """The world checking finely while decoding and reporting (``World.refine``: the kitchen's
+    paths at the replay's resolution), as it did before after."""
+    before = world.refine(True)
     try:
         yield
     finally:
-        if refine:
-            refine(False)
+        world.refine(before)
 
 
 def factor_reports(

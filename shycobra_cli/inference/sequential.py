@@ -58,8 +58,6 @@ class SequentialSampler:
 
     def _clip(self, i: int, x: np.ndarray) -> np.ndarray:
         """Inside the variable's bounds, where the world gives them (as PMPNBP clips)."""
-        if not hasattr(self.world, "bounds"):
-            return x
         b = self.world.bounds(self.net.variables[i].type)
         return x if b is None else np.clip(x, b[0], b[1])
 
