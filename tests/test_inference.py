@@ -482,3 +482,32 @@ def test_per_source_weights_mix_each_source_on_its_own_and_combine_them_as_indep
     # a binding nearer the belief's mode is more robust, per source as paired
     inner = engine._robust(0, {0: np.array([[0.0]]), 1: mode}, None, 1)[0]
     assert inner > got
+
+
+def test_no_gain_elsewhere_outweighs_a_factor_beyond_its_tolerance():
+    """One variable, a hard factor |x| ≤ 0.1 graded gently (scale 1: at 0.4 it loses 0.08 of
+    log weight) and a soft preference for x = 0.5 graded sharply (scale 0.1): the product of
+    the two peaks near 0.46, beyond the hard factor's tolerance. A binding that fails as
+    planned ranks below every one that holds, so the result holds."""
+    reg = Registry(loaded=True)
+
+    @reg.constraint("Near", world="line", args=("x",), scale=1.0, tolerance=0.1)
+    def near(world, x):
+        return np.abs(x[:, 0])
+
+    @reg.constraint("Prefer", world="line", args=("x",), scale=0.1, tolerance=np.inf)
+    def prefer(world, x):
+        return np.abs(x[:, 0] - 0.5)
+
+    @reg.generator("x", world="line")
+    def anywhere(world, rng, n, ctx):
+        return rng.uniform(-1, 1, size=(n, 1))
+
+    net = ConstraintNetwork(
+        [Variable("x", "x", 1, "free", step=0)],
+        [Factor("Near", (0,), 0), Factor("Prefer", (0,), 0)],
+    )
+    for seed in range(3):
+        res = infer(net, reg, LineWorld({}), "line", np.random.default_rng(seed))
+        assert res.solved, res.violated
+        assert 0.05 < res.assignment["x"][0] <= 0.1  # as near the preference as it may go

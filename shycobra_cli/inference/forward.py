@@ -190,7 +190,10 @@ class _Sweep:
         """The particles of ``at`` with distinct values before the step ``drawing`` its
         variables (resampling copies particles: a planner asked twice from the same values
         plans alike), in random order."""
-        keys = np.concatenate([rows[a][at] for a in sorted(rows) if a not in drawing], axis=1)
+        before = [rows[a][at] for a in sorted(rows) if a not in drawing]
+        if not before:  # nothing drawn before: the particles differ only by chance
+            return self.rng.permutation(at)
+        keys = np.concatenate(before, axis=1)
         _, first = np.unique(keys, axis=0, return_index=True)
         return self.rng.permutation(at[first])
 
