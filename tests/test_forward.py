@@ -151,3 +151,29 @@ def test_plan_no_forward_pass_draws_the_initial_samples_unchecked(
         out = CliRunner().invoke(main, args + extra)
         assert out.exit_code == 0, out.output
         assert json.loads(out.output)["status"] == "solved" and calls == expected
+
+
+def test_a_network_no_particle_holds_quits_before_iterating_only_when_asked(
+    planar_domain, tmp_path
+):
+    """A replan's kept values that leave a step no binding are released at once: the
+    forward pass says so, and no iteration or decoding runs towards a violated binding."""
+    from shycobra_cli.deadline import Deadline
+    from shycobra_cli.inference.config import STOP_UNHELD
+
+    problem = tmp_path / "unreachable.pddl"
+    problem.write_text(UNREACHABLE)
+    net, world = network(planar_domain, problem)
+    config = PMPNBPConfig(samples=30)
+
+    def whole(quit_unheld):
+        return inference_run._infer_whole(
+            net, REGISTRY, world, "planar", np.random.default_rng(0), config, {}, Deadline(),
+            quit_unheld=quit_unheld,
+        )  # fmt: skip
+
+    quit = whole(True)
+    assert quit.stop == STOP_UNHELD and quit.iterations == 0 and not quit.solved
+    assert "pmpnbp" not in quit.seconds and quit.violated
+    full = whole(False)
+    assert full.iterations > 0 and "pmpnbp" in full.seconds

@@ -22,6 +22,9 @@ STOP_CONVERGED, STOP_SETTLED, STOP_CEILING, STOP_DEADLINE = (
     "ceiling",
     "deadline",
 )
+# none ran: a replan's kept values left a step no particle of the forward pass satisfies, and
+# they are released before any iteration (inference/run.py)
+STOP_UNHELD = "unheld"
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ from ..deadline import Deadline
 from ..errors import InputError
 from ..network.graph import ConstraintNetwork
 from ..plugins import Registry
+from .config import STOP_UNHELD
 from .forward import forward_pass
 from .initialization import initial_samples
 from .pmpnbp import SUBSAMPLE_WEIGHTS, WARM_START, PMPNBPConfig, _Inference
@@ -25,8 +26,13 @@ from .windowed import choice_steps, steps_of, subnetwork, windows
 
 
 def _infer_whole(
-    net, registry, world, world_name, rng, config, noise, deadline: Deadline, start=None
-) -> InferenceResult:
+    net, registry, world, world_name, rng, config, noise, deadline: Deadline, start=None,
+    quit_unheld: bool = False,
+) -> InferenceResult:  # fmt: skip
+    """PMPNBP on the whole network (see ``infer``). ``quit_unheld``: where the forward pass
+    leaves no particle that holds every step (a replan's kept values leave a step no binding),
+    stop there with the elite's reports (``stop`` STOP_UNHELD) for the caller to release the
+    kept values they name, rather than iterate and decode towards a violated binding."""
     t0 = time.perf_counter()
     engine = _Inference(net, registry, world, world_name, rng, config, noise, deadline)
     if config.forward_pass:
@@ -52,6 +58,18 @@ def _infer_whole(
     # an earlier binding's values (a replan's ``start``) join as the next elite sample
     if start:
         _join_start(engine, init, start, slot=1 if warm is not None else 0)
+    if quit_unheld and config.forward_pass and forward.holding == 0 and warm is None:
+        elite = [s[0] for s in init]
+        with refined(world):
+            reports = engine.reports(elite, robust=True)
+        return InferenceResult(
+            {v.name: elite[i] for i, v in enumerate(net.variables)},
+            reports,
+            0,
+            seconds={"generators": time.perf_counter() - t0},
+            timed_out=engine.out_of_time(),
+            stop=STOP_UNHELD,
+        )
     t1 = time.perf_counter()
     best, history, iterations, candidates = engine.run(init, settle=warm is not None)
     t2 = time.perf_counter()
@@ -241,7 +259,7 @@ def infer(
                 break
             result = _infer_whole(
                 with_kept(net, kept), registry, world, world_name, rng, config, noise or {},
-                deadline, rest,
+                deadline, rest, quit_unheld=True,
             )  # fmt: skip
             _add_seconds(result, spent)
             result.kept = len(kept)

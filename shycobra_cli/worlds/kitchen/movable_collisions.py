@@ -84,9 +84,9 @@ def _clear(world, station, drawer, obj2, p2, q0, t, q1, held=None, g=None):
     holds) no deeper into it than that end state has them: the sphere model's palm sticks
     out of PyBullet's by 9 mm on average (a pear just released: 11 mm deep in the model,
     clear in PyBullet), and the contact there is the grasp's business (Grip, Kin). The
-    fingers, whose spheres fit them to 4 mm, count in full: the open fingers clear the
-    object they were around, and a retreat that swings one into it (5 mm, in PyBullet) is
-    refused."""
+    fingers, whose spheres fit them to 4 mm, count in full, but for the depth the start state
+    already has them at in the first stretch: the open fingers clear the object they were
+    around, and a retreat that swings one deeper into it (5 mm, in PyBullet) is refused."""
     world.movable(obj2)  # a known object, else the one-line error
     p2 = np.asarray(p2, float)
     out = np.zeros(len(p2))
@@ -124,8 +124,13 @@ def _clear(world, station, drawer, obj2, p2, q0, t, q1, held=None, g=None):
         rest = np.where(first | last, 0.0, each).max(axis=1)
         out_first = np.where(first, each - each[:, :1], 0.0).max(axis=1)
         out_last = np.where(last, each - each[:, -1:], 0.0).max(axis=1)
-        worst = np.maximum.reduce([fingers.reshape(len(ends), s).max(axis=1), rest, out_first,
-                                   out_last])  # fmt: skip
+        # the fingers count in full, but for what the start state already has them in: at a
+        # motion's start the hand is where it is (a belief that moved the object into the
+        # fingers after a release is off, not the hand), so only a retreat that takes a
+        # finger deeper than that is refused
+        fingers = fingers.reshape(len(ends), s)
+        fingers = np.where(first, fingers - fingers[:, :1], fingers).max(axis=1)
+        worst = np.maximum.reduce([fingers, rest, out_first, out_last])
         depth[ends] = np.minimum(worst, PENETRATION_CAP)
     out[rows] = depth
     return out
