@@ -107,6 +107,17 @@ CASES = [
         "has type pose, expected block",
     ),
     (
+        "forall shadows a parameter",
+        _break(
+            DOMAIN,
+            "(and (Reach ?p2))",
+            "(and (Reach ?p2) (forall (?b - block ?p - pose) (imply (at ?b ?p) (Reach ?p))))",
+        ),
+        None,
+        8,
+        "forall variable '?b' shadows a parameter of 'move'",
+    ),
+    (
         "duplicate action part",
         _break(DOMAIN, ":effect", ":precondition (clear ?b) :effect"),
         None,

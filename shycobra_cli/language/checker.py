@@ -225,8 +225,16 @@ def _check_action(action: Action, domain: Domain, types: _TypeTable, objects) ->
     continuous = {p.name for p in domain.continuous_parameters(action)}
     for item in action.constraints:
         if isinstance(item, ConditionalConstraint):
+            params = {p.name for p in action.parameters}
+            _check_unique(list(item.variables), f"forall variable of '{action.name}'")
             for v in item.variables:
                 types.require(v.type, v.loc)
+                if v.name in params:  # the match would bind it, the parameter never: no factor
+                    raise PDDLSemanticError(
+                        f"forall variable '{v.name}' shadows a parameter of '{action.name}'; "
+                        "rename it",
+                        v.loc,
+                    )
             inner = scope.with_variables(item.variables)
             _check_atom(item.condition, inner, types, item.loc)
             quantified = {v.name for v in item.variables if domain.is_continuous(v.type)}
