@@ -31,7 +31,7 @@ TASKS = ("cook", "retrieve", "serve-meal", "wash")
 ALGORITHMS = ("shycobra", "ss-replan")
 
 
-BINDING = ("generators", "warm_start", "pmpnbp", "decode", "binding")  # timing's binding stages
+BINDING = ("generators", "warm_start", "pmpnbp", "decode", "sampling")  # timing's binding stages
 
 
 def run_plan(
