@@ -44,6 +44,20 @@ def engine(net, world, world_name, seed=0):
     )
 
 
+@pytest.fixture
+def unchecked_draws(monkeypatch) -> list[int]:
+    """Counts the inference's unchecked initial draws (the real ``initial_samples`` runs)."""
+    calls: list[int] = []
+    real = inference_run.initial_samples
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(inference_run, "initial_samples", counted)
+    return calls
+
+
 @pytest.fixture(scope="module")
 def cook():
     root = data_root()
@@ -99,16 +113,9 @@ def test_a_step_no_particle_satisfies_leaves_them_all_swept_and_the_binding_repo
 
 
 def test_the_forward_pass_is_the_default_and_unchecked_samples_the_ablation(
-    planar_domain, planar_problems, monkeypatch
+    planar_domain, planar_problems, unchecked_draws
 ):
-    calls = []
-    real = inference_run.initial_samples
-
-    def counted(*args, **kwargs):
-        calls.append(1)
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(inference_run, "initial_samples", counted)
+    calls = unchecked_draws
     net, world = network(planar_domain, planar_problems / "pick-place.pddl")
     assert PMPNBPConfig().forward_pass
     infer(net, REGISTRY, world, "planar", np.random.default_rng(0), PMPNBPConfig())
@@ -129,22 +136,15 @@ def test_the_same_seed_sweeps_the_same_particles(planar_domain, planar_problems)
 
 
 def test_plan_no_forward_pass_draws_the_initial_samples_unchecked(
-    planar_domain, planar_problems, monkeypatch
+    planar_domain, planar_problems, unchecked_draws
 ):
+    calls = unchecked_draws
     import json
 
     from click.testing import CliRunner
 
     from shycobra_cli.cli import main
 
-    calls = []
-    real = inference_run.initial_samples
-
-    def counted(*args, **kwargs):
-        calls.append(1)
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(inference_run, "initial_samples", counted)
     args = ["plan", str(planar_domain), str(planar_problems / "pick-place.pddl"), "--json"]
     for extra, expected in (([], []), (["--no-forward-pass"], [1])):
         calls.clear()

@@ -55,6 +55,17 @@ def _density(mode: np.ndarray, draws: np.ndarray) -> np.ndarray:
     return -0.5 * np.sum(z2, axis=1)
 
 
+@contextmanager
+def refined(world):
+    """The world checking finely (``World.refine``: the kitchen's paths at the physics
+    replay's resolution), as it did before after."""
+    before = world.refine(True)
+    try:
+        yield
+    finally:
+        world.refine(before)
+
+
 class RobustWeights:
     def _draw_believed(self, net, rng, config) -> None:
         """Believed values (``robust_beliefs``): each is fixed at its most likely value, with
@@ -190,17 +201,11 @@ class RobustWeights:
         finally:
             self.world.refine(before)
 
-    @contextmanager
     def finely(self):
-        """The world checking finely (a world with ``refine``: the kitchen's paths at the
-        validation's resolution): where a binding is judged as a whole — the forward pass's
-        particles, each iteration's best, the decoding and the reports — it is judged as the
-        physics replay will judge it; the messages check coarsely."""
-        before = self.world.refine(True)
-        try:
-            yield
-        finally:
-            self.world.refine(before)
+        """The world checking finely (``refined``): where a binding is judged as a whole — the
+        forward pass's particles, each iteration's best, the decoding and the reports — it is
+        judged as the physics replay will judge it; the messages check coarsely."""
+        return refined(self.world)
 
     def _remembered(self, j: int, values: dict[int, np.ndarray], noisy: list[int], n: int, weigh):
         """An expensive factor's log weights, each row's computed once (by ``weigh``) while

@@ -5,7 +5,6 @@ binding. Each stops at its ``Deadline`` with the best binding it has (``timed_ou
 from __future__ import annotations
 
 import time
-from contextlib import contextmanager
 from dataclasses import replace
 
 import numpy as np
@@ -21,6 +20,7 @@ from .pmpnbp import SUBSAMPLE_WEIGHTS, WARM_START, PMPNBPConfig, _Inference
 from .priors import sample_belief
 from .result import FactorReport, InferenceResult
 from .reuse import RELEASES, kept_values, released, with_kept
+from .robust import refined
 from .sequential import SequentialSampler
 from .windowed import choice_steps, steps_of, subnetwork, windows
 
@@ -122,17 +122,6 @@ def _join_start(engine, init: list[np.ndarray], start: dict[int, np.ndarray], sl
         s[slot] = first[i]
         if len(s) > slot + 1:
             s[slot + 1] = second[i]
-
-
-@contextmanager
-def refined(world):
-    """The world checking finely while decoding and reporting (``World.refine``: the kitchen's
-    paths at the replay's resolution), as it did before after."""
-    before = world.refine(True)
-    try:
-        yield
-    finally:
-        world.refine(before)
 
 
 def factor_reports(
