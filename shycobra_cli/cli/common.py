@@ -338,3 +338,13 @@ def recording(path: str | None, size: tuple[int, int], fps: float, frames: int) 
         return None
     require_encoder(path)
     return Recording(Path(path), size[0], size[1], fps, frames, frames)
+
+
+forward_pass_option = click.option(
+    "--forward-pass/--no-forward-pass",
+    default=PMPNBPConfig.forward_pass,
+    show_default=True,
+    help="Ablation off: every plan's initial samples drawn from the generators unchecked, "
+    "instead of M particles swept along the skeleton with each step's factors checked (the "
+    "forward pass, docs/algorithm.md).",
+)

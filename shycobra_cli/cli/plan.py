@@ -21,6 +21,7 @@ from .budgets import budget_deadline, max_memory_option, memory_budget
 from .common import (
     display_available,
     emit_json,
+    forward_pass_option,
     inference_options,
     remember_json,
     subsample_weights_option,
@@ -202,12 +203,7 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     show_default=True,
     help="Bind the skeleton in windows of this many steps (0: all at once; docs/algorithm.md).",
 )
-@click.option(
-    "--forward-pass/--no-forward-pass",
-    default=PMPNBPConfig.forward_pass,
-    show_default=True,
-    help="Ablation off: PMPNBP's initial samples drawn from the generators unchecked, instead of M particles swept along the skeleton with each step's factors checked (the forward pass, docs/algorithm.md).",
-)
+@forward_pass_option
 @click.option(
     "--warm-start/--no-warm-start",
     default=PMPNBPConfig.warm_start,

@@ -21,6 +21,7 @@ from .common import (
     budget_options,
     display_available,
     emit_json,
+    forward_pass_option,
     inference_options,
     noise_options,
     perception_noise,
@@ -70,12 +71,7 @@ from .live import live_progress
     help="A replan keeps the last plan's values that still hold and re-infers the rest "
     "from them (PMPNBP).",
 )
-@click.option(
-    "--forward-pass/--no-forward-pass",
-    default=PMPNBPConfig.forward_pass,
-    show_default=True,
-    help="Ablation off: every plan's initial samples drawn from the generators unchecked, instead of M particles swept along the skeleton with each step's factors checked (the forward pass, docs/algorithm.md).",
-)
+@forward_pass_option
 @click.option(
     "--warm-start/--no-warm-start",
     default=PMPNBPConfig.warm_start,
