@@ -34,7 +34,7 @@ COLUMNS = (
     "ray_ratio",  # std of perception along the camera's ray over pose_noise (1: isotropic)
     "camera",  # x,y,z (m) in the robot base's frame
     "subsamples",  # J: sub-samples of every noise source in the robust weights
-    "weights",  # how the sub-samples mix: per-source, mean (1/J each) or density (p̂)
+    "weights",  # success (a declared probability), per-source, mean (1/J each) or density (p̂)
     "samples",
     "iterations",
     "success",
@@ -113,7 +113,7 @@ class RunSpec:
     samples: int
     iterations: int
     subsamples: int = 16  # J, as simulate's default
-    weights: str = "per-source"  # PMPNBPConfig.subsample_weights, as its default
+    weights: str = "success"  # PMPNBPConfig.subsample_weights, as its default
     ray_ratio: float = 1.0
     camera: tuple[float, float, float] = DEFAULT_CAMERA  # in the robot base's frame
     max_steps: int = 80

@@ -159,9 +159,11 @@ subsample_weights_option = click.option(
     type=click.Choice(list(SUBSAMPLE_WEIGHTS)),
     default=PMPNBPConfig.subsample_weights,
     show_default=True,
-    help="How the sub-samples mix into a weight: their mean (the expected weight under the "
-    "noise), by their density (the paper's p̂, literally), or per source (the joint noise's "
-    "by density, the belief's by their mean, combined as independent).",
+    help="How a factor's weight sees the noise: by the probability its step executes, where "
+    "its constraint declares one (success; the others per source), or its J sub-samples "
+    "mixed: their mean (the expected weight under the noise), by their density (the "
+    "paper's p̂, literally), or per source (the joint noise's by density, the belief's by "
+    "their mean, combined as independent).",
 )
 
 

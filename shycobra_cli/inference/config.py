@@ -10,7 +10,7 @@ from .sequential import SequentialConfig
 WARM_START = SequentialConfig(budget=100)  # batches the warm start may spend (of 10 samples)
 
 
-SUBSAMPLE_WEIGHTS = ("per-source", "density", "mean")  # PMPNBPConfig.subsample_weights
+SUBSAMPLE_WEIGHTS = ("success", "per-source", "density", "mean")  # PMPNBPConfig.subsample_weights
 
 # why the iterations stopped (``InferenceResult.stop``): the best assignment satisfies every
 # factor and the hard part of its joint weight has not risen by ``min_gain`` for ``patience``
@@ -50,8 +50,11 @@ class PMPNBPConfig:
     # shape hardly counted. "per-source" — each source on its own, the noise by density,
     # the belief's draws by their mean, combined as independent (``_per_source``): 0.75 and
     # 0.75 there, 0.17 and 0.42 at δc 7 mrad (density 0.50 and 0.25, mean 0.83 and 0.58;
-    # the same 12 problems a task): the default
-    subsample_weights: str = "per-source"  # or "density", "mean" (SUBSAMPLE_WEIGHTS)
+    # the same 12 problems a task). "success" (the default): a factor that declares the
+    # probability its step executes (``constraint(success=…)``: the kitchen's Grip, a
+    # capture region's Gaussian mass) is weighed by it, without sub-samples; the others per
+    # source
+    subsample_weights: str = "success"  # or "per-source", "density", "mean" (SUBSAMPLE_WEIGHTS)
     # J of an expensive factor (collision along a path: its cost is J paths a sample) is at
     # most this: at J = 100 the paths took 4.0 of a retrieve iteration's 0.56 s
     # (benchmarks/inference.py); the cheap factors that decide a pick (Grip) get all J

@@ -59,6 +59,26 @@ def most_likely(belief: ContinuousBelief, dim: int) -> np.ndarray:
     raise TypeError(f"no most likely value of {belief!r}")
 
 
+def covariance(belief: ContinuousBelief, dim: int) -> np.ndarray:
+    """The belief's covariance (dim, dim): 0 for a known value, a Gaussian's std², a box's
+    width²/12, the particles' weighted covariance (all of them, not J draws of them)."""
+    if isinstance(belief, Known):
+        return np.zeros((dim, dim))
+    if isinstance(belief, Gaussian):
+        std = np.broadcast_to(np.asarray(belief.std, float), (dim,))
+        return np.diag(np.square(std))
+    if isinstance(belief, Uniform):
+        width = np.asarray(belief.high, float) - np.asarray(belief.low, float)
+        return np.diag(np.broadcast_to(np.square(width) / 12.0, (dim,)))
+    if isinstance(belief, WeightedSamples):
+        values = np.asarray(belief.values, float)
+        w = np.asarray(belief.weights, float)
+        w = w / w.sum()
+        centred = values - w @ values
+        return np.einsum("n,ni,nj->ij", w, centred, centred)
+    raise TypeError(f"no covariance of {belief!r}")
+
+
 def is_discrete(belief: ContinuousBelief | None) -> bool:
     """Beliefs whose support is fixed: no kernel jitter when resampling."""
     return isinstance(belief, (Known, WeightedSamples))

@@ -2,9 +2,10 @@
 noisy variable (execution noise, φ^j = φ + δ ε_j) and of every believed one (its most likely
 value and J - 1 draws of the problem's belief), mixed into one log weight: their mean
 (1/J) Σ_j σ_f(φ^j, x̂…), the expected weight under the noise, or — the paper's Eq., read
-literally — Σ_j p̂(φ^j) σ_f(φ^j, x̂…) with p̂ their normalised density, or per source (the
-default): the noise's by density, the belief's by their mean, combined as independent
-(``PMPNBPConfig.subsample_weights``). A part of the PMPNBP engine (``pmpnbp._Inference``
+literally — Σ_j p̂(φ^j) σ_f(φ^j, x̂…) with p̂ their normalised density, or per source: the
+noise's by density, the belief's by their mean, combined as independent
+(``PMPNBPConfig.subsample_weights``). A factor that declares the probability its step
+executes (``constraint(success=…)``) is weighed by that instead (``success``, the default). A part of the PMPNBP engine (``pmpnbp._Inference``
 inherits it), split off by concern: these methods use the engine's factors and specs."""
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..errors import ShycobraError
-from .priors import most_likely, sample_belief
+from ..plugins import Spread
+from .priors import covariance, most_likely, sample_belief
 from .weights import LOG_FLOOR, logsumexp, normalise
 
 # log weight a factor loses beyond its tolerance as planned (sub-sample 0; its noisy copies
@@ -22,6 +24,10 @@ from .weights import LOG_FLOOR, logsumexp, normalise
 # shorter path — and among violating bindings the smaller violation still ranks higher (a
 # path 0.3 mm too deep weighed more than a collision-free detour; cook's decoding took it)
 VIOLATED = 100.0
+# the least probability a declared ``success`` is taken at (its log: -27.6, far above a
+# violated factor's VIOLATED below): a step all but certain to fail still ranks above one
+# that fails as planned
+SUCCESS_FLOOR = 1e-12
 
 
 def mirrored(offsets: np.ndarray) -> np.ndarray:
@@ -73,12 +79,14 @@ class RobustWeights:
         j = config.noise_subsamples
         self.believed: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self.believed_logp: dict[int, np.ndarray] = {}
+        self.believed_cov: dict[int, np.ndarray] = {}  # (d, d): a declared success's spread
         if config.robust_beliefs:
             for i, v in enumerate(net.variables):
                 if v.belief is not None and not self.fixed[i]:
                     self.fixed[i] = True
                     self.believed[i] = _believed_draws(v.belief, rng, j, v.dimension)
                     self.believed_logp[i] = _density(*self.believed[i])
+                    self.believed_cov[i] = covariance(v.belief, v.dimension)
 
     def _draw_noise(self, net, rng, j: int, noise: dict) -> None:
         """Each variable's execution noise (its type's, or None) and J standard normal draws
@@ -174,6 +182,8 @@ class RobustWeights:
                 return self._call(j, rows, m)
             if not noisy and not believed:
                 return self._beyond(j, self._call(j, rows, m))
+            if self.specs[j].success is not None and self.cfg.subsample_weights == "success":
+                return self._succeeding(j, rows, noisy, believed, m)
             return self._mixed(j, rows, noisy, believed, m)
 
         if self.specs[j].expensive and self.memo is not None:
@@ -186,6 +196,45 @@ class RobustWeights:
         if self.specs[j].tolerance <= 0.0:
             return lw
         return np.maximum(np.where(lw < self.edges[j], lw - VIOLATED, lw), LOG_FLOOR)
+
+    def _succeeding(
+        self, j: int, values: dict[int, np.ndarray], noisy: list[int], believed: list[int], n: int
+    ) -> np.ndarray:
+        """Factor j's log weights (n,) by the probability that its step executes (its
+        declared ``success``) under its noisy variables' execution noise and its believed
+        ones' beliefs — the weight the sub-samples estimate, without their sampling error,
+        so no binding is chosen for suiting J fixed draws. A row that fails as planned ranks
+        as it does in ``_mixed``: below every row that holds, by how far it is off."""
+        spec, f = self.specs[j], self.net.factors[j]
+        spread: dict[int, np.ndarray] = {}
+        for k, a in enumerate(f.arguments):
+            if not isinstance(a, int) or (a not in noisy and a not in believed):
+                continue
+            d = self.net.variables[a].dimension
+            cov = np.zeros((d, d))
+            if a in noisy:
+                cov += np.diag(np.broadcast_to(np.square(self.noise[a]), (d,)))
+            if a in believed:
+                cov += self.believed_cov[a]
+            spread[k] = cov
+        try:
+            p = np.asarray(
+                spec.success(self.world, *self._args(j, values, n), spread=Spread(spread))
+            )
+        except ShycobraError:
+            raise
+        except Exception as err:
+            raise ShycobraError(
+                f"success of constraint {spec.name} ({spec.world}) raised "
+                f"{type(err).__name__}: {err}"
+            ) from err
+        if p.shape != (n,):
+            raise ShycobraError(f"success of {spec.name} returned shape {p.shape}, expected ({n},)")
+        lw = self._call(j, values, n)
+        edge = self.edges[j]
+        held = np.log(np.clip(np.nan_to_num(p, nan=0.0), SUCCESS_FLOOR, 1.0))
+        robust = np.where(lw < edge, self._beyond(j, lw) + (lw - edge), held)
+        return np.maximum(robust, LOG_FLOOR)
 
     @contextmanager
     def _coarsely(self):
@@ -235,6 +284,7 @@ class RobustWeights:
         by its normalised density jointly over the sources (``density``: paper §IV-F,
         p̂(φ^j), literally)."""
         mode = self.cfg.subsample_weights
+        mode = "per-source" if mode == "success" else mode  # a factor without a success
         if mode == "mean" or (mode == "per-source" and not noisy):
             return np.full(jj, -np.log(jj))
         return normalise(
@@ -316,7 +366,7 @@ class RobustWeights:
                 with self._coarsely():
                     lw[todo[:, 0], todo[:, 1]] = self._call(j, rest, len(todo))
             robust = logsumexp(lw + logp[None], axis=1)
-        elif self.cfg.subsample_weights == "per-source" and noisy and believed:
+        elif self.cfg.subsample_weights in ("success", "per-source") and noisy and believed:
             lw, robust = self._per_source(j, rows, noisy, believed, n, logp)
             logp = logp - np.log(jj)  # sub-sample 0's share of both mixtures
         else:

@@ -7,6 +7,12 @@ the constraint holds, growing with how badly it is broken, in the units of the w
 network turns a violation ``v`` into the log weight ``-0.5 * (v / scale) ** 2`` and calls the
 constraint satisfied when ``v <= tolerance``.
 
+A constraint may also declare its ``success`` (``constraint(..., success=fn)``): the
+probability (M,) that its step executes when its noisy arguments scatter as the noise and the
+belief say, ``fn(world, *args, spread=Spread)``, e.g. the Gaussian mass of a capture region
+(``worlds/gaussian_mass``). The robust weights then use its log in place of the J
+sub-samples' mixture (``--subsample-weights success``, the default; docs/algorithm.md §5).
+
 A generator proposes initial samples for a free variable of a continuous type. One registered
 ``via`` a constraint proposes from that constraint's other, already initialised, arguments (the
 paper's grasp-per-pose, IK-per-grasp and trajectory-per-configuration generators); one without
@@ -52,6 +58,22 @@ class Clearance:
 
 
 @dataclass(frozen=True)
+class Spread:
+    """How a factor's continuous arguments scatter around their values as planned, for its
+    ``success``: ``covariance[k]`` (d, d) is argument k's (its execution noise, its belief, or
+    both); an argument not in it does not move."""
+
+    covariance: dict[int, np.ndarray]
+
+    def of(self, k: int, dim: int) -> np.ndarray:
+        """Argument k's covariance (dim, dim), zero where it does not move."""
+        return self.covariance.get(k, np.zeros((dim, dim)))
+
+
+SuccessFunction = Callable[..., np.ndarray]  # (world, *args, spread=Spread) -> (M,) in [0, 1]
+
+
+@dataclass(frozen=True)
 class ConstraintSpec:
     name: str  # as displayed, e.g. "Kin"; looked up case-insensitively
     world: str
@@ -62,6 +84,7 @@ class ConstraintSpec:
     doc: str
     expensive: bool = False  # e.g. a collision check along a path: evaluated lazily when decoding
     clearance: Clearance | None = None  # its signed form and Lipschitz bounds, if declared
+    success: SuccessFunction | None = None  # the probability its step executes, if declared
 
     @property
     def summary(self) -> str:
@@ -127,9 +150,11 @@ class Registry:
         tolerance: float = 0.0,
         expensive: bool = False,
         clearance: Clearance | None = None,
+        success: SuccessFunction | None = None,
     ) -> Callable[[ConstraintFunction], ConstraintFunction]:
         """Register a vectorized constraint function (see the module docstring); with
-        ``clearance``, its signed form and Lipschitz bounds (``Clearance``)."""
+        ``clearance``, its signed form and Lipschitz bounds (``Clearance``); with
+        ``success``, the probability its step executes under a ``Spread``."""
         if scale <= 0:
             raise ValueError(f"constraint {name}: scale must be positive")
 
@@ -147,6 +172,7 @@ class Registry:
                 fn.__doc__ or "",
                 expensive,
                 clearance,
+                success,
             )
             return fn
 

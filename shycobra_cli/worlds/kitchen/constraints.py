@@ -24,6 +24,7 @@ from .geometry import (
     placement_value,
     surface_top,
 )
+from .grip_success import grip_success
 from .scene import handle_bar
 from .session import KitchenSession
 
@@ -68,6 +69,7 @@ GRIP_EDGE = 0.004
     args=("station", "item", "conf", "pose", "grasp"),
     scale=0.002,
     tolerance=GRIP_EDGE,
+    success=grip_success,
 )
 def grip(world: KitchenSession, station: str, obj: str, q, p, g) -> np.ndarray:
     """At the station, the open hand at q has the object at pose p between its fingers, as
