@@ -186,3 +186,57 @@ def test_grips_success_predicts_how_often_picks_hold_in_physics():
             assert abs(rate - predicted) <= slack, (grasp, joint, predicted, rate)
         else:
             assert rate >= predicted - slack, (grasp, joint, predicted, rate)
+
+
+def _fixed_postures(world, target, station: str, offsets, rng):
+    """IK postures (N, 7) for the hand at the fixed (position, quaternion) target moved by
+    ``offsets`` (N, 3) in its own frame."""
+    from shycobra_cli.worlds.kitchen.geometry import matrix_from_quaternion
+
+    position, quaternion = target
+    rotation = matrix_from_quaternion(quaternion)
+    points = np.asarray(position) + np.asarray(offsets) @ rotation.T
+    q, err = world.arm.inverse(
+        points, np.repeat(rotation[None], len(points), 0), station, rng, restarts=8
+    )
+    assert np.all(err < 0.002)
+    return q
+
+
+@pytest.mark.parametrize("joint", [0.003, 0.010])
+def test_handle_and_press_success_is_the_chance_they_hold_under_the_joint_noise(joint):
+    """Handle's (both grips of the bar, closed and pulled out) and Press's success against
+    Monte Carlo of their constraints, the hand sent to the target and off it."""
+    from shycobra_cli.plugins import REGISTRY
+
+    world, _ = _kitchen()
+    rng = np.random.default_rng(31)
+    offsets = np.array([[0.0, 0.0, 0.0], [0.0, 0.005, 0.0], [0.02, -0.004, 0.005]])
+    spread = Spread({1: joint**2 * np.eye(7), 2: joint**2 * np.eye(7)})
+    draws = 1500
+    closed, opened = world.handle_targets("drawer2")
+    qc = _fixed_postures(world, closed, "cabinet", offsets, rng)
+    qo = _fixed_postures(world, opened, "cabinet", offsets, rng)
+    world.at_station("stove")
+    qp = _fixed_postures(world, world.button_target("cook"), "stove", offsets, rng)
+    handle = REGISTRY.find_constraint("Handle", "kitchen")
+    press = REGISTRY.find_constraint("Press", "kitchen")
+    n = len(offsets)
+
+    def noisy(q):
+        return (q[:, None] + joint * rng.standard_normal((n, draws, 7))).reshape(-1, 7)
+
+    cases = [
+        (
+            handle.success(world, "drawer2", qc, qo, spread=spread),
+            handle.function(world, "drawer2", noisy(qc), noisy(qo)) <= handle.tolerance,
+        ),
+        (
+            press.success(world, "stove", "cook", qp, spread=spread),
+            press.function(world, "stove", "cook", noisy(qp)) <= press.tolerance,
+        ),
+    ]
+    if joint == 0.010:  # not trivially 1: the bar's 10 mm across its thickness decides
+        assert cases[0][0].min() < 0.9
+    for predicted, held in cases:
+        np.testing.assert_allclose(predicted, held.reshape(n, draws).mean(axis=1), atol=0.06)

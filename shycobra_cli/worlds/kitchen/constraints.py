@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...errors import InputError
-from ...plugins import constraint
+from ...plugins import Spread, constraint
 from ..robots.ik import ORIENTATION_WEIGHT
 from .capture import Capture, HandRegion, tilt, twist
 from .geometry import (
@@ -24,7 +24,7 @@ from .geometry import (
     placement_value,
     surface_top,
 )
-from .grip_success import grip_success
+from .grip_success import grip_success, region_success
 from .scene import handle_bar
 from .session import KitchenSession
 
@@ -188,8 +188,31 @@ def in_saucepan(world: KitchenSession, obj: str, p) -> np.ndarray:
     )
 
 
+def _handle_success(world: KitchenSession, drawer: str, q_closed, q_open, *, spread: Spread):
+    """The probability that both grips of the drawer's handle take: closed, and pulled out
+    (each posture with its own joint noise)."""
+    closed, opened = world.handle_targets(drawer)
+    region = HandRegion.of_handle(handle_bar(world.drawer(drawer))[1])
+    n = q_closed.shape[1]
+    return region_success(world, q_closed, "cabinet", closed, region, spread.of(1, n)) * (
+        region_success(world, q_open, "cabinet", opened, region, spread.of(2, n))
+    )
+
+
+def _press_success(world: KitchenSession, station: str, button: str, q, *, spread: Spread):
+    """The probability that the press lands on the button's top face."""
+    region = HandRegion.of_button(world.scene.buttons[button])
+    target = world.button_target(button)
+    return region_success(world, q, station, target, region, spread.of(2, q.shape[1]))
+
+
 @constraint(
-    "Handle", world="kitchen", args=("drawer", "conf", "conf"), scale=0.002, tolerance=GRIP_EDGE
+    "Handle",
+    world="kitchen",
+    args=("drawer", "conf", "conf"),
+    scale=0.002,
+    tolerance=GRIP_EDGE,
+    success=_handle_success,
 )
 def drawer_handle(world: KitchenSession, drawer: str, q_closed, q_open) -> np.ndarray:
     """From the cabinet, the open hand at q_closed has the drawer's handle bar between its
@@ -222,7 +245,12 @@ def drawer_handle_pose(world: KitchenSession, drawer: str, q_closed, q_open) -> 
 
 
 @constraint(
-    "Press", world="kitchen", args=("station", "button", "conf"), scale=0.002, tolerance=GRIP_EDGE
+    "Press",
+    world="kitchen",
+    args=("station", "button", "conf"),
+    scale=0.002,
+    tolerance=GRIP_EDGE,
+    success=_press_success,
 )
 def press_button(world: KitchenSession, station: str, button: str, q) -> np.ndarray:
     """At the station, the hand pointing down over the button, its closed fingertips on the

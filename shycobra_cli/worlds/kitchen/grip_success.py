@@ -1,4 +1,5 @@
-"""The probability that a pick's grip takes, to first order in the noise: Grip's ``success``.
+"""The probability that a pick's grip takes, to first order in the noise: Grip's ``success``
+(and Handle's and Press's: the hand in a box around a fixed target, ``region_success``).
 
 The hand lands off the grasp it was sent to by J_q ε_q − J_p ε_p: ε_q the joint noise (each
 motion's, N(0, δc²) a joint), J_q the arm's Jacobian at the grasp posture, ε_p the error of
@@ -15,8 +16,9 @@ from __future__ import annotations
 import numpy as np
 
 from ...plugins import Spread
-from ..gaussian_mass import axis_std, interval_mass, propagated
-from .capture import Capture, tilt, twist
+from ..gaussian_mass import axis_std, box_mass, interval_mass, propagated
+from .capture import Capture, HandRegion, tilt, twist
+from .geometry import matrix_from_quaternion
 from .session import KitchenSession
 
 STEP = 1e-6  # rad, m: the finite differences' step (the FK is float64; errors ~1e-10)
@@ -96,13 +98,7 @@ def grip_success(world: KitchenSession, station: str, obj: str, q, p, g, *, spre
     )
     # tilt: the turn about the two axes across the hand's approach axis, each one's std
     approach = rotation[:, :, 2]
-    tilt_std = np.sqrt(
-        np.maximum(
-            np.trace(cov_turn, axis1=1, axis2=2) - np.square(axis_std(cov_turn, approach)), 0.0
-        )
-        / 2
-    )
-    mass = mass * _tilt_mass(tilt(rotation, target_r), tilt_std, capture.tilt)
+    mass = mass * _tilt_mass(tilt(rotation, target_r), _tilt_std(cov_turn, approach), capture.tilt)
     if capture.twist is not None:  # a carrier's handle: its twist about the approach axis
         mass = mass * interval_mass(
             twist(rotation, target_r), axis_std(cov_turn, approach), -capture.twist, capture.twist
@@ -110,4 +106,27 @@ def grip_success(world: KitchenSession, station: str, obj: str, q, p, g, *, spre
     return mass
 
 
-__all__ = ["grip_success", "target_jacobian", "tcp_jacobians"]
+def _tilt_std(cov_turn: np.ndarray, approach: np.ndarray) -> np.ndarray:
+    """The std (N,) of the turn about each of the two axes across ``approach`` (N, 3)."""
+    across = np.trace(cov_turn, axis1=1, axis2=2) - np.square(axis_std(cov_turn, approach))
+    return np.sqrt(np.maximum(across, 0.0) / 2)
+
+
+def region_success(
+    world: KitchenSession, q, station: str, target, region: HandRegion, cov_q: np.ndarray
+) -> np.ndarray:
+    """The probability (N,) that the hand sent to postures q lands in ``region`` (a box in
+    the frame of the fixed (position, quaternion) ``target``) and within its tilt, q
+    scattered by ``cov_q`` (n, n)."""
+    linear, angular, position, rotation = tcp_jacobians(world, q, station)
+    target_p, quaternion = target
+    target_r = matrix_from_quaternion(quaternion)
+    offset = (position - target_p) @ target_r  # in the target's frame
+    cov = target_r.T @ propagated(linear, cov_q) @ target_r
+    cov_turn = propagated(angular, cov_q)
+    mass = box_mass(offset, cov, region.low, region.high)
+    angle = tilt(rotation, target_r)
+    return mass * _tilt_mass(angle, _tilt_std(cov_turn, rotation[:, :, 2]), region.tilt)
+
+
+__all__ = ["grip_success", "region_success", "target_jacobian", "tcp_jacobians"]
