@@ -105,13 +105,22 @@ def _kitchen():
 
 def _postures(world, grasps, rng, off=0.0):
     """IK postures (N, 7) for grasps (N, 2) of the pear, the hand ``off`` m along its
-    closing axis."""
+    closing axis, each one whose approach is clear (as every plan's pick's is)."""
+    from shycobra_cli.plugins import REGISTRY
+
+    approach = REGISTRY.find_constraint("Approach", "kitchen")
     g = np.asarray(grasps, float)
     position, rotation = world.arm.tcp_targets("pear", np.tile(PEAR, (len(g), 1)), g)
-    q, err = world.arm.inverse(
-        position + off * rotation[:, :, 1], rotation, "stove", rng, restarts=8
-    )
-    assert np.all(err < 0.002)
+    target = position + off * rotation[:, :, 1]
+    q = np.zeros((len(g), 7))
+    for k in range(len(g)):
+        for _ in range(20):
+            qk, err = world.arm.inverse(target[k : k + 1], rotation[k : k + 1], "stove", rng)
+            if err[0] < 0.002 and approach.function(world, "stove", qk)[0] <= approach.tolerance:
+                q[k] = qk[0]
+                break
+        else:
+            raise AssertionError(f"no posture with a clear approach for the grasp {g[k]}")
     return q, g
 
 
