@@ -177,3 +177,37 @@ def test_a_network_no_particle_holds_quits_before_iterating_only_when_asked(
     assert "pmpnbp" not in quit.seconds and quit.violated
     full = whole(False)
     assert full.iterations > 0 and "pmpnbp" in full.seconds
+
+
+def test_a_sweep_that_quits_where_no_particle_holds_checks_no_step_after_it(
+    planar_domain, tmp_path, monkeypatch
+):
+    """``quit_unheld``: after the first step no particle satisfies, the rest of the skeleton is
+    drawn once and its factors are not evaluated, and the step is named; without it, every
+    step is checked."""
+    from shycobra_cli.inference import forward
+
+    problem = tmp_path / "out-of-reach.pddl"  # the disc beyond reach, the goal within it
+    problem.write_text(
+        UNREACHABLE.replace("(-0.35 0.45)", "(1.5 1.5)").replace(
+            ":low (2.0 2.0) :high (2.2 2.2)", ":low (0.3 0.3) :high (0.5 0.5)"
+        )
+    )
+    net, world = network(planar_domain, problem)
+    weighed: list[int] = []
+    real = forward._Sweep._weigh
+
+    def counted(self, factors, rows, at):
+        weighed.extend(net.factors[j].step for j in factors)
+        return real(self, factors, rows, at)
+
+    monkeypatch.setattr(forward._Sweep, "_weigh", counted)
+    eng = engine(net, world, "planar")
+    out = forward_pass(eng, REGISTRY, "planar", 30, eng.deadline, quit_unheld=True)
+    assert out.unheld is not None and out.unheld < max(f.step for f in net.factors)
+    assert max(weighed) == out.unheld and out.holding == 0
+    assert all(np.all(np.isfinite(s)) for s in out.samples)
+    weighed.clear()
+    eng = engine(net, world, "planar")
+    out = forward_pass(eng, REGISTRY, "planar", 30, eng.deadline)
+    assert out.unheld is None and max(weighed) == max(f.step for f in net.factors)

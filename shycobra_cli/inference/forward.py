@@ -52,14 +52,19 @@ class ForwardResult:
     samples: list[np.ndarray]  # per variable (M, d): the particles' values, the elite first
     holding: int  # particles that satisfy every factor as planned at the end (0: none)
     redrawn: int  # rows drawn again over all steps
+    unheld: int | None = None  # the first step no particle satisfied (``quit_unheld``), or None
 
 
-def forward_pass(engine, registry, world_name: str, m: int, deadline: Deadline) -> ForwardResult:
+def forward_pass(
+    engine, registry, world_name: str, m: int, deadline: Deadline, quit_unheld: bool = False
+) -> ForwardResult:
     """The M particles of ``engine``'s network (a ``pmpnbp._Inference``: its network, world,
     random generator, specs, fixed values and bounds). Past ``deadline``, each step still to
-    draw gets one generator draw, repeated M times (what follows stops at the deadline too)."""
+    draw gets one generator draw, repeated M times (what follows stops at the deadline too).
+    ``quit_unheld``: so too after the first step that no particle satisfies (``unheld``), for
+    a caller that gives up there (a replan's kept values, inference/run.py)."""
     sweep = _Sweep(engine, registry, world_name, m, deadline)
-    return sweep.run()
+    return sweep.run(quit_unheld)
 
 
 class _Sweep:
@@ -198,7 +203,7 @@ class _Sweep:
         return self.rng.permutation(at[first])
 
     # ------------------------------------------------------------ the sweep
-    def run(self) -> ForwardResult:
+    def run(self, quit_unheld: bool = False) -> ForwardResult:
         net, m, rng, engine = self.net, self.m, self.rng, self.engine
         samples: list[np.ndarray | None] = [None] * len(net.variables)
         rows: dict[int, np.ndarray] = {}
@@ -218,6 +223,7 @@ class _Sweep:
         logw, holding, redrawn = np.zeros(m), np.ones(m, dtype=bool), 0
         everyone = np.arange(m)
         previous, previous_lw = None, np.zeros(m)  # the last step that chose values
+        unheld = None
         for s in range(steps):
             if not self.per_step[s]:
                 if self.factors[s]:  # a step that chooses nothing may still check fixed values
@@ -225,7 +231,7 @@ class _Sweep:
                     logw += lw
                     holding &= ok
                 continue
-            if self.deadline.expired():  # one draw for the rest, M times
+            if self.deadline.expired() or unheld is not None:  # one draw for the rest, M times
                 self._draw(self.per_step[s], rows, everyone[:1], planners=False)
                 for i in self.per_step[s]:
                     rows[i][:] = rows[i][0]
@@ -245,6 +251,8 @@ class _Sweep:
                 out[0][:] &= back[0]
                 out[1][:] += back[1] - before
             ok, step_lw, soft = out
+            if quit_unheld and not np.any(ok & holding):
+                unheld = s
             logw += step_lw
             # resampling: the particles that fail are replaced by copies of those that hold
             # (or, where none has held every step so far, of those that hold this one), the
@@ -268,4 +276,4 @@ class _Sweep:
                 values = rows[i].copy()
                 values[[0, elite]] = values[[elite, 0]]
                 samples[i] = values
-        return ForwardResult(samples, int(holding.sum()), redrawn)
+        return ForwardResult(samples, int(holding.sum()), redrawn, unheld)

@@ -36,7 +36,14 @@ def _infer_whole(
     t0 = time.perf_counter()
     engine = _Inference(net, registry, world, world_name, rng, config, noise, deadline)
     if config.forward_pass:
-        forward = forward_pass(engine, registry, world_name, config.samples, deadline)
+        forward = forward_pass(
+            engine,
+            registry,
+            world_name,
+            config.samples,
+            deadline,
+            quit_unheld and not config.warm_start,
+        )
         init = forward.samples
     else:
         init = initial_samples(net, registry, world, world_name, rng, config.samples, deadline)
@@ -62,6 +69,8 @@ def _infer_whole(
         elite = [s[0] for s in init]
         with refined(world):
             reports = engine.reports(elite, robust=True)
+        if forward.unheld is not None:  # the steps after it were drawn once, unchecked
+            reports = [r for r in reports if r.step <= forward.unheld]
         return InferenceResult(
             {v.name: elite[i] for i, v in enumerate(net.variables)},
             reports,
