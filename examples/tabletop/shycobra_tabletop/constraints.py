@@ -17,8 +17,9 @@ from .geometry import CUP_RADIUS, CUP_TRAVEL, forward
 from .world import TabletopWorld
 
 CLEARANCE = 0.01  # m kept between the arm (or a carried block) and an obstacle
-# states checked on each of a motion's four segments: a 0.3 rad segment then moves the tip
-# 18 mm between two of them, which adds 9 mm to its clearance (``Tabletop.motion_depth``)
+# states checked on each of a motion's four segments: a segment turning the shoulder 0.3 rad
+# then moves a point of the arm at most 16 mm between two of them, which adds 8 mm to the
+# clearance it is checked with (``Tabletop.motion_depth``)
 PATH_STATES = 16
 
 
@@ -62,8 +63,8 @@ def inside(world: TabletopWorld, block: str, p, region: str) -> np.ndarray:
     expensive=True,  # a check along a path: evaluated on the best-ranked samples only
 )
 def collision_free(world: TabletopWorld, q0, t, q1) -> np.ndarray:
-    """The arm moving q0 → t → q1 keeps CLEARANCE from every obstacle and the table all
-    along: how deep it goes into them, so grown (m)."""
+    """The arm moving q0 → t → q1 stays CLEARANCE clear of every obstacle and of the table
+    all along: how deep it goes into them, grown by CLEARANCE (m)."""
     return world.motion_depth(q0, t, q1, PATH_STATES, CLEARANCE)
 
 

@@ -1,5 +1,5 @@
-"""The tabletop's geometry in numpy, no engine: the arm's kinematics, where a carried block
-is, and how deep points sit inside boxes.
+"""The tabletop's geometry in numpy, no engine: the arm's kinematics, and how deep a motion
+of the arm (and of the block it carries) goes into the obstacles and the table.
 
 The world is a side view: x runs along the table, z up, the table's top is z = 0. Every
 function takes rows of samples (a leading ``(M, …)`` axis, or more) and returns as many.
@@ -86,8 +86,8 @@ class Tabletop:
         ``held`` (the block, the cup's offset from its centre, (M,)) into an obstacle; (M,)
         m, 0 where each keeps ``clearance`` from them. ``swept``: the clearance is grown by
         half the farthest any point moves between two checked states, so that a motion
-        clear at those states is clear all along (a point is never farther than half its
-        travel from where it was checked). A carried block's bottom meets the table where
+        clear at those states is clear all along (between two checked states a point is
+        never farther than half its travel from where one of them has it). A carried block's bottom meets the table where
         it is put down, so only the arm is kept above the table."""
         elbow, tip = forward(self.arm, dense_path(q0, t, q1, states))  # (M, S, 2) each
         shoulder = np.broadcast_to(self.arm.base, elbow.shape)
@@ -104,7 +104,7 @@ class Tabletop:
                 signed = np.maximum(signed, box_overlap(held_low, held_high, low, high))
         margin = clearance
         if swept:
-            margin = margin + self.travel(q0, t, q1, states, held and held[0]) / 2
+            margin = margin + self.travel(q0, t, q1, states, held[0] if held else None) / 2
         return np.maximum(signed.max(axis=-1) + margin, 0.0)
 
     def travel(self, q0, t, q1, states: int, held: Block | None = None) -> np.ndarray:
