@@ -1,7 +1,8 @@
 """How well Grip's declared success predicts picks in physics: for grasps of the pear on the
 stove's counter at several heights and yaws, and several levels of joint noise δc and pose
 noise δp, the probability ``grip_success`` predicts against the share of N picks that held in
-PyBullet, each pick with fresh joint noise and the pear's true position off the believed one
+PyBullet, each pick with fresh joint noise (the whole motion off by it, as the executor moves
+it) and the pear's true position off the believed one
 by the belief's error (x, y; its height is known), from a posture whose approach is clear (as
 every plan's pick's is). The approach is driven in physics as the
 executor drives it (``KitchenExecutor._grasp``). Prints a table (predicted, held ± its
@@ -48,17 +49,18 @@ def case(world, grip, rng, grasp, joint: float, pose: float, picks: int) -> dict
         raise SystemExit(f"no posture for the grasp {grasp} whose approach is clear")
     spread = Spread({2: joint**2 * np.eye(q.shape[1]), 3: np.diag([pose**2, pose**2, 0, 0])})
     predicted = float(grip.success(world, "stove", "pear", q, PEAR[None], g, spread=spread)[0])
+    # the executor's approach: from the pre-grasp the Approach check found for the commanded
+    # posture, the whole motion moved by its joint noise (arm_motions.ArmMotions._move)
+    planned = approach_into(
+        world.arm, "stove", np.random.default_rng(0), q[0], shared_restarts=True
+    )
     held = 0
     for _ in range(picks):
         true = PEAR.copy()
         true[:2] += pose * rng.standard_normal(2)
         world.place_object("pear", true[:3])
-        into = approach_into(
-            world.arm, "stove", rng, q[0] + joint * rng.standard_normal(q.shape[1])
-        )
-        if into is None:  # no pre-grasp posture: the executor refuses the pick
-            continue
-        back, path = into
+        off = joint * rng.standard_normal(q.shape[1])  # the motion's joint noise
+        back, path = planned[0] + off, planned[1] + off
         executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), rng, back.copy(), "stove")
         executor.restore(save=True)
         held += bool(executor._grasp("pear", path).ok)

@@ -314,3 +314,26 @@ def test_a_pick_or_placement_without_a_pre_grasp_posture_is_rejected():
     free = REGISTRY.find_constraint("Approach", "kitchen").function(world, "stove", q)
     assert np.all(held[~found] == PENETRATION_CAP) and np.all(free[~found] == PENETRATION_CAP)
     assert np.any(held[found] < PENETRATION_CAP)
+
+
+def test_the_approach_is_planned_for_the_commanded_posture_and_moved_by_the_noise():
+    """The executor drives a pick in from the pre-grasp posture the plan's Approach check
+    found for the posture it commands, and the noise moves the whole motion: at a posture by joint 1's limit, IK finds no pre-grasp posture for most
+    noisy copies of it, yet every noisy pick is driven in from the commanded pre-grasp,
+    moved by its noise, and ends where the noise put the arm."""
+    world = KitchenWorld.create(poses={"pear": PEAR})
+    world.at_station("stove")
+    q = np.array([2.77, -0.65, -1.33, -1.41, -0.65, 1.3, -1.29])
+    rng = np.random.default_rng(7)
+    pre, _ = approach_into(world.arm, "stove", np.random.default_rng(0), q, shared_restarts=True)
+    executor = KitchenExecutor(world, NoiseModel(0.0, 0.003), rng, pre.copy(), "stove")
+    executor.restore(save=True)
+    lost = 0
+    for _ in range(10):
+        end = q + 0.003 * rng.standard_normal(7)
+        lost += approach_into(world.arm, "stove", rng, end) is None
+        executor.q = pre.copy()
+        _, path = executor._move(np.zeros(0), end, driven=True, commanded=q)
+        np.testing.assert_allclose(executor.route[-1], pre + (end - q), atol=1e-9)
+        np.testing.assert_allclose(path[-1], end, atol=1e-9)
+    assert lost >= 5  # the premise: the noisy posture's own pre-grasp is mostly not found

@@ -158,14 +158,16 @@ def _physics_picks(world, q, g, joint: float, pose: float, n: int, rng) -> int:
     from shycobra_cli.worlds.kitchen.approach import approach_into
     from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
 
+    # as the executor: the Approach check's pre-grasp, the whole motion off by its noise
+    planned = approach_into(world.arm, "stove", np.random.default_rng(0), q, shared_restarts=True)
+    assert planned is not None
     held = 0
     for _ in range(n):
         true = PEAR.copy()
         true[:2] += pose * rng.standard_normal(2)
         world.place_object("pear", true[:3])
-        into = approach_into(world.arm, "stove", rng, q + joint * rng.standard_normal(7))
-        assert into is not None
-        back, path = into
+        off = joint * rng.standard_normal(7)
+        back, path = planned[0] + off, planned[1] + off
         executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), rng, back.copy(), "stove")
         executor.restore(save=True)
         held += bool(executor._grasp("pear", path).ok)

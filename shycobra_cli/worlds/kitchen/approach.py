@@ -31,15 +31,21 @@ TIMESTEP = 1 / 240  # s: PyBullet's default physics step
 
 
 def approach_into(
-    arm: KitchenArm, station: str, rng: np.random.Generator, end: np.ndarray
+    arm: KitchenArm,
+    station: str,
+    rng: np.random.Generator,
+    end: np.ndarray,
+    shared_restarts: bool = False,
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """The pre-grasp posture for ``end`` — IK for the hand APPROACH back along its approach
     axis — and the configurations (APPROACH_STATES, 7) taking the hand from there to its pose
     at ``end`` along the straight line, its orientation that at ``end`` (the joint-space line
     between the two bows the hand 2-4 mm off it over 8 cm, as much as a finger's clearance on
     the pear; where IK misses a point of the line by more than a millimetre, that joint-space
-    line). None where no pre-grasp posture is found."""
-    pre, found = arm.backed_off(end[None], APPROACH, station, rng)
+    line). None where no pre-grasp posture is found. ``shared_restarts`` with a fresh
+    ``default_rng(0)``: the pre-grasp posture the Approach constraints check
+    (``collisions._approach_penetration``)."""
+    pre, found = arm.backed_off(end[None], APPROACH, station, rng, shared_restarts=shared_restarts)
     if not found[0]:
         return None
     pre, k = pre[0], APPROACH_STATES

@@ -22,25 +22,36 @@ FINE = 8  # the dense path's states per executed state where the approach is cut
 
 
 class ArmMotions:
-    def _move(self, t: np.ndarray, end: np.ndarray, driven: bool = False):
-        """Follow the trajectory from where the arm is to ``end``: the deepest penetration,
-        and (``driven``) the approach, which is not followed here but left to physics (None
+    def _move(
+        self, t: np.ndarray, end: np.ndarray, driven: bool = False, commanded=None
+    ) -> tuple[float, np.ndarray | None]:
+        """Follow the trajectory from where the arm is to ``end`` (where the joint noise puts
+        the ``commanded`` posture; None: the same): the deepest penetration, and
+        (``driven``) the approach, which is not followed here but left to physics (None
         unless ``driven``): the trajectory ends at the pre-grasp posture, the hand APPROACH
-        back along its approach axis from ``end`` (IK), and the approach is the straight
-        line from there in — as a real pick is planned: to a pre-grasp, then along the
-        gripper's axis. Where no pre-grasp posture is found, or the trajectory re-aimed at it
-        is not as clear as the planned one in the arm's model, the approach is the path of
-        the last APPROACH m of the hand's travel, cut from the dense path (FINE times as
-        dense as the executed states)."""
+        back along its approach axis from the commanded posture (IK), and the approach is the
+        straight line from there in — as a real pick is planned: to a pre-grasp, then along
+        the gripper's axis — the whole motion off by the same noise (``end`` − commanded).
+        The robot plans its approach for the posture it commands, not for the one the noise
+        will give it: from those, near a joint's limit, IK found no pre-grasp for 8 of 10
+        noisy copies of a posture whose own was found (benchmarks/grip_success.py). Where no
+        pre-grasp posture is found, or the trajectory re-aimed at it is not as clear as the
+        planned one in the arm's model, the approach is the path of the last APPROACH m of
+        the hand's travel, cut from the dense path (FINE times as dense as the executed
+        states)."""
         planned = dense_path(self.q[None], t[None], end[None], per_segment=MOTION_STATES)[0]
         self.route = None
         if not driven:
             return self._follow(planned), None
+        commanded = end if commanded is None else np.asarray(commanded, float)
         # a pick's standard approach: the trajectory (its via points) to the pre-grasp posture
         # APPROACH back along the hand's approach axis, then straight in along that axis
-        into = approach_into(self.world.arm, self.station, self.rng, end)
+        # the pre-grasp the plan's Approach check found for the commanded posture
+        checked = np.random.default_rng(0)
+        into = approach_into(self.world.arm, self.station, checked, commanded, shared_restarts=True)
         if into is not None:
-            pre, path = into
+            off = end - commanded  # the motion's joint noise, on every posture of it
+            pre, path = into[0] + off, into[1] + off
             states = dense_path(self.q[None], t[None], pre[None], per_segment=MOTION_STATES)[0]
             if self._as_clear(states, planned):
                 self.route = states

@@ -267,7 +267,7 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
         if {"?q0", "?t", "?q"} <= v.keys():
             end = self.noise.reach(v["?q"], self.rng)
             driven = self._drives(effects) or fixture is not None
-            depth, approach = self._move(v["?t"], end, driven=driven)
+            depth, approach = self._move(v["?t"], end, driven=driven, commanded=v["?q"])
             reached["?q"] = end
             if depth > COLLISION_LIMIT:
                 detail = f"the arm hit the kitchen ({1000 * depth:.0f} mm deep)"
