@@ -174,16 +174,30 @@ def _physics_picks(world, q, g, joint: float, pose: float, n: int, rng) -> int:
     return held
 
 
-def test_grips_success_predicts_how_often_picks_hold_in_physics():
-    """Physics is the oracle: at the band's middle the predicted probability is how often
-    picks take in PyBullet (within three binomial standard errors and 5 points), at two
-    noise levels it tells apart; near the band's lower edge it is conservative (the scene's
-    band is narrower than the fingers' measured reach, benchmarks/capture.py)."""
+def test_grips_success_predicts_how_often_200_picks_of_one_binding_hold_in_physics():
+    """Physics is the oracle: 200 picks in PyBullet of one binding at the band's middle, each
+    with fresh joint noise (δc 3 mrad) and the pear off its believed position (δp 2 mm), hold
+    as often as predicted, within three binomial standard errors."""
     world, grip = _kitchen()
     rng = np.random.default_rng(23)
+    n = 200
+    q, g = _postures(world, [CENTRED], rng)
+    spread = _spread(0.003, 0.002)
+    predicted = float(grip.success(world, "stove", "pear", q, PEAR[None], g, spread=spread)[0])
+    assert 0.5 < predicted < 0.95  # a binding the noise decides, not a sure one
+    rate = _physics_picks(world, q[0], g, 0.003, 0.002, n, rng) / n
+    assert abs(rate - predicted) <= 3 * np.sqrt(predicted * (1 - predicted) / n), (predicted, rate)
+
+
+def test_grips_success_tells_noise_levels_apart_and_is_conservative_at_the_bands_edge():
+    """At δc 10 mrad the same grasp's predicted probability falls, and physics with it
+    (40 picks, within three binomial standard errors and 5 points); near the band's lower
+    edge it is conservative (the scene's band is narrower than the fingers' measured reach,
+    benchmarks/capture.py)."""
+    world, grip = _kitchen()
+    rng = np.random.default_rng(29)
     n = 40
     for grasp, joint, pose, centred in [
-        (CENTRED, 0.003, 0.002, True),
         (CENTRED, 0.010, 0.0, True),
         ((1.0, 0.05), 0.003, 0.002, False),
     ]:
@@ -194,7 +208,7 @@ def test_grips_success_predicts_how_often_picks_hold_in_physics():
         rate = _physics_picks(world, q[0], g, joint, pose, n, rng) / n
         slack = 3 * np.sqrt(predicted * (1 - predicted) / n) + 0.05
         if centred:
-            assert abs(rate - predicted) <= slack, (grasp, joint, predicted, rate)
+            assert predicted < 0.7 and abs(rate - predicted) <= slack, (grasp, predicted, rate)
         else:
             assert rate >= predicted - slack, (grasp, joint, predicted, rate)
 
