@@ -147,7 +147,11 @@ def execution_noise(task: Task, overrides: dict[str, float] | None = None) -> di
     }
     for t, std in (overrides or {}).items():
         if t not in dims:
-            raise InputError(f"noise for unknown continuous type '{t}'")
+            known = ", ".join(dims) or "none"
+            raise InputError(
+                f"noise for unknown continuous type '{t}' (the domain's continuous types: "
+                f"{known}; a world names the one joint noise moves by configuration_type)"
+            )
         noise[t] = np.full(dims[t], float(std))
     return {t: v for t, v in noise.items() if np.any(v > 0)}
 

@@ -179,3 +179,41 @@ def test_an_executor_missing_a_protocol_member_is_refused_naming_it(planar_domai
     task = load_task(planar_domain, planar_problems / "pick-place.pddl")
     with pytest.raises(InputError, match="has no 'watch' of the Executor protocol"):
         simulate(task, registry=reg)
+
+
+def test_the_joint_noise_moves_the_type_the_world_names_as_its_configurations(monkeypatch):
+    """``World.configuration_type``: a run's plans take the joint noise on that type (the
+    noise handed to the planner, captured), and a domain without the type is one line
+    listing the domain's continuous types."""
+    import dataclasses
+
+    from shycobra_cli.binding import execution_noise
+    from shycobra_cli.errors import InputError
+    from shycobra_cli.execution import replanning
+    from shycobra_cli.execution.config import SimulationConfig
+    from shycobra_cli.execution.noise import NoiseModel
+    from shycobra_cli.resources import data_root
+    from shycobra_cli.task import load_task
+
+    root = data_root()
+    task = load_task(root / "domains/planar/domain.pddl", root / "problems/planar/pick-place.pddl")
+    handed: list = []
+
+    class Joints:
+        def configuration_type(self) -> str:
+            return "joints"
+
+    def capture(task, config, seed, planner, noise, **kwargs):
+        handed.append(noise)
+        raise InputError("captured")
+
+    monkeypatch.setattr(replanning, "plan_task", capture)
+    config = dataclasses.replace(SimulationConfig(), noise=NoiseModel(0.0, 0.01))
+    with pytest.raises(InputError, match="captured"):
+        replanning.plan_bound(task, Joints(), config, np.random.default_rng(0), REGISTRY)
+    assert handed == [{"joints": 0.01}]
+    with pytest.raises(
+        InputError,
+        match=r"unknown continuous type 'joints' \(the domain's continuous types: .*conf",
+    ):
+        execution_noise(task, {"joints": 0.01})

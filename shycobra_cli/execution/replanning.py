@@ -26,7 +26,8 @@ def plan_bound(
     again (``rebind_attempts``, while time remains), keeping the least
     violated. The plan and how many bindings it took."""
     deadline = deadline or Deadline()
-    noise = {"conf": config.noise.joint_std} if config.noise.joint_std > 0 else None
+    joint = world.configuration_type()  # the type the joint noise moves
+    noise = {joint: config.noise.joint_std} if config.noise.joint_std > 0 else None
     plan = plan_task(
         task,
         config.inference,

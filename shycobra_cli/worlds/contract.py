@@ -85,6 +85,12 @@ class World(Protocol):
         drawers), or None: the pose belief stays. Default: None."""
         ...
 
+    def configuration_type(self) -> str:
+        """The continuous type of the robot's configurations: a run's joint noise
+        (``--joint-noise``, δc) is that type's execution noise when its plans are bound.
+        Default: ``"conf"``."""
+        ...
+
     def exclusion_radius(self, type_name: str, structural: bool) -> float | None:
         """How near a failed step's value a value of the type is the same one, for the next
         plans to bind it otherwise (execution/failures.py); ``structural``: the wider radius
@@ -122,6 +128,9 @@ class WorldBase:
 
     def location_offset(self, before: Atom, after: Atom) -> np.ndarray | None:
         return None
+
+    def configuration_type(self) -> str:
+        return "conf"
 
     def exclusion_radius(self, type_name: str, structural: bool) -> float | None:
         return None
