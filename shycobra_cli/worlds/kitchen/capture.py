@@ -94,13 +94,20 @@ class Capture:
         pick of this object has."""
         return min(self.closing, self.across, (self.band[1] - self.band[0]) / 2)
 
-    def margin(self, offset: np.ndarray, closing_axis: np.ndarray, height: np.ndarray):
-        """Margins (N,) of hands offset by ``offset`` (N, 3, world) from grasps at
-        ``height`` (N,) whose fingers close along ``closing_axis`` (N, 3, unit)."""
+    @staticmethod
+    def axes(closing_axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The region's horizontal axes (N, 3, unit) for fingers closing along
+        ``closing_axis`` (N, 3): the closing axis levelled, and the one across it."""
         horizontal = closing_axis.copy()
         horizontal[:, 2] = 0.0
         horizontal /= np.maximum(np.linalg.norm(horizontal, axis=1, keepdims=True), 1e-12)
-        across_axis = np.column_stack([-horizontal[:, 1], horizontal[:, 0], np.zeros(len(height))])
+        across = np.column_stack([-horizontal[:, 1], horizontal[:, 0], np.zeros(len(horizontal))])
+        return horizontal, across
+
+    def margin(self, offset: np.ndarray, closing_axis: np.ndarray, height: np.ndarray):
+        """Margins (N,) of hands offset by ``offset`` (N, 3, world) from grasps at
+        ``height`` (N,) whose fingers close along ``closing_axis`` (N, 3, unit)."""
+        horizontal, across_axis = self.axes(closing_axis)
         along = np.abs(np.einsum("ni,ni->n", offset, horizontal))
         across = np.abs(np.einsum("ni,ni->n", offset, across_axis))
         reached = height + offset[:, 2]

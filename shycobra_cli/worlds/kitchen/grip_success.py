@@ -24,13 +24,18 @@ from .session import KitchenSession
 STEP = 1e-6  # rad, m: the finite differences' step (the FK is float64; errors ~1e-10)
 
 
+def _stencil(x: np.ndarray) -> np.ndarray:
+    """Each row of x (N, d) and its d forward-shifted copies, (N, d + 1, d)."""
+    shifted = np.repeat(x[:, None, :], x.shape[1] + 1, axis=1)
+    shifted[:, 1:, :] += STEP * np.eye(x.shape[1])[None]
+    return shifted
+
+
 def tcp_jacobians(world: KitchenSession, q: np.ndarray, station: str):
     """The grasp point's positional and rotational Jacobians (N, 3, n) at postures q (N, n),
     in the world frame, by forward differences of the batched forward kinematics."""
     n, dof = q.shape
-    shifted = np.repeat(q[:, None, :], dof + 1, axis=1)
-    shifted[:, 1:, :] += STEP * np.eye(dof)[None]
-    position, rotation = world.arm.tcp(shifted.reshape(-1, dof), station)
+    position, rotation = world.arm.tcp(_stencil(q).reshape(-1, dof), station)
     position = position.reshape(n, dof + 1, 3)
     rotation = rotation.reshape(n, dof + 1, 3, 3)
     linear = np.swapaxes(position[:, 1:] - position[:, :1], 1, 2) / STEP
@@ -49,9 +54,7 @@ def tcp_jacobians(world: KitchenSession, q: np.ndarray, station: str):
 def target_jacobian(world: KitchenSession, obj: str, p: np.ndarray, g: np.ndarray):
     """How the grasp point (N, 3) moves with the object's pose p (N, 4): (N, 3, 4)."""
     n, d = p.shape
-    shifted = np.repeat(p[:, None, :], d + 1, axis=1)
-    shifted[:, 1:, :] += STEP * np.eye(d)[None]
-    points, _ = world.arm.tcp_targets(obj, shifted.reshape(-1, d), np.repeat(g, d + 1, axis=0))
+    points, _ = world.arm.tcp_targets(obj, _stencil(p).reshape(-1, d), np.repeat(g, d + 1, axis=0))
     points = points.reshape(n, d + 1, 3)
     return np.swapaxes(points[:, 1:] - points[:, :1], 1, 2) / STEP
 
@@ -75,10 +78,9 @@ def grip_success(world: KitchenSession, station: str, obj: str, q, p, g, *, spre
     cov_turn = propagated(angular, cov_q)
     capture = Capture.of(world.movable(obj))
     offset = position - target_p
-    closing = rotation[:, :, 1].copy() if capture.twist is None else target_r[:, :, 1].copy()
-    closing[:, 2] = 0.0
-    closing /= np.maximum(np.linalg.norm(closing, axis=1, keepdims=True), 1e-12)
-    across = np.column_stack([-closing[:, 1], closing[:, 0], np.zeros(len(q))])
+    closing, across = capture.axes(
+        rotation[:, :, 1] if capture.twist is None else target_r[:, :, 1]
+    )
     up = np.tile([0.0, 0.0, 1.0], (len(q), 1))
     low, high = capture.band
     mass = (
