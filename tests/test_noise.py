@@ -183,3 +183,69 @@ def test_a_sweep_over_j_and_the_ray_ratio_is_a_grid_of_runs_with_both_in_every_r
     }
     # the same problems and seeds at every level
     assert len({(s.problem, s.problem_seed, s.seed) for s in specs}) == 2
+
+
+def test_a_put_down_object_keeps_what_was_known_of_it_and_one_look_adds_to_that():
+    """An object taken from a pose believed to 8 mm (its height known) is put down where the
+    robot aimed it; the error it inherited rides along, so it rests there with that error.
+    The look after the placement (δp 8 mm ×3 from the head camera) is fused with the put-down
+    belief: across many such placements its mean is nearer the truth than the look alone,
+    its spread is below both, and the error matches the spread it claims. As one exact
+    particle, the look re-seeded it and the belief was the look."""
+    from shycobra_cli.language.syntax import Gaussian
+
+    noise = NoiseModel(0.008, 0.0, ray_ratio=3.0)
+    rng = np.random.default_rng(11)
+    taken = ParticleSet.from_belief(Gaussian("p-pear", tuple(PEAR), (0.008, 0.008, 0, 0)), rng)
+    aimed = PEAR + np.array([-0.9, 1.1, 0.03, 0.0])
+    fused, looked, spread = [], [], []
+    for _ in range(300):
+        truth = aimed.copy()
+        truth[:2] += 0.008 * rng.standard_normal(2)
+        belief = ParticleSet.put_down(aimed, taken, rng)
+        assert belief.known == (2,) and np.all(belief.values[:, 2] == aimed[2])
+        assert np.allclose(np.sqrt(np.diag(belief.position_covariance()))[:2], 0.008, rtol=0.3)
+        z = noise.perceive(truth, rng, CAMERA)
+        belief.observe(z, noise.covariance(z, CAMERA), rng)
+        fused.append(np.linalg.norm(belief.mean[:2] - truth[:2]))
+        looked.append(np.linalg.norm(z[:2] - truth[:2]))
+        spread.append(np.sqrt(np.trace(belief.position_covariance())))
+    rms_fused, rms_look = np.sqrt(np.mean(np.square(fused))), np.sqrt(np.mean(np.square(looked)))
+    assert rms_fused < 0.8 * rms_look
+    assert rms_fused < 0.008 * np.sqrt(2)  # below the put-down belief's own spread
+    assert 0.7 < rms_fused / np.sqrt(np.mean(np.square(spread))) < 1.4
+    # one exact particle, as a placement's belief was: the look replaces it
+    exact = ParticleSet(aimed[None].copy(), np.ones(1))
+    z = noise.perceive(aimed, rng, CAMERA)
+    exact.observe(z, noise.covariance(z, CAMERA), rng)
+    assert np.linalg.norm(exact.mean[:2] - z[:2]) < 0.004
+
+
+def test_the_run_gives_a_placed_pose_the_spread_of_where_its_object_was_taken():
+    """The loop's rule (``loop._put_down``): a pose a step's effect gives an object starts
+    as the aimed value with the covariance of the object's last pose belief; a pose of an
+    object taken from an exact pose, or one no ``at`` fact names, stays the aimed value."""
+    from shycobra_cli.execution.belief import Belief
+    from shycobra_cli.execution.loop import _put_down
+    from shycobra_cli.execution.state import BelievedState
+    from shycobra_cli.language.syntax import Atom
+
+    rng = np.random.default_rng(3)
+    spread = np.c_[0.01 * rng.standard_normal((100, 2)), np.zeros((100, 2))]
+    belief = Belief(
+        continuous={
+            "p-pear": ParticleSet(PEAR + spread, np.full(100, 0.01), known=(2,)),
+            "p-cup": ParticleSet(PEAR[None].copy(), np.ones(1)),
+            "p1": ParticleSet(PEAR[None] + 1.0, np.ones(1)),
+            "p2": ParticleSet(PEAR[None] + 2.0, np.ones(1)),
+            "q3": ParticleSet(np.zeros((1, 7)), np.ones(1)),
+        }
+    )
+    facts = {Atom("at", ("pear", "p1")), Atom("at", ("cup", "p2"))}
+    state = BelievedState(facts, {})
+    _put_down(["p1", "p2", "q3"], state, belief, {"pear": "p-pear", "cup": "p-cup"}, rng)
+    placed = belief.continuous["p1"]
+    assert len(placed.values) == 100 and placed.known == (2,)
+    assert np.allclose(placed.mean[:3], PEAR[:3] + 1.0, atol=0.004)
+    assert np.allclose(np.sqrt(np.diag(placed.position_covariance()))[:2], 0.01, rtol=0.3)
+    assert len(belief.continuous["p2"].values) == 1 and len(belief.continuous["q3"].values) == 1

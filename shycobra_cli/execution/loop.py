@@ -74,6 +74,9 @@ class _Run:
     refused: tuple[int, str] | None = None
     # what failed steps were bound with, for the next plans to bind them otherwise
     failures: FailureMemory = field(default_factory=FailureMemory)
+    # object -> the name of its last pose belief (its last ``(at obj ?p)``): what the robot
+    # knew of where it stood when a step took it, for where a later step puts it down
+    stood: dict[str, str] = field(default_factory=dict)
 
     def notify(self, kind: str, record) -> None:
         if self.on_event is not None:
@@ -317,11 +320,14 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int, world: World) -> tuple[st
                     return run.stuck, k - 1
                 run.refused = (len(report.steps), str(step))
                 return f"{step} is bound with {known[0]}: not executed", k - 1
+        fresh = []
         for p, v in binding.items():
             var = net.variables[v]
             state.objects.setdefault(names[p], (var.type,))
             if names[p] not in belief.continuous:
                 belief.continuous[names[p]] = ParticleSet(step_values[p][None].copy(), np.ones(1))
+                fresh.append(names[p])
+        run.stood.update((f.args[0], f.args[1]) for f in state.facts if f.predicate == "at")
         progress.step(len(report.steps) + 1, str(step))
         outcome: StepOutcome = executor.execute(step, step_values)
         env = {**step.symbolic, **names}
@@ -348,6 +354,7 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int, world: World) -> tuple[st
                 state.facts -= {f for f in state.facts if f.predicate == atom.predicate}
                 state.facts.add(Atom(atom.predicate, tuple(env.get(a, a) for a in atom.args)))
         run.tipped |= set(outcome.tipped)
+        _put_down(fresh, state, belief, run.stood, executor.rng)
         observed |= observe(outcome, state, belief, config.noise, world, executor.rng, run.assumed)
         kind = (
             "ok" if outcome.ok and outcome.expected else ("unexpected" if outcome.ok else "error")
@@ -361,6 +368,30 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int, world: World) -> tuple[st
         if kind != "ok":
             return f"step {rec.index} {kind}: {outcome.detail}", k - 1
     return None, len(net.step_bindings)
+
+
+def _put_down(
+    fresh: list[str],
+    state: BelievedState,
+    belief: Belief,
+    stood: dict[str, str],
+    rng: np.random.Generator,
+) -> None:
+    """A pose the step's effect gave an object (``fresh``: the belief is the aimed value
+    alone) takes on the uncertainty of where the object stood when it was taken
+    (``ParticleSet.put_down``), before the step's observations update it."""
+    for name in fresh:
+        obj = next(
+            (f.args[0] for f in state.facts if f.predicate == "at" and f.args[1] == name), None
+        )
+        taken = belief.continuous.get(stood.get(obj, ""))
+        if obj is None or taken is None or stood[obj] == name:
+            continue
+        if not np.any(np.diag(taken.position_covariance()) > 0):
+            continue  # taken from an exact pose: the look after the placement re-seeds it
+        belief.continuous[name] = ParticleSet.put_down(
+            belief.continuous[name].values[0], taken, rng
+        )
 
 
 def _adopt(name: str, state: BelievedState, plan_no: int) -> str:
