@@ -95,16 +95,19 @@ def test_a_cup_knocked_onto_its_side_did_not_rise_with_the_hand():
     assert _centre_height(lying, cup) - _centre_height(upright, cup) < 0.0
 
 
-def test_a_pick_the_reflex_stopped_feels_the_object_was_not_between_the_fingers():
-    # the hand aimed 15 mm off the pear along its closing axis: a finger comes down on it;
-    # what it felt rules out the pear between the fingers (where the hand aimed), not where
-    # it is. Before, only the look after it informed the next pick: six stopped picks in a
-    # row, 3-7 mm off (retrieve, bench --seed 2027 problem 11, the baseline)
+@pytest.mark.parametrize("off", [0.015, -0.015])
+def test_a_pick_the_reflex_stopped_feels_the_object_was_not_between_the_fingers(off):
+    # the hand aimed 15 mm off the pear along its closing axis, either way: a finger comes
+    # down on it; what it felt rules out the pear between the fingers (where the hand
+    # aimed) and beyond the other finger (the mirror of where it is), not where it is.
+    # Before, only the look after it informed the next pick: six stopped picks in a row,
+    # 3-7 mm off (retrieve, bench --seed 2027 problem 11, the baseline); with both flanks
+    # kept, four in a row 10-16 mm off at δp 8 mm ×3 (retrieve, bench --seed 4242 problem 8)
     pear, grasp = np.array([0.42, -1.72, 0.9, 0.0]), np.array([[0.0, 0.065]])
     world = KitchenWorld.create(poses={"pear": tuple(pear)})
     world.at_station("stove")
     position, rotation = world.arm.tcp_targets("pear", pear[None], grasp)
-    target = position + 0.015 * rotation[:, :, 1]
+    target = position + off * rotation[:, :, 1]
     rng = np.random.default_rng(1)
     q, err = world.arm.inverse(target, rotation, "stove", rng, restarts=8)
     assert err[0] < 0.004
@@ -115,15 +118,15 @@ def test_a_pick_the_reflex_stopped_feels_the_object_was_not_between_the_fingers(
     assert not outcome.ok and "a finger on it" in outcome.detail
     felt = [o for o in outcome.observations if isinstance(o, ContactObservation)]
     assert len(felt) == 1 and isinstance(outcome.observations[-1], PoseObservation)
-    between = pear + np.r_[0.015 * rotation[0, :, 1], 0.0]  # where the hand aimed
-    beside = pear + np.r_[0.015 * rotation[0, :, 1] * 2, 0.0]  # as far the other way
-    likelihood = felt[0].likelihood(np.stack([pear, between, beside]))
+    between = pear + np.r_[off * rotation[0, :, 1], 0.0]  # where the hand aimed
+    mirror = pear + np.r_[off * rotation[0, :, 1] * 2, 0.0]  # as far off, the other side
+    likelihood = felt[0].likelihood(np.stack([pear, between, mirror]))
     # soft by the hand's spread under 1 mrad of joint noise (~2 mm, bounded from above):
     # a pad's 4 mm clearance two spreads away
-    assert likelihood[0] > 0.99 and likelihood[2] > 0.99 and likelihood[1] < 0.05
+    assert likelihood[0] > 0.99 and likelihood[1] < 0.05 and likelihood[2] < 0.05
     # the belief keeps where it could be, and drops where it could not
-    belief = ParticleSet(np.stack([pear, between]), np.full(2, 0.5))
-    belief.weigh(likelihood[:2])
+    belief = ParticleSet(np.stack([pear, between, mirror]), np.full(3, 1 / 3))
+    belief.weigh(likelihood)
     assert belief.weights[0] > 0.95
 
 

@@ -130,7 +130,8 @@ class ObjectSteps:
             short = self._approach(approach, moving, "approach", {w.robot.body})
             if short > STOPPED_SHORT:  # the reflex stopped it: the fingers do not close
                 why = f"the approach stopped {1000 * short:.0f} mm short, a finger on it"
-                felt = () if aimed is None else (self._stopped_on(obj, *aimed),)
+                side = self._landed_side(body)
+                felt = () if aimed is None else (self._stopped_on(obj, *aimed, side),)
                 return self._dropped(obj, why, moving, disturbed=False, felt=felt)
         off = np.linalg.norm((before.inverse() * Frame.of(*w.robot.tcp_pose(self.q))).position[:2])
         closing = w.object_frame(obj)
@@ -178,16 +179,38 @@ class ObjectSteps:
         robot.set_arm(self.q)
         return hand, float(hand.position[2] - start.position[2])
 
-    def _stopped_on(self, obj: str, q: np.ndarray, g: np.ndarray) -> ContactObservation:
+    def _landed_side(self, body: int) -> float:
+        """Which finger the reflex stopped on, as the side of the hand's closing axis (its
+        y) it is on: +1 or -1, or 0 when both fingers or neither touch the object. A real
+        arm tells it from the wrench of the stop: the guard's 20 N at a finger 40 mm off
+        the hand's axis is a 0.8 N·m torque about the hand's x, against the 0.1-0.2 N·m the
+        Panda's external-wrench estimate resolves."""
+        w = self.world
+        hand, rotation = w.robot.tcp_link()
+        closing = np.asarray(pb.getMatrixFromQuaternion(rotation)).reshape(3, 3)[:, 1]
+        sides = [
+            float(np.sign((np.subtract(pb.getLinkState(w.robot.body, f)[4], hand)) @ closing))
+            for f in FINGERS
+            if pb.getContactPoints(w.robot.body, body, linkIndexA=f, physicsClientId=w.client)
+        ]
+        return sides[0] if len(sides) == 1 else 0.0
+
+    def _stopped_on(
+        self, obj: str, q: np.ndarray, g: np.ndarray, side: float = 0.0
+    ) -> ContactObservation:
         """What a pick the reflex stopped felt: a finger came down on the object, so it was
         not between the fingers the hand at q (the bound posture: the robot does not know
         its joint noise) held open with grasp g — its centre no nearer the hand's axis,
-        along the closing axis, than a pad's clearance (``Capture.closing``). The
+        along the closing axis, than a pad's clearance (``Capture.closing``), and on the
+        ``side`` of the finger that landed (``_landed_side``; 0: either side). The
         likelihood of each pose: that clearance exceeded, given the hand's spread under the
         joint noise (each joint's noise times the farthest the arm reaches from it, in
         quadrature). Without it each retry aimed where the looks alone put the pear: six
         stopped picks in a row 3-7 mm off it (retrieve, bench --seed 2027 problem 11, the
-        baseline)."""
+        baseline). Either side, the felt ruled out the middle and kept both flanks: the
+        belief's mean stayed where it was, and four picks in a row came down on the pear
+        10-16 mm off along the closing axis (retrieve, δp 8 mm ×3, bench --seed 4242
+        problem 8)."""
         w, m = self.world, self.world.movable(obj)
         position, rotation = w.arm.tcp(np.asarray(q, float)[None], self.station)
         closing = rotation[0, :, 1].copy()
@@ -199,7 +222,8 @@ class ObjectSteps:
         def likelihood(poses: np.ndarray) -> np.ndarray:
             grasps = np.repeat(np.asarray(g, float)[None], len(poses), axis=0)
             target, _ = w.arm.tcp_targets(obj, np.asarray(poses, float), grasps)
-            along = np.abs((position - target) @ closing)
+            along = (target - position) @ closing
+            along = side * along if side else np.abs(along)
             return 0.5 * (1.0 + _erf((along - clearance) / (spread * np.sqrt(2.0))))
 
         return ContactObservation(obj, likelihood)
