@@ -76,7 +76,7 @@ class Target:
 def pear_target() -> Target:
     world = KitchenWorld.create(poses={"pear": POSE})
     position, rotation = world.arm.tcp_targets("pear", np.array([POSE]), np.array([GRASP]))
-    c = Capture.of(world.movable("pear"))
+    c = Capture.of(world.movable("pear"), world.arm.robot.gripper)
     low, high = c.band
     axes = (
         Axis("closing", 1, 1.0, 0.001, 0.012, (c.closing, c.closing)),
@@ -104,7 +104,7 @@ def _hand_axes(names, region: HandRegion, steps, limits) -> tuple[Axis, ...]:
 def handle_target() -> Target:
     world = KitchenWorld.create()
     (position, quaternion), _ = world.handle_targets(DRAWER)
-    region = HandRegion.of_handle(handle_bar(world.drawer(DRAWER))[1])
+    region = HandRegion.of_handle(handle_bar(world.drawer(DRAWER))[1], world.arm.robot.gripper)
     axes = _hand_axes(
         ("bar", "closing", "depth"), region, (0.005, 0.002, 0.002), (0.07, 0.04, 0.04)
     )
@@ -118,7 +118,7 @@ def button_target(button: str) -> Target:
     world = KitchenWorld.create()
     station = {"tap": "sink", "cook": "stove"}[button]
     position, quaternion = world.button_target(button)
-    region = HandRegion.of_button(world.scene.buttons[button])
+    region = HandRegion.of_button(world.scene.buttons[button], world.arm.robot.gripper)
     axes = _hand_axes(("x", "y", "depth"), region, (0.002, 0.002, 0.001), (0.04, 0.04, 0.012))
     run = lambda ex, path: ex._press(button, path)  # noqa: E731
     return Target(

@@ -26,7 +26,6 @@ from shycobra_cli.binding import make_world, plan_task  # noqa: E402
 from shycobra_cli.resources import domain_file, problem_file  # noqa: E402
 from shycobra_cli.task import load_task  # noqa: E402
 from shycobra_cli.worlds.kitchen.agreement import measure, path_agreement  # noqa: E402
-from shycobra_cli.worlds.kitchen.arm import HOME  # noqa: E402
 from shycobra_cli.worlds.kitchen.validation import validate  # noqa: E402
 from shycobra_cli.worlds.kitchen.world import KitchenWorld  # noqa: E402
 
@@ -93,13 +92,13 @@ def main() -> None:
     world = KitchenWorld.create()
     arm = world.arm
     start = time.perf_counter()
-    arm.penetration(HOME[None], "cabinet")
+    arm.penetration(arm.home[None], "cabinet")
     first_call_s = time.perf_counter() - start
     sizes = (1, 10, 100, 1000, 10_000)
     rows = {}
     for n in sizes:
-        q = rng.uniform(arm.lower, arm.upper, (n, 7))
-        paths = rng.uniform(arm.lower, arm.upper, (max(1, n // 25), 25, 7))
+        q = rng.uniform(arm.lower, arm.upper, (n, arm.dof))
+        paths = rng.uniform(arm.lower, arm.upper, (max(1, n // 25), 25, arm.dof))
         rows[n] = {
             "fk_us": per_config_us(lambda q=q: arm.chain.forward(q), n),
             "collision_us": per_config_us(lambda q=q: arm.penetration(q, "cabinet"), n),
@@ -107,14 +106,14 @@ def main() -> None:
                 lambda p=paths: arm.penetration(p, "cabinet"), paths.shape[0] * 25
             ),
         }
-    q = rng.uniform(arm.lower, arm.upper, (1000, 7))
+    q = rng.uniform(arm.lower, arm.upper, (1000, arm.dof))
     world.at_station("cabinet")
     start = time.perf_counter()
     for qi in q:
         world.penetration_at(qi)
     pybullet_us = (time.perf_counter() - start) / len(q) * 1e6
     # IK on reachable targets: the hands of clear random postures at the cabinet
-    candidates = rng.uniform(arm.lower, arm.upper, (1000, 7))
+    candidates = rng.uniform(arm.lower, arm.upper, (1000, arm.dof))
     clear = candidates[arm.penetration(candidates, "cabinet") == 0.0][:100]
     target = arm.tcp(clear, "cabinet")
     start = time.perf_counter()

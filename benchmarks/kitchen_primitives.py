@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from shycobra_cli.worlds.kitchen.arm import DOWN, HOME
+from shycobra_cli.worlds.kitchen.arm import DOWN
 from shycobra_cli.worlds.kitchen.generators import FreeSpace
 from shycobra_cli.worlds.kitchen.motion import plan_path
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
@@ -23,11 +23,12 @@ def main() -> None:
     rng = np.random.default_rng(0)
     world = KitchenWorld.create()
     robot = world.robot
+    HOME = world.arm.home
     world.at_station("cabinet")
     ignore = set(world.bodies.movables.values())
 
     n = 2000
-    qs = np.clip(HOME + 0.3 * rng.standard_normal((n, 7)), robot.lower, robot.upper)
+    qs = np.clip(HOME + 0.3 * rng.standard_normal((n, world.arm.dof)), robot.lower, robot.upper)
     t0 = time.perf_counter()
     for q in qs:
         robot.set_arm(q)

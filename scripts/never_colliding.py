@@ -16,21 +16,24 @@ from dataclasses import replace
 
 import numpy as np
 
-from shycobra_cli.worlds.kitchen.arm import SPHERES, KitchenArm
+from shycobra_cli.worlds.kitchen.arm import KitchenArm
 from shycobra_cli.worlds.kitchen.scene import default_scene
 from shycobra_cli.worlds.robots.collision import Boxes
+from shycobra_cli.worlds.robots.registry import DEFAULT, robot
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=100_000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--robot", default=DEFAULT, help="a registered robot's name")
     args = parser.parse_args()
-    data = json.loads(SPHERES.read_text())
+    spec = robot(args.robot)
+    data = json.loads(spec.spheres.read_text())
     data.pop("never_colliding", None)
-    arm = KitchenArm.load(default_scene(), never_colliding=False)
+    arm = KitchenArm.load(default_scene(), spec, never_colliding=False)
     model, links = arm.model, arm.chain.description.links
-    q = np.random.default_rng(args.seed).uniform(arm.lower, arm.upper, (args.samples, 7))
+    q = np.random.default_rng(args.seed).uniform(arm.lower, arm.upper, (args.samples, arm.dof))
     name = {k: links[k] if k >= 0 else arm.chain.description.root for k in range(-1, len(links))}
     never = []
     for a, b in model.self_pairs - 1:
@@ -46,9 +49,9 @@ def main() -> None:
     # a sphere, a pair, a link's fit on one line, as fit_spheres.py writes them
     flat = r"([\[{])\s+([^\[\]{}]*?)\s+([\]}])"
     text = re.sub(flat, lambda m: m[1] + re.sub(r"\s+", " ", m[2]) + m[3], text)
-    SPHERES.write_text(text + "\n")
+    spec.spheres.write_text(text + "\n")
     print(f"{len(never)} of {len(model.self_pairs)} link pairs never touch in {args.samples} "
-          f"random configurations -> {SPHERES}")  # fmt: skip
+          f"random configurations -> {spec.spheres}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
 from shycobra_cli.worlds.kitchen.geometry import axis_angle_matrix, matrix_from_quaternion
 from shycobra_cli.worlds.kitchen.validation import pick_miss
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
+from shycobra_cli.worlds.robots.registry import robot
 
 PEAR = (0.42, -1.72, 0.9, 0.0)  # on the stove's counter
 GRASP = np.array([[0.0, 0.065]])
@@ -190,13 +191,14 @@ def test_a_press_sent_to_the_buttons_top_touches_it_and_a_high_one_does_not():
 
 
 def test_the_fixture_regions_follow_the_bar_and_the_button():
-    region = HandRegion.of_handle((0.06, 0.10, 0.02))
+    gripper = robot("panda").gripper
+    region = HandRegion.of_handle((0.06, 0.10, 0.02), gripper)
     # the closing axis is the bar's half-thickness, the tightest: the centred margin
     assert region.centred == pytest.approx(0.01)
     m = region.margin(np.array([[0.0, 0.0, 0.0], [0.0, 0.012, 0.0], [0.05, 0.0, 0.0]]))
     assert m[0] == pytest.approx(0.01) and m[1] == pytest.approx(-0.002)
     assert m[2] == pytest.approx(0.0085)  # the pad's edge 8.5 mm from the bar's end
-    button = HandRegion.of_button(KitchenWorld.create().scene.buttons["tap"])
+    button = HandRegion.of_button(KitchenWorld.create().scene.buttons["tap"], gripper)
     assert button.margin(np.array([[0.0, 0.0, -0.0095]]))[0] == pytest.approx(0.0)
 
 

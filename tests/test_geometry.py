@@ -8,12 +8,15 @@ import numpy as np
 import pytest
 
 from shycobra_cli.worlds.kitchen.agreement import measure
-from shycobra_cli.worlds.kitchen.arm import HOME, TCP
 from shycobra_cli.worlds.kitchen.bullet import pb
-from shycobra_cli.worlds.kitchen.robot import ARM, FINGERS, OPEN
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
 from shycobra_cli.worlds.robots.collision import Boxes
 from shycobra_cli.worlds.robots.ik import pose_error
+from shycobra_cli.worlds.robots.registry import robot
+
+PANDA = robot("panda")
+HOME, TCP, ARM, OPEN = PANDA.home, PANDA.tcp_link, PANDA.arm_joints, PANDA.gripper.open
+FINGERS = list(PANDA.gripper_joints)
 
 
 @pytest.fixture(scope="module")
@@ -293,7 +296,7 @@ def test_a_robot_is_a_data_file(tmp_path):
     numbers."""
     import json
 
-    from shycobra_cli.worlds.robots.spec import PANDA, RobotSpec, joint_index
+    from shycobra_cli.worlds.robots.spec import RobotSpec
     from shycobra_cli.worlds.robots.spheres import DATA
 
     data = json.loads((DATA / "panda.json").read_text())
@@ -302,7 +305,6 @@ def test_a_robot_is_a_data_file(tmp_path):
     (tmp_path / "other.json").write_text(json.dumps(data))
     other = RobotSpec.load(tmp_path / "other.json")
     assert np.allclose(other.home, 0.1) and other.urdf == PANDA.urdf
-    description = other.description()
-    assert [joint_index(description, j) for j in other.arm] == list(range(7))
-    assert description.index(other.tcp) == TCP
+    assert list(other.arm_joints) == list(range(7))
+    assert other.tcp_link == TCP
     assert other.spheres.is_file()

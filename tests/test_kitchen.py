@@ -11,7 +11,7 @@ import pytest
 from shycobra_cli.execution.noise import NoiseModel
 from shycobra_cli.language.syntax import Atom
 from shycobra_cli.plugins import REGISTRY, GeneratorContext
-from shycobra_cli.worlds.kitchen.arm import DOWN, HOME
+from shycobra_cli.worlds.kitchen.arm import DOWN
 from shycobra_cli.worlds.kitchen.bullet import pb
 from shycobra_cli.worlds.kitchen.execution import KitchenExecutor
 from shycobra_cli.worlds.kitchen.generators import _ik_fixed
@@ -19,8 +19,11 @@ from shycobra_cli.worlds.kitchen.geometry import carried_pose
 from shycobra_cli.worlds.kitchen.object_steps import resting_facts
 from shycobra_cli.worlds.kitchen.scene import PLATES, default_scene
 from shycobra_cli.worlds.kitchen.world import VIA_POINTS, KitchenWorld
+from shycobra_cli.worlds.robots.registry import robot
 
 PEAR_IN_DRAWER = np.array([1.29, 0.0, 0.77, 0.0])  # x, y, z of the bottom centre, yaw
+
+HOME = robot("panda").home
 
 
 @pytest.fixture(scope="module")

@@ -61,7 +61,7 @@ def compare(
     configs: np.ndarray,
     held: tuple[str, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, float, float]:
-    """Depths of each configuration (N, 7) by the batched model and by PyBullet, and the
+    """Depths of each configuration (N, dof) by the batched model and by PyBullet, and the
     seconds each took; ``held`` = (object, grasps (N, 2)) for both."""
     first = None if held is None else (held[0], held[1][:1])
     world.arm.penetration(configs[:1], station, drawer, first)  # compiled before it is timed
@@ -100,10 +100,11 @@ def measure(
     for station, drawer in STATES:
         if path_states:
             k = max(1, configs // path_states)
-            ends = rng.uniform(arm.lower, arm.upper, (2, k, 7))
-            q = dense_path(ends[0], np.zeros((k, 0)), ends[1], path_states - 1).reshape(-1, 7)
+            ends = rng.uniform(arm.lower, arm.upper, (2, k, arm.dof))
+            q = dense_path(ends[0], np.zeros((k, 0)), ends[1], path_states - 1)
+            q = q.reshape(-1, arm.dof)
         else:
-            q = rng.uniform(arm.lower, arm.upper, (configs, 7))
+            q = rng.uniform(arm.lower, arm.upper, (configs, arm.dof))
         grasps = None
         if held is not None:
             lo, hi = world.movable(held).grasp_band

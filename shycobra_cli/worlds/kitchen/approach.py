@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .arm import TCP, KitchenArm
+from .arm import KitchenArm
 from .bullet import pb
 from .geometry import Frame, matrix_from_quaternion
 
@@ -38,7 +38,7 @@ def approach_into(
     shared_restarts: bool = False,
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """The pre-grasp posture for ``end`` — IK for the hand APPROACH back along its approach
-    axis — and the configurations (APPROACH_STATES, 7) taking the hand from there to its pose
+    axis — and the configurations (APPROACH_STATES, dof) taking the hand from there to its pose
     at ``end`` along the straight line, its orientation that at ``end`` (the joint-space line
     between the two bows the hand 2-4 mm off it over 8 cm, as much as a finger's clearance on
     the pear; where IK misses a point of the line by more than a millimetre, that joint-space
@@ -91,14 +91,15 @@ def fixed_to_hand(world, obj: str) -> int:
     """A fixed constraint holding the object where it is relative to the hand's grasp
     point (PyBullet's constraint frames are the links' inertial frames)."""
     robot, body = world.robot.body, world.bodies.movables[obj]
-    link = pb.getLinkState(robot, TCP, computeForwardKinematics=True, physicsClientId=world.client)
+    tcp = world.robot.spec.tcp_link
+    link = pb.getLinkState(robot, tcp, computeForwardKinematics=True, physicsClientId=world.client)
     hand = Frame(np.array(link[0]), matrix_from_quaternion(np.array(link[1])))
     # a base's position and orientation in PyBullet are its inertial frame's already
     position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=world.client)
     rel = hand.inverse() * Frame.of(np.array(position), np.array(orientation))
     cid = pb.createConstraint(
         robot,
-        TCP,
+        tcp,
         body,
         -1,
         pb.JOINT_FIXED,

@@ -1,18 +1,18 @@
-"""The Panda on its mobile base as arrays: what inference asks of the robot, for whole batches
+"""The robot on its mobile base as arrays: what inference asks of the robot, for whole batches
 of samples and without PyBullet — the hand's pose (batched forward kinematics from the URDF
 the physics loads), the deepest penetration of the arm and of what it holds into the kitchen
 and into itself (the sphere model against the scene's boxes), IK (damped least squares from
 several starts at once, preferring solutions clear of the kitchen).
 
-Configurations are the 7 arm joints; the fingers are open (OPEN) in every check, as the
-physics validation has them. Poses are world frame; the arm's root frame is the station's
-(``obstacles.root_frame``)."""
+Configurations are the robot's arm joints (its DOF, ``RobotSpec.arm``); the gripper is open
+(``Gripper.open``) in every check, as the physics validation has it. Poses are world frame;
+the arm's root frame is the station's, moved by the robot's mount (``obstacles.root_frame``);
+the hand's pose is the tool point's (``RobotSpec.tool``)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from pathlib import Path
 
 import numpy as np
 
@@ -21,9 +21,8 @@ from ..robots.collision import Boxes, CollisionModel, Held
 from ..robots.ik import pose_error, solve
 from ..robots.kernels import chain_arrays, link_frame
 from ..robots.kinematics import Chain
-from ..robots.spec import PANDA, joint_index
+from ..robots.spec import RobotSpec
 from ..robots.spheres import SphereModel
-from ..robots.urdf import read_urdf
 from .arm_obstacles import REACH, ArmObstacles
 from .geometry import yaw_matrices
 from .handle_sweep import straddles, turned_from_grip
@@ -31,26 +30,11 @@ from .obstacles import BASE, HANDLE, base_box, drawer_boxes, fixed_boxes, handle
 from .scene import Movable, Scene
 from .shapes import carrier_part_boxes, cloud, convex_cylinders, load_envelope
 
-ROBOT = PANDA  # the robot a kitchen world loads (``robots/data/panda.json``)
-SPHERES = ROBOT.spheres
-_DESCRIPTION = ROBOT.description()
-# PyBullet's link and joint indices of the robot's named parts (what the physics uses too)
-ARM = [joint_index(_DESCRIPTION, j) for j in ROBOT.arm]
-FINGERS = [joint_index(_DESCRIPTION, j) for j in ROBOT.fingers]
-HAND = _DESCRIPTION.index(ROBOT.hand[0])
-TCP = _DESCRIPTION.index(ROBOT.tcp)  # between the fingertips
-OPEN = max(ROBOT.fingers.values())  # m: each finger's joint in collision checks (fully open)
-HOME = ROBOT.home
-URDF = str(ROBOT.urdf)
 # Hand pointing down (z of the gripper towards -z of the world), fingers along world y.
 DOWN = np.array([1.0, 0.0, 0.0, 0.0])  # quaternion (x, y, z, w)
 DOWN_MATRIX = np.diag([1.0, -1.0, -1.0])
 # link groups: the root stands on the base; the hand and fingers may touch the handle bars
 ARM_LINKS, HAND_LINKS, ROOT_LINK = 0, 1, 2
-# pairs PyBullet's self-collision filter leaves out (``robot.Panda.load``), as link indices
-IGNORED_PAIRS = {
-    tuple(sorted((_DESCRIPTION.index(a), _DESCRIPTION.index(b)))) for a, b in ROBOT.ignored_pairs
-}
 IK_ITERATIONS = 60  # damped least-squares steps (benchmarks/geometry.py: ik_ms, ik_success)
 RETRY_ROUNDS = 2
 # rad a joint may turn between a posture and its pre-grasp 8 cm back and still be the same
@@ -89,6 +73,7 @@ class KitchenArm(ArmObstacles):
     scene: Scene
     chain: Chain
     model: CollisionModel
+    robot: RobotSpec
     _boxes: dict = field(default_factory=dict, repr=False)  # (station, drawer) -> Boxes
     _points: dict = field(default_factory=dict, repr=False)  # object -> points, chunks
     _obstacles: dict = field(default_factory=dict, repr=False)  # object -> Obstacle
@@ -99,21 +84,27 @@ class KitchenArm(ArmObstacles):
         return chain_arrays(self.chain)
 
     @classmethod
-    def load(
-        cls, scene: Scene, urdf: str | Path | None = None, never_colliding: bool = True
-    ) -> KitchenArm:
-        """The Panda's model for the scene; ``never_colliding``: skip the link pairs the
+    def load(cls, scene: Scene, robot: RobotSpec, never_colliding: bool = True) -> KitchenArm:
+        """The robot's model for the scene; ``never_colliding``: skip the link pairs the
         sphere data says never touch (False: check every pair, as the script that finds them
         must)."""
-        description = read_urdf(urdf) if urdf else _DESCRIPTION
-        fingers = {joint_index(description, j): v for j, v in ROBOT.fingers.items()}
-        chain = Chain.of(description, tuple(ARM), fingers)
-        spheres = SphereModel.load(description, SPHERES)
-        groups = {-1: ROOT_LINK, **{description.index(k): HAND_LINKS for k in ROBOT.hand}}
-        held_ignores = {description.index(k) for k in ROBOT.holds_with}
-        ignored = IGNORED_PAIRS | (spheres.never if never_colliding else frozenset())
-        model = CollisionModel.build(chain, spheres, groups, _allowed(), ignored, held_ignores)
-        return cls(scene, chain, model)
+        description = robot.description
+        chain = Chain.of(description, robot.arm_joints, robot.gripper_values(robot.gripper.open))
+        spheres = SphereModel.load(description, robot.spheres)
+        groups = {-1: ROOT_LINK, **{k: HAND_LINKS for k in robot.hand_links}}
+        ignored = robot.ignored_link_pairs | (spheres.never if never_colliding else frozenset())
+        model = CollisionModel.build(
+            chain, spheres, groups, _allowed(), set(ignored), set(robot.holding_links)
+        )
+        return cls(scene, chain, model, robot)
+
+    @property
+    def dof(self) -> int:
+        return len(self.chain.active)
+
+    @property
+    def home(self) -> np.ndarray:
+        return self.robot.home
 
     @property
     def lower(self) -> np.ndarray:
@@ -130,7 +121,7 @@ class KitchenArm(ArmObstacles):
             raise InputError(
                 f"kitchen world: unknown station '{station}' ({', '.join(self.scene.stations)})"
             )
-        return root_frame(self.scene.stations[station])
+        return root_frame(self.scene.stations[station], self.robot.mount)
 
     def movable(self, name: str) -> Movable:
         if name not in self.scene.movables:
@@ -139,9 +130,18 @@ class KitchenArm(ArmObstacles):
             )
         return self.scene.movables[name]
 
+    def tool_frame(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Rotations (N, 3, 3) and positions (N, 3) of the tool point at each q (N, dof),
+        root frame: its link's frame moved by the tool's offset."""
+        tool = self.robot.tool
+        rotation, position = link_frame(self._arrays, self.robot.tcp_link, q)
+        if tool.xyz.any():
+            position = position + rotation @ tool.xyz
+        return rotation, position
+
     def tcp(self, q: np.ndarray, station: str) -> tuple[np.ndarray, np.ndarray]:
         """World positions (N, 3) and rotations (N, 3, 3) of the grasp point at each q."""
-        rotation, position = link_frame(self._arrays, TCP, q)
+        rotation, position = self.tool_frame(q)
         r, t = self.to_root(station)
         return (position - t) @ r, np.einsum("ji,njk->nik", r, rotation)
 
@@ -174,7 +174,7 @@ class KitchenArm(ArmObstacles):
             r, t = self.to_root(station)
             world = Boxes.concat([fixed_boxes(self.scene), drawer_boxes(self.scene, drawer)])
             near = world.transformed(r, t).near(np.zeros(3), REACH)
-            self._boxes[key] = Boxes.concat([near, base_box()])
+            self._boxes[key] = Boxes.concat([near, base_box(self.robot.mount)])
         return self._boxes[key]
 
     def bars(self, station: str, drawer: str | None) -> list[Boxes]:
@@ -200,16 +200,16 @@ class KitchenArm(ArmObstacles):
     def bar_sweep(
         self, paths: np.ndarray, station: str, drawer: str | None, cap: float, floor: float
     ) -> np.ndarray | None:
-        """Deepest penetration (m) of the hand into the handle bars along each path (N, S, 7)
-        at the states where it does not straddle the bar (``straddles``: handle_sweep.py),
+        """Deepest penetration (m) of the hand into the handle bars along each path (N, S,
+        dof) at the states where it does not straddle the bar (``straddles``: handle_sweep.py),
         signed down to -floor as ``penetration``; None where no bar is within reach. Only
         the states whose grasp point is within the hand's reach of a bar are checked."""
         bars = self.bars(station, drawer)
         if not bars:
             return None
         n, s = paths.shape[:2]
-        flat = paths.reshape(-1, 7)
-        rotation, position = link_frame(self._arrays, TCP, flat)  # the root frame
+        flat = paths.reshape(-1, self.dof)
+        rotation, position = self.tool_frame(flat)  # the root frame
         centre = np.concatenate([b.centre for b in bars])
         axes = np.concatenate([b.rotation for b in bars])
         half = np.concatenate([b.half for b in bars])
@@ -222,7 +222,8 @@ class KitchenArm(ArmObstacles):
         r, _ = self.to_root(station)
         turned = turned_from_grip(np.einsum("ji,njk->nik", r, rotation[rows]))
         for b, bar in enumerate(bars):
-            astride = straddles(local[rows, b], half[b], turned)
+            pad = self.robot.gripper.pad_half_width
+            astride = straddles(local[rows, b], half[b], turned, pad)
             counted = rows[near[rows, b] & ~astride]
             if len(counted):
                 depth = self._hand_model.penetration(flat[counted], bar, None, cap, floor)
@@ -232,8 +233,8 @@ class KitchenArm(ArmObstacles):
     @cached_property
     def _hand_reach(self) -> float:
         """How far (m) from the grasp point any sphere of the hand reaches, at any q."""
-        q = np.zeros((1, 7))
-        _, tcp_p = link_frame(self._arrays, TCP, q)
+        q = np.zeros((1, self.dof))
+        _, tcp_p = self.tool_frame(q)
         far = 0.0
         for link in np.flatnonzero(self._hand_model.link_group == HAND_LINKS):
             r, p = link_frame(self._arrays, link - 1, q)
@@ -258,14 +259,16 @@ class KitchenArm(ArmObstacles):
         points, centre, radius, depth = self._points[obj]
         gp, gr = grasp_frames(self.movable(obj), np.atleast_2d(g))
         rotation = np.swapaxes(gr, 1, 2)
-        offset = -np.einsum("nij,nj->ni", rotation, gp)
+        # in the tool link's frame: the tool point's offset in it, then the grasp's
+        offset = self.robot.tool.xyz - np.einsum("nij,nj->ni", rotation, gp)
         m = self.movable(obj)
         boxes = None
         if m.rim:
             centre_b, rotation_b, half_b = carrier_part_boxes(m)
             boxes = Boxes(centre_b, rotation_b, half_b, np.zeros(len(half_b), dtype=np.int64))
         cylinders = convex_cylinders(self.scene, obj)
-        return Held(points, centre, radius, rotation, offset, TCP, depth, cylinders, boxes)
+        link = self.robot.tcp_link
+        return Held(points, centre, radius, rotation, offset, link, depth, cylinders, boxes)
 
     def penetration(
         self,
@@ -278,7 +281,7 @@ class KitchenArm(ArmObstacles):
     ) -> np.ndarray:
         """Deepest penetration (m) of the arm — and of ``held`` = (object, grasps (N, 2), one
         a path; or their ``held_points``) — into the kitchen and into itself along each path
-        (N, S, 7), or at each configuration (N, 7); movables are not obstacles, the hand may
+        (N, S, dof), or at each configuration (N, dof); movables are not obstacles, the hand may
         touch the drawers' handle bars where it is turned as a grip (``bar_sweep``). With ``floor``, signed down to -floor (a clear path:
         minus its clearance)."""
         points = held if held is None or isinstance(held, Held) else self.held_points(*held)
@@ -290,7 +293,7 @@ class KitchenArm(ArmObstacles):
         return depth if swept is None else np.maximum(depth, swept)
 
     def joint_reach(self, held: tuple[str, np.ndarray] | Held | None = None) -> np.ndarray:
-        """(7,) per joint, how far from its axis anything it moves may be (m): the arm's
+        """(dof,) per joint, how far from its axis anything it moves may be (m): the arm's
         spheres and the held object's points (``CollisionModel.joint_reach``)."""
         points = held if held is None or isinstance(held, Held) else self.held_points(*held)
         return self.model.joint_reach(points)
@@ -309,7 +312,7 @@ class KitchenArm(ArmObstacles):
         clearance: float = 0.002,
         shared_restarts: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """IK for targets (N, 3) / (N, 3, 3) (world): from ``near`` (N, 7) or (7,) (else the
+        """IK for targets (N, 3) / (N, 3, 3) (world): from ``near`` (N, dof) or (dof,) (else the
         home posture) first; the targets that start missed from ``restarts`` − 1 random
         postures; those still missed from ``restarts`` more, up to RETRY_ROUNDS times
         (PyBullet's IK, before, restarted until it succeeded). A solution counts when within
@@ -325,7 +328,7 @@ class KitchenArm(ArmObstacles):
         n = len(target_p)
         r, t = self.to_root(station)
         root_p, root_r = target_p @ r.T + t, np.einsum("ij,njk->nik", r, target_r)
-        first = np.broadcast_to(HOME if near is None else near, (n, 7))[:, None]
+        first = np.broadcast_to(self.home if near is None else near, (n, self.dof))[:, None]
         q, score = self._solve(root_p, root_r, first, station, tolerance, clear_of, clearance)
         # the targets the first start missed: the other starts, then RETRY_ROUNDS more rounds
         for attempt in range(1 + RETRY_ROUNDS):
@@ -334,8 +337,8 @@ class KitchenArm(ArmObstacles):
                 break
             count = restarts - 1 if attempt == 0 else restarts
             draws = 1 if shared_restarts else len(missed)
-            again = rng.uniform(self.lower, self.upper, (draws, count, 7))
-            again = np.broadcast_to(again, (len(missed), count, 7))
+            again = rng.uniform(self.lower, self.upper, (draws, count, self.dof))
+            again = np.broadcast_to(again, (len(missed), count, self.dof))
             q2, s2 = self._solve(
                 root_p[missed], root_r[missed], again, station, tolerance, clear_of, clearance
             )
@@ -346,10 +349,11 @@ class KitchenArm(ArmObstacles):
     def _solve(self, root_p, root_r, starts, station, tolerance, clear_of, clearance):
         """Each target's first solution (in the order of its starts) within tolerance and
         clear, else its least wrong (not clear counting as ``tolerance`` worse)."""
-        result = solve(self.chain, TCP, root_p, root_r, starts, iterations=IK_ITERATIONS)
+        tcp, tool = self.robot.tcp_link, self.robot.tool.xyz
+        result = solve(self.chain, tcp, root_p, root_r, starts, IK_ITERATIONS, tool=tool)
         score = result.error.copy()
         if clear_of is not False:
-            flat = result.q.reshape(-1, 7)
+            flat = result.q.reshape(-1, self.dof)
             ok = result.error.reshape(-1) < tolerance
             depth = np.zeros(len(flat))
             depth[ok] = self.penetration(flat[ok], station, clear_of, cap=clearance)
@@ -374,7 +378,7 @@ class KitchenArm(ArmObstacles):
         rng: np.random.Generator,
         shared_restarts: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Configurations near each q (N, 7) with the hand ``distance`` back along its
+        """Configurations near each q (N, dof) with the hand ``distance`` back along its
         approach axis (the gripper's z), same orientation — pre-grasp and retreat postures —
         and whether each was found: within 1 cm, and on q's IK branch (no joint more than
         SAME_BRANCH from q's). A restart lands on another branch at grips near the joint
@@ -390,4 +394,4 @@ class KitchenArm(ArmObstacles):
         return out, (err < 0.01) & same
 
 
-__all__ = ["DOWN", "HOME", "OPEN", "TCP", "KitchenArm", "grasp_frames", "yaw_matrices"]
+__all__ = ["DOWN", "KitchenArm", "grasp_frames", "yaw_matrices"]

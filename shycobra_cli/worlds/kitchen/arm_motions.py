@@ -66,7 +66,7 @@ class ArmMotions:
 
     def _as_clear(self, states: np.ndarray, planned: np.ndarray) -> bool:
         """Whether the arm's model (and what the hand holds, where it holds it) finds the
-        states (S, 7) no deeper in the kitchen than execution accepts of a planned motion
+        states (S, dof) no deeper in the kitchen than execution accepts of a planned motion
         (the CFree tolerance + SLACK), or than the planned states. The via points are offsets
         from the joint-space line, so re-aiming a trajectory from its planned end to the
         pre-grasp posture moves its middle too, and a detour planned past a cabinet's edge

@@ -43,7 +43,7 @@ class ArmObstacles:
         cap: float = np.inf,
         fingers: bool | None = None,
     ) -> np.ndarray:
-        """Deepest penetration (m) of the arm — and of ``held`` — along each path (N, S, 7)
+        """Deepest penetration (m) of the arm — and of ``held`` — along each path (N, S, dof)
         at the station into the movable ``obj`` standing at ``poses`` (N, 4) (x, y, z, yaw of
         its bottom centre, world), a pose a path; a path's states from ``exempt`` (N,) on
         are not checked; ``fingers`` True: the fingers alone, False: all but them (None:

@@ -1,11 +1,13 @@
-"""What a pick tolerates: the capture region of the open Panda gripper around an object.
+"""What a pick tolerates: the capture region of the open gripper around an object (the
+gripper's geometry is the robot's data, ``robots.spec.Gripper``; the numbers below are the
+Panda's).
 
 A pick closes the open fingers across the object (its body, or the handle of a carrier).
 How far the hand may land from the grasp it was sent to and still hold the object follows
 from the gripper's and the object's geometry (docs/noise.md, "Capture region"):
 
 * along the fingers' closing axis, a pad lands on the object once the offset exceeds the
-  open pad's distance from the centre (``OPEN`` less ``PAD_INSET``) minus the object's
+  open pad's distance from the centre (half the ``opening`` less ``pad_inset``) minus the object's
   half-width there: 40 - 1 - 35 = 4 mm each way for the pear and the cup;
 * across it (the other horizontal axis), the pads meet a round body off its centre line and
   squeeze it out sideways once the contact normal at the pad's edge leans past the friction
@@ -53,20 +55,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..robots.spec import Gripper
 from .approach import APPROACH
-from .arm import OPEN
-from .handle_sweep import HANDLE_TILT, PAD_HALF_WIDTH
-from .scene import HANDLE_DEPTH, PAD_INSET, PRESS_HEIGHT, Block, Movable
+from .handle_sweep import HANDLE_TILT
+from .scene import HANDLE_DEPTH, PRESS_HEIGHT, Block, Movable
 
 # rad the hand may tilt off its approach axis and the step still take (measured, above)
 PICK_TILT = 0.1
 PRESS_TILT = 0.1
-# the Panda hand's geometry along its z from the grasp point: the fingertips reach 9.5 mm
-# beyond it (a press sent 9 mm short of a button's top touches it, 10 mm short does not:
+# The hand's geometry along its z from the grasp point is the gripper's data
+# (``Gripper.fingertip``, ``Gripper.palm_depth``): the Panda's fingertips reach 9.5 mm beyond
+# it (a press sent 9 mm short of a button's top touches it, 10 mm short does not:
 # benchmarks/capture.py --target tap; the finger meshes' bounding boxes, with Bullet's
-# margin, say 11.2), the palm stands 35 mm back (the hand mesh's bounding box)
-FINGERTIP = 0.0095
-PALM_DEPTH = 0.035
+# margin, say 11.2), its palm stands 35 mm back (the hand mesh's bounding box).
 
 
 @dataclass(frozen=True)
@@ -78,15 +79,17 @@ class Capture:
     twist: float | None = None  # rad about it (None: any, a round body)
 
     @classmethod
-    def of(cls, m: Movable) -> Capture:
+    def of(cls, m: Movable, gripper: Gripper) -> Capture:
+        """The region of ``gripper`` picking ``m``."""
         half = m.handle[1] / 2 if m.handle else m.radius
         across = (
             m.handle[0] / 2
             if m.handle
-            else m.radius * np.sin(np.arctan(m.friction)) + PAD_HALF_WIDTH
+            else m.radius * np.sin(np.arctan(m.friction)) + gripper.pad_half_width
         )
         twist = PICK_TILT if m.handle else None
-        return cls(OPEN - PAD_INSET - half, float(across), m.grasp_band, PICK_TILT, twist)
+        closing = gripper.opening / 2 - gripper.pad_inset - half
+        return cls(closing, float(across), m.grasp_band, PICK_TILT, twist)
 
     @property
     def centred(self) -> float:
@@ -129,21 +132,23 @@ class HandRegion:
     tilt: float  # rad the hand may tilt off its approach axis
 
     @classmethod
-    def of_handle(cls, bar: tuple[float, float, float]) -> HandRegion:
+    def of_handle(cls, bar: tuple[float, float, float], gripper: Gripper) -> HandRegion:
         """A drawer's handle bar of full size ``bar`` (standoff, length, thickness; x, y, z
-        of the world as the cabinet faces +x), gripped as ``KitchenSession.handle_targets``
-        sends the hand."""
+        of the world as the cabinet faces +x), gripped by ``gripper`` as
+        ``KitchenSession.handle_targets`` sends the hand."""
         standoff, length, thickness = bar
-        along = length / 2 + PAD_HALF_WIDTH
-        out = HANDLE_DEPTH + FINGERTIP / 2
-        deep = min(PALM_DEPTH, standoff) - HANDLE_DEPTH
+        along = length / 2 + gripper.pad_half_width
+        out = HANDLE_DEPTH + gripper.fingertip / 2
+        deep = min(gripper.palm_depth, standoff) - HANDLE_DEPTH
         return cls((-along, -thickness / 2, -out), (along, thickness / 2, deep), HANDLE_TILT)
 
     @classmethod
-    def of_button(cls, button: Block) -> HandRegion:
-        """A button pressed from above with the fingers closed (``button_target``)."""
-        hx, hy = button.size[0] / 2 + PAD_HALF_WIDTH, button.size[1] / 2 + PAD_HALF_WIDTH
-        return cls((-hx, -hy, -(FINGERTIP - PRESS_HEIGHT)), (hx, hy, APPROACH), PRESS_TILT)
+    def of_button(cls, button: Block, gripper: Gripper) -> HandRegion:
+        """A button pressed from above with ``gripper`` closed (``button_target``)."""
+        pad = gripper.pad_half_width
+        hx, hy = button.size[0] / 2 + pad, button.size[1] / 2 + pad
+        low = (-hx, -hy, -(gripper.fingertip - PRESS_HEIGHT))
+        return cls(low, (hx, hy, APPROACH), PRESS_TILT)
 
     @property
     def centred(self) -> float:
@@ -176,4 +181,4 @@ def tilt(rotation: np.ndarray, target_r: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip(np.einsum("ni,ni->n", rotation[:, :, 2], target_z), -1.0, 1.0))
 
 
-__all__ = ["FINGERTIP", "PALM_DEPTH", "Capture", "HandRegion", "tilt", "twist"]
+__all__ = ["Capture", "HandRegion", "tilt", "twist"]

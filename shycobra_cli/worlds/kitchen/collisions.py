@@ -39,7 +39,7 @@ def _path_reach(world: KitchenWorld, n: int, held, ends: tuple[int, int]):
     knots, each q0 + s (q1 - q0) + a fixed offset: moving q0 and q1 moves every state by no
     more, joint by joint, than the larger of the two moves, and a joint's move by Δ moves
     anything by at most its reach times |Δ| (``CollisionModel.joint_reach``)."""
-    reach = np.broadcast_to(world.arm.joint_reach(held), (n, 7))
+    reach = np.broadcast_to(world.arm.joint_reach(held), (n, world.arm.dof))
     return dict.fromkeys(ends, reach)
 
 

@@ -80,7 +80,7 @@ def grip(world: KitchenSession, station: str, obj: str, q, p, g) -> np.ndarray:
     the distance outside (m)."""
     target_p, target_r = world.arm.tcp_targets(obj, p, g)
     position, rotation = world.arm.tcp(q, station)
-    capture = Capture.of(world.movable(obj))
+    capture = Capture.of(world.movable(obj), world.arm.robot.gripper)
     turned = tilt(rotation, target_r)
     if capture.twist is None:  # a round body: the fingers close along the hand's own axis
         closing = rotation[:, :, 1]
@@ -192,7 +192,7 @@ def _handle_success(world: KitchenSession, drawer: str, q_closed, q_open, *, spr
     """The probability that both grips of the drawer's handle take: closed, and pulled out
     (each posture with its own joint noise)."""
     closed, opened = world.handle_targets(drawer)
-    region = HandRegion.of_handle(handle_bar(world.drawer(drawer))[1])
+    region = HandRegion.of_handle(handle_bar(world.drawer(drawer))[1], world.arm.robot.gripper)
     n = q_closed.shape[1]
     return region_success(world, q_closed, "cabinet", closed, region, spread.of(1, n)) * (
         region_success(world, q_open, "cabinet", opened, region, spread.of(2, n))
@@ -201,7 +201,7 @@ def _handle_success(world: KitchenSession, drawer: str, q_closed, q_open, *, spr
 
 def _press_success(world: KitchenSession, station: str, button: str, q, *, spread: Spread):
     """The probability that the press lands on the button's top face."""
-    region = HandRegion.of_button(world.scene.buttons[button])
+    region = HandRegion.of_button(world.scene.buttons[button], world.arm.robot.gripper)
     target = world.button_target(button)
     return region_success(world, q, station, target, region, spread.of(2, q.shape[1]))
 
@@ -221,7 +221,7 @@ def drawer_handle(world: KitchenSession, drawer: str, q_closed, q_open) -> np.nd
     ``HandRegion.of_handle``, and of the 0.3 rad the hand may tilt: 0 where the hand was
     sent, 4 mm at the region's edge, then 4 mm plus the distance outside; m)."""
     closed, opened = world.handle_targets(drawer)
-    region = HandRegion.of_handle(handle_bar(world.drawer(drawer))[1])
+    region = HandRegion.of_handle(handle_bar(world.drawer(drawer))[1], world.arm.robot.gripper)
     return np.maximum(
         _region_value(world, q_closed, "cabinet", closed, region),
         _region_value(world, q_open, "cabinet", opened, region),
@@ -256,7 +256,7 @@ def press_button(world: KitchenSession, station: str, button: str, q) -> np.ndar
     """At the station, the hand pointing down over the button, its closed fingertips on the
     top face and sent PRESS_HEIGHT above it: the use of the press's capture region
     (capture.py, ``HandRegion.of_button``, and of the 0.1 rad tilt; m, as Handle's)."""
-    region = HandRegion.of_button(world.scene.buttons[button])
+    region = HandRegion.of_button(world.scene.buttons[button], world.arm.robot.gripper)
     return _region_value(world, q, station, world.button_target(button), region)
 
 

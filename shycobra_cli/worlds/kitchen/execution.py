@@ -45,7 +45,6 @@ from .bullet import pb
 from .fixture_steps import FixtureSteps, fixture_of
 from .geometry import Frame
 from .object_steps import ObjectSteps, lets_go
-from .robot import ARM, FINGERS, OPEN
 from .session import KitchenSession
 
 COLLISION_LIMIT = 0.01  # m of penetration along an executed motion that counts as a crash
@@ -165,14 +164,7 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
         stopped = None
         for k in range(steps):
             target = along(path, min(1.0, (k + 1) / moving)) if stopped is None else stopped
-            pb.setJointMotorControlArray(
-                w.robot.body,
-                ARM,
-                pb.POSITION_CONTROL,
-                targetPositions=list(target),
-                forces=[500.0] * 7,
-                physicsClientId=w.client,
-            )
+            w.robot.drive_arm(target)
             pb.stepSimulation(physicsClientId=w.client)
             if guard and stopped is None and pushing(w.client, guard) > GUARD:
                 stopped = w.robot.arm()
@@ -200,24 +192,17 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
         end, _ = self.world.arm.tcp(reached[None], self.station)
         return float(np.linalg.norm(end[0] - hand[-1]))
 
-    def _open_fingers(self, width: float = OPEN) -> None:
-        """Each finger at ``width`` at once, and held there."""
-        self.world.robot.set_fingers(width)
-        self._hold_fingers(width)
+    def _open_fingers(self, drive: float | None = None) -> None:
+        """The gripper at the drive value ``drive`` (None: fully open) at once, and held
+        there."""
+        drive = self.world.robot.spec.gripper.open if drive is None else drive
+        self.world.robot.set_fingers(drive)
+        self._hold_fingers(drive)
 
-    def _hold_fingers(self, width: float, force: float | None = None) -> None:
-        """The fingers' motors driving each finger to ``width`` with ``force`` N (None:
-        PyBullet's default)."""
-        w = self.world
-        forces = {} if force is None else {"forces": [force] * 2}
-        pb.setJointMotorControlArray(
-            w.robot.body,
-            FINGERS,
-            pb.POSITION_CONTROL,
-            targetPositions=[width] * 2,
-            physicsClientId=w.client,
-            **forces,
-        )
+    def _hold_fingers(self, drive: float, force: float | None = None) -> None:
+        """The gripper's motors driving it to the drive value ``drive`` with ``force`` N a
+        joint (None: PyBullet's default)."""
+        self.world.robot.hold_fingers(drive, force)
 
     # ------------------------------------------------------------ one step
     def execute(self, step, values: dict[str, np.ndarray]) -> StepOutcome:

@@ -19,9 +19,7 @@ from ...language.syntax import Atom
 from .acceptance import KEPT, at_grip
 from .approach import FINGER_HOLD
 from .bullet import pb
-from .capture import FINGERTIP
 from .drawer_contents import in_drawer, slide_contents
-from .robot import FINGERS, OPEN
 from .session import KitchenSession
 
 CLOSE_STEPS = 120  # physics steps while the fingers close on a handle bar (0.5 s)
@@ -91,10 +89,11 @@ class FixtureSteps:
         on joint 5: four more misses on the same spot (cook, bench --seed 77 problem 2)."""
         w = self.world
         w.robot.set_arm(self.q)
-        self._hold_fingers(OPEN, FINGER_HOLD)
+        gripper = w.robot.spec.gripper
+        self._hold_fingers(gripper.open, FINGER_HOLD)
         if approach is not None:
             self._approach(approach, set(), "approach", {w.robot.body})
-        self._hold_fingers(0.0, FINGER_HOLD)
+        self._hold_fingers(gripper.closed, FINGER_HOLD)
         self._physics(CLOSE_STEPS, set(), "grasp")
         on = self._fingers_on_bar(drawer)
         if all(on):
@@ -114,7 +113,7 @@ class FixtureSteps:
         )
 
     def _fingers_on_bar(self, drawer: str) -> list[bool]:
-        """Whether each finger touches the drawer's handle bar (as the drawers are now):
+        """Whether each pad (``Gripper.pads``) touches the drawer's handle bar (as the drawers are now):
         a contact with the drawer inside the bar's zone (``KitchenSession.handle_zones``)."""
         w = self.world
         low, high = w.handle_zones()[list(w.scene.drawers).index(drawer)]
@@ -130,7 +129,7 @@ class FixtureSteps:
                     physicsClientId=w.client,
                 )
             )
-            for f in FINGERS
+            for f in w.robot.pads
         ]
 
     def _press(self, button: str, approach: np.ndarray | None) -> StepOutcome:
@@ -139,19 +138,21 @@ class FixtureSteps:
         w = self.world
         body = w.bodies.buttons[button]
         w.robot.set_arm(self.q)
-        w.robot.set_fingers(0.0)
-        self._hold_fingers(0.0, FINGER_HOLD)
+        closed = w.robot.spec.gripper.closed
+        w.robot.set_fingers(closed)
+        self._hold_fingers(closed, FINGER_HOLD)
         if approach is not None:
             self._approach(approach, set(), "approach", {w.robot.body})
         pb.performCollisionDetection(physicsClientId=w.client)
         touched = any(
             pb.getContactPoints(w.robot.body, body, linkIndexA=f, physicsClientId=w.client)
-            for f in FINGERS
+            for f in w.robot.pads
         )
         self._open_fingers()
         if touched:
             return StepOutcome()
-        tips = w.robot.tcp_pose(self.q)[0][2] - FINGERTIP  # the hand points down
+        # the hand points down: the fingertips reach below the tool point
+        tips = w.robot.tcp_pose(self.q)[0][2] - w.robot.spec.gripper.fingertip
         top = w.scene.buttons[button].top
         return StepOutcome(
             False,

@@ -23,7 +23,6 @@ from .geometry import (
     yaw_matrix,
 )
 from .motion import offsets_from_path, plan_path
-from .robot import HOME
 from .session import VIA_POINTS, KitchenSession
 
 # m ahead of the base (along the station's facing) that a side grasp reaches without folding
@@ -38,7 +37,8 @@ HANDLE_IK_TOLERANCE = 0.0024  # m of penetration an IK solution may have and sti
 @generator("conf", world="kitchen")
 def near_home(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """Postures around the folded home posture."""
-    return np.clip(HOME + 0.3 * rng.standard_normal((n, 7)), world.arm.lower, world.arm.upper)
+    arm = world.arm
+    return np.clip(arm.home + 0.3 * rng.standard_normal((n, arm.dof)), arm.lower, arm.upper)
 
 
 def _ik_rows(world: KitchenSession, rng, station: str, target_p, target_r) -> np.ndarray:
@@ -68,10 +68,11 @@ def _ik_fixed(
     again (a cached miss made every later plan of the run miss the handle the same way)."""
     if key not in world.ik_cache:
         arm = world.arm
-        rests = np.zeros((0, 7)) if starts is None else np.asarray(starts).reshape(-1, 7)
+        dof = arm.dof
+        rests = np.zeros((0, dof)) if starts is None else np.asarray(starts).reshape(-1, dof)
         tries = 5 * distinct
-        random = rng.uniform(arm.lower, arm.upper, (tries - 1, 7))
-        near = np.concatenate([rests, HOME[None], random])
+        random = rng.uniform(arm.lower, arm.upper, (tries - 1, dof))
+        near = np.concatenate([rests, arm.home[None], random])
         position, quaternion = target
         k = len(near)
         rotation = np.broadcast_to(matrix_from_quaternion(quaternion), (k, 3, 3))
@@ -275,7 +276,7 @@ def any_traj(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.nd
     """Via-point offsets from the straight joint-space line: half straight, half bent by
     N(0, 0.3²) rad."""
     size = rng.choice([0.0, 0.3], size=(n, 1))
-    return size * rng.standard_normal((n, 7 * VIA_POINTS))
+    return size * rng.standard_normal((n, world.arm.dof * VIA_POINTS))
 
 
 PLANNED = 2  # RRT-Connect paths per generator call; the other samples perturb them
@@ -300,7 +301,7 @@ def _planned(world: KitchenSession, rng, n: int, q0s, q1s, free: FreeSpace) -> n
     axis where that is free, else straight where the straight line is free, else from
     RRT-Connect; planned for a few (q0, q1) rows, the rest perturbed copies (offsets transfer
     between nearby end configurations)."""
-    dim = 7 * VIA_POINTS
+    dim = world.arm.dof * VIA_POINTS
     plans = []
     for k in rng.choice(n, size=min(n, PLANNED), replace=False):
         guided = _retreat_approach(world, rng, q0s[k], q1s[k], free)
@@ -330,11 +331,11 @@ class FreeSpace:
     held: tuple[str, np.ndarray] | None = None
 
     def states(self, qs: np.ndarray) -> np.ndarray:
-        """Which of the configurations (S, 7) are clear."""
+        """Which of the configurations (S, dof) are clear."""
         return self._depth(np.asarray(qs, dtype=float)) < ARM_CLEARANCE
 
     def all(self, qs: np.ndarray) -> bool:
-        """Whether the whole path (S, 7) is clear."""
+        """Whether the whole path (S, dof) is clear."""
         return bool(self._depth(np.asarray(qs, dtype=float)[None])[0] < ARM_CLEARANCE)
 
     @cached_property

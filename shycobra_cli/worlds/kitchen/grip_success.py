@@ -76,7 +76,7 @@ def grip_success(world: KitchenSession, station: str, obj: str, q, p, g, *, spre
         target_jacobian(world, obj, p, g), spread.of(3, p.shape[1])
     )
     cov_turn = propagated(angular, cov_q)
-    capture = Capture.of(world.movable(obj))
+    capture = Capture.of(world.movable(obj), world.arm.robot.gripper)
     offset = position - target_p
     closing, across = capture.axes(
         rotation[:, :, 1] if capture.twist is None else target_r[:, :, 1]

@@ -27,7 +27,6 @@ HANDLE_GRASP = np.array([0.5, 0.5, 0.5, 0.5])
 GRIP_ROTATION = matrix_from_quaternion(HANDLE_GRASP)
 # rad the hand may tilt off a handle grip's approach axis and the grip still take (capture.py)
 HANDLE_TILT = 0.3
-PAD_HALF_WIDTH = 0.0085  # m: a Panda finger's pad is 17 mm wide at its tip (its mesh)
 
 
 def turned_from_grip(rotation: np.ndarray) -> np.ndarray:
@@ -40,13 +39,17 @@ def turned_from_grip(rotation: np.ndarray) -> np.ndarray:
     return np.maximum(tilt, np.minimum(twist, np.pi - twist))
 
 
-def straddles(offset: np.ndarray, half: np.ndarray, turned: np.ndarray) -> np.ndarray:
+def straddles(
+    offset: np.ndarray, half: np.ndarray, turned: np.ndarray, pad_half_width: float
+) -> np.ndarray:
     """Whether hands straddle a bar (N,): turned as a grip (``turned`` ≤ HANDLE_TILT) with
     the grasp point's ``offset`` (N, 3) from the bar's centre, in the bar's axes (standoff,
     length, thickness; ``half`` its half extents), within the bar's length (and the pads'
-    half width beyond its ends, as the grip's capture region) and thickness — the bar
+    half width, ``Gripper.pad_half_width``, beyond its ends, as the grip's capture region)
+    and thickness — the bar
     between the open fingers, however far along the approach axis."""
-    across = (np.abs(offset[:, 1]) <= half[1] + PAD_HALF_WIDTH) & (np.abs(offset[:, 2]) <= half[2])
+    along = np.abs(offset[:, 1]) <= half[1] + pad_half_width
+    across = along & (np.abs(offset[:, 2]) <= half[2])
     return across & (turned <= HANDLE_TILT)
 
 
@@ -54,7 +57,6 @@ __all__ = [
     "GRIP_ROTATION",
     "HANDLE_GRASP",
     "HANDLE_TILT",
-    "PAD_HALF_WIDTH",
     "straddles",
     "turned_from_grip",
 ]

@@ -66,7 +66,7 @@ def in_hand_offset(
     hand_p, hand_r = arm.tcp(q[None], station)
     d = np.asarray(seen[:3], float) - expected[0]
     steps = q + JACOBIAN_STEP * np.eye(len(q))
-    jacobian = (arm.tcp(steps, station)[0] - hand_p).T / JACOBIAN_STEP  # (3, 7)
+    jacobian = (arm.tcp(steps, station)[0] - hand_p).T / JACOBIAN_STEP  # (3, dof)
     cov = np.asarray(seen_covariance, float) + joint_std**2 * jacobian @ jacobian.T
     cov += REPEATABILITY**2 * np.eye(3)
     xy = d[:2]

@@ -18,7 +18,6 @@ import numpy as np
 from ...plugins import constraint
 from ..via_points import dense_path
 from .approach import APPROACH
-from .arm import OPEN
 from .collisions import PENETRATION_CAP
 from .session import KitchenSession
 
@@ -52,20 +51,22 @@ def _riding(world: KitchenSession, station: str, carrier: str, g, q0, p2) -> np.
 
 def _at_hand(world: KitchenSession, obj2: str, p2: np.ndarray, hand: np.ndarray) -> np.ndarray:
     """(M,) whether the grasp point ``hand`` (M, 3) lies inside the object at p2 (a solid
-    body's cylinder; a carrier's handle, within the open fingers' reach OPEN of it): the
+    body's cylinder; a carrier's handle, within the open pads' reach of it, half the
+    gripper's ``opening``): the
     hand has it between its fingers — the object a pick ends on, or a placement released
     where the next motion starts. A hand over a carrier's floor holds what stands on it."""
     m = world.movable(obj2)
+    reach = world.arm.robot.gripper.opening / 2
     c, s = np.cos(p2[:, 3]), np.sin(p2[:, 3])
     d = hand - p2[:, :3]
     x, y = c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]
     if m.handle is not None:
         length, thickness, top = m.handle
         return (
-            (np.abs(x) <= length / 2 + OPEN)
-            & (np.abs(y) <= thickness / 2 + OPEN)
+            (np.abs(x) <= length / 2 + reach)
+            & (np.abs(y) <= thickness / 2 + reach)
             & (d[:, 2] >= 0.0)
-            & (d[:, 2] <= top + OPEN)
+            & (d[:, 2] <= top + reach)
         )
     return (np.hypot(x, y) <= m.radius) & (d[:, 2] >= 0.0) & (d[:, 2] <= m.height)
 
@@ -100,7 +101,7 @@ def _clear(world, station, drawer, obj2, p2, q0, t, q1, held=None, g=None):
     p2 = p2[rows]
     held_g = None if held is None else np.asarray(held[1])[rows]
     n, s, _ = paths.shape
-    hand = world.arm.tcp(paths.reshape(-1, 7), station)[0].reshape(n, s, 3)
+    hand = world.arm.tcp(paths.reshape(n * s, -1), station)[0].reshape(n, s, 3)
     start, end = _at_hand(world, obj2, p2, hand[:, 0]), _at_hand(world, obj2, p2, hand[:, -1])
     depth = np.zeros(n)
     whole = np.flatnonzero(~start & ~end)
@@ -111,7 +112,7 @@ def _clear(world, station, drawer, obj2, p2, q0, t, q1, held=None, g=None):
         )
     ends = np.flatnonzero(start | end)
     if len(ends):  # state by state, the end states' depths subtracted in their approaches
-        flat = paths[ends].reshape(-1, 1, 7)
+        flat = paths[ends].reshape(-1, 1, world.arm.dof)
         poses = np.repeat(p2[ends], s, axis=0)
         points = None if held is None else (held[0], np.repeat(held_g[ends], s, axis=0))
         arm = world.arm

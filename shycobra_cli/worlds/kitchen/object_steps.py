@@ -24,7 +24,6 @@ from .bullet import pb
 from .capture import Capture
 from .geometry import Frame
 from .in_hand import corrected_placement, held_depth, in_hand_offset
-from .robot import FINGERS, OPEN
 from .scene import RELEASE_OPENING
 from .session import KitchenSession
 
@@ -117,16 +116,17 @@ class ObjectSteps:
         w = self.world
         self.grasps += 1
         if f"grasp:{self.grasps}" in self.faults:
-            fault = np.r_[FAULT_OFFSET, np.zeros(6)]
+            fault = np.r_[FAULT_OFFSET, np.zeros(w.arm.dof - 1)]
             self.q = self.q + fault
             approach = None if approach is None else approach + fault
         w.robot.set_arm(self.q)
-        w.robot.set_fingers(OPEN)
+        gripper = w.robot.spec.gripper
+        w.robot.set_fingers(gripper.open)
         body = w.bodies.movables[obj]
         moving = {obj, *(r for r, _ in self.riders.get(obj, []))}
         before = w.object_frame(obj)
         if approach is not None:
-            self._hold_fingers(OPEN, FINGER_HOLD)
+            self._hold_fingers(gripper.open, FINGER_HOLD)
             short = self._approach(approach, moving, "approach", {w.robot.body})
             if short > STOPPED_SHORT:  # the reflex stopped it: the fingers do not close
                 why = f"the approach stopped {1000 * short:.0f} mm short, a finger on it"
@@ -134,11 +134,11 @@ class ObjectSteps:
                 return self._dropped(obj, why, moving, disturbed=False, felt=felt)
         off = np.linalg.norm((before.inverse() * Frame.of(*w.robot.tcp_pose(self.q))).position[:2])
         closing = w.object_frame(obj)
-        self._hold_fingers(0.0, w.movable(obj).grip_force)
+        self._hold_fingers(gripper.closed, w.movable(obj).grip_force)
         self._physics(GRASP_STEPS, moving, "grasp")
         touching = [
             bool(pb.getContactPoints(w.robot.body, body, linkIndexA=f, physicsClientId=w.client))
-            for f in FINGERS
+            for f in w.robot.pads
         ]
         if not all(touching):
             fingers = "no finger" if not any(touching) else "one finger"
@@ -193,7 +193,7 @@ class ObjectSteps:
         closing = rotation[0, :, 1].copy()
         closing[2] = 0.0
         closing /= max(float(np.linalg.norm(closing)), 1e-12)
-        clearance = Capture.of(m).closing
+        clearance = Capture.of(m, w.arm.robot.gripper).closing
         spread = max(self.noise.joint_std * float(np.linalg.norm(w.arm.joint_reach())), 1e-4)
 
         def likelihood(poses: np.ndarray) -> np.ndarray:
@@ -260,7 +260,7 @@ class ObjectSteps:
             w.place_object(obj, frame.position, frame.quaternion)
             w.place_load(obj, self.riders.get(obj, []))  # the load rises with it, not into it
         self.held = None
-        self._open_fingers(min(OPEN, float(w.robot.fingers().max()) + RELEASE_OPENING))
+        self._open_fingers(w.robot.spec.gripper.opened_by(w.robot.drive(), RELEASE_OPENING))
         self._physics(SETTLE_STEPS, {obj, *load}, "settle")
         pose = w.object_pose(obj)
         place = next(a for pos, a in literals(step.action.effect) if pos and a.predicate == "at")

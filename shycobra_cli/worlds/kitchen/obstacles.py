@@ -14,7 +14,7 @@ from .scene import BASE_HEIGHT, Block, Scene, Station, container_parts, counter_
 # touch a drawer's handle bar (it grasps it), not the drawer's floor and walls
 FIXED, DRAWER, BASE, HANDLE = 0, 1, 2, 3
 FLOOR_DEPTH = 0.1  # the floor as a box this thick below z = 0
-BASE_HALF = (0.25, 0.25, BASE_HEIGHT / 2)  # the mobile base (``robot.Panda.load``)
+BASE_HALF = (0.25, 0.25, BASE_HEIGHT / 2)  # the mobile base (``robot.BulletArm.load``)
 
 
 def _boxes(parts: list[tuple[tuple, tuple]], group: int) -> Boxes:
@@ -66,17 +66,22 @@ def handle_boxes(scene: Scene, drawer: str | None) -> Boxes:
     return _boxes(parts, HANDLE)
 
 
-def base_box() -> Boxes:
-    """The mobile base under the arm, in the arm's root frame (link0 stands on its top)."""
-    return _boxes([((0.0, 0.0, -BASE_HALF[2]), tuple(2 * h for h in BASE_HALF))], BASE)
+def base_box(mount: np.ndarray) -> Boxes:
+    """The mobile base under the arm, in the arm's root frame: the root stands ``mount``
+    (m, the base's frame) from the base's top centre (``RobotSpec.mount``)."""
+    centre = tuple(np.array([0.0, 0.0, -BASE_HALF[2]]) - mount)
+    return _boxes([(centre, tuple(2 * h for h in BASE_HALF))], BASE)
 
 
-def root_frame(station: Station) -> tuple[np.ndarray, np.ndarray]:
+def root_frame(station: Station, mount: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(rotation, translation) taking world points into the arm's root frame at the
-    station: the root (link0) stands on the base, BASE_HEIGHT up, turned by the yaw."""
+    station: the base's top centre BASE_HEIGHT up, turned by the yaw, the root ``mount``
+    from it in the base's frame (``RobotSpec.mount``)."""
     c, s = np.cos(station.yaw), np.sin(station.yaw)
     to_world = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     origin = np.array([station.x, station.y, BASE_HEIGHT])
+    if mount.any():
+        origin = origin + to_world @ mount
     return to_world.T, -to_world.T @ origin
 
 

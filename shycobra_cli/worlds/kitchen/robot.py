@@ -1,7 +1,10 @@
-"""The Franka Panda (from pybullet_data) on a mobile base: kinematics, IK and collision checks.
+"""The robot (a ``RobotSpec``: its URDF, from pybullet_data for the Panda) on a mobile base
+in PyBullet: kinematics, IK, the gripper's joints, collision checks.
 
 The base stands at a station's pose (chosen per region, see the scene); a configuration is the
-7 arm joint angles. Collision checks set the joints with ``resetJointStatesMultiDof``, call
+arm's joint angles (the robot's DOF). The gripper is one drive value: every coupled joint is
+set to, and driven towards, its multiplier times it (PyBullet does not enforce a URDF's mimic
+joints, so each is driven). Collision checks set the joints with ``resetJointStatesMultiDof``, call
 ``performCollisionDetection`` and read the contact points: self-collision is on, with adjacent
 links, the finger pair and the hand-finger pairs filtered out. This is the physics and the
 oracle the batched model (``arm.KitchenArm``) is tested against; inference does not call it.
@@ -13,22 +16,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arm import ARM, FINGERS, HAND, HOME, IGNORED_PAIRS, OPEN, TCP, URDF
+from ..robots.spec import RobotSpec
 from .bullet import pb
 from .scene import BASE_HEIGHT, Station
 
+ARM_FORCE = 500.0  # N·m (N) each arm joint's motor drives with in physics
+
 
 @dataclass
-class Panda:
+class BulletArm:
     client: int
     body: int
     base: int
     lower: np.ndarray
     upper: np.ndarray
+    spec: RobotSpec
     station: Station | None = None
 
     @classmethod
-    def load(cls, client: int) -> Panda:
+    def load(cls, client: int, spec: RobotSpec) -> BulletArm:
         half = [0.25, 0.25, BASE_HEIGHT / 2]
         col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=client)
         vis = pb.createVisualShape(
@@ -40,22 +46,33 @@ class Panda:
         # self-collision between every pair of links but parent and child (Bullet's default)
         # and IGNORED_PAIRS; EXCLUDE_ALL_PARENTS would exclude every pair of a serial chain
         body = pb.loadURDF(
-            URDF,
+            str(spec.urdf),
             [0, 0, BASE_HEIGHT],
             useFixedBase=True,
             flags=pb.URDF_USE_SELF_COLLISION,
             physicsClientId=client,
         )
-        for a, b in sorted(IGNORED_PAIRS):
+        for a, b in sorted(spec.ignored_link_pairs):
             pb.setCollisionFilterPair(body, body, a, b, 0, physicsClientId=client)
         # link0 stands on the base; every other link is checked against it
         pb.setCollisionFilterPair(body, base, -1, -1, 0, physicsClientId=client)
-        lower = np.array([pb.getJointInfo(body, j, physicsClientId=client)[8] for j in ARM])
-        upper = np.array([pb.getJointInfo(body, j, physicsClientId=client)[9] for j in ARM])
-        robot = cls(client, body, base, lower, upper)
-        robot.set_arm(HOME)
-        robot.set_fingers(OPEN)
+        arm = spec.arm_joints
+        lower = np.array([pb.getJointInfo(body, j, physicsClientId=client)[8] for j in arm])
+        upper = np.array([pb.getJointInfo(body, j, physicsClientId=client)[9] for j in arm])
+        robot = cls(client, body, base, lower, upper, spec)
+        robot.set_arm(spec.home)
+        robot.set_fingers(spec.gripper.open)
         return robot
+
+    @property
+    def _touching(self) -> tuple[int, ...]:
+        """The hand and the pads: the links that may touch a handle bar."""
+        return (self.spec.hand_link, *self.spec.pad_links)
+
+    @property
+    def pads(self) -> tuple[int, ...]:
+        """The links whose contacts are the gripper's touch (``Gripper.pads``)."""
+        return self.spec.pad_links
 
     # ------------------------------------------------------------ state
     def set_station(self, station: Station) -> None:
@@ -63,12 +80,15 @@ class Panda:
         pb.resetBasePositionAndOrientation(
             self.base, [station.x, station.y, BASE_HEIGHT / 2], orn, physicsClientId=self.client
         )
-        # PyBullet places a base by its inertial frame, 5 cm above panda_link0's frame: offset
-        # it so that link0's frame — the arm's root — stands on the base's top, BASE_HEIGHT up
+        # PyBullet places a base by its inertial frame (5 cm above panda_link0's frame):
+        # offset it so that the root link's frame stands ``mount`` from the base's top centre
         inertial = np.array(pb.getDynamicsInfo(self.body, -1, physicsClientId=self.client)[3])
         c, s = np.cos(station.yaw), np.sin(station.yaw)
-        offset = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ inertial
+        turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        offset = turn @ inertial
         root = np.array([station.x, station.y, BASE_HEIGHT])
+        if self.spec.mount.any():
+            root = root + turn @ self.spec.mount
         pb.resetBasePositionAndOrientation(
             self.body, (root + offset).tolist(), orn, physicsClientId=self.client
         )
@@ -76,22 +96,62 @@ class Panda:
 
     def set_arm(self, q) -> None:
         pb.resetJointStatesMultiDof(
-            self.body, ARM, [[float(v)] for v in q], physicsClientId=self.client
+            self.body, list(self.spec.arm_joints), [[float(v)] for v in q],
+            physicsClientId=self.client,
+        )  # fmt: skip
+
+    def drive_arm(self, target) -> None:
+        """The arm's motors driving towards ``target`` (position control, ARM_FORCE each)."""
+        pb.setJointMotorControlArray(
+            self.body,
+            list(self.spec.arm_joints),
+            pb.POSITION_CONTROL,
+            targetPositions=list(target),
+            forces=[ARM_FORCE] * self.spec.dof,
+            physicsClientId=self.client,
         )
 
-    def set_fingers(self, width: float) -> None:
+    def set_fingers(self, drive: float) -> None:
+        """Every gripper joint at its multiplier × the drive value, at once."""
+        values = self.spec.gripper_values(drive)
         pb.resetJointStatesMultiDof(
-            self.body, FINGERS, [[width], [width]], physicsClientId=self.client
+            self.body, list(values), [[v] for v in values.values()], physicsClientId=self.client
+        )
+
+    def hold_fingers(self, drive: float, force: float | None = None) -> None:
+        """Every gripper joint's motor driving it to its multiplier × the drive value, with
+        ``force`` N each (None: PyBullet's default)."""
+        values = self.spec.gripper_values(drive)
+        forces = {} if force is None else {"forces": [force] * len(values)}
+        pb.setJointMotorControlArray(
+            self.body,
+            list(values),
+            pb.POSITION_CONTROL,
+            targetPositions=list(values.values()),
+            physicsClientId=self.client,
+            **forces,
         )
 
     def fingers(self) -> np.ndarray:
+        """The gripper's joints' values, in the order ``Gripper.joints`` names them."""
+        joints = list(self.spec.gripper_joints)
         return np.array(
-            [s[0] for s in pb.getJointStates(self.body, FINGERS, physicsClientId=self.client)]
+            [s[0] for s in pb.getJointStates(self.body, joints, physicsClientId=self.client)]
         )
 
+    def drive(self) -> float:
+        """The gripper's drive value now: the most open of its joints' values over their
+        multipliers (a joint whose multiplier is 0 says nothing)."""
+        gripper, values = self.spec.gripper, self.fingers()
+        multipliers = np.array(list(self.spec.gripper_joints.values()))
+        some = multipliers != 0
+        drives = values[some] / multipliers[some]
+        return float(drives.max() if gripper.open >= gripper.closed else drives.min())
+
     def arm(self) -> np.ndarray:
+        joints = list(self.spec.arm_joints)
         return np.array(
-            [s[0] for s in pb.getJointStates(self.body, ARM, physicsClientId=self.client)]
+            [s[0] for s in pb.getJointStates(self.body, joints, physicsClientId=self.client)]
         )
 
     # ------------------------------------------------------------ kinematics
@@ -104,9 +164,10 @@ class Panda:
     def tcp_link(self) -> tuple[tuple, tuple]:
         """World position and quaternion of the grasp point where the arm is now."""
         state = pb.getLinkState(
-            self.body, TCP, computeForwardKinematics=True, physicsClientId=self.client
-        )
-        return state[4], state[5]
+            self.body, self.spec.tcp_link, computeForwardKinematics=True,
+            physicsClientId=self.client,
+        )  # fmt: skip
+        return tool_point(state[4], state[5], self.spec.tool.xyz), state[5]
 
     def tcp_poses(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         pos = np.empty((len(qs), 3))
@@ -127,18 +188,20 @@ class Panda:
     ):
         """IK by PyBullet's damped least squares from rest postures (``near`` first, if given,
         else the home posture, then random ones), clipped to the joint limits and verified by
-        forward kinematics. With ``accept`` (q -> bool, e.g. collision-free), a solution it
+        forward kinematics. PyBullet's IK moves a link's origin: the target given it is where
+        that link must be for the tool point to reach ``position``. With ``accept`` (q -> bool, e.g. collision-free), a solution it
         rejects counts as a miss by ``tol`` and the restarts go on. Returns (q, error)."""
         best_q, best_err = None, np.inf
         ranges = (self.upper - self.lower).tolist()
+        link_target = tool_point(position, orientation, -self.spec.tool.xyz)
         for k in range(restarts):
-            first = HOME if near is None else np.asarray(near)
+            first = self.spec.home if near is None else np.asarray(near)
             rest = first if k == 0 else rng.uniform(self.lower, self.upper)
             self.set_arm(rest)
             sol = pb.calculateInverseKinematics(
                 self.body,
-                TCP,
-                list(position),
+                self.spec.tcp_link,
+                list(link_target),
                 list(orientation),
                 lowerLimits=self.lower.tolist(),
                 upperLimits=self.upper.tolist(),
@@ -148,7 +211,7 @@ class Panda:
                 residualThreshold=1e-5,
                 physicsClientId=self.client,
             )
-            q = np.clip(np.array(sol[:7]), self.lower, self.upper)
+            q = np.clip(np.array(sol[: self.spec.dof]), self.lower, self.upper)
             pos, orn = self.tcp_pose(q)
             err = np.linalg.norm(pos - position) + 0.05 * quaternion_angle(orn, orientation)
             if err < tol and accept is not None and not accept(q):
@@ -184,7 +247,7 @@ class Panda:
         for c in pb.getContactPoints(bodyA=self.body, physicsClientId=self.client):
             if c[2] in ignore:
                 continue
-            if c[2] == touchable and c[4] >= 0 and c[3] in (HAND, *FINGERS):
+            if c[2] == touchable and c[4] >= 0 and c[3] in self._touching:
                 at = np.asarray(c[6])
                 if zones is None or np.any(np.all((zones[:, 0] <= at) & (at <= zones[:, 1]), 1)):
                     continue
@@ -192,13 +255,23 @@ class Panda:
         return deepest
 
     def body_penetration(self, body: int, ignore: set[int]) -> float:
-        """Deepest penetration of ``body`` into anything but ``ignore`` (and the robot's hand)."""
+        """Deepest penetration of ``body`` into anything but ``ignore`` (and the links that
+        hold it, ``holds_with``)."""
         deepest = 0.0
+        holding = self.spec.holding_links
         for c in pb.getContactPoints(bodyA=body, physicsClientId=self.client):
-            if c[2] in ignore or (c[2] == self.body and c[4] >= HAND - 1):
+            if c[2] in ignore or (c[2] == self.body and c[4] in holding):
                 continue
             deepest = max(deepest, -c[8])
         return deepest
+
+
+def tool_point(position, orientation, xyz: np.ndarray) -> tuple:
+    """The point ``xyz`` of the frame at ``position`` / ``orientation`` (x, y, z, w), world."""
+    if not np.any(xyz):
+        return tuple(position)
+    rotation = np.array(pb.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+    return tuple(np.asarray(position, dtype=float) + rotation @ xyz)
 
 
 def quaternion_angle(a, b) -> float:

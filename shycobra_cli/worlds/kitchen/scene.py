@@ -22,9 +22,8 @@ RELEASE_HEIGHT = 0.003
 # m each finger opens by to let go of what it holds (both the validation and the executor):
 # flung wide open at once, the inner finger of a hand holding the tray's rim hit the load
 RELEASE_OPENING = 0.01
-PAD_INSET = 0.001  # m a finger's joint stays beyond the surface it presses (measured: 5.1 mm on a 4 mm half-rim)
-# top of the mobile base, where the Panda's link0 frame sits (PyBullet places a base by its
-# inertial frame, 5 cm above link0's: robot.py places it so the arm stands on the base)
+# top of the mobile base, where the robot's root link frame stands (``RobotSpec.mount`` from
+# its centre: robot.py places the arm so)
 BASE_HEIGHT = 0.40
 HANDLE_STANDOFF = 0.06  # a drawer's handle bar reaches this far out of its front
 HANDLE_DEPTH = 0.01  # m the hand's grasp point is sent in from a handle bar's end
@@ -110,11 +109,11 @@ class Movable:
     # where loads stand, (x, y, radius) in the object's frame (None: anywhere on its top)
     load_area: tuple[float, float, float] | None = None
 
-    @property
-    def held_opening(self) -> float:
-        """Each finger's joint position (m) when the hand holds the object: across its
-        handle if it has one, across the body otherwise."""
-        return (self.handle[1] / 2 if self.handle else self.radius) + PAD_INSET
+    def held_opening(self, pad_inset: float) -> float:
+        """Each pad's distance (m) from the hand's centre line when the hand holds the
+        object, a pad staying ``pad_inset`` beyond the surface (``Gripper.pad_inset``):
+        across its handle if it has one, across the body otherwise."""
+        return (self.handle[1] / 2 if self.handle else self.radius) + pad_inset
 
     @property
     def load_height(self) -> float:

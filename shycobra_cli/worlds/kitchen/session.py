@@ -14,13 +14,16 @@ from typing import Self
 import numpy as np
 
 from ...errors import InputError
+from ..robots.registry import DEFAULT
+from ..robots.registry import robot as registered_robot
+from ..robots.spec import RobotSpec
 from .arm import DOWN, KitchenArm, grasp_frames
 from .builder import Bodies, build, new_workdir
 from .bullet import connect, pb
 from .geometry import Frame, matrix_from_quaternion, quaternion_from_matrix, yaw_matrix
 from .handle_sweep import HANDLE_GRASP
 from .obstacles import handle_boxes
-from .robot import Panda
+from .robot import BulletArm
 from .scene import (
     HANDLE_DEPTH,
     HANDLE_STANDOFF,
@@ -31,7 +34,7 @@ from .scene import (
     default_scene,
 )
 
-# a kitchen trajectory: 2 via points x 7 joints, offsets from the straight line
+# a kitchen trajectory: 2 via points x the arm's joints, offsets from the straight line
 VIA_POINTS = 2
 # m beyond a handle bar's faces where the hand's contacts with it do not count (PyBullet
 # reports a contact's point on the surface, to within its few-millimetre contact margin)
@@ -51,7 +54,7 @@ class KitchenSession:
     arm: KitchenArm
     client: int
     bodies: Bodies
-    robot: Panda
+    robot: BulletArm
     _workdir: object = field(repr=False, default=None)
     # IK solutions for fixed targets (handles, buttons)
     ik_cache: dict = field(default_factory=dict)
@@ -71,14 +74,22 @@ class KitchenSession:
 
     # ------------------------------------------------------------ construction
     @classmethod
-    def create(cls, scene: Scene | None = None, poses=None, gui: bool = False) -> Self:
+    def create(
+        cls,
+        scene: Scene | None = None,
+        poses=None,
+        gui: bool = False,
+        robot: RobotSpec | None = None,
+    ) -> Self:
+        """The kitchen with ``robot`` (default: the registry's DEFAULT) on its base."""
         scene = scene or default_scene()
+        spec = robot or registered_robot(DEFAULT)
         workdir = new_workdir()
         client = connect(gui)
         bodies = build(client, scene, poses or dict(scene.start_poses), Path(workdir.name))
-        robot = Panda.load(client)
-        robot.set_station(scene.stations["start"])
-        world = cls(scene, KitchenArm.load(scene), client, bodies, robot, workdir)
+        arm = BulletArm.load(client, spec)
+        arm.set_station(scene.stations["start"])
+        world = cls(scene, KitchenArm.load(scene, spec), client, bodies, arm, workdir)
         weakref.finalize(world, _shutdown, client, workdir)
         return world
 

@@ -2,7 +2,9 @@
 cannot use, refused at their place before any PyBullet body is built.
 
 The section holds ``(object NAME :at (x y z yaw))`` entries: the true pose of a movable (the
-robot only has the belief). Refused: an entry of another form or with other keywords, a name
+robot only has the belief), and at most one ``(robot NAME)``: the registered robot on the
+mobile base (``robots/registry.py``; default: the Panda). Refused: a robot not registered, a
+second robot entry, an entry of another form or with other keywords, a name
 that is not one of the scene's movables, a name given twice, an ``:at`` that is not the four
 numbers of a kitchen pose, and poses — there, and every belief over a pose object (a known
 value, a Gaussian's mean, a uniform box, each sample) — outside the kitchen: beyond the
@@ -15,11 +17,12 @@ from __future__ import annotations
 import numpy as np
 
 from ...language.syntax import Problem, WorldSpec
+from ..robots.registry import robot_names
 from ..values import SpecReader, check_beliefs_inside
 from .scene import Scene, default_scene
 
 POSE_DIMENSION = 4  # x y z yaw: the kitchen domain's (pose 4)
-_ENTRIES = {"object": (True, ("at",), ())}
+_ENTRIES = {"object": (True, ("at",), ()), "robot": (True, (), ())}
 
 
 def kitchen_extent(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
@@ -42,6 +45,12 @@ def check_kitchen_spec(spec: WorldSpec, problem: Problem, scene: Scene | None = 
     low, high = kitchen_extent(scene)
     for raw in spec.entries:
         entry = reader.entry(raw, _ENTRIES)
+        if entry.kind == "robot":
+            reader.once(entry.name, "the robot", key="(robot)")
+            if entry.name not in robot_names():
+                known = ", ".join(robot_names())
+                raise reader.error(f"unknown robot '{entry.name}' (known: {known})", raw[1])
+            continue
         if entry.name not in scene.movables:
             raise reader.error(
                 f"unknown object '{entry.name}' (the kitchen's movables: "

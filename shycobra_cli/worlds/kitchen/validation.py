@@ -17,7 +17,6 @@ from .bullet import pb
 from .capture import Capture
 from .drawer_contents import slide_contents
 from .geometry import Frame, matrix_from_quaternion
-from .robot import OPEN
 from .scene import RELEASE_OPENING
 from .session import KitchenSession
 
@@ -68,7 +67,7 @@ class ValidationReport:
 
 @dataclass(frozen=True)
 class Motion:
-    """A motion as the replay checked it: step k's states (S, 7) at the station, the drawers
+    """A motion as the replay checked it: step k's states (S, dof) at the station, the drawers
     as ``drawer`` says, holding ``held`` = (object, grasp) or nothing, with ``load`` riding on
     the held carrier, and the deepest penetration physics found at each state (S,)."""
 
@@ -194,7 +193,7 @@ def _capture_margin(world: KitchenSession, obj: str, q, g) -> float:
     hand at q is (negative: outside), measured as ``pick_miss`` says."""
     pos, quaternion = world.robot.tcp_pose(q)
     target, target_q = world.tcp_target(obj, world.object_pose(obj), g)
-    capture = Capture.of(world.movable(obj))
+    capture = Capture.of(world.movable(obj), world.arm.robot.gripper)
     axes = quaternion if capture.twist is None else target_q
     closing = matrix_from_quaternion(axes)[:, 1]
     return float(capture.margin((pos - target)[None], closing[None], np.array([g[1]]))[0])
@@ -222,7 +221,7 @@ def _as_state(q: np.ndarray) -> np.ndarray:
 
 
 def _fine_states(q0, t, q1) -> np.ndarray:
-    """(M, S, 7) the states validation checks along each path (M, ·)."""
+    """(M, S, dof) the states validation checks along each path (M, ·)."""
     return dense_path(q0, t, q1, per_segment=FINE_STATES)
 
 
@@ -235,7 +234,7 @@ def _picked(step, env) -> str | None:
 
 
 def _fine_path_depths(world: KitchenSession, q0, t, q1, held, load, station: str, picked=None):
-    """The path's states (S, 7), the deepest penetration (S,) at each, of the arm, the held
+    """The path's states (S, dof), the deepest penetration (S,) at each, of the arm, the held
     object and what rides on it, into the kitchen and into every other movable — but the
     object ``picked`` in the pick's last APPROACH m, where the fingers close around it (the
     approach the executor drives in physics) — and the state that approach starts at."""
@@ -292,11 +291,13 @@ def _release(world: KitchenSession, k: int, name: str, obj: str, g, q, p, load) 
     world.place_load(obj, load)
     expected = {o: world.object_bottom(o) for o, _ in load}
     expected[obj] = np.asarray(p[:3])
-    world.robot.set_fingers(min(OPEN, world.movable(obj).held_opening + RELEASE_OPENING))
+    gripper = world.robot.spec.gripper
+    held = world.movable(obj).held_opening(gripper.pad_inset)
+    world.robot.set_fingers(gripper.drive_at(held + RELEASE_OPENING))
     world.solid()  # every movable collides in physics
     for _ in range(SETTLE_STEPS):
         pb.stepSimulation(physicsClientId=world.client)
-    world.robot.set_fingers(OPEN)  # as inference checks the hand: open
+    world.robot.set_fingers(gripper.open)  # as inference checks the hand: open
     issues = []
     for o, where in expected.items():
         drift = float(np.linalg.norm(world.object_bottom(o) - where))

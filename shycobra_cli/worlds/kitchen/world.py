@@ -14,6 +14,7 @@ from ...execution.noise import NoiseModel
 from ...language.syntax import Atom, Gaussian, Known, Problem, Uniform, WeightedSamples, WorldSpec
 from ...task import Task
 from ..contract import Bounds, BoundSteps, WorldBase
+from ..robots.registry import DEFAULT, robot
 from .arm import DISTINCT_POSTURE, SAME_BRANCH
 from .execution import KitchenExecutor
 from .geometry import carried_pose
@@ -64,7 +65,8 @@ class KitchenWorld(KitchenSession, WorldBase):
     def from_spec(cls, spec: WorldSpec, problem: Problem, gui: bool = False) -> KitchenWorld:
         """The kitchen with the problem's objects where its ``(at OBJECT POSE)`` facts'
         beliefs have them on average, or where ``(object NAME :at (x y z yaw))`` entries put
-        them; in a window when ``gui``."""
+        them; with the ``(robot NAME)`` entry's robot (default: the registry's DEFAULT); in
+        a window when ``gui``."""
         check_kitchen_spec(spec, problem)  # impossible values: one line at the value
         scene = default_scene()
         poses = dict(scene.start_poses)
@@ -73,7 +75,11 @@ class KitchenWorld(KitchenSession, WorldBase):
             pair = atom.predicate == "at" and len(atom.args) == 2
             if pair and atom.args[1] in beliefs and atom.args[0] in scene.movables:
                 poses[atom.args[0]] = tuple(belief_mean(beliefs[atom.args[1]]))
+        name = DEFAULT
         for entry in spec.entries:
+            if isinstance(entry, list) and len(entry) == 2 and entry[0] == "robot":
+                name = entry[1]
+                continue
             if not (
                 isinstance(entry, list)
                 and len(entry) >= 4
@@ -86,7 +92,7 @@ class KitchenWorld(KitchenSession, WorldBase):
                     spec.loc,
                 )
             poses[entry[1]] = tuple(float(v) for v in entry[3])
-        world = cls.create(scene, poses, gui)
+        world = cls.create(scene, poses, gui, robot(name))
         # the movables the problem gives no pose (the plates; the tray where no task moves
         # it) stay where the scene has them: obstacles of every motion, as in physics
         placed = {a.args[0] for a in problem.init if a.predicate == "at" and len(a.args) == 2}

@@ -58,8 +58,9 @@ def solve(
     step: float = 0.4,
     tolerance: float = 1e-4,
     stall: float = STALL,
+    tool: np.ndarray | None = None,
 ) -> IKResult:
-    """Move ``link``'s origin to targets (N, 3) / (N, 3, 3) (root frame) from starts (N, K,
+    """Move the point ``tool`` (3,) of ``link``'s frame (None: its origin) to targets (N, 3) / (N, 3, 3) (root frame) from starts (N, K,
     dof) or (K, dof): each of the N × K problems iterates until its error is below
     ``tolerance`` (or ``iterations`` steps, or it changed by less than ``stall`` for
     STALL_STEPS iterations in a row: stuck; 0 never stops a start early). ``step`` caps a joint's change per iteration
@@ -76,6 +77,7 @@ def solve(
         *chain_arrays(chain),
         np.array(chain.active, dtype=np.int64),
         link + 1,
+        kernel_array(np.zeros(3) if tool is None else tool),
         chain.lower,
         chain.upper,
         iterations,
@@ -157,7 +159,7 @@ def _damped_step(jac, err, damping, use, dq) -> None:
 @numba.njit(cache=True)
 def _dls(
     target_p, target_r, starts, origin_r, origin_t, axis, kind, parent, column, value, active,
-    tip, lower, upper, iterations, damping, step, tolerance, weight, stall, stall_steps,
+    tip, tool, lower, upper, iterations, damping, step, tolerance, weight, stall, stall_steps,
 ):  # fmt: skip
     n, k, dof = starts.shape
     n_links = origin_r.shape[0] + 1
@@ -173,6 +175,7 @@ def _dls(
     use = np.ones(dof, dtype=np.bool_)
     q = np.empty(dof)
     ax = np.empty(3)
+    tp = np.empty(3)  # the tool point (root frame)
     for i in range(n):
         for s in range(k):
             for c in range(dof):
@@ -181,7 +184,10 @@ def _dls(
             for it in range(iterations + 1):
                 forward(q, origin_r, origin_t, axis, kind, parent, column, value, lr, lp, m, rj)
                 for x in range(3):
-                    err[x] = target_p[i, x] - lp[tip, x]
+                    tp[x] = lp[tip, x] + (
+                        lr[tip, x, 0] * tool[0] + lr[tip, x, 1] * tool[1] + lr[tip, x, 2] * tool[2]
+                    )
+                    err[x] = target_p[i, x] - tp[x]
                 angle = _rotation_error(target_r[i], lr[tip], err[3:])
                 e = np.sqrt(err[0] ** 2 + err[1] ** 2 + err[2] ** 2) + weight * angle
                 if e < tolerance or it == iterations:
@@ -202,9 +208,9 @@ def _dls(
                         for x in range(3):
                             jac[x, c], jac[x + 3, c] = ax[x], 0.0
                     else:
-                        dx = lp[tip, 0] - lp[j + 1, 0]
-                        dy = lp[tip, 1] - lp[j + 1, 1]
-                        dz = lp[tip, 2] - lp[j + 1, 2]
+                        dx = tp[0] - lp[j + 1, 0]
+                        dy = tp[1] - lp[j + 1, 1]
+                        dz = tp[2] - lp[j + 1, 2]
                         jac[0, c] = ax[1] * dz - ax[2] * dy
                         jac[1, c] = ax[2] * dx - ax[0] * dz
                         jac[2, c] = ax[0] * dy - ax[1] * dx

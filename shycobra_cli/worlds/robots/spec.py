@@ -1,17 +1,24 @@
 """A robot as data (``data/<robot>.json``): its URDF, its sphere model, which joints a
-configuration drives, where the fingers are held in collision checks, the tool point, the
-links that may touch what the hand handles or holds, the self-collision pairs left out, the
-rest posture. A second robot is a second file, not new code."""
+configuration drives, where its root stands on the mobile base, the tool point, the gripper
+(its coupled joints, how far they open, the pads' geometry the capture regions are made
+of), the links that may touch what the hand handles or holds, the self-collision pairs left
+out, the rest posture. A second robot is a second file, not new code.
+
+A file is checked as it loads: a joint or link it names that its URDF lacks, or a field
+missing or of the wrong shape, is a one-line ``InputError`` naming the file and the value.
+The PyBullet indices of the named parts (what both the batched model and the physics use)
+are derived here, once, from the URDF the physics loads."""
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
-from .spheres import DATA
+from ...errors import InputError
 from .urdf import RobotDescription, read_urdf
 
 
@@ -26,37 +33,209 @@ def _resolve(ref: str, base: Path) -> Path:
 
 
 @dataclass(frozen=True)
+class Tool:
+    """The tool point (the grasp point between the pads): ``xyz`` (m) in ``link``'s frame,
+    its orientation that link's."""
+
+    link: str
+    xyz: np.ndarray
+
+
+@dataclass(frozen=True)
+class Gripper:
+    """The gripper as one drive value: each joint of ``joints`` takes multiplier × the drive
+    (coupled joints: a linkage's mimic joints, which PyBullet does not enforce, are each
+    driven by the physics arm). ``open``/``closed``: the drive fully open / closed;
+    ``opening``: m between the pads fully open. The pads' geometry the capture regions are
+    made of (kitchen/capture.py): ``pad_inset`` (m a pad stays beyond the surface it
+    presses), ``pad_half_width`` (m, half a pad's width at its tip), ``fingertip`` (m the
+    fingertips reach beyond the tool point along the approach), ``palm_depth`` (m the palm
+    stands back of it); ``pads``: the links whose contacts are the gripper's touch."""
+
+    joints: dict[str, float]
+    open: float
+    closed: float
+    opening: float
+    pad_inset: float
+    pad_half_width: float
+    fingertip: float
+    palm_depth: float
+    pads: tuple[str, ...]
+
+    def values(self, drive: float) -> dict[str, float]:
+        """Each coupled joint's value at the drive value ``drive``."""
+        return {j: m * drive for j, m in self.joints.items()}
+
+    @property
+    def per_metre(self) -> float:
+        """Drive value per metre a pad moves out from the centre line (taken as linear
+        between closed and open)."""
+        return (self.open - self.closed) / (self.opening / 2)
+
+    def _within(self, drive: float) -> float:
+        return min(self.open, drive) if self.open >= self.closed else max(self.open, drive)
+
+    def drive_at(self, half_width: float) -> float:
+        """The drive value with each pad ``half_width`` m from the centre line (no more
+        open than ``open``)."""
+        return self._within(self.closed + half_width * self.per_metre)
+
+    def opened_by(self, drive: float, metres: float) -> float:
+        """The drive value ``drive`` opened by ``metres`` a pad (no more than ``open``)."""
+        return self._within(drive + metres * self.per_metre)
+
+
+@dataclass(frozen=True)
 class RobotSpec:
-    name: str
+    """A robot file as read (the fields are documented in each file's ``notes``)."""
+
+    name: str  # the registry key (``--robot NAME``)
+    title: str  # its human name
+    path: Path  # the robot file
     urdf: Path
     spheres: Path
-    arm: tuple[str, ...]  # joint names, in configuration order
-    fingers: dict[str, float]  # joint name -> value in every collision check
-    tcp: str  # link name of the tool point
-    hand: tuple[str, ...]
-    holds_with: tuple[str, ...]
-    ignored_pairs: tuple[tuple[str, str], ...]
-    home: np.ndarray
+    arm: tuple[str, ...]  # joint names, in configuration order (DOF = their number)
+    home: np.ndarray  # rest posture (DOF,)
+    mount: np.ndarray  # m: the arm's root link frame from the mobile base's top centre
+    tool: Tool
+    gripper: Gripper
+    hand: tuple[str, ...]  # links that may touch what the hand handles (the first: the hand)
+    holds_with: tuple[str, ...]  # links a held object is not checked against
+    ignored_pairs: tuple[tuple[str, str], ...]  # self-collision pairs left out
+    description: RobotDescription = field(repr=False, compare=False, default=None)
 
     @classmethod
     def load(cls, path: str | Path) -> RobotSpec:
         path = Path(path)
-        data = json.loads(path.read_text())
+        try:
+            data = json.loads(path.read_text())
+        except (OSError, ValueError) as e:
+            raise InputError(f"{path}: cannot read robot file: {e}") from None
+        try:
+            spec = cls._parse(data, path)
+        except (KeyError, TypeError, ValueError) as e:
+            raise InputError(f"{path}: malformed robot file ({type(e).__name__}: {e})") from None
+        spec._check()
+        return spec
+
+    @classmethod
+    def _parse(cls, data: dict, path: Path) -> RobotSpec:
+        base = path.parent
+        urdf = _resolve(data["urdf"], base)
+        if not urdf.is_file():
+            raise InputError(f"{path}: urdf '{data['urdf']}' not found ({urdf})")
+        g = data["gripper"]
+        gripper = Gripper(
+            joints={str(k): float(v) for k, v in g["joints"].items()},
+            open=float(g["open"]),
+            closed=float(g["closed"]),
+            opening=float(g["opening"]),
+            pad_inset=float(g["pad_inset"]),
+            pad_half_width=float(g["pad_half_width"]),
+            fingertip=float(g["fingertip"]),
+            palm_depth=float(g["palm_depth"]),
+            pads=tuple(g["pads"]),
+        )
+        tool = Tool(str(data["tcp"]["link"]), np.array(data["tcp"].get("xyz", [0.0] * 3), float))
         return cls(
-            name=data["name"],
-            urdf=_resolve(data["urdf"], path.parent),
-            spheres=_resolve(data["spheres"], path.parent),
+            name=str(data["name"]),
+            title=str(data.get("title", data["name"])),
+            path=path,
+            urdf=urdf,
+            spheres=_resolve(data["spheres"], base),
             arm=tuple(data["arm"]),
-            fingers=dict(data.get("fingers", {})),
-            tcp=data["tcp"],
-            hand=tuple(data.get("hand", ())),
-            holds_with=tuple(data.get("holds_with", ())),
-            ignored_pairs=tuple(tuple(p) for p in data.get("ignored_pairs", ())),
             home=np.array(data["home"], dtype=float),
+            mount=np.array(data.get("mount", [0.0, 0.0, 0.0]), dtype=float),
+            tool=tool,
+            gripper=gripper,
+            hand=tuple(data["hand"]),
+            holds_with=tuple(data.get("holds_with", ())),
+            ignored_pairs=tuple((str(a), str(b)) for a, b in data.get("ignored_pairs", ())),
+            description=read_urdf(urdf),
         )
 
-    def description(self) -> RobotDescription:
-        return read_urdf(self.urdf)
+    def _check(self) -> None:
+        """Every joint and link named is the URDF's; the vectors have their shapes."""
+        d, where = self.description, f"{self.path}:"
+        joints = {j.name: j for j in d.joints}
+        links = {d.root, *d.links}
+        for kind, names in (("arm joint", self.arm), ("gripper joint", self.gripper.joints)):
+            for name in names:
+                if name not in joints:
+                    raise InputError(f"{where} {kind} '{name}' is not in {self.urdf.name}")
+                if not joints[name].moves:
+                    raise InputError(f"{where} {kind} '{name}' is fixed in {self.urdf.name}")
+        named = [("tcp link", self.tool.link)]
+        named += [("hand link", n) for n in self.hand]
+        named += [("holds_with link", n) for n in self.holds_with]
+        named += [("pad link", n) for n in self.gripper.pads]
+        named += [("ignored_pairs link", n) for pair in self.ignored_pairs for n in pair]
+        for kind, name in named:
+            if name not in links:
+                raise InputError(f"{where} {kind} '{name}' is not in {self.urdf.name}")
+        if not self.hand:
+            raise InputError(f"{where} 'hand' names no link")
+        if self.home.shape != (self.dof,):
+            raise InputError(f"{where} home has {self.home.size} values, arm {self.dof} joints")
+        for name, v in (("mount", self.mount), ("tcp xyz", self.tool.xyz)):
+            if v.shape != (3,):
+                raise InputError(f"{where} {name} is not (x y z): {v.tolist()}")
+        free = [
+            j.name
+            for i, j in enumerate(d.joints)
+            if j.moves and j.name not in self.arm and j.name not in self.gripper.joints
+        ]
+        if free:
+            raise InputError(f"{where} joint '{free[0]}' is neither an arm nor a gripper joint")
+
+    # ------------------------------------------------------------ derived: PyBullet indices
+    @property
+    def dof(self) -> int:
+        return len(self.arm)
+
+    def _joint(self, name: str) -> int:
+        return [j.name for j in self.description.joints].index(name)
+
+    @cached_property
+    def arm_joints(self) -> tuple[int, ...]:
+        """PyBullet's indices of the arm's joints, in configuration order."""
+        return tuple(self._joint(j) for j in self.arm)
+
+    @cached_property
+    def gripper_joints(self) -> dict[int, float]:
+        """PyBullet's index of each coupled gripper joint -> its multiplier."""
+        return {self._joint(j): m for j, m in self.gripper.joints.items()}
+
+    def gripper_values(self, drive: float) -> dict[int, float]:
+        """Each gripper joint's value (by PyBullet index) at the drive value ``drive``."""
+        return {i: m * drive for i, m in self.gripper_joints.items()}
+
+    @cached_property
+    def pad_links(self) -> tuple[int, ...]:
+        return tuple(self.description.index(n) for n in self.gripper.pads)
+
+    @property
+    def hand_link(self) -> int:
+        return self.description.index(self.hand[0])
+
+    @cached_property
+    def hand_links(self) -> tuple[int, ...]:
+        return tuple(self.description.index(n) for n in self.hand)
+
+    @cached_property
+    def holding_links(self) -> frozenset[int]:
+        """The links a held object is not checked against (``holds_with``)."""
+        return frozenset(self.description.index(n) for n in self.holds_with)
+
+    @property
+    def tcp_link(self) -> int:
+        return self.description.index(self.tool.link)
+
+    @cached_property
+    def ignored_link_pairs(self) -> frozenset[tuple[int, int]]:
+        """``ignored_pairs`` as sorted pairs of link indices."""
+        index = self.description.index
+        return frozenset(tuple(sorted((index(a), index(b)))) for a, b in self.ignored_pairs)
 
 
 def joint_index(description: RobotDescription, name: str) -> int:
@@ -67,6 +246,4 @@ def joint_index(description: RobotDescription, name: str) -> int:
     return names.index(name)
 
 
-PANDA = RobotSpec.load(DATA / "panda.json")
-
-__all__ = ["PANDA", "RobotSpec", "joint_index"]
+__all__ = ["Gripper", "RobotSpec", "Tool", "joint_index"]
