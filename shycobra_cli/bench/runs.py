@@ -33,6 +33,7 @@ COLUMNS = (
     "joint_noise",
     "ray_ratio",  # std of perception along the camera's ray over pose_noise (1: isotropic)
     "camera",  # x,y,z (m) in the robot base's frame
+    "robot",  # the registered robot on the mobile base (--robot)
     "subsamples",  # J: sub-samples of every noise source in the robust weights
     "weights",  # success (a declared probability), per-source, mean (1/J each) or density (p̂)
     "samples",
@@ -64,6 +65,7 @@ LATER = {
     "error_steps": "",
     "cascade": "",  # not recorded before: the error kinds' counts do not keep their order
     "ray_ratio": "1",
+    "robot": "panda",  # the only robot before there were others
     "camera": ",".join(f"{v:g}" for v in DEFAULT_CAMERA),
     "subsamples": "4",
     "weights": "density",  # CSVs without the column mixed by their density
@@ -116,6 +118,7 @@ class RunSpec:
     weights: str = "success"  # PMPNBPConfig.subsample_weights, as its default
     ray_ratio: float = 1.0
     camera: tuple[float, float, float] = DEFAULT_CAMERA  # in the robot base's frame
+    robot: str = "panda"  # the registered robot (robots/registry.py)
     max_steps: int = 80
     max_replans: int = 12
     time_budget_s: float = 1800.0
@@ -218,13 +221,14 @@ def _task(spec: RunSpec):
     """The kitchen task of ``spec``'s generated problem."""
     from ..resources import domain_file
     from ..task import load_task
+    from ..worlds.robot_choice import with_robot
     from .problems import generate_problem
 
     generated = generate_problem(spec.task, spec.problem_seed)
     with tempfile.TemporaryDirectory(prefix="shycobra-bench-") as tmp:
         path = Path(tmp) / f"{spec.task}-{spec.problem_seed}.pddl"
         path.write_text(generated.text)
-        return load_task(domain_file("kitchen"), path)
+        return with_robot(load_task(domain_file("kitchen"), path), spec.robot)
 
 
 def _inference(spec: RunSpec):

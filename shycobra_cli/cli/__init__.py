@@ -15,6 +15,7 @@ from .common import ShycobraGroup
 from .constraints import constraints_command
 from .generate import generate_command
 from .plan import plan_command
+from .robots import robots_command
 from .simulate import simulate_command
 
 
@@ -38,3 +39,4 @@ main.add_command(constraints_command)
 main.add_command(simulate_command)
 main.add_command(generate_command)
 main.add_command(bench_command)
+main.add_command(robots_command)

@@ -30,6 +30,7 @@ from ..bench.summary import (
 from ..binding import ALGORITHMS
 from ..errors import InputError, Interrupted
 from ..video import FORMATS, require_encoder
+from ..worlds.robots.registry import DEFAULT, robot
 from .bench_tables import paired_tables, summary_table
 from .budgets import deadline_looks, max_memory_option, memory_budget
 from .common import (
@@ -38,6 +39,7 @@ from .common import (
     record_format_options,
     sampling_options,
 )
+from .robots import robot_option
 
 SWEEPABLE = {
     "pose-noise": "pose_noise",
@@ -174,6 +176,7 @@ def _sweep(ctx, param, values):
 @max_memory_option(" With --jobs N each of the N runs at once has 1/N of it.")
 @noise_options
 @sampling_options
+@robot_option
 def bench_command(
     tasks,
     problems,
@@ -201,6 +204,7 @@ def bench_command(
     record_fps,
     record_frames,
     max_memory,
+    robot_name,
 ):
     """Simulate PROBLEMS random problems of each task with each algorithm on the same
     problems, seeds and noise; write one CSV row per run, the paper's Table I (mean ± standard
@@ -208,6 +212,7 @@ def bench_command(
     paired difference in errors on the same problems."""
     if plot_file and not sweep:
         raise click.UsageError("--plot draws a --sweep; give one")
+    robot_name = robot(robot_name or DEFAULT).name  # an unknown one: exit 2, before any run
     out_path = Path(out)
     # a user's file is never overwritten: --out and its summary are a bench's own, or new
     require_own_csv(out_path, COLUMNS, LATER, "a bench CSV")
@@ -244,6 +249,7 @@ def bench_command(
         weights=subsample_weights,
         max_steps=max_steps,
         time_budget_s=time_budget,
+        robot=robot_name,
         commit=source_commit(),
         command=command_line(),
         deadline_looks=deadline_looks(),

@@ -17,6 +17,7 @@ from ..native_io import python_output_only
 from ..planner import PlannerConfig
 from ..task import load_task
 from ..worlds.contract import Snapshotting
+from ..worlds.robot_choice import with_robot
 from .budgets import budget_deadline, max_memory_option, memory_budget
 from .common import (
     display_available,
@@ -28,6 +29,7 @@ from .common import (
     view_options,
 )
 from .live import live_progress
+from .robots import robot_option
 
 
 def parse_noise(items: tuple[str, ...]) -> dict[str, float]:
@@ -240,6 +242,7 @@ def _print_text(plan: BoundPlan, timing: dict[str, float]) -> None:
     help="Stop after Fast Downward: do not bind continuous parameters.",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of text.")
+@robot_option
 @inference_options
 @click.pass_context
 def plan_command(
@@ -270,6 +273,7 @@ def plan_command(
     keep_open,
     skeleton_only,
     as_json,
+    robot_name,
 ):
     """Plan PROBLEM in DOMAIN: the skeleton, then every continuous parameter bound by PMPNBP.
     With --gui the bound plan is then shown executing in a window, without noise."""
@@ -278,7 +282,7 @@ def plan_command(
     t0 = time.perf_counter()
     deadline = budget_deadline(time_limit)
     memory = memory_budget(max_memory)
-    task = load_task(domain_file, problem_file)
+    task = with_robot(load_task(domain_file, problem_file), robot_name)
     t_parse = time.perf_counter() - t0
     if gui:
         require_replayable(task)

@@ -16,6 +16,7 @@ from ..native_io import python_output_only
 from ..planner import PlannerConfig
 from ..resources import domain_file, problem_file
 from ..task import load_task
+from ..worlds.robot_choice import with_robot
 from .budgets import deadline_looks, max_memory_option, memory_budget
 from .common import (
     budget_options,
@@ -31,6 +32,7 @@ from .common import (
     view_options,
 )
 from .live import live_progress
+from .robots import robot_option
 
 
 @click.command("simulate")
@@ -83,6 +85,7 @@ from .live import live_progress
 @click.option(
     "--json", "as_json", is_flag=True, help="Print one JSON object instead of the report."
 )
+@robot_option
 @inference_options
 @click.pass_context
 def simulate_command(
@@ -116,6 +119,7 @@ def simulate_command(
     forward_pass,
     max_memory,
     as_json,
+    robot_name,
 ):
     """Run PROBLEM (default: serve-meal in the packaged kitchen) in the physics simulation:
     plan, execute step by step, observe, update the belief, replan when a step's effect is not
@@ -137,6 +141,7 @@ def simulate_command(
     task = load_task(domain, problem)
     if task.problem.world is None:
         raise InputError(f"{problem}: simulate needs a problem with a (:world …)")
+    task = with_robot(task, robot_name)
     config = SimulationConfig(
         PMPNBPConfig(
             samples=samples,
