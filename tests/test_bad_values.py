@@ -286,7 +286,21 @@ KITCHEN = [
         "(:world kitchen)",
         "(:world kitchen (pear :at (1.29 0.0 0.77 0.0)))",
         "pear",
-        "unknown entry 'pear' (object)",
+        "unknown entry 'pear' (object, robot)",
+    ),
+    Case(
+        "unknown robot",
+        "(:world kitchen)",
+        "(:world kitchen (robot ur5))",
+        "ur5",
+        "unknown robot 'ur5' (known: panda",
+    ),
+    Case(
+        "two robots",
+        "(:world kitchen)",
+        "(:world kitchen (robot panda) (robot ur5))",
+        "ur5",
+        "the robot is described twice",
     ),
 ]
 

@@ -3,8 +3,8 @@
 Each takes (M, d) sample arrays and returns (M,) violations in metres (Motion: radians), as
 array operations on the batched robot model (``arm.KitchenArm``: forward kinematics, the
 sphere model against the scene's boxes, batched IK) — no PyBullet call: physics executes and
-validates what these bind. Tolerances are those a Panda gripper with 8 cm of finger travel and
-a cylindrical object need.
+validates what these bind. Tolerances are those a gripper (measured on the Panda's: 8 cm of
+finger travel) and a cylindrical object need.
 """
 
 from __future__ import annotations

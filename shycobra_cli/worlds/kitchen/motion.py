@@ -1,4 +1,4 @@
-"""Joint-space motion planning for the Panda with OMPL's RRT-Connect (the ``ompl`` wheel),
+"""Joint-space motion planning for the arm with OMPL's RRT-Connect (the ``ompl`` wheel),
 straight line first, shortcut by OMPL's path simplifier, and reduced to the via points of a
 kitchen trajectory.
 

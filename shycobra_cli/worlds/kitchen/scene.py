@@ -1,7 +1,7 @@
 """The kitchen scene (paper Fig. 5), described in one place: every dimension is here.
 
 Metres, world frame, z up, floor at z = 0. Four stations, one per area; the mobile base stands
-at a station's base pose and the Panda arm works from there (the base pose is chosen per
+at a station's base pose and the robot's arm works from there (the base pose is chosen per
 region, not inferred: see docs/kitchen.md).
 
     dining (A) ◄── -x ── [robot start] ── +x ──► grocery cabinet (B)
