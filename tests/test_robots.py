@@ -7,6 +7,7 @@ DOF, tool offsets and gripper joints come from the file, not from code."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -227,3 +228,39 @@ def test_the_gripper_joints_follow_their_multipliers(six_world):
     # joint 7 turns the hand about its own axis, on which the tool point lies: fixing it
     # takes nothing from the reach
     assert reach(arm.spec) == pytest.approx(reach(robot("panda")), abs=0.01)
+
+
+def test_the_kitchen_task_takes_the_robots_dimensions(six_dof):
+    """The domain declares (conf 7) (traj 14) for the Panda: for the 6-DOF arm a
+    configuration is 6 numbers, a trajectory 12, and the problem's start posture — the
+    Panda's home — is the arm's home; a start posture of another length is refused there."""
+    task = load_task(domain_file("kitchen"), problem_file("kitchen", "retrieve"))
+    assert KitchenWorld.for_robot(task, robot("panda")) is task
+    six = KitchenWorld.for_robot(task, six_dof)
+    dims = {t.name: t.dimension for t in six.domain.continuous_types}
+    assert dims == {"conf": 6, "pose": 4, "grasp": 2, "traj": 12}
+    start = six.problem.continuous_belief()["q-start"]
+    assert np.allclose(start.value, six_dof.home)
+    odd = replace(task.problem.continuous_belief()["q-start"], value=(0.1,) * 7)
+    beliefs = tuple(
+        odd if getattr(b, "target", None) == "q-start" else b for b in task.problem.belief
+    )
+    other = replace(task, problem=replace(task.problem, belief=beliefs))
+    with pytest.raises(InputError) as err:
+        KitchenWorld.for_robot(other, six_dof)
+    assert "q-start's value has 7 numbers; the panda6 has 6 joints" in str(err.value)
+
+
+def test_the_problems_own_robot_entry_is_read_and_checked_at_its_place(tmp_path):
+    from shycobra_cli.plugins import REGISTRY
+
+    text = problem_file("kitchen", "retrieve").read_text()
+    path = tmp_path / "retrieve.pddl"
+    path.write_text(text.replace("(:world kitchen", "(:world kitchen (robot panda)", 1))
+    task = load_task(domain_file("kitchen"), path)
+    assert with_robot(task, None, REGISTRY).problem.world.entries[-1] == ["robot", "panda"]
+    path.write_text(text.replace("(:world kitchen", "(:world kitchen (robot nowhere)", 1))
+    task = load_task(domain_file("kitchen"), path)
+    with pytest.raises(InputError) as err:
+        with_robot(task, None, REGISTRY)
+    assert "unknown robot 'nowhere' (known: " in str(err.value) and err.value.loc is not None

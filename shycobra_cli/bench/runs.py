@@ -219,6 +219,7 @@ def recording_path(spec: RunSpec) -> Path | None:
 
 def _task(spec: RunSpec):
     """The kitchen task of ``spec``'s generated problem."""
+    from ..plugins import REGISTRY
     from ..resources import domain_file
     from ..task import load_task
     from ..worlds.robot_choice import with_robot
@@ -228,7 +229,7 @@ def _task(spec: RunSpec):
     with tempfile.TemporaryDirectory(prefix="shycobra-bench-") as tmp:
         path = Path(tmp) / f"{spec.task}-{spec.problem_seed}.pddl"
         path.write_text(generated.text)
-        return with_robot(load_task(domain_file("kitchen"), path), spec.robot)
+        return with_robot(load_task(domain_file("kitchen"), path), spec.robot, REGISTRY)
 
 
 def _inference(spec: RunSpec):

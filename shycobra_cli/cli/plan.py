@@ -15,6 +15,7 @@ from ..execution.watching import Viewing
 from ..inference import PMPNBPConfig
 from ..native_io import python_output_only
 from ..planner import PlannerConfig
+from ..plugins import REGISTRY
 from ..task import load_task
 from ..worlds.contract import Snapshotting
 from ..worlds.robot_choice import with_robot
@@ -282,7 +283,7 @@ def plan_command(
     t0 = time.perf_counter()
     deadline = budget_deadline(time_limit)
     memory = memory_budget(max_memory)
-    task = with_robot(load_task(domain_file, problem_file), robot_name)
+    task = with_robot(load_task(domain_file, problem_file), robot_name, REGISTRY)
     t_parse = time.perf_counter() - t0
     if gui:
         require_replayable(task)

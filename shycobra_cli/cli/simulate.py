@@ -14,6 +14,7 @@ from ..execution.watching import Viewing
 from ..inference import PMPNBPConfig
 from ..native_io import python_output_only
 from ..planner import PlannerConfig
+from ..plugins import REGISTRY
 from ..resources import domain_file, problem_file
 from ..task import load_task
 from ..worlds.robot_choice import with_robot
@@ -141,7 +142,7 @@ def simulate_command(
     task = load_task(domain, problem)
     if task.problem.world is None:
         raise InputError(f"{problem}: simulate needs a problem with a (:world …)")
-    task = with_robot(task, robot_name)
+    task = with_robot(task, robot_name, REGISTRY)
     config = SimulationConfig(
         PMPNBPConfig(
             samples=samples,

@@ -115,7 +115,9 @@ def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t
     return _path_penetration(world, station, drawer, q0, t, q1, held=(obj, g))
 
 
-WRIST = 6  # the arm's last joint: it turns the hand about its approach axis
+# the arm's last joint (a configuration's last column): it turns the hand about its approach
+# axis
+WRIST = -1
 
 
 @constraint("Motion", world="kitchen", args=("conf", "traj", "conf"), scale=0.5, tolerance=np.inf)

@@ -14,10 +14,13 @@ from ...execution.noise import NoiseModel
 from ...language.syntax import Atom, Gaussian, Known, Problem, Uniform, WeightedSamples, WorldSpec
 from ...task import Task
 from ..contract import Bounds, BoundSteps, WorldBase
-from ..robots.registry import DEFAULT, robot
+from ..robots.registry import DEFAULT
+from ..robots.registry import robot as registered
+from ..robots.spec import RobotSpec
 from .arm import DISTINCT_POSTURE, SAME_BRANCH
 from .execution import KitchenExecutor
 from .geometry import carried_pose
+from .robot_task import for_robot
 from .scene import default_scene
 from .session import VIA_POINTS, KitchenSession
 from .snapshot import render, write_png
@@ -62,11 +65,19 @@ class KitchenWorld(KitchenSession, WorldBase):
 
     # ------------------------------------------------------------ construction
     @classmethod
-    def from_spec(cls, spec: WorldSpec, problem: Problem, gui: bool = False) -> KitchenWorld:
+    def for_robot(cls, task: Task, spec: RobotSpec) -> Task:
+        """The task as ``spec`` has it (``robot_task.for_robot``: its configurations' and
+        trajectories' dimensions, the start posture at its home)."""
+        return for_robot(task, spec, registered(DEFAULT))
+
+    @classmethod
+    def from_spec(
+        cls, spec: WorldSpec, problem: Problem, gui: bool = False, robot: RobotSpec | None = None
+    ) -> KitchenWorld:
         """The kitchen with the problem's objects where its ``(at OBJECT POSE)`` facts'
         beliefs have them on average, or where ``(object NAME :at (x y z yaw))`` entries put
-        them; with the ``(robot NAME)`` entry's robot (default: the registry's DEFAULT); in
-        a window when ``gui``."""
+        them; with ``robot`` if given, else the ``(robot NAME)`` entry's (default: the
+        registry's DEFAULT); in a window when ``gui``."""
         check_kitchen_spec(spec, problem)  # impossible values: one line at the value
         scene = default_scene()
         poses = dict(scene.start_poses)
@@ -92,7 +103,7 @@ class KitchenWorld(KitchenSession, WorldBase):
                     spec.loc,
                 )
             poses[entry[1]] = tuple(float(v) for v in entry[3])
-        world = cls.create(scene, poses, gui, robot(name))
+        world = cls.create(scene, poses, gui, robot or registered(name))
         # the movables the problem gives no pose (the plates; the tray where no task moves
         # it) stay where the scene has them: obstacles of every motion, as in physics
         placed = {a.args[0] for a in problem.init if a.predicate == "at" and len(a.args) == 2}
@@ -113,7 +124,7 @@ class KitchenWorld(KitchenSession, WorldBase):
 
     def bounds(self, type_name: str) -> Bounds | None:
         """Configurations within the joint limits; a trajectory's via-point offsets within a
-        quarter of each joint's range (an ``(14,)`` box); other types unbounded."""
+        quarter of each joint's range (a (VIA_POINTS × DOF,) box); other types unbounded."""
         if type_name == "conf":
             return self.arm.lower, self.arm.upper
         if type_name == "traj":
