@@ -15,7 +15,7 @@ import click
 import pytest
 from conftest import CORPUS
 
-from shycobra_cli.bench.runs import COLUMNS
+from shycobra_cli.bench.runs import COLUMNS, LATER
 from shycobra_cli.bench.summary import PAIRED_COLUMNS, SUMMARY_COLUMNS
 from shycobra_cli.cli import main as cli
 
@@ -121,7 +121,10 @@ def test_a_results_table_the_docs_name_has_the_bench_columns(path):
     elif path.name.endswith(".paired.csv"):
         assert tuple(rows[0]) == PAIRED_COLUMNS
     else:
-        assert tuple(rows[0]) == COLUMNS
+        # the bench's columns in order; a column added since the table was run is one the
+        # bench reads it without (its LATER value: the robot column, "panda")
+        assert tuple(rows[0]) == tuple(c for c in COLUMNS if c in rows[0])
+        assert set(COLUMNS) - set(rows[0]) <= set(LATER)
         for row in rows:  # every row says what made it
             assert row["commit"] and row["command"].startswith("shycobra bench ")
 
