@@ -261,6 +261,7 @@ def test_the_problems_own_robot_entry_is_read_and_checked_at_its_place(tmp_path)
     assert with_robot(task, None, REGISTRY).problem.world.entries[-1] == ["robot", "panda"]
     path.write_text(text.replace("(:world kitchen", "(:world kitchen (robot nowhere)", 1))
     task = load_task(domain_file("kitchen"), path)
-    with pytest.raises(InputError) as err:
-        with_robot(task, None, REGISTRY)
-    assert "unknown robot 'nowhere' (known: " in str(err.value) and err.value.loc is not None
+    assert with_robot(task, None, REGISTRY) == task  # the world refuses it at its place
+    result = CliRunner().invoke(main, ["plan", str(domain_file("kitchen")), str(path)])
+    assert result.exit_code == 2
+    assert f"{path}:" in result.stderr and "unknown robot 'nowhere' (known: " in result.stderr

@@ -11,7 +11,6 @@ from dataclasses import replace
 from typing import Protocol, runtime_checkable
 
 from ..errors import InputError
-from ..language.syntax import location_of
 from ..task import Task
 from .robots.registry import robot, robot_names
 from .robots.spec import RobotSpec
@@ -47,12 +46,10 @@ def with_robot(task: Task, name: str | None, registry=None) -> Task:
             return task
         raise InputError(f"--robot {name}: the problem names no (:world …) to put it in")
     if name is None:
-        named = [e for e in spec.entries if is_robot_entry(e) and len(e) == 2]
-        if not named:
-            return task
-        name = named[-1][1]
-        if name not in robot_names():
-            raise InputError(f"{spec.name} world: {_unknown(name)}", location_of(name, spec.loc))
+        named = [e for e in spec.entries if is_robot_entry(e)]
+        if len(named) != 1 or len(named[0]) != 2 or named[0][1] not in robot_names():
+            return task  # none, or one the world refuses where it is written
+        name = named[0][1]
     elif name not in robot_names():
         raise InputError(_unknown(name))
     entries = tuple(e for e in spec.entries if not is_robot_entry(e))

@@ -20,7 +20,7 @@ from ..robots.spec import RobotSpec
 from .bullet import pb
 from .scene import BASE_HEIGHT, Station
 
-ARM_FORCE = 500.0  # N·m (N) each arm joint's motor drives with in physics
+ARM_FORCE = 500.0  # N·m (N for a prismatic joint) each arm joint's motor drives with
 
 
 @dataclass
@@ -44,7 +44,8 @@ class BulletArm:
             0, col, vis, basePosition=[0, 0, BASE_HEIGHT / 2], physicsClientId=client
         )
         # self-collision between every pair of links but parent and child (Bullet's default)
-        # and IGNORED_PAIRS; EXCLUDE_ALL_PARENTS would exclude every pair of a serial chain
+        # and the robot's ignored_pairs; EXCLUDE_ALL_PARENTS would exclude every pair of a
+        # serial chain
         body = pb.loadURDF(
             str(spec.urdf),
             [0, 0, BASE_HEIGHT],
@@ -54,7 +55,7 @@ class BulletArm:
         )
         for a, b in sorted(spec.ignored_link_pairs):
             pb.setCollisionFilterPair(body, body, a, b, 0, physicsClientId=client)
-        # link0 stands on the base; every other link is checked against it
+        # the root link stands on the base; every other link is checked against it
         pb.setCollisionFilterPair(body, base, -1, -1, 0, physicsClientId=client)
         arm = spec.arm_joints
         lower = np.array([pb.getJointInfo(body, j, physicsClientId=client)[8] for j in arm])
