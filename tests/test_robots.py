@@ -265,3 +265,11 @@ def test_the_problems_own_robot_entry_is_read_and_checked_at_its_place(tmp_path)
     result = CliRunner().invoke(main, ["plan", str(domain_file("kitchen")), str(path)])
     assert result.exit_code == 2
     assert f"{path}:" in result.stderr and "unknown robot 'nowhere' (known: " in result.stderr
+
+
+def test_a_start_posture_of_another_robot_is_refused_where_it_is_written(six_dof):
+    task = load_task(domain_file("kitchen"), problem_file("kitchen", "retrieve"))
+    with pytest.raises(InputError) as err:
+        KitchenWorld.from_spec(task.problem.world, task.problem, robot=six_dof)
+    assert "q-start's value has 7 numbers; the panda6 has 6 joints" in str(err.value)
+    assert err.value.loc is not None and err.value.loc.line > 0

@@ -42,6 +42,19 @@ def belief_mean(b) -> tuple[float, ...]:
     raise TypeError(b)
 
 
+def _check_postures(problem: Problem, robot: RobotSpec) -> None:
+    """A configuration the problem knows has the robot's DOF numbers, else one line at it
+    (a task written for another robot is fitted by ``for_robot``: ``--robot``)."""
+    confs = {o.name for o in problem.objects if "conf" in o.type}
+    for b in problem.belief:
+        if isinstance(b, Known) and b.target in confs and len(b.value) != robot.dof:
+            raise InputError(
+                f"{b.target}'s value has {len(b.value)} numbers; the {robot.name} has "
+                f"{robot.dof} joints (--robot {robot.name} fits the task to it)",
+                b.loc,
+            )
+
+
 class KitchenWorld(KitchenSession, WorldBase):
     """The kitchen as a world: the session (``KitchenSession``: the scene, the arm model,
     the PyBullet client) and what the core asks of a world, each by delegating to the part
@@ -103,7 +116,9 @@ class KitchenWorld(KitchenSession, WorldBase):
                     spec.loc,
                 )
             poses[entry[1]] = tuple(float(v) for v in entry[3])
-        world = cls.create(scene, poses, gui, robot or registered(name))
+        spec_robot = robot or registered(name)
+        _check_postures(problem, spec_robot)
+        world = cls.create(scene, poses, gui, spec_robot)
         # the movables the problem gives no pose (the plates; the tray where no task moves
         # it) stay where the scene has them: obstacles of every motion, as in physics
         placed = {a.args[0] for a in problem.init if a.predicate == "at" and len(a.args) == 2}
