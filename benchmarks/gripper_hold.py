@@ -71,6 +71,15 @@ OBJECTS = {
     "pear": (0.035, 0.09, 0.15, (0.05, 0.08), 1.0),
     "cup": (0.035, 0.10, 0.10, (0.05, 0.08), 1.0),
 }
+# franka_panda/panda.urdf's <contact> on its fingers (the xArm's URDF has none: PyBullet's
+# defaults, lateral friction 0.5, rigid contact)
+PANDA_PADS = {
+    "lateralFriction": 1.0,
+    "spinningFriction": 0.1,
+    "contactStiffness": 30000.0,
+    "contactDamping": 1000.0,
+    "frictionAnchor": 1,
+}
 REACH = 0.40  # m in front of the arm's base where the object stands
 
 
@@ -414,10 +423,10 @@ def pick(robot: Robot, coupling: Coupling, geometry: Geometry, obj: str, offset:
     pb.changeDynamics(body, -1, lateralFriction=mu, physicsClientId=cid)
     hand = TOP if obj == "pear" else SIDE
     quat = quaternion(hand)
-    grasp = np.array([REACH, 0.0, offset[2]]) + hand[:, 0] * offset[0] + hand[:, 1] * offset[1]
-    if obj != "pear":  # from the side: the TCP on the cup's axis, offset[0] is vertical
-        grasp = np.array([REACH, 0.0, offset[2]]) - hand[:, 2] * 0.0 + hand[:, 1] * offset[1]
-        grasp[2] += offset[0] * 0.0
+    # the pear: offset[0] along the hand's x (across the closing axis); the cup, held from its
+    # side with the TCP on its axis (worlds/kitchen/arm.py grasp_frames): along the approach
+    across_axis = hand[:, 0] if obj == "pear" else hand[:, 2]
+    grasp = np.array([REACH, 0.0, offset[2]]) + across_axis * offset[0] + hand[:, 1] * offset[1]
     robot.set_gripper(0.0)
     q, ik = robot.inverse(grasp, quat, geometry.tcp)
     robot.set_arm(q)
@@ -476,6 +485,9 @@ def main() -> None:
     parser.add_argument("--coupling", choices=("position", "follow", "gear"), default="follow")
     parser.add_argument("--follow-force", type=float, default=50.0, help="N m, follow's mimics")
     parser.add_argument("--gain", type=float, default=0.1, help="follow's mimic position gain")
+    parser.add_argument(
+        "--pad-contact", action="store_true", help="the Panda fingers' <contact> on the xArm's"
+    )
     parser.add_argument("--clip-band", action="store_true", help="grasp band above the palm")
     parser.add_argument("--loop", action="store_true", help="close the four-bar loops (P2P)")
     parser.add_argument("--force", type=float, default=10.0, help="N m per gripper joint")
@@ -499,6 +511,9 @@ def main() -> None:
     for d in (0.0, 0.4, 0.85):
         robot.set_gripper(d)
         print(f"  kinematic loop gap at drive {d}: {1e3 * loop_gap(robot, loops):.3f} mm")
+    if args.pad_contact:
+        for f in FINGERS:
+            pb.changeDynamics(robot.body, robot.link[f], physicsClientId=cid, **PANDA_PADS)
     coupling = Coupling(robot, args.coupling, args.force, args.follow_force, args.loop)
     coupling.gain = args.gain
     across, closing, band = capture(g, args.object)
@@ -532,7 +547,7 @@ def main() -> None:
     kept = sum(t.held and t.kept for t in trials)
     print(
         f"{args.object} {args.coupling} {args.force} N m (follow {args.follow_force}, loop "
-        f"{args.loop}): held {held}/{len(trials)}, kept 1 s "
+        f"{args.loop}, Panda pads {args.pad_contact}): held {held}/{len(trials)}, kept 1 s "
         f"{kept}/{len(trials)}; worst coupling error "
         f"{max(t.coupling_error for t in trials):.4f} rad, loop gap "
         f"{1000 * max(t.loop_gap for t in trials):.2f} mm (at the end: "
