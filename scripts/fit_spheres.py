@@ -217,8 +217,9 @@ def _summary(name: str, fit: LinkFit) -> str:
 
 def to_json(fits: dict[str, LinkFit], args: argparse.Namespace) -> dict:
     command = f"scripts/fit_spheres.py --urdf {args.urdf} --seed {args.seed}"
-    if args.out != default_out(args.urdf):
-        command += f" --out {args.out}"
+    if args.out.resolve() != default_out(args.urdf).resolve():
+        out = args.out.resolve()
+        command += f" --out {out.relative_to(REPO) if out.is_relative_to(REPO) else out}"
     if args.margin != PYBULLET_MARGIN_M:
         command += f" --margin {args.margin}"
     return {
