@@ -191,7 +191,12 @@ def capture(geometry: Geometry, obj: str) -> tuple[float, float, tuple[float, fl
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--coupling", choices=("position", "follow", "gear"), default="follow")
-    parser.add_argument("--follow-force", type=float, default=50.0, help="N m, follow's mimics")
+    parser.add_argument(
+        "--follow-force",
+        type=float,
+        default=50.0,
+        help="N m: follow's mimic motors, gear's constraints",
+    )
     parser.add_argument("--gain", type=float, default=0.1, help="follow's mimic position gain")
     parser.add_argument(
         "--pad-contact", action="store_true", help="the Panda fingers' <contact> on the xArm's"

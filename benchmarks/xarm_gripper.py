@@ -295,7 +295,7 @@ class Coupling:
                 )  # fmt: skip
                 # gearRatio g: the constraint holds g * q_drive + q_mimic = 0 about the axis
                 pb.changeConstraint(
-                    c, gearRatio=-m, maxForce=force, erp=0.2, physicsClientId=r.client
+                    c, gearRatio=-m, maxForce=follow_force, erp=0.2, physicsClientId=r.client
                 )
                 self.constraints.append(c)
 
