@@ -190,7 +190,9 @@ def capture(geometry: Geometry, obj: str) -> tuple[float, float, tuple[float, fl
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--coupling", choices=("position", "follow", "gear"), default="follow")
+    parser.add_argument(
+        "--coupling", choices=("position", "follow", "sides", "gear"), default="follow"
+    )
     parser.add_argument(
         "--follow-force",
         type=float,

@@ -22,6 +22,9 @@ MIMIC = {
     "right_inner_knuckle_joint": 1.0,
 }
 CLOSED = 0.85
+RIGHT_DRIVE = "right_outer_knuckle_joint"  # the right side's own drive in the "sides" coupling
+SIDE_FOLLOWERS = ("left_finger_joint", "left_inner_knuckle_joint", "right_finger_joint",
+                  "right_inner_knuckle_joint")  # fmt: skip
 DRIVE_SPEED = 2.0  # rad/s, the drive joint's URDF velocity limit
 HAND = "xarm_gripper_base_link"
 FINGERS = ("left_finger", "right_finger")
@@ -33,6 +36,12 @@ IGNORED_IN_PHYSICS = (
     ("right_finger", "right_inner_knuckle"),
     ("right_outer_knuckle", "right_inner_knuckle"),
     ("left_finger", "right_finger"),
+)
+# IK restarts (PyBullet's damped least squares from where the arm is sometimes stalls)
+RESTARTS = (
+    [0, -0.5, -1.0, 0, 1.5, 0],
+    [0, -0.462, -1.653, 0, 2.115, 0],
+    [1, -0.3, -1.2, 1, 1.0, -1],
 )
 ARM_FORCE = 500.0  # N m the arm's joints hold with (the kitchen's executor, execution.py)
 SPHERES = (
@@ -124,18 +133,25 @@ class Robot:
         upper = [
             pb.getJointInfo(self.body, self.joint[n], physicsClientId=self.client)[9] for n in ARM
         ]
-        q = self.arm()
-        for _ in range(20):
-            full = pb.calculateInverseKinematics(
-                self.body, self.link[HAND], list(target), list(quaternion), maxNumIterations=200,
-                residualThreshold=1e-6, physicsClientId=self.client,
-            )  # fmt: skip
-            q = np.clip(np.array(full[:6]), lower, upper)
-            self.set_arm(q)
-            err = float(np.linalg.norm(self.frame(HAND)[0] - target))
+        best: tuple[np.ndarray, float] = (self.arm(), np.inf)
+        for start in (self.arm(), *RESTARTS):  # from where the arm is, then fixed restarts
+            self.set_arm(start)
+            for _ in range(20):
+                full = pb.calculateInverseKinematics(
+                    self.body, self.link[HAND], list(target), list(quaternion),
+                    maxNumIterations=200, residualThreshold=1e-6, physicsClientId=self.client,
+                )  # fmt: skip
+                q = np.clip(np.array(full[:6]), lower, upper)
+                self.set_arm(q)
+                err = float(np.linalg.norm(self.frame(HAND)[0] - target))
+                if err < 1e-4:
+                    break
+            if err < best[1]:
+                best = (q, err)
             if err < 1e-4:
                 break
-        return q, err
+        self.set_arm(best[0])
+        return best
 
 
 # --------------------------------------------------------------------------- geometry
@@ -202,10 +218,14 @@ PALM_LINKS = ("xarm_gripper_base_link", "left_inner_knuckle", "right_inner_knuck
               "left_outer_knuckle", "right_outer_knuckle")  # fmt: skip
 
 
-def palm_depth(robot: Robot, geometry: Geometry, radius: float) -> float:
+def palm_depth(
+    robot: Robot, geometry: Geometry, radius: float, length: float | None = None
+) -> float:
     """How far (m) behind the TCP, along the approach, the hand's other links (the base and the
     knuckles, their meshes with PyBullet's margin) come over a round object of ``radius`` as
-    the fingers close on it: an object's top must stay that far from the TCP."""
+    the fingers close on it: an object's top must stay that far from the TCP. With
+    ``length``: over a bar ``radius`` half-thick across the closing axis and ``length`` half
+    long along the hand's x."""
     meshes = Path(pybullet_data.getDataPath()) / "xarm/xarm_gripper/meshes"
     names = {"xarm_gripper_base_link": "base_link"}
     vertices = {n: read_stl(meshes / f"{names.get(n, n)}.STL") for n in PALM_LINKS}
@@ -217,7 +237,10 @@ def palm_depth(robot: Robot, geometry: Geometry, radius: float) -> float:
             break  # the pads have reached the object
         for name, v in vertices.items():
             h = robot.in_hand(name, v)
-            over = h[np.hypot(h[:, 0], h[:, 1]) < radius]
+            if length is None:
+                over = h[np.hypot(h[:, 0], h[:, 1]) < radius]
+            else:
+                over = h[(np.abs(h[:, 1]) < radius) & (np.abs(h[:, 0]) < length)]
             if len(over):
                 nearest = max(nearest, float(over[:, 2].max()))
     robot.set_gripper(0.0)
@@ -316,25 +339,38 @@ class Coupling:
             r.body, r.joint[DRIVE], pb.POSITION_CONTROL, targetPosition=target,
             force=self.force, maxVelocity=DRIVE_SPEED, physicsClientId=r.client,
         )  # fmt: skip
-        if self.kind == "follow":
-            self.follow()
+        if self.kind == "sides":  # the right side's outer knuckle is driven as well
+            pb.setJointMotorControl2(
+                r.body, r.joint[RIGHT_DRIVE], pb.POSITION_CONTROL, targetPosition=target,
+                force=self.force, maxVelocity=DRIVE_SPEED, physicsClientId=r.client,
+            )  # fmt: skip
+        self.follow()
+
+    def followers(self) -> dict[str, str]:
+        """Each following joint's driver: ``follow``, the drive joint for all five; ``sides``,
+        each side's outer knuckle for its finger and inner knuckle."""
+        if self.kind == "sides":
+            return {n: DRIVE if n.startswith("left") else RIGHT_DRIVE for n in SIDE_FOLLOWERS}
+        return dict.fromkeys(MIMIC, DRIVE)
 
     def follow(self) -> None:
-        if self.kind != "follow":
+        """Aim each following joint at multiplier x its driver's measured angle."""
+        if self.kind not in ("follow", "sides"):
             return
         r = self.robot
-        drive = pb.getJointState(r.body, r.joint[DRIVE], physicsClientId=r.client)[0]
+        follows = self.followers()
+        q = self.robot.gripper()
         pb.setJointMotorControlArray(
-            r.body, [r.joint[n] for n in MIMIC], pb.POSITION_CONTROL,
-            targetPositions=[m * drive for m in MIMIC.values()],
-            forces=[self.follow_force] * len(MIMIC), positionGains=[self.gain] * len(MIMIC),
+            r.body, [r.joint[n] for n in follows], pb.POSITION_CONTROL,
+            targetPositions=[MIMIC[n] * q[d] for n, d in follows.items()],
+            forces=[self.follow_force] * len(follows), positionGains=[self.gain] * len(follows),
             physicsClientId=r.client,
         )  # fmt: skip
 
     def error(self) -> float:
         """The worst mimic joint's distance from multiplier x drive (rad)."""
         q = self.robot.gripper()
-        return max(abs(q[n] - m * q[DRIVE]) for n, m in MIMIC.items())
+        return max(abs(q[n] - MIMIC[n] * q[d]) for n, d in self.followers().items())
 
 
 # --------------------------------------------------------------------------- self-collision
