@@ -1,20 +1,22 @@
 """Does the xArm6's linkage gripper hold in PyBullet? Its geometry, and the kitchen's pick
 procedure (``worlds/kitchen/object_steps.py``) with the xArm's hand.
 
-python benchmarks/gripper_hold.py [--coupling position|gear] [--force N] [--trials N]
-                                  [--seed S] [--object pear|cup]
+python benchmarks/gripper_hold.py [--coupling position|follow|sides|gear] [--force N]
+    [--gain G] [--follow-force N] [--loop] [--pad-contact] [--self-collision] [--clip-band]
+    [--object pear|cup] [--trials N] [--seed S] [--scale X]
 
 ``xarm/xarm6_with_gripper.urdf`` (pybullet_data) drives the gripper with ``drive_joint`` (0 open
 .. 0.85 rad closed); five joints carry ``<mimic multiplier="1">``, which PyBullet does not
 enforce. With every multiplier 1 the outer knuckle, inner knuckle and finger of each side form
 a parallelogram: the fingers stay parallel and their inner faces (the pads) close on the hand's
-y axis. Couplings tried:
-
-* ``position``: every gripper joint position-controlled to multiplier x the drive's target,
-  each with ``--force`` N m (the kinematic loop finger-inner knuckle is closed only by the
-  motors agreeing; its error is measured);
-* ``gear``: the drive joint position-controlled, each mimic joint tied to it by a
-  ``JOINT_GEAR`` constraint (its motor off), with maxForce ``--force``.
+y axis. Couplings (``xarm_gripper.Coupling``): ``position``, every joint position-controlled to
+multiplier x the target; ``follow``, the drive joint to the target with ``--force`` N m, the
+five others every step to multiplier x the drive's measured angle (``--follow-force``,
+``--gain``); ``sides``, each side's outer knuckle driven, its finger and inner knuckle
+following it; ``gear``, JOINT_GEAR constraints from the drive to each. ``--loop`` adds
+JOINT_POINT2POINT constraints closing each parallelogram; ``--pad-contact`` gives the pads the
+Panda fingers' ``<contact>``; ``--self-collision`` loads with URDF_USE_SELF_COLLISION, the
+linkage's pairs filtered; ``--clip-band`` keeps the pear's grasp heights clear of the palm.
 
 Geometry (printed first, in ``xarm_gripper_base_link``'s frame, from the finger meshes placed
 by PyBullet at drive 0 and 0.85; the meshes' collision origins are the link frames): the
@@ -22,7 +24,7 @@ opening between the pads, the pads' half-width and height, how far the fingertip
 beyond the pads' centre, the TCP (midway between the pads at their centre, fully open) and
 the pads' effective surface by PyBullet's getClosestPoints (its collision margin).
 
-Picks: the arm (fixed base at the origin, on a ground plane) is set by IK to put the TCP at
+Picks (the object on the ground 0.4 m ahead): the arm (fixed base at the origin) is set by IK to put the TCP at
 the grasp point, the hand pointing down (the cup: horizontal, from its side), the object
 standing on the ground at a random offset inside its capture region (closing axis: the open
 pads' clearance; across: r sin(atan mu) + the pads' half-width, as ``capture.py`` has it for
