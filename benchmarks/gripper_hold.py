@@ -24,8 +24,8 @@ opening between the pads, the pads' half-width and height, how far the fingertip
 beyond the pads' centre, the TCP (midway between the pads at their centre, fully open) and
 the pads' effective surface by PyBullet's getClosestPoints (its collision margin).
 
-Picks (the object on the ground 0.4 m ahead): the arm (fixed base at the origin) is set by IK to put the TCP at
-the grasp point, the hand pointing down (the cup: horizontal, from its side), the object
+Picks (the object on the ground 0.4 m ahead): the arm (fixed base at the origin) is set by
+IK to put the TCP at the grasp point, the hand pointing down (the cup: horizontal, from its side), the object
 standing on the ground at a random offset inside its capture region (closing axis: the open
 pads' clearance; across: r sin(atan mu) + the pads' half-width, as ``capture.py`` has it for
 the Panda; vertically: its grasp band). Then the executor's pick: the arm held by position
