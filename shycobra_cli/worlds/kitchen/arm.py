@@ -18,7 +18,7 @@ import numpy as np
 
 from ...errors import InputError
 from ..robots.collision import Boxes, CollisionModel, Held
-from ..robots.ik import pose_error, solve
+from ..robots.ik import nearest_turns, pose_error, solve
 from ..robots.kernels import chain_arrays, link_frame
 from ..robots.kinematics import Chain
 from ..robots.spec import RobotSpec
@@ -344,7 +344,7 @@ class KitchenArm(ArmObstacles):
             )
             better = s2 < score[missed]
             q[missed[better]], score[missed[better]] = q2[better], s2[better]
-        return q, score
+        return nearest_turns(q, first[:, 0], self.chain), score
 
     def _solve(self, root_p, root_r, starts, station, tolerance, clear_of, clearance):
         """Each target's first solution (in the order of its starts) within tolerance and

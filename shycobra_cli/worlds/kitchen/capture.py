@@ -147,7 +147,7 @@ class HandRegion:
         """A button pressed from above with ``gripper`` closed (``button_target``)."""
         pad = gripper.pad_half_width
         hx, hy = button.size[0] / 2 + pad, button.size[1] / 2 + pad
-        low = (-hx, -hy, -(gripper.fingertip - PRESS_HEIGHT))
+        low = (-hx, -hy, -(gripper.pressing_fingertip - PRESS_HEIGHT))
         return cls(low, (hx, hy, APPROACH), PRESS_TILT)
 
     @property

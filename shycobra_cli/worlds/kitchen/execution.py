@@ -165,6 +165,7 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
         for k in range(steps):
             target = along(path, min(1.0, (k + 1) / moving)) if stopped is None else stopped
             w.robot.drive_arm(target)
+            w.robot.follow()  # a coupled gripper's followers after their drivers
             pb.stepSimulation(physicsClientId=w.client)
             if guard and stopped is None and pushing(w.client, guard) > GUARD:
                 stopped = w.robot.arm()
@@ -199,10 +200,13 @@ class KitchenExecutor(ArmMotions, ObjectSteps, FixtureSteps):
         self.world.robot.set_fingers(drive)
         self._hold_fingers(drive)
 
-    def _hold_fingers(self, drive: float, force: float | None = None) -> None:
+    def _hold_fingers(
+        self, drive: float, force: float | None = None, grips: str = "objects"
+    ) -> None:
         """The gripper's motors driving it to the drive value ``drive`` with ``force`` N a
-        joint (None: PyBullet's default)."""
-        self.world.robot.hold_fingers(drive, force)
+        joint (None: PyBullet's default), gripping ``grips`` ("objects", "handles": a
+        coupled gripper's mode, ``BulletArm.hold_fingers``)."""
+        self.world.robot.hold_fingers(drive, force, grips)
 
     # ------------------------------------------------------------ one step
     def execute(self, step, values: dict[str, np.ndarray]) -> StepOutcome:

@@ -93,7 +93,7 @@ class FixtureSteps:
         self._hold_fingers(gripper.open, FINGER_HOLD)
         if approach is not None:
             self._approach(approach, set(), "approach", {w.robot.body})
-        self._hold_fingers(gripper.closed, FINGER_HOLD)
+        self._hold_fingers(gripper.closed, gripper.closing_force(FINGER_HOLD), "handles")
         self._physics(CLOSE_STEPS, set(), "grasp")
         on = self._fingers_on_bar(drawer)
         if all(on):
@@ -138,9 +138,9 @@ class FixtureSteps:
         w = self.world
         body = w.bodies.buttons[button]
         w.robot.set_arm(self.q)
-        closed = w.robot.spec.gripper.closed
-        w.robot.set_fingers(closed)
-        self._hold_fingers(closed, FINGER_HOLD)
+        gripper = w.robot.spec.gripper
+        w.robot.set_fingers(gripper.closed)
+        self._hold_fingers(gripper.closed, gripper.closing_force(FINGER_HOLD), "handles")
         if approach is not None:
             self._approach(approach, set(), "approach", {w.robot.body})
         pb.performCollisionDetection(physicsClientId=w.client)
@@ -152,7 +152,7 @@ class FixtureSteps:
         if touched:
             return StepOutcome()
         # the hand points down: the fingertips reach below the tool point
-        tips = w.robot.tcp_pose(self.q)[0][2] - w.robot.spec.gripper.fingertip
+        tips = w.robot.tcp_pose(self.q)[0][2] - gripper.pressing_fingertip
         top = w.scene.buttons[button].top
         return StepOutcome(
             False,

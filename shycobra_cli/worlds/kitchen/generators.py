@@ -10,6 +10,7 @@ import numpy as np
 
 from ...plugins import GeneratorContext, generator
 from ..robots.collision import Held
+from ..robots.ik import nearest_turns
 from ..via_points import dense_path, straight_line
 from .arm import DISTINCT_POSTURE, yaw_matrices
 from .constraints import FINGER_CLEARANCE, POUR_MARGIN
@@ -80,6 +81,9 @@ def _ik_fixed(
             np.broadcast_to(position, (k, 3)), rotation, station, rng, near=near, restarts=1,
             clear_of=drawer,
         )  # fmt: skip
+        # from random rests, whole turns of a joint with more than a turn of range are the
+        # rest's: the same poses, nearest the home posture instead
+        q = nearest_turns(q, arm.home, arm.chain)
         found: list[np.ndarray] = []
         for qi in q[err < HANDLE_IK_TOLERANCE]:
             if all(np.max(np.abs(qi - other)) > DISTINCT_POSTURE for other in found):

@@ -134,7 +134,7 @@ class ObjectSteps:
                 return self._dropped(obj, why, moving, disturbed=False, felt=felt)
         off = np.linalg.norm((before.inverse() * Frame.of(*w.robot.tcp_pose(self.q))).position[:2])
         closing = w.object_frame(obj)
-        self._hold_fingers(gripper.closed, w.movable(obj).grip_force)
+        self._hold_fingers(gripper.closed, gripper.closing_force(w.movable(obj).grip_force))
         self._physics(GRASP_STEPS, moving, "grasp")
         touching = [
             bool(pb.getContactPoints(w.robot.body, body, linkIndexA=f, physicsClientId=w.client))

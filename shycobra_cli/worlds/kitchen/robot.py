@@ -12,7 +12,7 @@ oracle the batched model (``arm.KitchenArm``) is tested against; inference does 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -32,6 +32,8 @@ class BulletArm:
     upper: np.ndarray
     spec: RobotSpec
     station: Station | None = None
+    # the coupled gripper's followers now (joint -> (driver, multiplier ratio)): ``follow``
+    following: dict[int, tuple[int, float]] = field(default_factory=dict)
 
     @classmethod
     def load(cls, client: int, spec: RobotSpec) -> BulletArm:
@@ -53,8 +55,10 @@ class BulletArm:
             flags=pb.URDF_USE_SELF_COLLISION,
             physicsClientId=client,
         )
-        for a, b in sorted(spec.ignored_link_pairs):
+        for a, b in sorted(spec.physics_ignored_pairs):
             pb.setCollisionFilterPair(body, body, a, b, 0, physicsClientId=client)
+        for pad in spec.pad_links if spec.pad_contact else ():
+            pb.changeDynamics(body, pad, **spec.pad_contact, physicsClientId=client)
         # the root link stands on the base; every other link is checked against it
         pb.setCollisionFilterPair(body, base, -1, -1, 0, physicsClientId=client)
         arm = spec.arm_joints
@@ -119,10 +123,30 @@ class BulletArm:
             self.body, list(values), [[v] for v in values.values()], physicsClientId=self.client
         )
 
-    def hold_fingers(self, drive: float, force: float | None = None) -> None:
-        """Every gripper joint's motor driving it to its multiplier × the drive value, with
-        ``force`` N each (None: PyBullet's default)."""
+    def hold_fingers(self, drive: float, force: float | None = None, grips: str = "objects"):
+        """The gripper's motors driving it to the drive value, with ``force`` N (N·m) each
+        (None: PyBullet's default): every joint to its multiplier × the drive — or, for a
+        coupled gripper (``Gripper.coupling``), its drivers for what it ``grips``
+        ("objects", "handles") so and its followers after their drivers (``follow``)."""
+        coupling = self.spec.gripper.coupling
         values = self.spec.gripper_values(drive)
+        self.following = {}
+        if coupling is not None:
+            index = self.spec.joint
+            multiplier = self.spec.gripper.joints
+            for follower, driver in coupling.followers(grips).items():
+                ratio = multiplier[follower] / multiplier[driver]
+                self.following[index(follower)] = (index(driver), ratio)
+            for joint, value in values.items():
+                if joint in self.following:
+                    continue
+                pb.setJointMotorControl2(
+                    self.body, joint, pb.POSITION_CONTROL, targetPosition=value,
+                    maxVelocity=coupling.drive_speed, physicsClientId=self.client,
+                    **({} if force is None else {"force": force}),
+                )  # fmt: skip
+            self.follow()
+            return
         forces = {} if force is None else {"forces": [force] * len(values)}
         pb.setJointMotorControlArray(
             self.body,
@@ -132,6 +156,23 @@ class BulletArm:
             physicsClientId=self.client,
             **forces,
         )
+
+    def follow(self) -> None:
+        """Each follower of a coupled gripper driven to its multiplier × its driver's value
+        now (the executor calls this every physics step; nothing for a gripper without a
+        coupling)."""
+        if not self.following:
+            return
+        coupling = self.spec.gripper.coupling
+        joints = list(self.following)
+        drivers = [d for d, _ in self.following.values()]
+        now = pb.getJointStates(self.body, drivers, physicsClientId=self.client)
+        targets = [s[0] * r for s, (_, r) in zip(now, self.following.values(), strict=True)]
+        pb.setJointMotorControlArray(
+            self.body, joints, pb.POSITION_CONTROL, targetPositions=targets,
+            forces=[coupling.force] * len(joints),
+            positionGains=[coupling.position_gain] * len(joints), physicsClientId=self.client,
+        )  # fmt: skip
 
     def fingers(self) -> np.ndarray:
         """The gripper's joints' values, in the order ``Gripper.joints`` names them."""

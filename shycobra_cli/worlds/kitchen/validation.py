@@ -296,6 +296,7 @@ def _release(world: KitchenSession, k: int, name: str, obj: str, g, q, p, load) 
     world.robot.set_fingers(gripper.drive_at(held + RELEASE_OPENING))
     world.solid()  # every movable collides in physics
     for _ in range(SETTLE_STEPS):
+        world.robot.follow()
         pb.stepSimulation(physicsClientId=world.client)
     world.robot.set_fingers(gripper.open)  # as inference checks the hand: open
     issues = []

@@ -91,6 +91,22 @@ def solve(
     return IKResult(q, error)
 
 
+def nearest_turns(q: np.ndarray, reference: np.ndarray, chain: Chain) -> np.ndarray:
+    """``q`` (..., dof) with each revolute joint whose limits span more than a full turn
+    moved by whole turns to its value nearest ``reference`` (broadcast to q) within the
+    limits: the same pose, reached without a needless turn (an xArm's ±2π joints: IK from a
+    random start landed 2π from home and the straight line back swept a full turn)."""
+    joints = [chain.description.joints[i] for i in chain.active]
+    wide = np.array([j.kind != "prismatic" for j in joints]) & (
+        chain.upper - chain.lower > 2 * np.pi
+    )
+    if not wide.any():
+        return q
+    shifted = q + 2 * np.pi * np.round((reference - q) / (2 * np.pi))
+    inside = (shifted >= chain.lower) & (shifted <= chain.upper)
+    return np.where(wide & inside, shifted, q)
+
+
 @numba.njit(cache=True)
 def _rotation_error(target, tip, out) -> float:
     """Rotation vector of target · tipᵀ into out; returns its angle."""
@@ -235,4 +251,4 @@ def _dls(
     return out_q, out_e
 
 
-__all__ = ["ORIENTATION_WEIGHT", "IKResult", "pose_error", "solve"]
+__all__ = ["ORIENTATION_WEIGHT", "IKResult", "nearest_turns", "pose_error", "solve"]

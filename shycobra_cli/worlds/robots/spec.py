@@ -42,6 +42,26 @@ class Tool:
 
 
 @dataclass(frozen=True)
+class Coupling:
+    """How the physics drives a linkage's coupled joints (PyBullet enforces no mimic joint):
+    ``modes`` names, per mode, each follower joint's driver; ``uses`` the mode for what is
+    gripped ("objects", "handles"). Every physics step each driver (a gripper joint no
+    follower is) is driven to multiplier × the drive value, at most ``drive_speed`` (rad/s,
+    m/s), and each follower to its multiplier × its driver's measured value over the
+    driver's multiplier, with ``force`` (N·m, N) and ``position_gain``."""
+
+    modes: dict[str, dict[str, str]]
+    uses: dict[str, str]
+    force: float
+    position_gain: float
+    drive_speed: float
+
+    def followers(self, grips: str) -> dict[str, str]:
+        """Follower joint -> its driver, gripping ``grips`` (no mode for it: none)."""
+        return self.modes.get(self.uses.get(grips, ""), {})
+
+
+@dataclass(frozen=True)
 class Gripper:
     """The gripper as one drive value: each joint of ``joints`` takes multiplier × the drive
     (coupled joints: a linkage's mimic joints, which PyBullet does not enforce, are each
@@ -50,7 +70,11 @@ class Gripper:
     made of (kitchen/capture.py): ``pad_inset`` (m a pad stays beyond the surface it
     presses), ``pad_half_width`` (m, half a pad's width at its tip), ``fingertip`` (m the
     fingertips reach beyond the tool point along the approach), ``palm_depth`` (m the palm
-    stands back of it); ``pads``: the links whose contacts are the gripper's touch."""
+    stands back of it); ``pads``: the links whose contacts are the gripper's touch;
+    ``fingertip_closed``: the fingertips' reach closed (a press; None: ``fingertip``);
+    ``force``: N (N·m) each driven joint closes with (None: the object's ``grip_force``, the
+    kitchen's tuned force of a Panda finger); ``coupling``: how the physics drives the
+    joints (None: each joint on its own to multiplier × the drive value)."""
 
     joints: dict[str, float]
     open: float
@@ -61,6 +85,18 @@ class Gripper:
     fingertip: float
     palm_depth: float
     pads: tuple[str, ...]
+    fingertip_closed: float | None = None
+    force: float | None = None
+    coupling: Coupling | None = None
+
+    @property
+    def pressing_fingertip(self) -> float:
+        """m the fingertips reach beyond the tool point closed, as a press is made."""
+        return self.fingertip if self.fingertip_closed is None else self.fingertip_closed
+
+    def closing_force(self, default: float | None) -> float | None:
+        """The force each driven joint closes with: the gripper's, else ``default``."""
+        return default if self.force is None else self.force
 
     def values(self, drive: float) -> dict[str, float]:
         """Each coupled joint's value at the drive value ``drive``."""
@@ -102,6 +138,10 @@ class RobotSpec:
     hand: tuple[str, ...]  # links that may touch what the hand handles (the first: the hand)
     holds_with: tuple[str, ...]  # links a held object is not checked against
     ignored_pairs: tuple[tuple[str, str], ...]  # self-collision pairs left out
+    # the pairs the physics filters out of its self-collision (None: ``ignored_pairs``)
+    ignored_in_physics: tuple[tuple[str, str], ...] | None = None
+    # PyBullet changeDynamics keywords for each pad link (its contact: friction, stiffness)
+    pad_contact: dict = field(default_factory=dict)
     description: RobotDescription = field(repr=False, compare=False, default=None)
 
     @classmethod
@@ -135,6 +175,11 @@ class RobotSpec:
             fingertip=float(g["fingertip"]),
             palm_depth=float(g["palm_depth"]),
             pads=tuple(g["pads"]),
+            fingertip_closed=None
+            if g.get("fingertip_closed") is None
+            else float(g["fingertip_closed"]),
+            force=None if g.get("force") is None else float(g["force"]),
+            coupling=None if g.get("coupling") is None else _coupling(g["coupling"]),
         )
         tool = Tool(str(data["tcp"]["link"]), np.array(data["tcp"].get("xyz", [0.0] * 3), float))
         return cls(
@@ -151,6 +196,10 @@ class RobotSpec:
             hand=tuple(data["hand"]),
             holds_with=tuple(data.get("holds_with", ())),
             ignored_pairs=tuple((str(a), str(b)) for a, b in data.get("ignored_pairs", ())),
+            ignored_in_physics=None
+            if data.get("ignored_in_physics") is None
+            else tuple((str(a), str(b)) for a, b in data["ignored_in_physics"]),
+            pad_contact=dict(data.get("pad_contact", {})),
             description=read_urdf(urdf),
         )
 
@@ -170,6 +219,8 @@ class RobotSpec:
         named += [("holds_with link", n) for n in self.holds_with]
         named += [("pad link", n) for n in self.gripper.pads]
         named += [("ignored_pairs link", n) for pair in self.ignored_pairs for n in pair]
+        physics = self.ignored_in_physics or ()
+        named += [("ignored_in_physics link", n) for pair in physics for n in pair]
         for kind, name in named:
             if name not in links:
                 raise InputError(f"{where} {kind} '{name}' is not in {self.urdf.name}")
@@ -187,24 +238,36 @@ class RobotSpec:
         ]
         if free:
             raise InputError(f"{where} joint '{free[0]}' is neither an arm nor a gripper joint")
+        coupling = self.gripper.coupling
+        for mode, followers in (coupling.modes if coupling else {}).items():
+            for follower, driver in followers.items():
+                for name in (follower, driver):
+                    if name not in self.gripper.joints:
+                        raise InputError(
+                            f"{where} coupling {mode}: '{name}' is not a gripper joint"
+                        )
+        for grips, mode in (coupling.uses if coupling else {}).items():
+            if mode not in coupling.modes:
+                raise InputError(f"{where} coupling for {grips}: no mode '{mode}'")
 
     # ------------------------------------------------------------ derived: PyBullet indices
     @property
     def dof(self) -> int:
         return len(self.arm)
 
-    def _joint(self, name: str) -> int:
+    def joint(self, name: str) -> int:
+        """PyBullet's index of the joint called ``name``."""
         return [j.name for j in self.description.joints].index(name)
 
     @cached_property
     def arm_joints(self) -> tuple[int, ...]:
         """PyBullet's indices of the arm's joints, in configuration order."""
-        return tuple(self._joint(j) for j in self.arm)
+        return tuple(self.joint(j) for j in self.arm)
 
     @cached_property
     def gripper_joints(self) -> dict[int, float]:
         """PyBullet's index of each coupled gripper joint -> its multiplier."""
-        return {self._joint(j): m for j, m in self.gripper.joints.items()}
+        return {self.joint(j): m for j, m in self.gripper.joints.items()}
 
     def gripper_values(self, drive: float) -> dict[int, float]:
         """Each gripper joint's value (by PyBullet index) at the drive value ``drive``."""
@@ -231,11 +294,28 @@ class RobotSpec:
     def tcp_link(self) -> int:
         return self.description.index(self.tool.link)
 
+    def _link_pairs(self, pairs) -> frozenset[tuple[int, int]]:
+        index = self.description.index
+        return frozenset(tuple(sorted((index(a), index(b)))) for a, b in pairs)
+
     @cached_property
     def ignored_link_pairs(self) -> frozenset[tuple[int, int]]:
-        """``ignored_pairs`` as sorted pairs of link indices."""
-        index = self.description.index
-        return frozenset(tuple(sorted((index(a), index(b)))) for a, b in self.ignored_pairs)
+        """``ignored_pairs`` as sorted pairs of link indices (the sphere model's)."""
+        return self._link_pairs(self.ignored_pairs)
+
+    @cached_property
+    def physics_ignored_pairs(self) -> frozenset[tuple[int, int]]:
+        """The pairs the physics leaves out of self-collision, as link indices."""
+        pairs = self.ignored_pairs if self.ignored_in_physics is None else self.ignored_in_physics
+        return self._link_pairs(pairs)
+
+
+def _coupling(c: dict) -> Coupling:
+    modes = {str(m): {str(f): str(d) for f, d in v.items()} for m, v in c["followers"].items()}
+    uses = {k: str(v) for k, v in c.items() if isinstance(v, str)}
+    return Coupling(
+        modes, uses, float(c["force"]), float(c["position_gain"]), float(c["drive_speed"])
+    )
 
 
 def joint_index(description: RobotDescription, name: str) -> int:
@@ -246,4 +326,4 @@ def joint_index(description: RobotDescription, name: str) -> int:
     return names.index(name)
 
 
-__all__ = ["Gripper", "RobotSpec", "Tool", "joint_index"]
+__all__ = ["Coupling", "Gripper", "RobotSpec", "Tool", "joint_index"]
