@@ -273,3 +273,65 @@ def test_a_start_posture_of_another_robot_is_refused_where_it_is_written(six_dof
         KitchenWorld.from_spec(task.problem.world, task.problem, robot=six_dof)
     assert "q-start's value has 7 numbers; the panda6 has 6 joints" in str(err.value)
     assert err.value.loc is not None and err.value.loc.line > 0
+
+
+# ------------------------------------------------------------ the xArm6's linkage gripper
+@pytest.fixture(scope="module")
+def xarm_world():
+    return KitchenWorld.create(robot=robot("xarm6"))
+
+
+def test_a_coupled_gripper_drives_its_followers_after_their_driver(xarm_world):
+    """PyBullet does not enforce the xArm's <mimic> joints: driven alone, the drive joint
+    closes and the linkage's other joints stay where they were; with the coupling each
+    follower tracks its driver, step by step."""
+    arm = xarm_world.robot
+    spec, gripper = arm.spec, arm.spec.gripper
+    drive = spec.joint("drive_joint")
+    followers = [spec.joint(j) for j in gripper.joints if j != "drive_joint"]
+
+    def close(follow: bool) -> np.ndarray:
+        arm.set_fingers(gripper.open)
+        arm.hold_fingers(gripper.closed, gripper.force, "objects")
+        for _ in range(120):
+            if follow:
+                arm.follow()
+            pb.stepSimulation(physicsClientId=xarm_world.client)
+        states = pb.getJointStates(arm.body, [drive, *followers], physicsClientId=arm.client)
+        return np.array([s[0] for s in states])
+
+    coupled = close(follow=True)
+    assert coupled[0] > 0.5  # the drive closed most of its 0.85 rad
+    assert np.abs(coupled[1:] - coupled[0]).max() < 0.05  # multipliers 1: the drive's angle
+    # without the coupling's steps nothing moves the followers but their joint motors' hold
+    alone = close(follow=False)
+    assert np.abs(alone[1:] - alone[0]).max() > 0.2
+    arm.set_fingers(gripper.open)
+    arm.following = {}
+
+
+def test_ik_takes_the_turn_nearest_its_start_on_joints_of_more_than_a_turn(xarm_world):
+    from shycobra_cli.worlds.robots.ik import nearest_turns
+
+    arm = xarm_world.arm
+    wide = arm.upper - arm.lower > 2 * np.pi
+    assert wide.tolist() == [True, False, False, True, False, True]  # joints 1, 4, 6: ±2π
+    q = np.clip(arm.home + 0.1, arm.lower, arm.upper)[None].copy()
+    q[0, 0] += 2 * np.pi - 0.2  # the same pose, a turn of joint 1 away
+    wrapped = nearest_turns(q, arm.home, arm.chain)
+    assert wrapped[0, 0] == pytest.approx(q[0, 0] - 2 * np.pi)
+    assert np.allclose(wrapped[0, 1:], q[0, 1:])
+    assert np.allclose(arm.tcp(wrapped, "start")[0], arm.tcp(q, "start")[0], atol=1e-9)
+    panda = KitchenWorld.create().arm  # no Panda joint spans a turn: nothing moves
+    q7 = np.random.default_rng(0).uniform(panda.lower, panda.upper, (10, 7))
+    assert np.array_equal(nearest_turns(q7, panda.home, panda.chain), q7)
+
+
+def test_a_coupling_naming_a_joint_outside_the_gripper_is_a_one_line_error(tmp_path):
+    data = json.loads((DATA / "xarm6.json").read_text())
+    data["spheres"] = str(DATA / "xarm6_spheres.json")
+    data["gripper"]["coupling"]["followers"]["sides"]["joint3"] = "drive_joint"
+    path = _write(tmp_path, data)
+    with pytest.raises(InputError) as err:
+        RobotSpec.load(path)
+    assert str(err.value) == f"{path}: coupling sides: 'joint3' is not a gripper joint"
