@@ -39,7 +39,7 @@ def _path_reach(world: KitchenWorld, n: int, held, ends: tuple[int, int]):
     knots, each q0 + s (q1 - q0) + a fixed offset: moving q0 and q1 moves every state by no
     more, joint by joint, than the larger of the two moves, and a joint's move by Δ moves
     anything by at most its reach times |Δ| (``CollisionModel.joint_reach``)."""
-    reach = np.broadcast_to(world.arm.joint_reach(held), (n, 7))
+    reach = np.broadcast_to(world.arm.joint_reach(held), (n, world.arm.dof))
     return dict.fromkeys(ends, reach)
 
 
@@ -115,7 +115,9 @@ def collision_free_holding(world: KitchenWorld, station: str, obj: str, g, q0, t
     return _path_penetration(world, station, drawer, q0, t, q1, held=(obj, g))
 
 
-WRIST = 6  # the arm's last joint: it turns the hand about its approach axis
+# the arm's last joint (a configuration's last column): it turns the hand about its approach
+# axis
+WRIST = -1
 
 
 @constraint("Motion", world="kitchen", args=("conf", "traj", "conf"), scale=0.5, tolerance=np.inf)
