@@ -189,11 +189,19 @@ class ObjectSteps:
         hand, rotation = w.robot.tcp_link()
         closing = np.asarray(pb.getMatrixFromQuaternion(rotation)).reshape(3, 3)[:, 1]
         sides = [
-            float(np.sign((np.subtract(pb.getLinkState(w.robot.body, f)[4], hand)) @ closing))
-            for f in FINGERS
+            float(np.sign(np.subtract(self._link_position(f), hand) @ closing))
+            for f in w.robot.pads
             if pb.getContactPoints(w.robot.body, body, linkIndexA=f, physicsClientId=w.client)
         ]
         return sides[0] if len(sides) == 1 else 0.0
+
+    def _link_position(self, link: int) -> np.ndarray:
+        """World position of the robot's ``link`` where the arm is now."""
+        w = self.world
+        state = pb.getLinkState(
+            w.robot.body, link, computeForwardKinematics=True, physicsClientId=w.client
+        )
+        return np.asarray(state[4])
 
     def _stopped_on(
         self, obj: str, q: np.ndarray, g: np.ndarray, side: float = 0.0
