@@ -21,7 +21,7 @@ from ...plugins import REGISTRY
 from .acceptance import KEPT, LET_GO, SLACK
 from .approach import FINGER_HOLD, fixed_to_hand
 from .bullet import pb
-from .capture import Capture
+from .capture import PICK_TILT, Capture
 from .geometry import Frame
 from .in_hand import corrected_placement, held_depth, in_hand_offset
 from .scene import RELEASE_OPENING
@@ -33,6 +33,10 @@ LIFT_STEPS = 120  # physics steps of the lift (0.5 s: rising, then holding still
 LIFT_SHARE = 0.8  # of the hand's rise the object must follow (pinched by its rim the tray
 # rose 15 of 30 mm, tilting about the pinch; held objects rise 29-30)
 TILT_SHOWN = 2.0  # degrees of a held object's tilt from upright that its pick reports
+# Beyond the capture region's tilt (PICK_TILT) a held object is not held as any grasp has it
+# (the grasps hold it upright), and no plan sees it: a cup held 31° tilted hit the kitchen
+# at every fill after, eleven in a row (serve-meal, bench --seed 4242 problem 7). The pick
+# has missed: the fingers open and the robot looks where it came to rest.
 SETTLE_STEPS = 480  # physics steps after a release (2 s)
 # m short of its end where a pick's driven approach counts as stopped by the collision reflex
 # (a finger landed on the object): the fingers do not close, as a real pick's program stops
@@ -146,7 +150,7 @@ class ObjectSteps:
             return self._dropped(
                 obj, f"{fingers} on it; the hand closed {1000 * off:.0f} mm off its axis", moving
             )
-        hand, lifted = self._lift(moving)
+        hand, lifted, raised = self._lift(moving)
         if lifted < LIFT / 2:
             return self._dropped(
                 obj, f"the hand rose only {1000 * lifted:.0f} mm to lift it", moving
@@ -157,17 +161,32 @@ class ObjectSteps:
             return self._dropped(
                 obj, f"it rose {1000 * rose:.0f} of the hand's {1000 * lifted:.0f} mm", moving
             )
+        tilt = np.degrees(np.arccos(np.clip(frame.rotation[2, 2], -1.0, 1.0)))
+        if tilt > np.degrees(PICK_TILT):  # not held as any grasp has it: put back down
+            self._lower(moving, raised)
+            return self._dropped(obj, f"it sat {tilt:.0f}° tilted in the hand", moving)
         self.held = (obj, hand.inverse() * frame)
         self.riders[obj] = [(r, w.frame_on(obj, r)) for r, _ in self.riders.get(obj, [])]
-        tilt = np.degrees(np.arccos(np.clip(frame.rotation[2, 2], -1.0, 1.0)))
         shown = f" (tilted {tilt:.0f}° in the hand)" if tilt >= TILT_SHOWN else ""
         return StepOutcome(detail=f"holding {obj}{shown}")
 
-    def _lift(self, moving: set[str]) -> tuple[Frame, float]:
+    def _lower(self, moving: set[str], raised: np.ndarray) -> None:
+        """Lower the closed hand from ``raised`` (where the lift left it) back to the pick's
+        posture in physics, the object still between the fingers: a hold that is not the
+        grasp's is put back where it was taken, not dropped (dropped from the lift's 3 cm,
+        the cup held 31° tilted fell on its side)."""
+        picked = self.q
+        self.q = raised
+        self.world.robot.set_arm(raised)
+        self._physics(LIFT_STEPS, moving, "lower", towards=picked)
+        self.q = picked
+        self.world.robot.set_arm(picked)
+
+    def _lift(self, moving: set[str]) -> tuple[Frame, float, np.ndarray]:
         """Raise the closed hand LIFT m in physics (as near as IK gets: by a joint limit it
-        may fall short): the hand's frame where it got to and how far it rose. The arm is
-        then set back where it was, the object kept in the hand: what follows starts from
-        the step's end."""
+        may fall short): the hand's frame where it got to, how far it rose, and the posture
+        it rose to. The arm is then set back where it was, the object kept in the hand: what
+        follows starts from the step's end."""
         robot = self.world.robot
         start = Frame.of(*robot.tcp_pose(self.q))
         up, _ = robot.inverse(
@@ -177,7 +196,7 @@ class ObjectSteps:
         reached = self._physics(LIFT_STEPS, moving, "lift", towards=up)
         hand = Frame.of(*robot.tcp_pose(reached))
         robot.set_arm(self.q)
-        return hand, float(hand.position[2] - start.position[2])
+        return hand, float(hand.position[2] - start.position[2]), reached
 
     def _landed_side(self, body: int) -> float:
         """Which finger the reflex stopped on, as the side of the hand's closing axis (its
