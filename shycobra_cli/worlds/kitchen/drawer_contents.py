@@ -10,24 +10,14 @@ from __future__ import annotations
 import numpy as np
 
 from .bullet import pb
+from .scene import drawers_holding
 from .session import KitchenSession
 
 
 def in_drawer(world: KitchenSession, obj: str, drawer: str, pulled: bool = True) -> bool:
-    """Whether the object stands in the drawer's footprint, the drawer pulled out (or
-    ``pulled=False``: closed)."""
-    d = world.scene.drawers[drawer]
-    pose = world.object_pose(obj)
-    return footprint_holds(world, drawer, pose, pulled) and bool(
-        d.floor[2] - 0.01 <= pose[2] <= d.floor[2] + d.inner[2]
-    )
-
-
-def footprint_holds(world: KitchenSession, drawer: str, pose, pulled: bool = True) -> bool:
-    """Whether (x, y) of ``pose`` lies in the drawer's footprint (pulled out, or closed)."""
-    d = world.scene.drawers[drawer]
-    centre = np.array([d.floor[0] - (world.scene.drawer_travel if pulled else 0.0), d.floor[1]])
-    return bool(np.all(np.abs(np.asarray(pose)[:2] - centre) <= np.array(d.inner[:2]) / 2))
+    """Whether the object stands in the drawer (footprint, floor to rim), the drawer pulled
+    out (or ``pulled=False``: closed)."""
+    return drawers_holding(world.scene, world.object_pose(obj)[None], pulled)[0] == drawer
 
 
 def slide_contents(world: KitchenSession, open_drawer: str | None, held: str | None) -> None:
@@ -50,4 +40,4 @@ def _shift(world: KitchenSession, obj: str, by: np.ndarray) -> None:
     )
 
 
-__all__ = ["footprint_holds", "in_drawer", "slide_contents"]
+__all__ = ["in_drawer", "slide_contents"]

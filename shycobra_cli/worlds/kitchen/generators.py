@@ -24,6 +24,7 @@ from .geometry import (
     yaw_matrix,
 )
 from .motion import offsets_from_path, plan_path
+from .scene import drawers_holding
 from .session import VIA_POINTS, KitchenSession
 
 # m ahead of the base (along the station's facing) that a side grasp reaches without folding
@@ -42,11 +43,25 @@ def near_home(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.n
     return np.clip(arm.home + 0.3 * rng.standard_normal((n, arm.dof)), arm.lower, arm.upper)
 
 
-def _ik_rows(world: KitchenSession, rng, station: str, target_p, target_r) -> np.ndarray:
-    """One IK solution per target, preferring ones where the arm is clear of the kitchen
-    (drawers closed): IK from the home posture alone lands on one branch, which may fold the
-    arm into its base."""
-    q, _ = world.arm.inverse(target_p, target_r, station, rng, restarts=4, clear_of=None)
+def _ik_rows(
+    world: KitchenSession, rng, station: str, target_p, target_r, held_at=None
+) -> np.ndarray:
+    """One IK solution per target, preferring ones where the arm is clear of the kitchen:
+    IK from the home posture alone lands on one branch, which may fold the arm into its base.
+    Clear means with the drawers as the step has them: a target holding an object at
+    ``held_at`` (N, >=3) inside a drawer pulled out is checked with that drawer out, the
+    others with the drawers closed (checked against the closed drawer, every posture in a
+    pulled-out drawer counts as not clear, and the branch fell to the smallest pose error:
+    a flipped shoulder on the xArm, which the motion into the drawer could not reach)."""
+    target_p, target_r = np.atleast_2d(target_p), np.asarray(target_r).reshape(-1, 3, 3)
+    n = len(target_p)
+    drawers = [None] * n if held_at is None else drawers_holding(world.scene, held_at)
+    q = np.zeros((n, world.arm.dof))
+    for drawer in dict.fromkeys(drawers):
+        rows = np.array([i for i, d in enumerate(drawers) if d == drawer])
+        q[rows], _ = world.arm.inverse(
+            target_p[rows], target_r[rows], station, rng, restarts=4, clear_of=drawer
+        )
     return q
 
 
@@ -106,7 +121,7 @@ def _ik_fixed(
 def ik_for_grasp(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.ndarray:
     """IK to hold the object at each (pose, grasp) sample."""
     station, obj, _, p, g = ctx.args
-    return _ik_rows(world, rng, station, *world.arm.tcp_targets(obj, p, g))
+    return _ik_rows(world, rng, station, *world.arm.tcp_targets(obj, p, g), held_at=p)
 
 
 @generator("conf", world="kitchen", via="Handle", uses=(0,))

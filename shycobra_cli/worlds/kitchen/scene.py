@@ -140,6 +140,21 @@ class Scene:
     start_poses: dict[str, tuple[float, ...]] = field(default_factory=dict)
 
 
+def drawers_holding(scene: Scene, positions: np.ndarray, pulled: bool = True) -> list[str | None]:
+    """Per position (N, >=3, world), the drawer whose inside (footprint, floor to rim) holds
+    it with the drawer pulled out (``pulled=False``: closed), or None."""
+    positions = np.atleast_2d(np.asarray(positions, dtype=float))
+    out: list[str | None] = [None] * len(positions)
+    for name, d in scene.drawers.items():
+        centre = np.array([d.floor[0] - (scene.drawer_travel if pulled else 0.0), d.floor[1]])
+        inside = np.all(np.abs(positions[:, :2] - centre) <= np.array(d.inner[:2]) / 2, axis=1)
+        z = positions[:, 2]
+        inside &= (d.floor[2] - 0.01 <= z) & (z <= d.floor[2] + d.inner[2])
+        for i in np.flatnonzero(inside):
+            out[i] = name
+    return out
+
+
 def container_parts(
     c: Container,
 ) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
