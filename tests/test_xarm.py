@@ -1,0 +1,61 @@
+"""The xArm6, a second robot from a data file, in the kitchen: retrieve plans solved and
+replays valid in physics through the CLI, and the IK of a pick from an open drawer is scored
+with that drawer pulled out, as the step has it (scored against the closed drawer every
+posture inside the drawer counted as a collision and the branch fell to the smallest pose
+error: a shoulder turned half round, which the motion into the drawer could not reach)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from shycobra_cli.cli import main
+from shycobra_cli.plugins.registry import GeneratorContext
+from shycobra_cli.resources import domain_file, problem_file
+from shycobra_cli.worlds.kitchen.generators import ARM_CLEARANCE, ik_for_grasp
+from shycobra_cli.worlds.kitchen.scene import drawers_holding
+from shycobra_cli.worlds.kitchen.world import KitchenWorld
+from shycobra_cli.worlds.robots.registry import robot
+
+PEAR_IN_DRAWER2 = (1.29, 0.0, 0.77, 0.0)  # retrieve.pddl's pear, the drawer pulled out
+
+
+@pytest.fixture(scope="module")
+def xarm_world():
+    return KitchenWorld.create(robot=robot("xarm6"))
+
+
+def test_a_pose_inside_a_pulled_out_drawer_is_that_drawers_and_no_other(xarm_world):
+    scene = xarm_world.scene
+    travel = np.array([scene.drawer_travel, 0.0, 0.0, 0.0])
+    poses = np.array([PEAR_IN_DRAWER2, np.add(PEAR_IN_DRAWER2, travel), (0.0, 0.0, 0.77, 0.0)])
+    assert drawers_holding(scene, poses) == ["drawer2", None, None]
+    assert drawers_holding(scene, poses, pulled=False) == [None, "drawer2", None]
+
+
+def test_picks_from_an_open_drawer_are_clear_with_that_drawer_pulled_out(xarm_world):
+    """Every posture the Grip generator gives for the pear in drawer2 is clear of the
+    kitchen with drawer2 pulled out (the state pick-from-drawer has)."""
+    rng = np.random.default_rng(0)
+    n = 12
+    p = np.tile(PEAR_IN_DRAWER2, (n, 1))
+    g = np.column_stack([rng.uniform(-1.0, 1.0, n), np.full(n, 0.065)])
+    q = ik_for_grasp(xarm_world, rng, n, GeneratorContext(("cabinet", "pear", None, p, g), 2))
+    arm = xarm_world.arm
+    assert (arm.pose_errors(q, "cabinet", *arm.tcp_targets("pear", p, g)) < 0.004).all()
+    depth = arm.penetration(q, "cabinet", "drawer2")
+    assert (depth < ARM_CLEARANCE).all(), depth
+
+
+def test_the_xarm_plans_retrieve_solved_and_valid_in_physics():
+    args = [str(domain_file("kitchen")), str(problem_file("kitchen", "retrieve"))]
+    run = CliRunner().invoke(main, ["plan", *args, "--robot", "xarm6", "--seed", "0", "--json"])
+    assert run.exit_code == 0, run.output
+    report = json.loads(run.output)
+    assert report["status"] == "solved" and report["violated"] == []
+    assert report["validation"]["ok"] and report["validation"]["issues"] == []
+    picks = [s for s in report["steps"] if s["action"] == "pick-from-drawer"]
+    assert len(picks) == 1 and len(picks[0]["bindings"]["q"]) == 6
