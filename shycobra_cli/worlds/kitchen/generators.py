@@ -52,15 +52,20 @@ def _ik_rows(
     ``held_at`` (N, >=3) inside a drawer pulled out is checked with that drawer out, the
     others with the drawers closed (checked against the closed drawer, every posture in a
     pulled-out drawer counts as not clear, and the branch fell to the smallest pose error:
-    a flipped shoulder on the xArm, which the motion into the drawer could not reach)."""
+    a flipped shoulder on the xArm, which the motion into the drawer could not reach). IK
+    into a pulled-out drawer starts from the posture holding its handle pulled out, where
+    the arm is when it reaches in (from the home posture alone the xArm's elbow came out
+    turned 3.6 rad from there, and the motion between swept through the drawer's pear)."""
     target_p, target_r = np.atleast_2d(target_p), np.asarray(target_r).reshape(-1, 3, 3)
     n = len(target_p)
     drawers = [None] * n if held_at is None else drawers_holding(world.scene, held_at)
     q = np.zeros((n, world.arm.dof))
     for drawer in dict.fromkeys(drawers):
         rows = np.array([i for i, d in enumerate(drawers) if d == drawer])
+        handle = world.ik_cache.get(("handle", drawer, 1)) if drawer is not None else None
+        near = None if handle is None else handle[0]
         q[rows], _ = world.arm.inverse(
-            target_p[rows], target_r[rows], station, rng, restarts=4, clear_of=drawer
+            target_p[rows], target_r[rows], station, rng, near=near, restarts=4, clear_of=drawer
         )
     return q
 
