@@ -2,7 +2,8 @@
 replays valid in physics through the CLI, and the IK of a pick from an open drawer is scored
 with that drawer pulled out, as the step has it (scored against the closed drawer every
 posture inside the drawer counted as a collision and the branch fell to the smallest pose
-error: a shoulder turned half round, which the motion into the drawer could not reach)."""
+error: a shoulder turned half round, which the motion into the drawer could not reach); its
+sphere model, with the file's self-inset, calls no self-contact PyBullet finds clear."""
 
 from __future__ import annotations
 
@@ -15,12 +16,21 @@ from click.testing import CliRunner
 from shycobra_cli.cli import main
 from shycobra_cli.plugins.registry import GeneratorContext
 from shycobra_cli.resources import domain_file, problem_file
+from shycobra_cli.worlds.kitchen.agreement import CLEAR, DEEP, compare
 from shycobra_cli.worlds.kitchen.generators import ARM_CLEARANCE, ik_for_grasp
 from shycobra_cli.worlds.kitchen.scene import drawers_holding
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
 from shycobra_cli.worlds.robots.registry import robot
 
 PEAR_IN_DRAWER2 = (1.29, 0.0, 0.77, 0.0)  # retrieve.pddl's pear, the drawer pulled out
+# self-contacts PyBullet finds 3.2-8.0 mm deep (links 3-4 on the gripper's outer knuckles,
+# link1 on link5) that the sphere model with the Panda's self-inset (0.8) called clear
+SELF_CONTACTS = {
+    "start": [[0.99, -0.78, -2.63, -0.23, 2.87, 4.82], [4.33, 0.72, -1.98, -2.03, 2.86, 1.39]],
+    "cabinet": [[-0.35, 1.31, -1.75, 3.34, 2.88, 1.74]],
+    "sink": [[0.45, -1.94, -1.0, -2.31, 2.88, -4.96]],
+    "dining": [[0.96, -0.65, 0.05, 2.99, 0.44, -4.7]],
+}
 
 
 @pytest.fixture(scope="module")
@@ -48,6 +58,15 @@ def test_picks_from_an_open_drawer_are_clear_with_that_drawer_pulled_out(xarm_wo
     assert (arm.pose_errors(q, "cabinet", *arm.tcp_targets("pear", p, g)) < 0.004).all()
     depth = arm.penetration(q, "cabinet", "drawer2")
     assert (depth < ARM_CLEARANCE).all(), depth
+
+
+def test_the_xarm_model_calls_no_self_contact_pybullet_finds_clear(xarm_world):
+    """The batched model must be conservative: with the robot file's self-inset, each of
+    these self-contacts is a collision for it too."""
+    for station, qs in SELF_CONTACTS.items():
+        model, physics, _, _ = compare(xarm_world, station, None, np.array(qs))
+        assert (physics > DEEP).all()
+        assert (model >= CLEAR).all(), (station, model)
 
 
 def test_the_xarm_plans_retrieve_solved_and_valid_in_physics():

@@ -94,7 +94,13 @@ class KitchenArm(ArmObstacles):
         groups = {-1: ROOT_LINK, **{k: HAND_LINKS for k in robot.hand_links}}
         ignored = robot.ignored_link_pairs | (spheres.never if never_colliding else frozenset())
         model = CollisionModel.build(
-            chain, spheres, groups, _allowed(), set(ignored), set(robot.holding_links)
+            chain,
+            spheres,
+            groups,
+            _allowed(),
+            set(ignored),
+            set(robot.holding_links),
+            robot.self_inset,
         )
         return cls(scene, chain, model, robot)
 

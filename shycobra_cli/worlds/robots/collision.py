@@ -199,10 +199,13 @@ class CollisionModel:
         allowed: np.ndarray,
         ignored_pairs: set[tuple[int, int]],
         held_ignores: set[int],
+        self_inset: float | None = None,
     ) -> CollisionModel:
         """``link_group``: link index (-1 root) -> group, 0 where absent; ``ignored_pairs``:
         link pairs never checked for self-collision besides parent-child ones;
-        ``held_ignores``: links a held object may touch (the hand that holds it)."""
+        ``held_ignores``: links a held object may touch (the hand that holds it);
+        ``self_inset``: the self-test's inset (None: SELF_INSET)."""
+        inset = SELF_INSET if self_inset is None else self_inset
         joints = chain.description.joints
         n = len(joints) + 1
         order = np.argsort(spheres.link + 1, kind="stable")
@@ -242,7 +245,7 @@ class CollisionModel:
             first=first.astype(np.int64),
             centre=np.ascontiguousarray(s.centre),
             radius=np.ascontiguousarray(s.radius),
-            self_radius=np.maximum(s.radius - SELF_INSET * s.overshoot, 0.0),
+            self_radius=np.maximum(s.radius - inset * s.overshoot, 0.0),
             bound_centre=bound_c,
             bound_radius=bound_r,
         )

@@ -142,6 +142,9 @@ class RobotSpec:
     ignored_in_physics: tuple[tuple[str, str], ...] | None = None
     # PyBullet changeDynamics keywords for each pad link (its contact: friction, stiffness)
     pad_contact: dict = field(default_factory=dict)
+    # share of each link's mean sphere overshoot the self-collision test insets its spheres
+    # by (``collision.SELF_INSET`` unless the file says: the fit's, measured against PyBullet)
+    self_inset: float | None = None
     description: RobotDescription = field(repr=False, compare=False, default=None)
 
     @classmethod
@@ -200,6 +203,7 @@ class RobotSpec:
             if data.get("ignored_in_physics") is None
             else tuple((str(a), str(b)) for a, b in data["ignored_in_physics"]),
             pad_contact=dict(data.get("pad_contact", {})),
+            self_inset=None if data.get("self_inset") is None else float(data["self_inset"]),
             description=read_urdf(urdf),
         )
 
