@@ -17,7 +17,7 @@ from shycobra_cli.cli import main
 from shycobra_cli.plugins.registry import GeneratorContext
 from shycobra_cli.resources import domain_file, problem_file
 from shycobra_cli.worlds.kitchen.agreement import CLEAR, DEEP, compare
-from shycobra_cli.worlds.kitchen.generators import ARM_CLEARANCE, ik_for_grasp
+from shycobra_cli.worlds.kitchen.generators import ARM_CLEARANCE, ik_for_grasp, ik_pouring
 from shycobra_cli.worlds.kitchen.scene import drawers_holding
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
 from shycobra_cli.worlds.robots.registry import robot
@@ -58,6 +58,14 @@ def test_picks_from_an_open_drawer_are_clear_with_that_drawer_pulled_out(xarm_wo
     assert (arm.pose_errors(q, "cabinet", *arm.tcp_targets("pear", p, g)) < 0.004).all()
     depth = arm.penetration(q, "cabinet", "drawer2")
     assert (depth < ARM_CLEARANCE).all(), depth
+
+
+def test_a_generator_asked_for_no_rows_gives_none(xarm_world):
+    """The forward pass may ask a generator for 0 samples (cook with the xArm asked the
+    pouring IK so: its frames stacked to a shapeless array and the einsum raised)."""
+    ctx = GeneratorContext(("stove", "cup", np.zeros((0, 2)), None), 3)
+    q = ik_pouring(xarm_world, np.random.default_rng(0), 0, ctx)
+    assert q.shape == (0, xarm_world.arm.dof)
 
 
 def test_the_xarm_model_calls_no_self_contact_pybullet_finds_clear(xarm_world):

@@ -291,7 +291,8 @@ def ik_pouring(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.
             floor + pan.inner[2] + rng.uniform(0.05, 0.10),
         ]
         frames.append((mouth - rotation[:, 2] * height, rotation))
-    positions, rotations = np.array([f[0] for f in frames]), np.array([f[1] for f in frames])
+    positions = np.array([f[0] for f in frames]).reshape(n, 3)  # (0, 3) when none is asked
+    rotations = np.array([f[1] for f in frames]).reshape(n, 3, 3)
     return _ik_rows(world, rng, station, *world.arm.hand_targets(obj, positions, rotations, g))
 
 
