@@ -17,8 +17,13 @@ from shycobra_cli.cli import main
 from shycobra_cli.plugins.registry import GeneratorContext
 from shycobra_cli.resources import domain_file, problem_file
 from shycobra_cli.worlds.kitchen.agreement import CLEAR, DEEP, compare
-from shycobra_cli.worlds.kitchen.generators import ARM_CLEARANCE, ik_for_grasp, ik_pouring
-from shycobra_cli.worlds.kitchen.scene import drawers_holding
+from shycobra_cli.worlds.kitchen.generators import (
+    ARM_CLEARANCE,
+    ik_for_button,
+    ik_for_grasp,
+    ik_pouring,
+)
+from shycobra_cli.worlds.kitchen.scene import PRESS_DEPTH, drawers_holding
 from shycobra_cli.worlds.kitchen.world import KitchenWorld
 from shycobra_cli.worlds.robots.registry import robot
 
@@ -58,6 +63,21 @@ def test_picks_from_an_open_drawer_are_clear_with_that_drawer_pulled_out(xarm_wo
     assert (arm.pose_errors(q, "cabinet", *arm.tcp_targets("pear", p, g)) < 0.004).all()
     depth = arm.penetration(q, "cabinet", "drawer2")
     assert (depth < ARM_CLEARANCE).all(), depth
+
+
+def test_the_xarm_presses_the_cook_button_clear_of_the_counter(xarm_world):
+    """A press sends the closed fingertips PRESS_DEPTH into the button whatever their reach:
+    the xArm's open fingers (20 mm beyond its grasp point) sent with the grasp point at the
+    2 cm button's top straddled it down to the counter, every posture 4.8 mm into it."""
+    gripper = xarm_world.arm.robot.gripper
+    position, _ = xarm_world.button_target("cook")
+    top = xarm_world.scene.buttons["cook"].top
+    assert position[2] - gripper.pressing_fingertip == pytest.approx(top - PRESS_DEPTH)
+    panda = KitchenWorld.create()
+    assert panda.button_target("cook")[0][2] == pytest.approx(top)  # the Panda's as it was
+    ctx = GeneratorContext(("stove", "cook", None), 2)
+    q = ik_for_button(xarm_world, np.random.default_rng(0), 6, ctx)
+    assert (xarm_world.arm.penetration(q, "stove", None) < ARM_CLEARANCE).all()
 
 
 def test_a_generator_asked_for_no_rows_gives_none(xarm_world):

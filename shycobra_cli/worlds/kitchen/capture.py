@@ -40,8 +40,8 @@ frame around the grasp point it was sent to (``HandRegion``; measured against ph
   meets the bar's end (PALM_DEPTH - 10 = 25 mm; further in, the guarded move stops there
   and the grip still takes);
 * a button, pressed with the fingers closed and the hand pointing down, the grasp point sent
-  to its top face (PRESS_HEIGHT = 0): the fingertips, which reach FINGERTIP beyond it, are
-  sent that far into the button and the guarded move stops them on contact. Across, the
+  where the closed fingertips are PRESS_DEPTH into the top face (``scene.press_height``; the
+  Panda's grasp point at the top): the guarded move stops them on contact. Across, the
   fingertips' pad (its half-width) still on the top face; upwards, the fingertips' reach
   (a hand that ends higher never touches it); downwards, the whole driven approach.
 
@@ -58,7 +58,7 @@ import numpy as np
 from ..robots.spec import Gripper
 from .approach import APPROACH
 from .handle_sweep import HANDLE_TILT
-from .scene import HANDLE_DEPTH, PRESS_HEIGHT, Block, Movable
+from .scene import HANDLE_DEPTH, PRESS_DEPTH, Block, Movable
 
 # rad the hand may tilt off its approach axis and the step still take (measured, above)
 PICK_TILT = 0.1
@@ -147,7 +147,7 @@ class HandRegion:
         """A button pressed from above with ``gripper`` closed (``button_target``)."""
         pad = gripper.pad_half_width
         hx, hy = button.size[0] / 2 + pad, button.size[1] / 2 + pad
-        low = (-hx, -hy, -(gripper.pressing_fingertip - PRESS_HEIGHT))
+        low = (-hx, -hy, -PRESS_DEPTH)  # the fingertips sent PRESS_DEPTH in (``press_height``)
         return cls(low, (hx, hy, APPROACH), PRESS_TILT)
 
     @property

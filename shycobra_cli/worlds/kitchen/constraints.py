@@ -254,8 +254,8 @@ def drawer_handle_pose(world: KitchenSession, drawer: str, q_closed, q_open) -> 
 )
 def press_button(world: KitchenSession, station: str, button: str, q) -> np.ndarray:
     """At the station, the hand pointing down over the button, its closed fingertips on the
-    top face and sent PRESS_HEIGHT above it: the use of the press's capture region
-    (capture.py, ``HandRegion.of_button``, and of the 0.1 rad tilt; m, as Handle's)."""
+    top face and sent PRESS_DEPTH into it (``press_height``): the use of the press's capture
+    region (capture.py, ``HandRegion.of_button``, and of the 0.1 rad tilt; m, as Handle's)."""
     region = HandRegion.of_button(world.scene.buttons[button], world.arm.robot.gripper)
     return _region_value(world, q, station, world.button_target(button), region)
 

@@ -27,9 +27,12 @@ RELEASE_OPENING = 0.01
 BASE_HEIGHT = 0.40
 HANDLE_STANDOFF = 0.06  # a drawer's handle bar reaches this far out of its front
 HANDLE_DEPTH = 0.01  # m the hand's grasp point is sent in from a handle bar's end
-# m above a button's top the hand's grasp point is sent to press it: at the top, so the
-# fingertips (9.5 mm beyond it) are sent that far in and the guarded move stops them on contact
-PRESS_HEIGHT = 0.0
+# m the closed fingertips are sent into a button's top to press it; the guarded move stops
+# them on contact. The Panda's fingertips reach 9.5 mm beyond its grasp point, which was sent
+# to the top; a gripper whose fingertips reach further is sent as much higher (``press_height``):
+# with the xArm's (20 mm open, 32.4 closed) at the top, the open fingers straddling the
+# button reached down to the counter, and every IK solution was 4.8 mm into it (the model)
+PRESS_DEPTH = 0.0095
 SPOUT = (-0.12, 1.86, COUNTER_HEIGHT + 0.28)  # the tap's mouth, over the basin's left side
 LOAD_MARGIN = 0.01  # m a load keeps from the edge of a flat (rimless) carrier
 PLATES = {"plate1": (-1.8, 0.34), "plate2": (-1.8, -0.34)}  # 4 cm clear of the tray
@@ -138,6 +141,13 @@ class Scene:
     movables: dict[str, Movable]
     spout: tuple[float, float, float]  # where the tap's water comes out
     start_poses: dict[str, tuple[float, ...]] = field(default_factory=dict)
+
+
+def press_height(pressing_fingertip: float) -> float:
+    """m above a button's top the grasp point is sent to press it, for closed fingertips
+    reaching ``pressing_fingertip`` beyond it (``Gripper.pressing_fingertip``): those
+    PRESS_DEPTH into the button."""
+    return pressing_fingertip - PRESS_DEPTH
 
 
 def drawers_holding(scene: Scene, positions: np.ndarray, pulled: bool = True) -> list[str | None]:

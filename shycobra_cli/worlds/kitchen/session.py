@@ -27,11 +27,11 @@ from .robot import BulletArm
 from .scene import (
     HANDLE_DEPTH,
     HANDLE_STANDOFF,
-    PRESS_HEIGHT,
     RELEASE_HEIGHT,
     Scene,
     Station,
     default_scene,
+    press_height,
 )
 
 # a kitchen trajectory: 2 via points x the arm's joints, offsets from the straight line
@@ -334,7 +334,8 @@ class KitchenSession:
                 f"kitchen world: unknown button '{button}' ({', '.join(self.scene.buttons)})"
             )
         b = self.scene.buttons[button]
-        return np.array([b.center[0], b.center[1], b.top + PRESS_HEIGHT]), DOWN.copy()
+        height = press_height(self.arm.robot.gripper.pressing_fingertip)
+        return np.array([b.center[0], b.center[1], b.top + height]), DOWN.copy()
 
     def camera_at(self, station: str, camera) -> np.ndarray:
         """World position of a camera at ``camera`` (x forward, y left, z up from the floor)
