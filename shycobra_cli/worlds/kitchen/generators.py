@@ -52,25 +52,15 @@ def _ik_rows(
     ``held_at`` (N, >=3) inside a drawer pulled out is checked with that drawer out, the
     others with the drawers closed (checked against the closed drawer, every posture in a
     pulled-out drawer counts as not clear, and the branch fell to the smallest pose error:
-    a flipped shoulder on the xArm, which the motion into the drawer could not reach). IK
-    into a pulled-out drawer starts from the postures holding its handle pulled out, where
-    the arm is when it reaches in — each in turn, and the home posture, as the handle's
-    posture may be any of them (from the home posture alone the xArm's elbow came out turned
-    3.6 rad from there, and the motion between swept through the drawer's pear; from the
-    first handle posture alone the Panda's pick was far from the handle's other branch)."""
+    a flipped shoulder on the xArm, which the motion into the drawer could not reach)."""
     target_p, target_r = np.atleast_2d(target_p), np.asarray(target_r).reshape(-1, 3, 3)
     n = len(target_p)
     drawers = [None] * n if held_at is None else drawers_holding(world.scene, held_at)
     q = np.zeros((n, world.arm.dof))
     for drawer in dict.fromkeys(drawers):
         rows = np.array([i for i, d in enumerate(drawers) if d == drawer])
-        handle = world.ik_cache.get(("handle", drawer, 1)) if drawer is not None else None
-        near = None  # the home posture
-        if handle is not None:  # each of the handle's postures in turn, and home
-            starts = np.concatenate([handle, world.arm.home[None]])
-            near = starts[np.arange(len(rows)) % len(starts)]
         q[rows], _ = world.arm.inverse(
-            target_p[rows], target_r[rows], station, rng, near=near, restarts=4, clear_of=drawer
+            target_p[rows], target_r[rows], station, rng, restarts=4, clear_of=drawer
         )
     return q
 
