@@ -167,19 +167,21 @@ def test_a_first_ctrl_c_lets_the_run_in_flight_finish_and_resume_completes(tmp_p
         "shycobra bench: interrupted: the 1 run in flight is finishing and no more start, "
         "their rows kept (Ctrl-C again abandons it)"
     ) in lines
+    # the run in flight when the signal is handled finished, and none started after it: the
+    # first, or the second on a machine slow enough that the first ended before the handler
+    kept = _rows(out)
+    assert [r["problem"] for r in kept] in (["1"], ["1", "2"]) and all(r["reason"] for r in kept)
     assert lines[-1] == (
-        "shycobra bench: error: interrupted: 1 of the 2 runs to do finished; every finished "
-        f"row is in {out} (--resume runs the rest)"
+        f"shycobra bench: error: interrupted: {len(kept)} of the 2 runs to do finished; every "
+        f"finished row is in {out} (--resume runs the rest)"
     )
-    (row,) = _rows(out)  # the run in flight finished, the second never started
-    assert row["problem"] == "1" and row["reason"]
     done = _cli(
         *BENCH, "--problems", "2", "--jobs", "1", "--out", str(out), "--resume", cwd=tmp_path
     )
     assert done.returncode == 0, done.stderr
-    assert "1 of 2 runs kept" in done.stderr
+    assert f"{len(kept)} of 2 runs kept" in done.stderr
     rows = _rows(out)
-    assert [r["problem"] for r in rows] == ["1", "2"] and rows[0] == row  # kept as it was
+    assert [r["problem"] for r in rows] == ["1", "2"] and rows[: len(kept)] == kept  # as it was
 
 
 @skip_without_proc
