@@ -141,10 +141,7 @@ class ObjectSteps:
         closing = w.object_frame(obj)
         self._hold_fingers(gripper.closed, gripper.closing_force(w.movable(obj).grip_force))
         self._physics(GRASP_STEPS, moving, "grasp")
-        touching = [
-            bool(pb.getContactPoints(w.robot.body, body, linkIndexA=f, physicsClientId=w.client))
-            for f in w.robot.pads
-        ]
+        touching = w.robot.touching(body)
         if not all(touching):
             fingers = "no finger" if not any(touching) else "one finger"
             return self._dropped(
@@ -204,23 +201,15 @@ class ObjectSteps:
         arm tells it from the wrench of the stop: the guard's 20 N at a finger 40 mm off
         the hand's axis is a 0.8 N·m torque about the hand's x, against the 0.1-0.2 N·m the
         Panda's external-wrench estimate resolves."""
-        w = self.world
-        hand, rotation = w.robot.tcp_link()
-        closing = np.asarray(pb.getMatrixFromQuaternion(rotation)).reshape(3, 3)[:, 1]
+        robot = self.world.robot
+        hand = Frame.of(*robot.tcp_link())
+        closing = hand.rotation[:, 1]
         sides = [
-            float(np.sign(np.subtract(self._link_position(f), hand) @ closing))
-            for f in w.robot.pads
-            if pb.getContactPoints(w.robot.body, body, linkIndexA=f, physicsClientId=w.client)
+            float(np.sign(np.subtract(robot.link_frame(f)[0], hand.position) @ closing))
+            for f, touches in zip(robot.pads, robot.touching(body))
+            if touches
         ]
         return sides[0] if len(sides) == 1 else 0.0
-
-    def _link_position(self, link: int) -> np.ndarray:
-        """World position of the robot's ``link`` where the arm is now."""
-        w = self.world
-        state = pb.getLinkState(
-            w.robot.body, link, computeForwardKinematics=True, physicsClientId=w.client
-        )
-        return np.asarray(state[4])
 
     def _stopped_on(
         self, obj: str, q: np.ndarray, g: np.ndarray, side: float = 0.0

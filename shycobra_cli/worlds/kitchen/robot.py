@@ -203,13 +203,24 @@ class BulletArm:
         position, orientation = self.tcp_link()
         return np.array(position), np.array(orientation)
 
+    def link_frame(self, link: int) -> tuple[tuple, tuple]:
+        """World position and quaternion of ``link``'s URDF frame where the arm is now."""
+        state = pb.getLinkState(
+            self.body, link, computeForwardKinematics=True, physicsClientId=self.client
+        )
+        return state[4], state[5]
+
     def tcp_link(self) -> tuple[tuple, tuple]:
         """World position and quaternion of the grasp point where the arm is now."""
-        state = pb.getLinkState(
-            self.body, self.spec.tcp_link, computeForwardKinematics=True,
-            physicsClientId=self.client,
-        )  # fmt: skip
-        return tool_point(state[4], state[5], self.spec.tool.xyz), state[5]
+        position, orientation = self.link_frame(self.spec.tcp_link)
+        return tool_point(position, orientation, self.spec.tool.xyz), orientation
+
+    def touching(self, body: int) -> list[bool]:
+        """Whether each pad (``pads``) touches ``body`` now."""
+        return [
+            bool(pb.getContactPoints(self.body, body, linkIndexA=f, physicsClientId=self.client))
+            for f in self.pads
+        ]
 
     def tcp_poses(self, qs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         pos = np.empty((len(qs), 3))
