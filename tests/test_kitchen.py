@@ -303,6 +303,43 @@ def test_trajectory_generator_finds_collision_free_paths_into_an_open_drawer(wor
     assert v.min() == 0.0
 
 
+def test_trajectories_are_proposed_for_each_row_in_one_batch_and_rrt_only_where_none_connects(
+    world, monkeypatch
+):
+    # each row's own ends get candidates checked together (backing out, straight, bent);
+    # RRT-Connect plans only for rows none of them connects, PLANNED at most a call
+    from shycobra_cli.worlds.kitchen import generators
+
+    planned = []
+    real = generators.plan_path
+    monkeypatch.setattr(generators, "plan_path", lambda *a, **k: planned.append(1) or real(*a, **k))
+    rng = np.random.default_rng(11)
+    world.at_station("cabinet")
+    targets = np.array([[1.27, y, 0.84] for y in (-0.04, -0.02, 0.0, 0.02, 0.04, 0.06)])
+    goals = np.array([world.robot.inverse(t, DOWN, rng)[0] for t in targets])
+    goals = goals[generators.FreeSpace(world, "cabinet", "drawer2").states(goals)]
+    n = len(goals)
+    assert n >= 4  # postures in the pulled-out drawer that are themselves clear
+    q0 = np.tile(HOME, (n, 1))
+    gen = REGISTRY.find_generator("traj", "kitchen", "CFreeDrawer")
+    t = gen.function(world, rng, n, GeneratorContext(("drawer2", q0, None, goals), 2))
+    assert not planned  # a candidate connects every row: no RRT-Connect
+    world.refine(True)
+    try:
+        v = fn("CFreeDrawer")(world, "drawer2", q0, t, goals)
+    finally:
+        world.refine(False)
+    assert (v <= 0.002).all()  # each row's path is its own, not a perturbed copy of another's
+    # ends in the cabinet's wall: no candidate connects them, so RRT-Connect is asked, PLANNED
+    # rows at most, and every row still gets a trajectory
+    planned.clear()
+    wall = np.tile(HOME, (n, 1))
+    wall[:, 1] += 1.6
+    t = gen.function(world, rng, n, GeneratorContext(("drawer2", wall, None, goals), 2))
+    assert t.shape == (n, 7 * VIA_POINTS) and np.isfinite(t).all()
+    assert 1 <= len(planned) <= generators.PLANNED
+
+
 def test_grasp_families_put_the_hand_where_their_names_say(world):
     cup, tray = np.array([0.0, 0.0, 0.9, 0.0]), np.array([0.0, 0.0, 0.9, 0.0])
     pos, orn = world.tcp_target("cup", cup, np.array([0.0, 0.05]))  # side, from +x

@@ -299,45 +299,78 @@ def any_traj(world: KitchenSession, rng, n: int, ctx: GeneratorContext) -> np.nd
     return size * rng.standard_normal((n, world.arm.dof * VIA_POINTS))
 
 
-PLANNED = 2  # RRT-Connect paths per generator call; the other samples perturb them
+PLANNED = 2  # RRT-Connect paths per generator call, for rows no batched candidate connects
+BENT = 6  # bent via-point candidates a row, N(0, BEND²) rad off the straight line
+BEND = 0.3
+COARSE = 8  # states a segment the candidates are checked at (the forward pass checks 12)
 
 
 RETREAT = 0.08  # m the hand backs off along its approach axis before and after a motion
 
 
-def _retreat_approach(world: KitchenSession, rng, q0, q1, free: FreeSpace) -> np.ndarray | None:
-    """Via points that back the hand out of q0 and into q1 along its approach axis (the way a
-    hand leaves a handle or a drawer), if that path is collision-free."""
-    backs, found = world.arm.backed_off(np.stack([q0, q1]), RETREAT, free.station, rng)
-    if not found.all():
-        return None
-    offsets = (backs - straight_line(q0, q1, VIA_POINTS)).reshape(-1)
-    states = dense_path(q0[None], offsets[None], q1[None], per_segment=8)[0]
-    return offsets if free.all(states) else None
+def _retreat_approach(
+    world: KitchenSession, rng, q0s, q1s, station: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """Via points (N, dim) that back the hand out of each q0 and into each q1 along its
+    approach axis (the way a hand leaves a handle or a drawer), and whether both backed-off
+    postures were found (N,)."""
+    n = len(q0s)
+    backs, found = world.arm.backed_off(np.concatenate([q0s, q1s]), RETREAT, station, rng)
+    via = np.stack([backs[:n], backs[n:]], axis=1)  # (N, 2, dof): out of q0, into q1
+    offsets = (via - straight_line(q0s, q1s, VIA_POINTS)).reshape(n, -1)
+    return offsets, found[:n] & found[n:]
 
 
 def _planned(world: KitchenSession, rng, n: int, q0s, q1s, free: FreeSpace) -> np.ndarray:
-    """Collision-free trajectories: backing out of q0 and into q1 along the hand's approach
-    axis where that is free, else straight where the straight line is free, else from
-    RRT-Connect; planned for a few (q0, q1) rows, the rest perturbed copies (offsets transfer
-    between nearby end configurations)."""
+    """Collision-free trajectories, each row from its own (q0, q1): candidates for every row
+    checked in one batched call — backing out of q0 and into q1 along the hand's approach
+    axis, the straight line, BENT lines bent at random — and the first that is free kept, in
+    that order (the bent ones shortest first). RRT-Connect plans only for up to PLANNED rows
+    that no candidate connects; the other such rows get perturbed copies of what was found
+    (offsets transfer between nearby end configurations), or any trajectory when nothing was."""
+    q0s, q1s = np.asarray(q0s, float), np.asarray(q1s, float)
     dim = world.arm.dof * VIA_POINTS
-    plans = []
-    for k in rng.choice(n, size=min(n, PLANNED), replace=False):
-        guided = _retreat_approach(world, rng, q0s[k], q1s[k], free)
-        if guided is not None:
-            plans.append(guided)
-            continue
+    retreat, found = _retreat_approach(world, rng, q0s, q1s, free.station)
+    bent = BEND * rng.standard_normal((n, BENT, dim))
+    bent = bent[np.arange(n)[:, None], np.argsort(np.linalg.norm(bent, axis=2), axis=1)]
+    candidates = np.concatenate([retreat[:, None], np.zeros((n, 1, dim)), bent], axis=1)
+    c = candidates.shape[1]
+    ends0, ends1 = np.repeat(q0s, c, axis=0), np.repeat(q1s, c, axis=0)
+    tried = np.repeat(np.r_[True, True, np.ones(BENT, bool)][None], n, axis=0)
+    tried[:, 0] = found
+    clear = np.zeros(n * c, dtype=bool)
+    rows = np.flatnonzero(tried.reshape(-1))
+    if len(rows):
+        paths = dense_path(ends0[rows], candidates.reshape(n * c, dim)[rows], ends1[rows], COARSE)
+        clear[rows] = free.clear(paths)
+    clear = clear.reshape(n, c)
+    connected = clear.any(axis=1)
+    out = candidates[np.arange(n), np.argmax(clear, axis=1)]
+    missing = np.flatnonzero(~connected)
+    if not len(missing):
+        return out
+    plans = [out[k] for k in np.flatnonzero(connected)]
+    for k in rng.choice(missing, size=min(len(missing), PLANNED), replace=False):
         states = plan_path(q0s[k], q1s[k], world.arm.lower, world.arm.upper, free.states, rng)
-        if states is not None:
-            offsets = offsets_from_path(q0s[k], q1s[k], states, VIA_POINTS)
-            fine = dense_path(q0s[k][None], offsets[None], q1s[k][None], per_segment=12)[0]
-            if free.all(fine):  # the via-point encoding may cut a corner
-                plans.append(offsets)
+        if states is None:
+            continue
+        offsets = offsets_from_path(q0s[k], q1s[k], states, VIA_POINTS)
+        fine = dense_path(q0s[k][None], offsets[None], q1s[k][None], per_segment=12)[0]
+        if free.all(fine):  # the via-point encoding may cut a corner
+            out[k] = offsets
+            connected[k] = True
+            plans.append(offsets)
+    rest = np.flatnonzero(~connected)
+    if not len(rest):
+        return out
     if not plans:
-        return any_traj(world, rng, n, GeneratorContext())
-    base = np.array(plans)[rng.integers(0, len(plans), n)]
-    return base + rng.choice([0.0, 0.05], size=(n, 1)) * rng.standard_normal((n, dim))
+        out[rest] = any_traj(world, rng, len(rest), GeneratorContext())
+        return out
+    base = np.array(plans)[rng.integers(0, len(plans), len(rest))]
+    out[rest] = base + rng.choice([0.0, 0.05], size=(len(rest), 1)) * rng.standard_normal(
+        (len(rest), dim)
+    )
+    return out
 
 
 @dataclass(frozen=True)
@@ -353,6 +386,10 @@ class FreeSpace:
     def states(self, qs: np.ndarray) -> np.ndarray:
         """Which of the configurations (S, dof) are clear."""
         return self._depth(np.asarray(qs, dtype=float)) < ARM_CLEARANCE
+
+    def clear(self, paths: np.ndarray) -> np.ndarray:
+        """Which of the paths (P, S, dof) are clear all along."""
+        return self._depth(np.asarray(paths, dtype=float)) < ARM_CLEARANCE
 
     def all(self, qs: np.ndarray) -> bool:
         """Whether the whole path (S, dof) is clear."""
