@@ -33,10 +33,10 @@ class _Phases(Watcher):
             self.seen.append(phase)
 
 
-def _pick(off: float, phases: Watcher | None = None):
+def _pick(off: float, phases: Watcher | None = None, before=None):
     """The pick of the pear with the hand's target ``off`` m along the closing axis, from
-    the hand backed off 8 cm up its approach axis; the outcome, the world, the target, the
-    executor."""
+    the hand backed off 8 cm up its approach axis (``before(executor)`` first, if given);
+    the outcome, the world, the target, the executor."""
     world = KitchenWorld.create(poses={"pear": PEAR})
     world.at_station("stove")
     position, rotation = world.arm.tcp_targets("pear", np.array([PEAR]), GRASP)
@@ -49,6 +49,8 @@ def _pick(off: float, phases: Watcher | None = None):
     executor = KitchenExecutor(world, NoiseModel(0.0, 0.0), rng, back.copy(), "stove")
     executor.restore(save=True)
     executor.watchers += [phases] if phases is not None else []
+    if before is not None:
+        before(executor)
     outcome = executor._grasp("pear", path)
     return outcome, world, target[0], executor
 
@@ -257,6 +259,45 @@ def test_the_approach_constraint_sees_the_spout_over_the_basin_where_physics_doe
         accepted += model[i] <= spec.tolerance
         rejected += model[i] > spec.tolerance
     assert accepted and rejected
+
+
+def test_a_pick_that_holds_the_pear_tilted_puts_it_back_down_and_has_missed():
+    """Held beyond the capture region's tilt (PICK_TILT, 0.1 rad) an object is held as no
+    grasp has it and no plan sees it: the pick has missed, and the hand lowers it back to
+    where it was taken before the fingers open (let go from the lift's 3 cm, a cup held 31°
+    tilted fell on its side). The pear is turned 0.35 rad about the closing axis, between
+    the pads, once the lift has raised it."""
+    from shycobra_cli.worlds.kitchen.geometry import quaternion_from_matrix
+
+    def tilt_in_hand(executor):
+        lift = executor._lift
+
+        def tilted(moving):
+            hand, lifted, raised = lift(moving)
+            w, height = executor.world, executor.world.movable("pear").height
+            frame = w.object_frame("pear")
+            centre = frame.position + frame.rotation[:, 2] * height / 2
+            rotation = axis_angle_matrix(hand.rotation[:, 1], 0.35) @ frame.rotation
+            bottom = centre - rotation[:, 2] * height / 2
+            w.place_object("pear", bottom, quaternion_from_matrix(rotation))
+            return hand, lifted, raised
+
+        executor._lift = tilted
+
+    phases = _Phases()
+    outcome, world, _, executor = _pick(0.0, phases, before=tilt_in_hand)
+    assert not outcome.ok and executor.held is None and outcome.error is ErrorKind.GRASP
+    assert "tilted in the hand" in outcome.detail and outcome.tipped == ()
+    assert phases.seen.index("lower") > phases.seen.index("lift")
+    # back where it was taken (its bottom within its radius: the turn alone moved it 15 mm),
+    # standing on the counter
+    pose, radius = world.object_pose("pear"), world.movable("pear").radius
+    assert np.linalg.norm(pose[:2] - np.array(PEAR[:2])) < radius
+    assert abs(pose[2] - PEAR[2]) < 0.005
+    frame = world.object_frame("pear")
+    assert np.arccos(np.clip(frame.rotation[2, 2], -1, 1)) < 0.1
+    untouched = _pick(0.0)[0]  # the same pick, not turned, holds
+    assert untouched.ok
 
 
 def test_a_miss_that_leaves_the_pear_on_its_side_says_it_tipped_over():
