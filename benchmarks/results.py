@@ -7,7 +7,7 @@ for the sweeps). Every row carries the commit and the command that made it.
 
 ``--resume`` keeps the rows a table already has for the same flags and runs the rest, so a
 regeneration that was stopped goes on where it was. ``--dry-run`` prints the commands and
-how many runs each makes, and runs nothing. A full regeneration is 828 runs at 12 problems,
+how many runs each makes, and runs nothing. A full regeneration is 840 runs at 12 problems,
 several hours on two cores (3-40 s a run by task and noise); ``--only`` picks tables. The
 benches run from the repository's root, so the commands in the rows name relative paths.
 """
@@ -76,6 +76,12 @@ PRESETS = (
         "ablation-serve-persource",
         "SHY-COBRA on serve-meal at the defaults with the picks' sampled weights (per-source)",
         ("--tasks", "serve-meal", "--algorithms", "shycobra", "--subsample-weights", "per-source"),
+        1,
+    ),
+    Preset(
+        "ablation-serve-j1",
+        "SHY-COBRA on serve-meal at the defaults with J = 1 sub-sample",
+        ("--tasks", "serve-meal", "--algorithms", "shycobra", "--subsamples", "1"),
         1,
     ),
     Preset(
