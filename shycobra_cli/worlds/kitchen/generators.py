@@ -336,8 +336,8 @@ def _planned(world: KitchenSession, rng, n: int, q0s, q1s, free: FreeSpace) -> n
     candidates = np.concatenate([retreat[:, None], np.zeros((n, 1, dim)), bent], axis=1)
     c = candidates.shape[1]
     ends0, ends1 = np.repeat(q0s, c, axis=0), np.repeat(q1s, c, axis=0)
-    tried = np.repeat(np.r_[True, True, np.ones(BENT, bool)][None], n, axis=0)
-    tried[:, 0] = found
+    tried = np.ones((n, c), dtype=bool)
+    tried[:, 0] = found  # a retreat whose backed-off postures were not found is no candidate
     clear = np.zeros(n * c, dtype=bool)
     rows = np.flatnonzero(tried.reshape(-1))
     if len(rows):
@@ -393,7 +393,7 @@ class FreeSpace:
 
     def all(self, qs: np.ndarray) -> bool:
         """Whether the whole path (S, dof) is clear."""
-        return bool(self._depth(np.asarray(qs, dtype=float)[None])[0] < ARM_CLEARANCE)
+        return bool(self.clear(np.asarray(qs, dtype=float)[None])[0])
 
     @cached_property
     def _cloud(self) -> Held | None:
