@@ -161,3 +161,59 @@ def test_a_placement_that_missed_and_ran_into_the_counter_backs_out():
     assert outcome.kept == ()  # the state keeps its arm at ?q0, where it is
     assert np.allclose(executor.q, q0[0])
     assert world.body_penetration("pear") < 0.002
+
+
+def test_picks_that_keep_stopping_on_an_object_the_belief_misplaces_re_seed_it_from_the_look():
+    # the pear stands 15 mm from where the belief has it, believed within 1.5 mm (put down
+    # from a hand that held it off its grasp): every pick aims at the belief and a finger
+    # comes down on the pear. Each stop, weighed alone, only narrowed the belief round the
+    # wrong place, and each look (8 mm, 24 along the ray) moved it a few per cent: nine
+    # stopped picks in a row (cook, δp 8 mm ×3, bench --seed 6363 problem 4). Everything
+    # felt since the belief was seeded, all but impossible under it, re-seeds it from the
+    # next look, weighed by what was felt.
+    from shycobra_cli.execution.belief import CONTRADICTED, Belief
+    from shycobra_cli.execution.observing import observe
+    from shycobra_cli.execution.outcome import StepOutcome
+    from shycobra_cli.execution.state import BelievedState
+    from shycobra_cli.language.formulas import Atom
+
+    off = 0.015
+    pear, grasp = np.array([0.42, -1.72, 0.9, 0.0]), np.array([[0.0, 0.065]])
+    world = KitchenWorld.create(poses={"pear": tuple(pear)})
+    world.at_station("stove")
+    position, rotation = world.arm.tcp_targets("pear", pear[None], grasp)
+    believed = pear + np.r_[off * rotation[0, :, 1], 0.0]  # where the belief puts it
+    target = position + off * rotation[:, :, 1]
+    rng = np.random.default_rng(1)
+    q, err = world.arm.inverse(target, rotation, "stove", rng, restarts=8)
+    assert err[0] < 0.004
+    back, path = approach_into(world.arm, "stove", rng, q[0])
+    noise = NoiseModel(0.008, 0.001, 3.0)
+    executor = KitchenExecutor(world, noise, rng, back.copy(), "stove")
+    executor.restore(save=True)
+    outcome = executor._grasp("pear", path, (q[0], grasp[0]))
+    assert not outcome.ok and "a finger on it" in outcome.detail
+    felt = next(o for o in outcome.observations if isinstance(o, ContactObservation))
+    look = next(o for o in outcome.observations if isinstance(o, PoseObservation))
+    values = believed + np.c_[rng.normal(0.0, 0.0015, (100, 3)), np.zeros(100)]
+    belief = Belief([], {"p": ParticleSet(values, np.full(100, 0.01))})
+    state = BelievedState({Atom("at", ("pear", "p"))}, {"pear": ("movable",), "p": ("pose",)})
+    errors, reseeded = [], False
+    for _ in range(6):  # the same pick stopped again, and the look after it
+        particles = belief.continuous["p"]
+        reseeded |= (
+            particles.felt * (particles.weights @ felt.likelihood(particles.values)) < CONTRADICTED
+        )
+        seen = pear + np.r_[rng.multivariate_normal(np.zeros(3), look.covariance), 0.0]
+        again = StepOutcome(
+            False, "stopped", observations=[felt, PoseObservation("pear", seen, look.covariance)]
+        )
+        observe(again, state, belief, noise, world, rng, {})
+        particles = belief.continuous["p"]
+        spread = particles.position_covariance()
+        d = (pear - particles.mean)[:2]
+        errors.append(float(d @ np.linalg.solve(spread[:2, :2], d)))
+    assert reseeded  # within six stops
+    # the belief ends where the pear could be: within its 99.9 % region (chi-square, 2 dof),
+    # where before it stayed ~10 of its own standard deviations off
+    assert errors[-1] < 13.8, errors

@@ -471,6 +471,54 @@ def test_a_load_seen_where_its_carrier_took_it_is_believed_at_its_loading_pose(w
     still = loaded | {Atom("at", ("tray", "pc"))}  # the tray has not moved: as seen
     np.testing.assert_allclose(world.perceived_as("pear", p, still, means.get), p)
     np.testing.assert_allclose(world.perceived_as("cup", seen, moved, means.get), seen)
+    # and back: where poses named by (at pear p) put the pear now, row by row
+    rows = np.stack([p, p + [0.01, -0.02, 0.0, 0.1]])
+    now = world.located_as("pear", rows, moved, means.get)
+    np.testing.assert_allclose(now[0], seen, atol=1e-12)
+    for row, there in zip(rows, now):
+        np.testing.assert_allclose(world.perceived_as("pear", there, moved, means.get), row)
+    np.testing.assert_allclose(world.located_as("pear", rows, still, means.get), rows)
+
+
+def test_what_a_pick_felt_of_a_carried_load_weighs_its_belief_where_the_load_is_now(world):
+    # the belief of a load on a moved tray is of its loading pose; a stopped pick feels the
+    # pear where it is on the tray. Weighed as if the loading pose were where it is, no
+    # particle explained it and the belief stayed as it was: nine stopped picks from the
+    # tray in a row (serve-meal, δp 8 mm ×3, bench --seed 6363 problem 1, SS-Replan*)
+    from shycobra_cli.execution.belief import Belief, ParticleSet
+    from shycobra_cli.execution.noise import NoiseModel
+    from shycobra_cli.execution.observing import observe
+    from shycobra_cli.execution.outcome import ContactObservation, StepOutcome
+    from shycobra_cli.execution.state import BelievedState
+
+    pc, pc2 = np.array([-0.15, -1.81, 0.9, np.pi / 2]), np.array([-1.8, 0.02, 0.75, 3.0])
+    p = np.array([-0.15, -1.87, 0.908, 0.4])
+    rng = np.random.default_rng(3)
+    loading = p + np.c_[rng.normal(0.0, 0.006, (200, 2)), np.zeros((200, 2))]
+    now = carried_pose(p[None], pc[None], pc2[None])[0]
+
+    def likelihood(poses):  # a finger felt the pear on the tray 6 mm from its middle, +x
+        return (np.linalg.norm(poses[:, :2] - now[:2] - [0.006, 0.0], axis=1) < 0.004) * 1.0
+
+    belief = Belief(
+        [],
+        {
+            "p": ParticleSet(loading, np.full(200, 1 / 200)),
+            "pc": ParticleSet(pc[None], np.ones(1)),
+            "pc2": ParticleSet(pc2[None], np.ones(1)),
+        },
+    )
+    facts = {Atom("loaded", ("pear", "tray", "pc")), Atom("at", ("pear", "p"))}
+    state = BelievedState(facts | {Atom("at", ("tray", "pc2"))}, {})
+    felt = StepOutcome(False, observations=[ContactObservation("pear", likelihood)])
+    observe(felt, state, belief, NoiseModel(), world, rng, {})
+    particles = belief.continuous["p"]
+    kept = particles.weights > 0
+    assert 0 < kept.sum() < 100  # weighed: only particles where the finger felt the pear
+    where = world.located_as(
+        "pear", particles.values[kept], state.facts, lambda n: belief.continuous[n].mean
+    )
+    assert np.all(np.linalg.norm(where[:, :2] - now[:2] - [0.006, 0.0], axis=1) < 0.004)
 
 
 @pytest.mark.parametrize("name,station", [("Fill", "sink"), ("Pour", "stove")])

@@ -116,6 +116,7 @@ def _world_without(member: str) -> type:
         "bounds",
         "refine",
         "perceived_as",
+        "located_as",
         "location_offset",
         "exclusion_radius",
         "exclude",

@@ -24,6 +24,16 @@ MIN_EFFECTIVE = 2.0
 # 3.9 sigma from what was seen, the belief moved 3 mm, and the next pick missed and knocked
 # the pear over (seed 1): an object the robot disturbed re-seeds (``reseed``)
 OUTLIER = 16.27
+# ... and so does a belief what failures felt contradict: one that gave everything felt
+# since it was seeded a probability below this, the same 0.1 % as OUTLIER's. A pear put in
+# the basin 15.7 mm from where the belief put it (it slid between the pads on the way),
+# believed within 1.3-3.1 mm: each pick aimed at the belief and a finger came down on the
+# pear, felt stops the belief gave 0.11, 0.07, 0.04, ... each, so weighing them only
+# narrowed it round the wrong place (to 0.3 mm), and the looks, 8 mm across the ray and 24
+# along it, moved it 4 % each. Nine stopped picks in a row (cook, δp 8 mm ×3, bench --seed
+# 6363 problem 4, SHY-COBRA). A particle filter's support is where it already believes;
+# evidence against all of it has to re-seed it (Lenser & Veloso's sensor resetting).
+CONTRADICTED = 1e-3
 
 
 def _regularised(
@@ -61,6 +71,8 @@ class ParticleSet:
     # the error along a downward camera ray observable (``execution/camera``: a drawer
     # pick's along-ray error 10.5 → 6.2 mm rms after a re-seed, a helper's 300 looks)
     known: tuple[int, ...] = ()
+    # the probability the belief gave everything failures felt since it was seeded (``weigh``)
+    felt: float = 1.0
 
     @property
     def mean(self) -> np.ndarray:
@@ -118,6 +130,7 @@ class ParticleSet:
         if reseed or 1.0 / np.sum(w**2) < MIN_EFFECTIVE or d2.min() > OUTLIER:
             values = np.tile(z, (n, 1))
             values[:, free] += rng.standard_normal((n, len(free))) @ root.T
+            self.felt = 1.0
         else:
             positions = (rng.uniform() + np.arange(n)) / n
             values = self.values[np.minimum(np.searchsorted(np.cumsum(w), positions), len(w) - 1)]
@@ -152,14 +165,20 @@ class ParticleSet:
             values[:, free] += rng.standard_normal((n, len(free))) @ root.T
         return cls(values, np.full(n, 1 / n), taken.known)
 
-    def weigh(self, likelihood: np.ndarray) -> None:
+    def weigh(self, likelihood: np.ndarray) -> bool:
         """Bayes' rule for what a failure felt (``ContactObservation``): each particle's
-        weight times the likelihood of it; a likelihood no particle has (what was felt
-        contradicts the whole belief) leaves the belief as it was. The look that follows
-        resamples."""
-        w = self.weights * np.asarray(likelihood, float)
-        if w.sum() > 0:
-            self.weights = w / w.sum()
+        weight times the likelihood of it. False, and the belief left as it was, when the
+        belief contradicts what was felt: the probability it gave everything felt since it
+        was seeded (``felt``, the product of each Σ w·L) fell below ``CONTRADICTED``. The
+        caller then re-seeds it from the look that follows and weighs that by what was
+        felt (``execution/observing``)."""
+        likelihood = np.asarray(likelihood, float)
+        felt = self.felt * float(self.weights @ likelihood)
+        if felt < CONTRADICTED:
+            return False
+        w = self.weights * likelihood
+        self.weights, self.felt = w / w.sum(), felt
+        return True
 
     def shift(self, offset: np.ndarray) -> None:
         """Move every particle by ``offset`` (the object believed elsewhere: another drawer,

@@ -33,12 +33,22 @@ def observe(
             if cat is not None:
                 cat.observe(obs.fact, obs.holds)
     follow_location_changes(world, belief, state, assumed)
+    contradicted = {}  # a belief what was felt contradicts: re-seeded by the next look
     for obs in outcome.observations:  # what a failure felt, before what the robot then saw
         if isinstance(obs, ContactObservation):
             where = state.holder_of("at", obs.obj)
             if where is not None and where in belief.continuous:
                 particles = belief.continuous[where]
-                particles.weigh(obs.likelihood(particles.values))
+
+                def felt(values, obj=obs.obj, likelihood=obs.likelihood):
+                    # of the object where it is: a load's pose carried on (World.located_as)
+                    located = world.located_as(
+                        obj, values, state.facts, lambda name: belief.continuous[name].mean
+                    )
+                    return likelihood(located)
+
+                if not particles.weigh(felt(particles.values)):
+                    contradicted[where] = felt
                 changed.add(where)
     for obs in outcome.observations:
         if isinstance(obs, PoseObservation):
@@ -49,7 +59,11 @@ def observe(
                     obs.obj, obs.value, state.facts, lambda name: belief.continuous[name].mean
                 )
                 spread = noise.pose_std if obs.covariance is None else obs.covariance
-                belief.continuous[where].observe(seen, spread, rng, reseed=obs.disturbed)
+                particles = belief.continuous[where]
+                felt = contradicted.pop(where, None)
+                particles.observe(seen, spread, rng, reseed=obs.disturbed or felt is not None)
+                if felt is not None:  # the look's belief, and what was felt of it
+                    particles.weigh(felt(particles.values))
                 changed.add(where)
     state.facts.update(belief.settle())
     return changed

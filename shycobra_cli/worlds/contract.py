@@ -79,6 +79,19 @@ class World(Protocol):
         stood when loaded. Default: ``seen`` itself."""
         ...
 
+    def located_as(
+        self,
+        obj: str,
+        named: np.ndarray,
+        facts: Iterable[Atom],
+        believed: Callable[[str], np.ndarray],
+    ) -> np.ndarray:
+        """Where poses ``named`` (N, d) of ``obj``'s ``(at obj ?p)`` fact put the object
+        now, in the frame its perceptions are in: ``perceived_as``'s inverse, row by row
+        (what a failure felt is of the object where it is, ``execution/observing``). The
+        kitchen carries a load's pose on from where it was loaded. Default: ``named``."""
+        ...
+
     def location_offset(self, before: Atom, after: Atom) -> np.ndarray | None:
         """How far an object's pose moves when its most likely location changes from the
         fact ``before`` to ``after`` (the pear is in drawer 1, not 2: the offset between the
@@ -125,6 +138,15 @@ class WorldBase:
         believed: Callable[[str], np.ndarray],
     ) -> np.ndarray:
         return np.asarray(seen, float)
+
+    def located_as(
+        self,
+        obj: str,
+        named: np.ndarray,
+        facts: Iterable[Atom],
+        believed: Callable[[str], np.ndarray],
+    ) -> np.ndarray:
+        return np.asarray(named, float)
 
     def location_offset(self, before: Atom, after: Atom) -> np.ndarray | None:
         return None

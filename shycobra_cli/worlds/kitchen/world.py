@@ -55,6 +55,20 @@ def _check_postures(problem: Problem, robot: RobotSpec) -> None:
             )
 
 
+def _carried(obj: str, facts) -> tuple[str, str] | None:
+    """For a load carried since it was loaded — ``(loaded obj carrier ?pc)`` with the
+    carrier now at another pose — that pose and ?pc; otherwise None."""
+    for fact in facts:
+        if fact.predicate == "loaded" and fact.args[0] == obj:
+            carrier, loaded_at = fact.args[1], fact.args[2]
+            now = next(
+                (f.args[1] for f in facts if f.predicate == "at" and f.args[0] == carrier),
+                loaded_at,
+            )
+            return (now, loaded_at) if now != loaded_at else None
+    return None
+
+
 class KitchenWorld(KitchenSession, WorldBase):
     """The kitchen as a world: the session (``KitchenSession``: the scene, the arm model,
     the PyBullet client) and what the core asks of a world, each by delegating to the part
@@ -165,20 +179,26 @@ class KitchenWorld(KitchenSession, WorldBase):
         ?pc)``, whose ?p is where it stood when loaded with the carrier at ?pc: the
         perception is carried back from where the carrier is now. ``believed(name)``: the
         believed mean of a pose."""
-        for fact in facts:
-            if fact.predicate == "loaded" and fact.args[0] == obj:
-                carrier, loaded_at = fact.args[1], fact.args[2]
-                now = next(
-                    (f.args[1] for f in facts if f.predicate == "at" and f.args[0] == carrier),
-                    loaded_at,
-                )
-                if now != loaded_at:
-                    return carried_pose(
-                        np.asarray(seen, float)[None],
-                        believed(now)[None],
-                        believed(loaded_at)[None],
-                    )[0]
-        return np.asarray(seen, float)
+        carried = _carried(obj, facts)
+        if carried is None:
+            return np.asarray(seen, float)
+        now, loaded_at = carried
+        return carried_pose(
+            np.asarray(seen, float)[None], believed(now)[None], believed(loaded_at)[None]
+        )[0]
+
+    def located_as(self, obj: str, named: np.ndarray, facts, believed) -> np.ndarray:
+        """Where poses ``named`` of the object's ``(at obj ?p)`` put it now: a load's are
+        carried on to where its carrier is (``perceived_as``'s inverse)."""
+        named = np.asarray(named, float)
+        carried = _carried(obj, facts)
+        if carried is None:
+            return named
+        now, loaded_at = carried
+        rows = len(named)
+        return carried_pose(
+            named, np.tile(believed(loaded_at), (rows, 1)), np.tile(believed(now), (rows, 1))
+        )
 
     def validate(self, task: Task, plan: BoundSteps) -> ValidationReport:
         """The physics replay of the bound plan (``validation.py``)."""
