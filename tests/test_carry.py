@@ -152,3 +152,41 @@ def test_a_failed_binding_releases_the_kept_values_next_to_what_it_violated():
     for i, x in out.items():
         assert x is kept[i]
     assert released(net, kept, []) == kept
+
+
+def test_an_attempt_whose_violations_touch_no_kept_value_goes_straight_to_the_whole_network(
+    monkeypatch,
+):
+    # releasing what a kept-values attempt violated frees nothing when no kept value shares
+    # a factor with it: the next attempt would be the same one again. Three of a cook run's
+    # eight kept-values attempts were, each 0.8-2.1 s
+    from shycobra_cli.inference import run as inference_run
+    from shycobra_cli.inference.result import FactorReport
+
+    _, first = _plan("two-discs.pddl", seed=1)
+    net = first.network
+    start = carried_over(
+        net,
+        first.symbolic.skeleton,
+        keyed_values(net, first.symbolic.skeleton, first.inference.assignment),
+    )
+    conf = next(i for i, v in enumerate(net.variables) if v.type == "conf" and v.belief is None)
+    start[conf] = start[conf] + 0.3  # its pick no longer holds: it and its neighbours re-inferred
+    factor = next(f for f in net.factors if conf in f.variables)
+    names = tuple(net.variables[a].name for a in factor.variables)
+    calls: list[bool] = []
+    real = inference_run._infer_whole
+
+    def attempt(*args, quit_unheld=False, **kwargs):
+        calls.append(quit_unheld)
+        result = real(*args, quit_unheld=quit_unheld, **kwargs)
+        if quit_unheld:  # the kept-values attempt leaves the re-inferred pick violated
+            result.factors.append(FactorReport("Kin", "Kin", names, factor.step, 1.0, 0.0, -1.0))
+        return result
+
+    monkeypatch.setattr(inference_run, "_infer_whole", attempt)
+    result = inference_run.infer(
+        net, REGISTRY, first.world, "planar", np.random.default_rng(0), CONFIG, start=start
+    )
+    assert calls == [True, False]  # one kept-values attempt, then the whole network
+    assert result.solved and result.kept == 0

@@ -211,3 +211,33 @@ def test_a_sweep_that_quits_where_no_particle_holds_checks_no_step_after_it(
     eng = engine(net, world, "planar")
     out = forward_pass(eng, REGISTRY, "planar", 30, eng.deadline)
     assert out.unheld is None and max(weighed) == max(f.step for f in net.factors)
+
+
+def test_once_no_particle_holds_every_step_so_far_no_later_step_draws_the_one_before_again(
+    cook, monkeypatch
+):
+    # a kept value no binding of its step holds (a replan's, inference/reuse.py) leaves no
+    # particle holding from that step on; drawing the step before a later one again cannot
+    # mend it. Before, every later step drew the one before it again LOOKBACK times: a cook
+    # replan's forward pass took 12 s where the others took 2.5
+    from shycobra_cli.inference import forward
+    from shycobra_cli.inference.reuse import with_kept
+    from shycobra_cli.inference.windowed import choice_steps
+
+    net, world = cook
+    chosen = choice_steps(net)
+    confs = [i for i, v in enumerate(net.variables) if v.belief is None and v.type == "conf"]
+    first = min(confs, key=lambda i: chosen[i])
+    bad = with_kept(net, {first: np.full(net.variables[first].dimension, 3.0)})
+    steps: list[int] = []
+    real = forward._Sweep._step
+
+    def counted(self, s, *args):
+        steps.append(s)
+        return real(self, s, *args)
+
+    monkeypatch.setattr(forward._Sweep, "_step", counted)
+    eng = engine(bad, world, "kitchen")
+    out = forward_pass(eng, REGISTRY, "kitchen", 30, eng.deadline)
+    assert out.holding == 0
+    assert len(steps) == len(set(steps))  # each step drawn once: none again with a later one

@@ -11,7 +11,8 @@ tolerance draws that step again, ``RETRIES`` times — ``PLANNED_ROWS`` of them 
 values) each time from the planners where a path has one, one particle at a time. Then the
 particles that still fail are replaced by copies of those that hold, the short paths (the
 soft factors' weight) copied more often; those that hold stay as they are. A step that no
-particle satisfies is drawn again with the step before it, ``LOOKBACK`` times at most.
+particle satisfies is drawn again with the step before it, ``LOOKBACK`` times at most, where some
+particle held every step before it.
 No single binding is searched for, and nothing backtracks further: a step that no particle
 satisfies even then leaves them all as they are, ranked by their log weights, for the
 iterations and the decoding to resolve.
@@ -241,7 +242,11 @@ class _Sweep:
             redrawn += self._step(s, rows, everyone, out)
             before = previous_lw  # the log weight the step before counts in ``logw``
             for _ in range(LOOKBACK if previous is not None else 0):
-                if np.any(out[0] & holding):
+                if np.any(out[0] & holding) or not np.any(holding):
+                    # ... or no particle held every step before: drawing the step before
+                    # again cannot mend an earlier one (a replan's kept values leaving the
+                    # first step no binding had every later step drawn 3-5 times, 12 s of
+                    # a cook plan's 29)
                     break
                 # no particle holds: the step before is drawn again with it (where the
                 # posture an earlier step left the arm in admits no next move)

@@ -17,9 +17,10 @@ split in two before PMPNBP runs:
 Where that binding leaves a factor violated, the kept values that factor touches, and those
 one factor away from them, are released and bound again, from what the attempt found
 (``released``; a re-inferred value next to a kept one is pinned by it: a basin placement by
-the kept grasp that later picks it up there), ``RELEASES`` times at most; then the whole
-network, from the carried values (``infer``): keeping values is a shortcut, never a reason
-to fail.
+the kept grasp that later picks it up there), ``RELEASES`` times at most, and not when the
+violated factors touch no kept value (the attempt would be the same again: three of a cook
+run's eight failed attempts were); then the whole network, from the carried values
+(``infer``): keeping values is a shortcut, never a reason to fail.
 """
 
 from __future__ import annotations

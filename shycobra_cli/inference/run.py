@@ -267,7 +267,10 @@ def infer(
             if attempt == RELEASES:
                 break
             # release what the violated factors touch; start again from what this attempt found
-            kept = released(net, kept, [f.variables for f in result.violated])
+            freed = released(net, kept, [f.variables for f in result.violated])
+            if freed.keys() == kept.keys():
+                break  # the violated factors touch no kept value: the same attempt again
+            kept = freed
             found = [np.asarray(result.assignment[v.name], float) for v in net.variables]
             rest = {
                 i: found[i]
