@@ -229,6 +229,7 @@ def test_the_run_gives_a_placed_pose_the_spread_of_where_its_object_was_taken():
     from shycobra_cli.execution.loop import _put_down
     from shycobra_cli.execution.state import BelievedState
     from shycobra_cli.language.syntax import Atom
+    from shycobra_cli.worlds.contract import WorldBase
 
     rng = np.random.default_rng(3)
     spread = np.c_[0.01 * rng.standard_normal((100, 2)), np.zeros((100, 2))]
@@ -243,9 +244,59 @@ def test_the_run_gives_a_placed_pose_the_spread_of_where_its_object_was_taken():
     )
     facts = {Atom("at", ("pear", "p1")), Atom("at", ("cup", "p2"))}
     state = BelievedState(facts, {})
-    _put_down(["p1", "p2", "q3"], state, belief, {"pear": "p-pear", "cup": "p-cup"}, rng)
+    _put_down(
+        ["p1", "p2", "q3"], state, belief, {"pear": "p-pear", "cup": "p-cup"}, rng, WorldBase()
+    )
     placed = belief.continuous["p1"]
     assert len(placed.values) == 100 and placed.known == (2,)
     assert np.allclose(placed.mean[:3], PEAR[:3] + 1.0, atol=0.004)
     assert np.allclose(np.sqrt(np.diag(placed.position_covariance()))[:2], 0.01, rtol=0.3)
     assert len(belief.continuous["p2"].values) == 1 and len(belief.continuous["q3"].values) == 1
+
+
+def test_an_object_put_down_from_an_exact_pose_is_believed_at_its_surfaces_height():
+    """A tray the problem places exactly, carried and put on a table: the surface fixes its
+    height (``World.resting_axes``), so the placed belief is exact there and the look after
+    the placement is conditioned on it, which takes out most of its error along the ray.
+    Re-seeded from the look alone, the tray was believed 14.6 mm below the table and 27 mm
+    off along the ray, and the pear it carried as low (serve-meal, δp 8 mm ×3, bench --seed
+    6363 problem 7)."""
+    from shycobra_cli.execution.belief import Belief
+    from shycobra_cli.execution.loop import _put_down
+    from shycobra_cli.execution.state import BelievedState
+    from shycobra_cli.language.syntax import Atom
+    from shycobra_cli.worlds.contract import WorldBase
+
+    class OnSurfaces(WorldBase):
+        def resting_axes(self, obj):
+            return (2,)
+
+    noise = NoiseModel(0.008, 0.0, ray_ratio=3.0)
+    rng = np.random.default_rng(5)
+    aimed = PEAR + np.array([0.0, 0.1, 0.0, 0.0])
+    state = BelievedState({Atom("at", ("tray", "p1"))}, {})
+    believed, looked = [], []
+    for _ in range(200):
+        truth = aimed.copy()
+        truth[:2] += 0.005 * rng.standard_normal(2)  # the hand's error at the placement
+        belief = Belief(
+            continuous={
+                "p0": ParticleSet(PEAR[None].copy(), np.ones(1)),  # where it was taken: exact
+                "p1": ParticleSet(aimed[None].copy(), np.ones(1)),
+            }
+        )
+        _put_down(["p1"], state, belief, {"tray": "p0"}, rng, OnSurfaces())
+        placed = belief.continuous["p1"]
+        assert placed.known == (2,)
+        z = noise.perceive(truth, rng, CAMERA)
+        placed.observe(z, noise.covariance(z, CAMERA), rng)
+        assert np.all(placed.values[:, 2] == aimed[2])  # at the surface's height, exactly
+        believed.append(np.linalg.norm(placed.mean[:2] - truth[:2]))
+        looked.append(np.linalg.norm(z[:2] - truth[:2]))
+    # the look's x, y given its height error, as a Gaussian conditioned on part of it
+    # gives them: 14.6 mm rms here against the raw look's 21 mm
+    cov = noise.covariance(aimed, CAMERA)
+    conditioned = cov[:2, :2] - np.outer(cov[:2, 2], cov[2, :2]) / cov[2, 2]
+    rms = np.sqrt(np.mean(np.square(believed)))
+    assert abs(rms / np.sqrt(np.trace(conditioned)) - 1.0) < 0.2
+    assert rms < 0.8 * np.sqrt(np.mean(np.square(looked)))

@@ -117,6 +117,7 @@ def _world_without(member: str) -> type:
         "refine",
         "perceived_as",
         "located_as",
+        "resting_axes",
         "location_offset",
         "exclusion_radius",
         "exclude",

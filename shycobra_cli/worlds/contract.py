@@ -92,6 +92,13 @@ class World(Protocol):
         kitchen carries a load's pose on from where it was loaded. Default: ``named``."""
         ...
 
+    def resting_axes(self, obj: str) -> tuple[int, ...]:
+        """The axes of ``obj``'s pose a placement determines whatever the hand's error: the
+        surface it is put on fixes them. A placed pose is believed exact on them, and a look
+        at it is conditioned on them (``ParticleSet.known``). The kitchen: the height.
+        Default: none."""
+        ...
+
     def location_offset(self, before: Atom, after: Atom) -> np.ndarray | None:
         """How far an object's pose moves when its most likely location changes from the
         fact ``before`` to ``after`` (the pear is in drawer 1, not 2: the offset between the
@@ -147,6 +154,9 @@ class WorldBase:
         believed: Callable[[str], np.ndarray],
     ) -> np.ndarray:
         return np.asarray(named, float)
+
+    def resting_axes(self, obj: str) -> tuple[int, ...]:
+        return ()
 
     def location_offset(self, before: Atom, after: Atom) -> np.ndarray | None:
         return None

@@ -200,6 +200,11 @@ class KitchenWorld(KitchenSession, WorldBase):
             named, np.tile(believed(loaded_at), (rows, 1)), np.tile(believed(now), (rows, 1))
         )
 
+    def resting_axes(self, obj: str) -> tuple[int, ...]:
+        """A placed object stands on the surface it was put on: its height (z) is the
+        placement's, whatever the hand's error."""
+        return (2,)
+
     def validate(self, task: Task, plan: BoundSteps) -> ValidationReport:
         """The physics replay of the bound plan (``validation.py``)."""
         return validate_plan(self, task, plan)
