@@ -222,11 +222,11 @@ def test_a_put_down_object_keeps_what_was_known_of_it_and_one_look_adds_to_that(
 
 
 def test_the_run_gives_a_placed_pose_the_spread_of_where_its_object_was_taken():
-    """The loop's rule (``loop._put_down``): a pose a step's effect gives an object starts
+    """The loop's rule (``observing.put_down``): a pose a step's effect gives an object starts
     as the aimed value with the covariance of the object's last pose belief; a pose of an
     object taken from an exact pose, or one no ``at`` fact names, stays the aimed value."""
     from shycobra_cli.execution.belief import Belief
-    from shycobra_cli.execution.loop import _put_down
+    from shycobra_cli.execution.observing import put_down
     from shycobra_cli.execution.state import BelievedState
     from shycobra_cli.language.syntax import Atom
     from shycobra_cli.worlds.contract import WorldBase
@@ -244,7 +244,7 @@ def test_the_run_gives_a_placed_pose_the_spread_of_where_its_object_was_taken():
     )
     facts = {Atom("at", ("pear", "p1")), Atom("at", ("cup", "p2"))}
     state = BelievedState(facts, {})
-    _put_down(
+    put_down(
         ["p1", "p2", "q3"], state, belief, {"pear": "p-pear", "cup": "p-cup"}, rng, WorldBase()
     )
     placed = belief.continuous["p1"]
@@ -262,7 +262,7 @@ def test_an_object_put_down_from_an_exact_pose_is_believed_at_its_surfaces_heigh
     off along the ray, and the pear it carried as low (serve-meal, δp 8 mm ×3, bench --seed
     6363 problem 7)."""
     from shycobra_cli.execution.belief import Belief
-    from shycobra_cli.execution.loop import _put_down
+    from shycobra_cli.execution.observing import put_down
     from shycobra_cli.execution.state import BelievedState
     from shycobra_cli.language.syntax import Atom
     from shycobra_cli.worlds.contract import WorldBase
@@ -285,7 +285,7 @@ def test_an_object_put_down_from_an_exact_pose_is_believed_at_its_surfaces_heigh
                 "p1": ParticleSet(aimed[None].copy(), np.ones(1)),
             }
         )
-        _put_down(["p1"], state, belief, {"tray": "p0"}, rng, OnSurfaces())
+        put_down(["p1"], state, belief, {"tray": "p0"}, rng, OnSurfaces())
         placed = belief.continuous["p1"]
         assert placed.known == (2,)
         z = noise.perceive(truth, rng, CAMERA)

@@ -31,7 +31,7 @@ from ..worlds.contract import Executable, World, missing_member
 from .belief import Belief, ParticleSet
 from .config import SimulationConfig
 from .failures import FailureMemory, kept_out, rule_text
-from .observing import follow_location_changes, observe
+from .observing import follow_location_changes, observe, put_down
 from .outcome import Executor, StepOutcome
 from .replanning import plan_bound
 from .report import ReplanRecord, SimulationReport, StepRecord
@@ -354,7 +354,7 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int, world: World) -> tuple[st
                 state.facts -= {f for f in state.facts if f.predicate == atom.predicate}
                 state.facts.add(Atom(atom.predicate, tuple(env.get(a, a) for a in atom.args)))
         run.tipped |= set(outcome.tipped)
-        _put_down(fresh, state, belief, run.stood, executor.rng, world)
+        put_down(fresh, state, belief, run.stood, executor.rng, world)
         observed |= observe(outcome, state, belief, config.noise, world, executor.rng, run.assumed)
         kind = (
             "ok" if outcome.ok and outcome.expected else ("unexpected" if outcome.ok else "error")
@@ -368,42 +368,6 @@ def _execute(run: _Run, plan: BoundPlan, plan_no: int, world: World) -> tuple[st
         if kind != "ok":
             return f"step {rec.index} {kind}: {outcome.detail}", k - 1
     return None, len(net.step_bindings)
-
-
-def _put_down(
-    fresh: list[str],
-    state: BelievedState,
-    belief: Belief,
-    stood: dict[str, str],
-    rng: np.random.Generator,
-    world: World,
-) -> None:
-    """A pose the step's effect gave an object (``fresh``: the belief is the aimed value
-    alone) takes on the uncertainty of where the object stood when it was taken
-    (``ParticleSet.put_down``), before the step's observations update it — but for the
-    axes the surface it was put on fixes (``World.resting_axes``), exact at the aimed
-    value. Taken from an exact pose, it is that value, exact on those axes only: the look
-    after the placement re-seeds the rest, conditioned on them. Re-seeded wholly, a tray
-    put on the dining table was believed 14.6 mm below where it stood (one look, 24 mm
-    along the camera's ray), the pear it carried as low, and that height, exact in the
-    pear's belief, bent every look at the pear by up to 40 mm (serve-meal, δp 8 mm ×3,
-    bench --seed 6363 problem 7)."""
-    for name in fresh:
-        obj = next(
-            (f.args[0] for f in state.facts if f.predicate == "at" and f.args[1] == name), None
-        )
-        taken = belief.continuous.get(stood.get(obj, ""))
-        if obj is None or taken is None or stood[obj] == name:
-            continue
-        value = belief.continuous[name].values[0]
-        resting = tuple(i for i in world.resting_axes(obj) if i < min(3, len(value)))
-        if not np.any(np.diag(taken.position_covariance()) > 0):
-            belief.continuous[name] = ParticleSet(value[None].copy(), np.ones(1), resting)
-            continue
-        placed = ParticleSet.put_down(value, taken, rng)
-        known = tuple(sorted(set(placed.known) | set(resting)))
-        placed.values[:, list(known)] = value[list(known)]
-        belief.continuous[name] = ParticleSet(placed.values, placed.weights, known)
 
 
 def _adopt(name: str, state: BelievedState, plan_no: int) -> str:

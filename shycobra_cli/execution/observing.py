@@ -1,13 +1,14 @@
 """What a step's observations do to the robot's belief (paper Algorithm 1's update): Bayes'
 rule for each observed fact and pose, a pose belief following its object's most likely
-location, categoricals that became certain turned into facts."""
+location, categoricals that became certain turned into facts; the pose a placement gives an
+object (``put_down``)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from ..worlds.contract import World
-from .belief import Belief
+from .belief import Belief, ParticleSet
 from .noise import NoiseModel
 from .outcome import ContactObservation, FactObservation, PoseObservation, StepOutcome
 from .state import BelievedState
@@ -84,3 +85,39 @@ def follow_location_changes(
         where = state.holder_of("at", fact.args[0])
         if offset is not None and where in belief.continuous:
             belief.continuous[where].shift(offset)
+
+
+def put_down(
+    fresh: list[str],
+    state: BelievedState,
+    belief: Belief,
+    stood: dict[str, str],
+    rng: np.random.Generator,
+    world: World,
+) -> None:
+    """A pose the step's effect gave an object (``fresh``: the belief is the aimed value
+    alone) takes on the uncertainty of where the object stood when it was taken
+    (``ParticleSet.put_down``), before the step's observations update it — but for the
+    axes the surface it was put on fixes (``World.resting_axes``), exact at the aimed
+    value. Taken from an exact pose, it is that value, exact on those axes only: the look
+    after the placement re-seeds the rest, conditioned on them. Re-seeded wholly, a tray
+    put on the dining table was believed 14.6 mm below where it stood (one look, 24 mm
+    along the camera's ray), the pear it carried as low, and that height, exact in the
+    pear's belief, bent every look at the pear by up to 40 mm (serve-meal, δp 8 mm ×3,
+    bench --seed 6363 problem 7)."""
+    for name in fresh:
+        obj = next(
+            (f.args[0] for f in state.facts if f.predicate == "at" and f.args[1] == name), None
+        )
+        taken = belief.continuous.get(stood.get(obj, ""))
+        if obj is None or taken is None or stood[obj] == name:
+            continue
+        value = belief.continuous[name].values[0]
+        resting = tuple(i for i in world.resting_axes(obj) if i < min(3, len(value)))
+        if not np.any(np.diag(taken.position_covariance()) > 0):
+            belief.continuous[name] = ParticleSet(value[None].copy(), np.ones(1), resting)
+            continue
+        placed = ParticleSet.put_down(value, taken, rng)
+        known = tuple(sorted(set(placed.known) | set(resting)))
+        placed.values[:, list(known)] = value[list(known)]
+        belief.continuous[name] = ParticleSet(placed.values, placed.weights, known)
