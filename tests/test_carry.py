@@ -26,6 +26,22 @@ def _plan(problem: str, seed: int = 0, **kwargs):
     return task, plan_task(task, CONFIG, seed=seed, **kwargs)
 
 
+def _first_pick_broken():
+    """A two-disc plan (seed 1), its values carried into its own network, and the
+    configuration the first pick is bound with moved 0.3 rad off: its pick no longer holds
+    (it and its neighbours are re-inferred). The plan, the carried values, that variable."""
+    _, first = _plan("two-discs.pddl", seed=1)
+    net = first.network
+    start = carried_over(
+        net,
+        first.symbolic.skeleton,
+        keyed_values(net, first.symbolic.skeleton, first.inference.assignment),
+    )
+    conf = next(i for i, v in enumerate(net.variables) if v.type == "conf" and v.belief is None)
+    start[conf] = start[conf] + 0.3
+    return first, start, conf
+
+
 def test_every_step_parameter_is_keyed_by_action_objects_and_occurrence():
     _, plan = _plan("two-discs.pddl")
     keys = variable_keys(plan.network, plan.symbolic.skeleton)
@@ -87,16 +103,8 @@ def test_a_value_the_change_broke_is_re_inferred_with_its_neighbours_and_the_res
     from shycobra_cli.inference.reuse import kept_values
     from shycobra_cli.plugins import REGISTRY
 
-    _, first = _plan("two-discs.pddl", seed=1)
+    first, start, conf = _first_pick_broken()
     net = first.network
-    start = carried_over(
-        net,
-        first.symbolic.skeleton,
-        keyed_values(net, first.symbolic.skeleton, first.inference.assignment),
-    )
-    # the configuration the first pick is bound with, 0.3 rad off: its pick no longer holds
-    conf = next(i for i, v in enumerate(net.variables) if v.type == "conf" and v.belief is None)
-    start[conf] = start[conf] + 0.3
     kept = kept_values(net, REGISTRY, first.world, "planar", start)
     broken = {
         a
@@ -163,15 +171,8 @@ def test_an_attempt_whose_violations_touch_no_kept_value_goes_straight_to_the_wh
     from shycobra_cli.inference import run as inference_run
     from shycobra_cli.inference.result import FactorReport
 
-    _, first = _plan("two-discs.pddl", seed=1)
+    first, start, conf = _first_pick_broken()
     net = first.network
-    start = carried_over(
-        net,
-        first.symbolic.skeleton,
-        keyed_values(net, first.symbolic.skeleton, first.inference.assignment),
-    )
-    conf = next(i for i, v in enumerate(net.variables) if v.type == "conf" and v.belief is None)
-    start[conf] = start[conf] + 0.3  # its pick no longer holds: it and its neighbours re-inferred
     factor = next(f for f in net.factors if conf in f.variables)
     names = tuple(net.variables[a].name for a in factor.variables)
     calls: list[bool] = []

@@ -146,24 +146,31 @@ class ParticleSet:
 
     @classmethod
     def put_down(
-        cls, value: np.ndarray, taken: ParticleSet, rng: np.random.Generator, n: int = PARTICLES
+        cls,
+        value: np.ndarray,
+        taken: ParticleSet,
+        rng: np.random.Generator,
+        n: int = PARTICLES,
+        exact: tuple[int, ...] = (),
     ) -> ParticleSet:
         """The belief of an object put down at ``value`` (where the robot aimed it): as
         uncertain about where it came to rest as it was, when it took the object, about
         where it stood (``taken``, its last pose belief): the fingers took it wherever it
         was, and the error the pick inherited rides in the hand to the placement. It keeps
-        ``taken``'s exact axes. Exact (one particle) instead, the look after the placement re-seeded it
+        ``taken``'s exact axes, and the ``exact`` ones (those its surface fixes) at
+        ``value``. Exact (one particle) instead, the look after the placement re-seeded it
         from itself, and the placement's knowledge was lost: a pear put in the basin 6 mm
         from where it was aimed, seen 28 mm off along the camera's ray (δp 8 mm ×3), and
         four picks in a row stopped on it (cook, bench --seed 4242 problem 6)."""
         value = np.asarray(value, float)
         cov = taken.position_covariance()
-        free = [i for i in range(min(3, len(value))) if i not in taken.known]
+        known = tuple(sorted(set(taken.known) | set(exact)))
+        free = [i for i in range(min(3, len(value))) if i not in known]
         values = np.tile(value, (n, 1))
         if free and np.any(np.diag(cov)[free] > 0):
             root = np.linalg.cholesky(cov[np.ix_(free, free)] + 1e-12 * np.eye(len(free)))
             values[:, free] += rng.standard_normal((n, len(free))) @ root.T
-        return cls(values, np.full(n, 1 / n), taken.known)
+        return cls(values, np.full(n, 1 / n), known)
 
     def weigh(self, likelihood: np.ndarray) -> bool:
         """Bayes' rule for what a failure felt (``ContactObservation``): each particle's

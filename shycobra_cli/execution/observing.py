@@ -117,7 +117,4 @@ def put_down(
         if not np.any(np.diag(taken.position_covariance()) > 0):
             belief.continuous[name] = ParticleSet(value[None].copy(), np.ones(1), resting)
             continue
-        placed = ParticleSet.put_down(value, taken, rng)
-        known = tuple(sorted(set(placed.known) | set(resting)))
-        placed.values[:, list(known)] = value[list(known)]
-        belief.continuous[name] = ParticleSet(placed.values, placed.weights, known)
+        belief.continuous[name] = ParticleSet.put_down(value, taken, rng, exact=resting)

@@ -11,9 +11,8 @@ tolerance draws that step again, ``RETRIES`` times — ``PLANNED_ROWS`` of them 
 values) each time from the planners where a path has one, one particle at a time. Then the
 particles that still fail are replaced by copies of those that hold, the short paths (the
 soft factors' weight) copied more often; those that hold stay as they are. A step that no
-particle satisfies is drawn again with the step before it, ``LOOKBACK`` times at most, where some
-particle held every step before it.
-No single binding is searched for, and nothing backtracks further: a step that no particle
+particle satisfies is drawn again with the step before it, ``LOOKBACK`` times at most, while
+some particle has held every step before it. No single binding is searched for, and nothing backtracks further: a step that no particle
 satisfies even then leaves them all as they are, ranked by their log weights, for the
 iterations and the decoding to resolve.
 

@@ -195,10 +195,7 @@ class KitchenWorld(KitchenSession, WorldBase):
         if carried is None:
             return named
         now, loaded_at = carried
-        rows = len(named)
-        return carried_pose(
-            named, np.tile(believed(loaded_at), (rows, 1)), np.tile(believed(now), (rows, 1))
-        )
+        return carried_pose(named, believed(loaded_at)[None], believed(now)[None])
 
     def resting_axes(self, obj: str) -> tuple[int, ...]:
         """A placed object stands on the surface it was put on: its height (z) is the
